@@ -1,0 +1,145 @@
+//! The altruism vector (eq. 1), its multi-agent sum (eq. 2), and the one-pass reading of the
+//! perceived signals that Algorithm 1 needs (lines 4, 5 and 7).
+
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+use crate::signal::Signal;
+
+/// Eq. 1: the altruism vector of robot B relative to robot A,
+/// `ϑ_B/A = k · S(ΔI_A) · |I_A| / ‖AB‖² · BA`.
+///
+/// `to_a` is the vector from B to A (the paper's `BA`, not normalised), so the magnitude is
+/// `k·|I_A| / ‖AB‖`: a rising signal (`S = +1`) pulls B toward A, a falling one pushes it away.
+/// `min_distance` bounds `‖AB‖` from below so that the field stays finite.
+pub fn altruism_vector(k: f32, sign_of_variation: f32, signal: f32, to_a: Vec2, min_distance: f32) -> Vec2 {
+    let d2 = to_a.length_squared().max(min_distance * min_distance);
+    to_a * (k * sign_of_variation * signal.abs() / d2)
+}
+
+/// Eq. 2: the multi-agent altruism vector, the sum of eq. 1 over the perceived acquaintances.
+pub fn altruism_sum<'a>(k: f32, min_distance: f32, signals: impl IntoIterator<Item = &'a PerceivedSignal>) -> Vec2 {
+    signals
+        .into_iter()
+        .fold(Vec2::ZERO, |acc, s| acc + altruism_vector(k, s.signal.sign, s.signal.intensity, s.offset, min_distance))
+}
+
+/// One neighbour's broadcast as a robot perceives it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PerceivedSignal {
+    /// Who emits it (used to follow the same signal across steps, line 4).
+    pub source: u32,
+    /// Vector from the perceiving robot B to the emitter (`Bj` in eq. 2).
+    pub offset: Vec2,
+    /// The emitter's `I`, `ΔI` and `S` at the current step.
+    pub signal: Signal,
+}
+
+/// The perceived signals, read in one pass without storing them: what Algorithm 1 needs of them.
+///
+/// Fold every perceived signal in with [`SignalSummary::add`]; the result does not depend on the
+/// order of the signals (ties for the strongest go to the lowest `source`; the repulsion sum is
+/// order-dependent only in its last bits, so callers that need bit-identical results feed the
+/// signals in a fixed order).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SignalSummary {
+    /// Line 5: the signal with the largest `|I|`.
+    pub strongest: Option<PerceivedSignal>,
+    /// Line 4: the signal of the robot currently followed, if it is still perceived.
+    pub followed: Option<PerceivedSignal>,
+    /// Line 7: `V_alt = Σ_R ϑ`, eq. 2 over the repulsive signals (`S(ΔI) < 0`) only.
+    pub repulsion: Vec2,
+    /// How many signals were perceived.
+    pub count: u32,
+}
+
+impl SignalSummary {
+    /// Folds in one perceived signal. `followed_source` is the robot whose signal the perceiver
+    /// follows (line 4), if any.
+    pub fn add(&mut self, s: PerceivedSignal, followed_source: Option<u32>, k: f32, min_distance: f32) {
+        self.count += 1;
+        let stronger = match self.strongest {
+            None => true,
+            Some(best) => {
+                let (a, b) = (s.signal.intensity.abs(), best.signal.intensity.abs());
+                a > b || (a == b && s.source < best.source)
+            }
+        };
+        if stronger {
+            self.strongest = Some(s);
+        }
+        if followed_source == Some(s.source) {
+            self.followed = Some(s);
+        }
+        if s.signal.is_repulsive() {
+            self.repulsion += altruism_vector(k, s.signal.sign, s.signal.intensity, s.offset, min_distance);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sig(source: u32, offset: Vec2, intensity: f32, sign: f32) -> PerceivedSignal {
+        PerceivedSignal { source, offset, signal: Signal { intensity, variation: sign * 0.1, sign } }
+    }
+
+    #[test]
+    fn eq1_magnitude_and_direction_by_hand() {
+        // k = 2, S = +1, |I| = 0.5, BA = (3, 4): ‖BA‖² = 25, factor 2·0.5/25 = 0.04,
+        // ϑ = (0.12, 0.16), magnitude k|I|/‖BA‖ = 1/5 = 0.2, pointing toward A.
+        let v = altruism_vector(2.0, 1.0, 0.5, Vec2::new(3.0, 4.0), 0.5);
+        assert!((v - Vec2::new(0.12, 0.16)).length() < 1e-6);
+        assert!((v.length() - 0.2).abs() < 1e-6);
+        // A falling signal pushes away, and the sign of I itself does not matter (|I|).
+        let w = altruism_vector(2.0, -1.0, -0.5, Vec2::new(3.0, 4.0), 0.5);
+        assert!((w + v).length() < 1e-6);
+        // S = 0 (no variation yet): no force.
+        assert_eq!(altruism_vector(2.0, 0.0, 0.9, Vec2::X, 0.5), Vec2::ZERO);
+    }
+
+    #[test]
+    fn eq1_is_bounded_at_contact() {
+        // ‖BA‖ = 0.1 < min 0.5: factor k|I|/0.25, so |ϑ| = 1·1·0.1/0.25 = 0.4.
+        let v = altruism_vector(1.0, 1.0, 1.0, Vec2::new(0.1, 0.0), 0.5);
+        assert!((v.x - 0.4).abs() < 1e-6);
+        assert_eq!(altruism_vector(1.0, 1.0, 1.0, Vec2::ZERO, 0.5), Vec2::ZERO);
+    }
+
+    #[test]
+    fn eq2_is_the_sum_of_eq1() {
+        let a = sig(1, Vec2::new(2.0, 0.0), 0.8, 1.0); // 1·0.8/4·(2,0) = (0.4, 0)
+        let b = sig(2, Vec2::new(0.0, -1.0), 0.5, -1.0); // −1·0.5/1·(0,−1) = (0, 0.5)
+        let v = altruism_sum(1.0, 0.5, [&a, &b]);
+        assert!((v - Vec2::new(0.4, 0.5)).length() < 1e-6);
+    }
+
+    #[test]
+    fn summary_keeps_strongest_followed_and_repulsion_only() {
+        let mut s = SignalSummary::default();
+        let attract = sig(7, Vec2::new(2.0, 0.0), 0.9, 1.0);
+        let repel = sig(3, Vec2::new(0.0, 1.0), -0.5, -1.0);
+        s.add(attract, Some(3), 1.0, 0.5);
+        s.add(repel, Some(3), 1.0, 0.5);
+        assert_eq!(s.count, 2);
+        assert_eq!(s.strongest.map(|x| x.source), Some(7));
+        assert_eq!(s.followed.map(|x| x.source), Some(3));
+        // Only the repulsive one: −1·0.5/1·(0,1) = (0, −0.5).
+        assert!((s.repulsion - Vec2::new(0.0, -0.5)).length() < 1e-6);
+    }
+
+    #[test]
+    fn strongest_tie_goes_to_lowest_source_whatever_the_order() {
+        let a = sig(5, Vec2::X, 0.5, 1.0);
+        let b = sig(2, Vec2::Y, -0.5, -1.0);
+        let mut s1 = SignalSummary::default();
+        s1.add(a, None, 1.0, 0.5);
+        s1.add(b, None, 1.0, 0.5);
+        let mut s2 = SignalSummary::default();
+        s2.add(b, None, 1.0, 0.5);
+        s2.add(a, None, 1.0, 0.5);
+        assert_eq!(s1.strongest.map(|x| x.source), Some(2));
+        assert_eq!(s2.strongest.map(|x| x.source), Some(2));
+    }
+}

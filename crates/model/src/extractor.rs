@@ -1,0 +1,354 @@
+//! The extractor robots of §4.1 (Fig. 4): their primitive behaviours and the rule that gives their
+//! interactive satisfaction.
+//!
+//! Fig. 4 is not in the text; the behaviours follow `READING.md`: explore (a correlated random
+//! walk), move-to-mine, load-container, return-to-base, unload, and two survival functions with
+//! priority, recharge and move-to-base.
+
+use glam::Vec2;
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+use crate::params::{ParamError, check_range};
+use crate::satisfaction::Interaction;
+use crate::selection::{Activity, Candidate, TaskId};
+use crate::task::{PersonalRule, TaskInfo, TaskSet};
+
+/// The extractor robots' primitive behaviours; the discriminant is the [`TaskId`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[repr(u8)]
+pub enum ExtractorTask {
+    /// Survival: at the base with energy below the maximum.
+    Recharge = 0,
+    /// Survival: energy below what the way back needs, with a margin.
+    MoveToBase = 1,
+    /// A correlated random walk.
+    Explore = 2,
+    /// A usable mine is perceived.
+    MoveToMine = 3,
+    /// At a mine that is not empty, the container not full.
+    LoadContainer = 4,
+    /// Loaded, and the container is full or the mine is left behind.
+    ReturnToBase = 5,
+    /// At the base with a load.
+    Unload = 6,
+}
+
+impl ExtractorTask {
+    /// Every task, in [`TaskId`] order.
+    pub const ALL: [ExtractorTask; 7] = [
+        ExtractorTask::Recharge,
+        ExtractorTask::MoveToBase,
+        ExtractorTask::Explore,
+        ExtractorTask::MoveToMine,
+        ExtractorTask::LoadContainer,
+        ExtractorTask::ReturnToBase,
+        ExtractorTask::Unload,
+    ];
+
+    /// Its id in the task set.
+    pub fn id(self) -> TaskId {
+        self as TaskId
+    }
+
+    /// The task of an id, if any.
+    pub fn from_id(id: TaskId) -> Option<ExtractorTask> {
+        Self::ALL.get(id as usize).copied()
+    }
+}
+
+const INFO: [TaskInfo; 7] = [
+    TaskInfo { name: "recharge", survival: true, motion: false, personal: PersonalRule::Static },
+    TaskInfo { name: "move-to-base", survival: true, motion: true, personal: PersonalRule::Progress },
+    TaskInfo { name: "explore", survival: false, motion: true, personal: PersonalRule::Relaxation },
+    TaskInfo { name: "move-to-mine", survival: false, motion: true, personal: PersonalRule::Progress },
+    TaskInfo { name: "load-container", survival: false, motion: false, personal: PersonalRule::Extraction },
+    TaskInfo { name: "return-to-base", survival: false, motion: true, personal: PersonalRule::Progress },
+    TaskInfo { name: "unload", survival: false, motion: false, personal: PersonalRule::Static },
+];
+
+/// The intensities and thresholds of the extractor behaviours (Fig. 4; not given by the paper).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExtractorParams {
+    /// `Int(explore)`, a constant. (default: 0.3)
+    pub explore_intensity: f32,
+    /// `Int(move-to-mine)` at the edge of perception; it grows linearly to 1 at the mine. (default: 0.6)
+    pub mine_intensity_far: f32,
+    /// `Int(return-to-base)` with an empty container; it grows linearly to 1 when full. (default: 0.5)
+    pub return_intensity_empty: f32,
+    /// Move-to-base triggers when the energy falls below `margin ×` the energy the way back needs.
+    /// (default: 1.5)
+    pub energy_margin: f32,
+    /// At the base, recharge starts below this fraction of `E_max` (and, once started, goes on to
+    /// `E_max`). (default: 0.9)
+    pub recharge_below: f32,
+    /// Standard deviation of the explore heading's turn per step, in radians. (default: 0.35)
+    pub explore_turn: f32,
+}
+
+impl Default for ExtractorParams {
+    fn default() -> Self {
+        ExtractorParams {
+            explore_intensity: 0.3,
+            mine_intensity_far: 0.6,
+            return_intensity_empty: 0.5,
+            energy_margin: 1.5,
+            recharge_below: 0.9,
+            explore_turn: 0.35,
+        }
+    }
+}
+
+impl ExtractorParams {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("extractor.explore_intensity", self.explore_intensity, 0.0, 1.0, "0 ≤ value ≤ 1")?;
+        check_range("extractor.mine_intensity_far", self.mine_intensity_far, 0.0, 1.0, "0 ≤ value ≤ 1")?;
+        check_range("extractor.return_intensity_empty", self.return_intensity_empty, 0.0, 1.0, "0 ≤ value ≤ 1")?;
+        check_range("extractor.energy_margin", self.energy_margin, 1.0, f32::MAX, "≥ 1")?;
+        check_range("extractor.recharge_below", self.recharge_below, 0.0, 1.0, "0 ≤ value ≤ 1")?;
+        check_range("extractor.explore_turn", self.explore_turn, 0.0, std::f32::consts::PI, "0 ≤ value ≤ π")?;
+        Ok(())
+    }
+}
+
+/// A usable mine (not empty) within perception range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MineSighting {
+    /// Vector from the robot to the mine.
+    pub offset: Vec2,
+    /// `1 − distance / perception range`, in `[0, 1]`.
+    pub closeness: f32,
+}
+
+/// What an extractor robot perceives of itself and its surroundings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExtractorPerception {
+    /// What it is doing now.
+    pub current: Activity,
+    /// Energy `E`.
+    pub energy: f32,
+    /// `E_max`.
+    pub energy_max: f32,
+    /// The energy the way back to the base needs.
+    pub energy_to_base: f32,
+    /// Volume in the container, `V`.
+    pub load: f32,
+    /// `V_max`.
+    pub load_max: f32,
+    /// Inside the base.
+    pub at_base: bool,
+    /// Unit direction to the base, from the base's localisation signal.
+    pub to_base: Vec2,
+    /// At a mine that is not empty.
+    pub at_mine: bool,
+    /// The nearest usable mine perceived.
+    pub mine: Option<MineSighting>,
+    /// The explore heading (unit).
+    pub heading: Vec2,
+}
+
+/// The extractor robots' task set.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExtractorTasks {
+    /// Intensities and thresholds.
+    pub params: ExtractorParams,
+}
+
+impl TaskSet for ExtractorTasks {
+    type Perception = ExtractorPerception;
+
+    fn tasks(&self) -> &[TaskInfo] {
+        &INFO
+    }
+
+    fn evaluate(&self, p: &ExtractorPerception, out: &mut [Candidate]) {
+        let q = &self.params;
+        let has_load = p.load > 0.0;
+        let full = p.load >= p.load_max;
+        let recharging = matches!(
+            p.current,
+            Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
+        );
+        let mut put = |task: ExtractorTask, triggered: bool, intensity: f32, goal: Vec2| {
+            let info = INFO[task as usize];
+            out[task as usize] = Candidate {
+                task: task.id(),
+                survival: info.survival,
+                motion: info.motion,
+                triggered,
+                intensity: intensity.clamp(0.0, 1.0),
+                goal,
+            };
+        };
+        put(
+            ExtractorTask::Recharge,
+            p.at_base && p.energy < p.energy_max && (recharging || p.energy < q.recharge_below * p.energy_max),
+            1.0,
+            Vec2::ZERO,
+        );
+        put(ExtractorTask::MoveToBase, !p.at_base && p.energy < q.energy_margin * p.energy_to_base, 1.0, p.to_base);
+        put(ExtractorTask::Explore, true, q.explore_intensity, p.heading);
+        let (sees_mine, closeness, to_mine) = match p.mine {
+            Some(m) => (true, m.closeness, m.offset.normalize_or_zero()),
+            None => (false, 0.0, Vec2::ZERO),
+        };
+        put(
+            ExtractorTask::MoveToMine,
+            sees_mine && !p.at_mine && !full,
+            q.mine_intensity_far + (1.0 - q.mine_intensity_far) * closeness,
+            to_mine,
+        );
+        put(ExtractorTask::LoadContainer, p.at_mine && !full, 1.0, Vec2::ZERO);
+        let fill = if p.load_max > 0.0 { p.load / p.load_max } else { 1.0 };
+        put(
+            ExtractorTask::ReturnToBase,
+            has_load && !p.at_base && (full || !p.at_mine),
+            q.return_intensity_empty + (1.0 - q.return_intensity_empty) * fill,
+            p.to_base,
+        );
+        put(ExtractorTask::Unload, p.at_base && has_load, 1.0, Vec2::ZERO);
+    }
+}
+
+/// The extractor's events in one step, for its interactive satisfaction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExtractorEvents {
+    /// It loaded at its mine and was served its full rate.
+    pub loading_served: bool,
+    /// Its mine is empty or saturated (it loaded less than its rate, or found the mine empty).
+    pub mine_trouble: bool,
+    /// It wanted to move and another robot blocked it.
+    pub hindered: bool,
+    /// The call it follows altruistically, `I_p`, when that call is rising.
+    pub rising_call: Option<f32>,
+}
+
+/// §4.1: which rule gives the extractor's `I` this step.
+pub fn extractor_interaction(e: &ExtractorEvents) -> Interaction {
+    if e.mine_trouble {
+        Interaction::Hindered
+    } else if e.loading_served {
+        Interaction::AtExploitableMine
+    } else if e.hindered {
+        Interaction::Hindered
+    } else if let Some(call) = e.rising_call {
+        Interaction::Relaying(call)
+    } else {
+        Interaction::None
+    }
+}
+
+/// Explore: the next heading of a correlated random walk, the last one turned by a random angle of
+/// standard deviation about `turn` (a sum of two uniforms, so no distribution crate is needed).
+pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -> Vec2 {
+    let h = if heading.length_squared() > 0.0 { heading.normalize() } else { Vec2::X };
+    // The sum of two uniforms on [−a, a] has standard deviation a·√(2/3).
+    let a = turn * 1.224_745;
+    let angle = rng.random_range(-a..=a) + rng.random_range(-a..=a);
+    Vec2::from_angle(angle).rotate(h)
+}
+
+/// A uniformly random unit heading.
+pub fn random_heading<R: Rng + ?Sized>(rng: &mut R) -> Vec2 {
+    Vec2::from_angle(rng.random_range(-std::f32::consts::PI..std::f32::consts::PI))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::altruism::SignalSummary;
+    use crate::params::ModelParams;
+    use crate::selection::select;
+    use rand::SeedableRng;
+
+    fn base_perception() -> ExtractorPerception {
+        ExtractorPerception {
+            current: Activity::Task(ExtractorTask::Explore.id()),
+            energy: 100.0,
+            energy_max: 100.0,
+            energy_to_base: 10.0,
+            load: 0.0,
+            load_max: 1.0,
+            at_base: false,
+            to_base: Vec2::X,
+            at_mine: false,
+            mine: None,
+            heading: Vec2::Y,
+        }
+    }
+
+    fn choose(p: &ExtractorPerception, personal: f32) -> Activity {
+        let tasks = ExtractorTasks::default();
+        let mut c =
+            [Candidate { task: 0, survival: false, motion: false, triggered: false, intensity: 0.0, goal: Vec2::ZERO };
+                7];
+        tasks.evaluate(p, &mut c);
+        let st =
+            crate::selection::SelectionState { current: p.current, followed: None, personal, altruism_blocked: false };
+        select(&st, &c, &SignalSummary::default(), &ModelParams::default(), true).activity
+    }
+
+    #[test]
+    fn extractor_cycle_explore_mine_load_return_unload() {
+        let mut p = base_perception();
+        assert_eq!(choose(&p, 0.5), Activity::Task(ExtractorTask::Explore.id()));
+        p.mine = Some(MineSighting { offset: Vec2::new(-3.0, 0.0), closeness: 0.5 });
+        // Int(move-to-mine) = 0.6 + 0.4·0.5 = 0.8 > P = 0.5
+        assert_eq!(choose(&p, 0.5), Activity::Task(ExtractorTask::MoveToMine.id()));
+        p.at_mine = true;
+        p.current = Activity::Task(ExtractorTask::MoveToMine.id());
+        assert_eq!(choose(&p, 0.99), Activity::Task(ExtractorTask::LoadContainer.id()));
+        p.current = Activity::Task(ExtractorTask::LoadContainer.id());
+        p.load = 1.0;
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::ReturnToBase.id()));
+        p.current = Activity::Task(ExtractorTask::ReturnToBase.id());
+        p.at_mine = false;
+        p.mine = None;
+        p.at_base = true;
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::Unload.id()));
+    }
+
+    #[test]
+    fn low_energy_sends_the_robot_home_and_it_recharges_to_full() {
+        let mut p = base_perception();
+        p.energy = 14.0; // < 1.5 · 10
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::MoveToBase.id()));
+        p.at_base = true;
+        p.current = Activity::Task(ExtractorTask::MoveToBase.id());
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::Recharge.id()));
+        p.current = Activity::Task(ExtractorTask::Recharge.id());
+        p.energy = 95.0; // above recharge_below·E_max, but recharging goes on to E_max
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::Recharge.id()));
+        p.energy = 100.0;
+        assert_eq!(choose(&p, 1.0), Activity::Task(ExtractorTask::Explore.id()));
+    }
+
+    #[test]
+    fn interaction_priorities() {
+        let e = ExtractorEvents { loading_served: true, ..Default::default() };
+        assert_eq!(extractor_interaction(&e), Interaction::AtExploitableMine);
+        let e = ExtractorEvents { loading_served: true, mine_trouble: true, ..Default::default() };
+        assert_eq!(extractor_interaction(&e), Interaction::Hindered);
+        let e = ExtractorEvents { hindered: true, rising_call: Some(0.8), ..Default::default() };
+        assert_eq!(extractor_interaction(&e), Interaction::Hindered);
+        let e = ExtractorEvents { rising_call: Some(0.8), ..Default::default() };
+        assert_eq!(extractor_interaction(&e), Interaction::Relaying(0.8));
+        assert_eq!(extractor_interaction(&ExtractorEvents::default()), Interaction::None);
+    }
+
+    #[test]
+    fn explore_heading_stays_unit_and_turns_within_bounds() {
+        let mut rng = rand_pcg::Pcg32::seed_from_u64(3);
+        let mut h = Vec2::X;
+        for _ in 0..1000 {
+            let n = explore_heading(h, 0.35, &mut rng);
+            assert!((n.length() - 1.0).abs() < 1e-4);
+            // at most 2·0.35·1.2247 ≈ 0.857 rad of turn
+            assert!(n.angle_to(h).abs() <= 0.86);
+            h = n;
+        }
+    }
+}

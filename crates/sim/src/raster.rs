@@ -1,0 +1,264 @@
+//! The world's map: a raster of free and obstacle cells at a scale in world units.
+//!
+//! Cell `(x, y)` covers `[x·s, (x+1)·s) × [y·s, (y+1)·s)` in world units, with `y` growing upward
+//! (row 0 is the bottom of the world). Everything outside the raster counts as obstacle.
+
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// A raster of free/obstacle cells, stored one bit per cell.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Raster {
+    width: u32,
+    height: u32,
+    /// Side of one cell in world units, as `f32` bits so that the type stays `Eq`.
+    cell_size_bits: u32,
+    /// Row-major bits, row 0 at the bottom: 1 = obstacle.
+    blocked: Vec<u64>,
+}
+
+/// Why a raster could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RasterError {
+    /// Width or height is zero, or the cell count overflows.
+    #[error("a map must have at least one cell in each direction, got {width}×{height}")]
+    Empty {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+    },
+    /// The cell size is not a positive finite number.
+    #[error("cell size must be > 0, got {0}")]
+    CellSize(f32),
+    /// An ASCII row has the wrong length.
+    #[error("map row {row} has {found} cells, expected {expected}")]
+    RowLength {
+        /// Row index from the top, 0-based.
+        row: usize,
+        /// Its length.
+        found: usize,
+        /// The first row's length.
+        expected: usize,
+    },
+    /// An ASCII cell is not one of the known characters.
+    #[error("map row {row}, column {column}: unknown cell '{found}' (allowed: '.' free, '#' obstacle)")]
+    Cell {
+        /// Row index from the top, 0-based.
+        row: usize,
+        /// Column, 0-based.
+        column: usize,
+        /// The character.
+        found: char,
+    },
+}
+
+impl Raster {
+    /// An all-free raster of `width × height` cells of side `cell_size`.
+    pub fn new(width: u32, height: u32, cell_size: f32) -> Result<Raster, RasterError> {
+        if width == 0 || height == 0 || (width as u64) * (height as u64) > (u32::MAX as u64) {
+            return Err(RasterError::Empty { width, height });
+        }
+        if !(cell_size.is_finite() && cell_size > 0.0) {
+            return Err(RasterError::CellSize(cell_size));
+        }
+        let cells = width as usize * height as usize;
+        Ok(Raster { width, height, cell_size_bits: cell_size.to_bits(), blocked: vec![0; cells.div_ceil(64)] })
+    }
+
+    /// A raster from ASCII rows, the first row at the top: `.` free, `#` obstacle. Other
+    /// characters that scenarios use for markers (`B` base, `M` mine, `S` start) are free here.
+    pub fn from_ascii(rows: &[impl AsRef<str>], cell_size: f32) -> Result<Raster, RasterError> {
+        let height = rows.len();
+        let width = rows.first().map_or(0, |r| r.as_ref().chars().count());
+        let mut raster = Raster::new(width as u32, height as u32, cell_size)?;
+        for (row, line) in rows.iter().enumerate() {
+            let found = line.as_ref().chars().count();
+            if found != width {
+                return Err(RasterError::RowLength { row, found, expected: width });
+            }
+            let y = (height - 1 - row) as u32;
+            for (column, ch) in line.as_ref().chars().enumerate() {
+                match ch {
+                    '#' => raster.set_blocked(column as u32, y, true),
+                    '.' | 'B' | 'M' | 'S' => {}
+                    found => return Err(RasterError::Cell { row, column, found }),
+                }
+            }
+        }
+        Ok(raster)
+    }
+
+    /// Width in cells.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in cells.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Side of one cell in world units.
+    pub fn cell_size(&self) -> f32 {
+        f32::from_bits(self.cell_size_bits)
+    }
+
+    /// The world's extent in world units.
+    pub fn world_size(&self) -> Vec2 {
+        Vec2::new(self.width as f32, self.height as f32) * self.cell_size()
+    }
+
+    /// Bytes the raster takes (its bits).
+    pub fn memory_bytes(&self) -> usize {
+        self.blocked.len() * 8
+    }
+
+    fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+
+    /// Whether cell `(x, y)` is an obstacle; cells outside the raster are.
+    pub fn is_blocked(&self, x: i64, y: i64) -> bool {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            return true;
+        }
+        let i = self.index(x as u32, y as u32);
+        self.blocked[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Marks cell `(x, y)` (inside the raster) as obstacle or free.
+    pub fn set_blocked(&mut self, x: u32, y: u32, blocked: bool) {
+        if x >= self.width || y >= self.height {
+            return;
+        }
+        let i = self.index(x, y);
+        if blocked {
+            self.blocked[i / 64] |= 1 << (i % 64);
+        } else {
+            self.blocked[i / 64] &= !(1 << (i % 64));
+        }
+    }
+
+    /// Fills the cells of the world-unit rectangle `[min, max]` with `blocked`.
+    pub fn fill_rect(&mut self, min: Vec2, max: Vec2, blocked: bool) {
+        let s = self.cell_size();
+        let (x0, y0) = ((min.x / s).floor().max(0.0) as u32, (min.y / s).floor().max(0.0) as u32);
+        let (x1, y1) = ((max.x / s).ceil().max(0.0) as u32, (max.y / s).ceil().max(0.0) as u32);
+        for y in y0..y1.min(self.height) {
+            for x in x0..x1.min(self.width) {
+                self.set_blocked(x, y, blocked);
+            }
+        }
+    }
+
+    /// The cell that holds world point `p`.
+    pub fn cell_of(&self, p: Vec2) -> (i64, i64) {
+        let s = self.cell_size();
+        ((p.x / s).floor() as i64, (p.y / s).floor() as i64)
+    }
+
+    /// The centre of cell `(x, y)` in world units.
+    pub fn cell_centre(&self, x: u32, y: u32) -> Vec2 {
+        (Vec2::new(x as f32, y as f32) + 0.5) * self.cell_size()
+    }
+
+    /// Number of obstacle cells.
+    pub fn blocked_count(&self) -> u64 {
+        self.blocked.iter().map(|w| w.count_ones() as u64).sum()
+    }
+
+    /// Number of free cells.
+    pub fn free_count(&self) -> u64 {
+        self.width as u64 * self.height as u64 - self.blocked_count()
+    }
+
+    /// Calls `f` with the vector from `centre` to the nearest point of every obstacle cell that
+    /// could lie within `reach` of it.
+    fn for_each_obstacle_near(&self, centre: Vec2, reach: f32, mut f: impl FnMut(Vec2)) {
+        let s = self.cell_size();
+        let (x0, y0) = (((centre.x - reach) / s).floor() as i64, ((centre.y - reach) / s).floor() as i64);
+        let (x1, y1) = (((centre.x + reach) / s).floor() as i64, ((centre.y + reach) / s).floor() as i64);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if self.is_blocked(x, y) {
+                    let lo = Vec2::new(x as f32, y as f32) * s;
+                    let nearest = centre.clamp(lo, lo + s);
+                    f(nearest - centre);
+                }
+            }
+        }
+    }
+
+    /// Whether a disc of `radius` at `centre` touches no obstacle cell (nor leaves the raster).
+    pub fn disc_is_free(&self, centre: Vec2, radius: f32) -> bool {
+        if !centre.is_finite() {
+            return false;
+        }
+        let r2 = radius * radius;
+        let mut free = true;
+        self.for_each_obstacle_near(centre, radius, |d| {
+            if d.length_squared() < r2 {
+                free = false;
+            }
+        });
+        free
+    }
+
+    /// The vector from `centre` to the nearest obstacle point within `reach`, if any.
+    pub fn nearest_obstacle(&self, centre: Vec2, reach: f32) -> Option<Vec2> {
+        let mut best: Option<Vec2> = None;
+        self.for_each_obstacle_near(centre, reach, |d| {
+            let better = match best {
+                None => true,
+                Some(b) => d.length_squared() < b.length_squared(),
+            };
+            if better && d.length_squared() <= reach * reach {
+                best = Some(d);
+            }
+        });
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ascii_rows_put_the_first_row_on_top() {
+        let r = Raster::from_ascii(&["#..", "..."], 2.0).unwrap();
+        assert_eq!((r.width(), r.height()), (3, 2));
+        assert!(r.is_blocked(0, 1));
+        assert!(!r.is_blocked(0, 0));
+        assert!(r.is_blocked(-1, 0) && r.is_blocked(3, 0) && r.is_blocked(0, 2));
+        assert_eq!(r.blocked_count(), 1);
+        assert_eq!(r.free_count(), 5);
+        assert_eq!(r.world_size(), Vec2::new(6.0, 4.0));
+        assert_eq!(r.cell_of(Vec2::new(2.5, 3.9)), (1, 1));
+    }
+
+    #[test]
+    fn ascii_errors_say_where() {
+        let e = Raster::from_ascii(&["..", "."], 1.0).unwrap_err();
+        assert_eq!(e, RasterError::RowLength { row: 1, found: 1, expected: 2 });
+        let e = Raster::from_ascii(&[".x"], 1.0).unwrap_err();
+        assert_eq!(e.to_string(), "map row 0, column 1: unknown cell 'x' (allowed: '.' free, '#' obstacle)");
+        assert!(Raster::new(0, 3, 1.0).is_err());
+        assert!(Raster::new(3, 3, 0.0).is_err());
+    }
+
+    #[test]
+    fn disc_against_cells_and_border() {
+        let mut r = Raster::new(10, 10, 1.0).unwrap();
+        r.set_blocked(5, 5, true);
+        // Centre 0.4 left of the obstacle cell's face at x = 5.
+        assert!(!r.disc_is_free(Vec2::new(4.6, 5.5), 0.45));
+        assert!(r.disc_is_free(Vec2::new(4.5, 5.5), 0.45));
+        assert!(!r.disc_is_free(Vec2::new(0.3, 5.0), 0.45), "the border is an obstacle");
+        let d = r.nearest_obstacle(Vec2::new(4.5, 5.5), 1.0).unwrap();
+        assert!((d - Vec2::new(0.5, 0.0)).length() < 1e-6);
+        assert_eq!(r.nearest_obstacle(Vec2::new(2.5, 2.5), 1.0), None);
+    }
+}
