@@ -143,7 +143,7 @@ mod tests {
         assert_eq!(interactive_relay(0.8), 0.4);
         // 0.5·(1 − 0.2) = 0.4
         assert!((interactive_relax(0.5, 0.2) - 0.4).abs() < 1e-6);
-        assert_eq!(interactive_update(0.5, Interaction::None, 0.2, 0.2).1, false);
+        assert!(!interactive_update(0.5, Interaction::None, 0.2, 0.2).1);
         assert_eq!(interactive_update(0.5, Interaction::Relaying(0.6), 0.2, 0.2), (0.3, true));
     }
 }

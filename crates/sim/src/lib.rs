@@ -1,1 +1,59 @@
-//! altruist-sim
+//! The simulator of the satisfaction–altruism robots: a raster world, robots as discs in
+//! continuous 2-D space that never overlap an obstacle or each other, a uniform neighbour grid, and
+//! a synchronous step (sense → decide → move → update) that reports through an [`Observer`].
+//!
+//! The model itself (Algorithm 1, eq. 1–2, `P` and `I`) lives in `altruist-model`; this crate runs
+//! it for many robots. It does no file I/O: map files are read by `altruist-maps`.
+//!
+//! ```
+//! use altruist_sim::{Scenario, Simulation};
+//!
+//! let mut scenario = Scenario::builtin("extractor").unwrap();
+//! scenario.robots.count = 10;
+//! let mut sim = Simulation::new(&scenario).unwrap();
+//! sim.run(50, &mut ());
+//! assert_eq!(sim.step_count(), 50);
+//! assert_eq!(sim.metrics().overlaps, 0);
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod frame;
+pub mod grid;
+pub mod raster;
+pub mod scenario;
+mod sim;
+pub mod world;
+
+pub use frame::{
+    ACTIVITY_KINDS, ACTIVITY_NAMES, Frame, Metrics, MetricsLog, MineFrame, Observer, Recorder, RobotFrame,
+    activity_index,
+};
+pub use grid::NeighbourGrid;
+pub use raster::{Raster, RasterError};
+pub use scenario::{
+    BaseSignal, BaseSpec, MapSpec, MineSpec, RobotParams, Scenario, StartSpec, StepParams, WallReaction, WorldSpec,
+};
+pub use sim::{RobotState, RobotsView, Simulation};
+pub use world::{Base, Mine, World, builtin_raster};
+
+pub use altruist_model as model;
+
+/// Why a simulation could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Param(#[from] altruist_model::ParamError),
+    /// The map is not valid.
+    #[error(transparent)]
+    Raster(RasterError),
+    /// The base, a mine or the robots cannot be placed.
+    #[error("{0}")]
+    Placement(String),
+    /// The scenario names a map file; load it with `altruist-maps` and use `Simulation::with_raster`.
+    #[error("the scenario's map is a file: load it first")]
+    MapNotLoaded,
+}

@@ -1,0 +1,834 @@
+//! The synchronous step: every robot senses the state of step `t` and decides (in parallel, on
+//! read-only state), the moves are resolved in rounds, then every robot updates `P`, `I`, energy
+//! and load. Signals are double-buffered: robots sense the published `broadcast` of step `t`
+//! while their new signals are written apart and published at the end of the step, so the order
+//! in which robots are processed cannot matter.
+
+use altruist_model::{
+    Activity, Candidate, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, Features, Followed,
+    MineSighting, ModelParams, Outcome, PerceivedSignal, SelectionState, Signal, SignalSummary, TaskSet,
+    extractor::{explore_heading, extractor_interaction, random_heading},
+    interactive_update, motion, personal_rule_of, personal_update, select,
+};
+use glam::Vec2;
+use rand::RngExt;
+use rand::SeedableRng;
+use rand_pcg::Pcg32;
+use rayon::prelude::*;
+
+use crate::SimError;
+use crate::frame::{Frame, Metrics, MineFrame, Observer, RobotFrame, activity_index};
+use crate::grid::NeighbourGrid;
+use crate::raster::Raster;
+use crate::scenario::{RobotParams, Scenario, StepParams, WallReaction};
+use crate::world::{World, builtin_raster};
+
+const NO_MINE: u32 = u32::MAX;
+
+/// What a robot broadcasts, as its neighbours sense it (the front buffer).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Broadcast {
+    signal: Signal,
+    emitting: bool,
+}
+
+/// One robot's own state (besides its position).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotState {
+    /// Displacement in the last step (`V_motion`).
+    pub velocity: Vec2,
+    /// Explore heading (unit).
+    pub heading: Vec2,
+    /// `P`.
+    pub personal: f32,
+    /// `I`, `ΔI`, `S` as computed at the end of the last step.
+    pub signal: Signal,
+    /// Energy `E`.
+    pub energy: f32,
+    /// Load `V`.
+    pub load: f32,
+    /// The signal followed while altruistic.
+    pub followed: Option<Followed>,
+    /// `task_c`.
+    pub activity: Activity,
+    /// Sliding side memory (line 8).
+    pub side: i8,
+    /// Whether `I` is emitted.
+    pub emitting: bool,
+    /// The last step was cut short by a wall.
+    pub wall_cut: bool,
+    /// The last altruistic move was blocked (ends the altruistic task, see MODEL.md).
+    pub altruism_blocked: bool,
+    /// The mine it is at (`u32::MAX` for none).
+    pub mine: u32,
+}
+
+/// A robot's decision for this step (scratch, reused every step).
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    origin: Vec2,
+    target: Vec2,
+    goal: Vec2,
+    heading: Vec2,
+    activity: Activity,
+    followed: Option<Followed>,
+    rising_call: Option<f32>,
+    side: i8,
+    wants_move: bool,
+    wall_cut: bool,
+    in_empty_mine: bool,
+    load_mine: u32,
+    overlaps: u32,
+    extracted: f32,
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Plan {
+            origin: Vec2::ZERO,
+            target: Vec2::ZERO,
+            goal: Vec2::ZERO,
+            heading: Vec2::X,
+            activity: Activity::Idle,
+            followed: None,
+            rising_call: None,
+            side: 0,
+            wants_move: false,
+            wall_cut: false,
+            in_empty_mine: false,
+            load_mine: NO_MINE,
+            overlaps: 0,
+            extracted: 0.0,
+        }
+    }
+}
+
+/// Per-robot flags of the move resolution.
+#[derive(Clone, Copy, Debug, Default)]
+struct MoveFlags {
+    pending: bool,
+    candidate: bool,
+    accepted: bool,
+    blocked_by_robot: bool,
+}
+
+/// A running simulation of one scenario.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    scenario: Scenario,
+    world: World,
+    tasks: ExtractorTasks,
+    positions: Vec<Vec2>,
+    states: Vec<RobotState>,
+    broadcast: Vec<Broadcast>,
+    grid: NeighbourGrid,
+    plans: Vec<Plan>,
+    moves: Vec<MoveFlags>,
+    accepted: Vec<bool>,
+    loaders: Vec<u32>,
+    step: u64,
+    metrics: Metrics,
+    parallel: bool,
+}
+
+/// Read-only access to the robots.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotsView<'a> {
+    /// Centres.
+    pub positions: &'a [Vec2],
+    /// Everything else.
+    pub states: &'a [RobotState],
+}
+
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of robot `robot` at step `step` of a run seeded `seed`: a counter-based stream,
+/// so that no generator state is stored per robot and any thread may draw for any robot.
+fn robot_rng(seed: u64, step: u64, robot: u32) -> Pcg32 {
+    Pcg32::new(mix(seed ^ mix(step ^ mix(robot as u64))), (robot as u64) << 1 | 1)
+}
+
+/// The priority of robot `robot` in the move conflicts of step `step`: a seeded hash, fair
+/// across robots and steps, identical whatever the threads.
+fn priority(seed: u64, step: u64, robot: u32) -> u64 {
+    mix(mix(seed.wrapping_add(0xA5A5_5A5A)) ^ mix(step) ^ (robot as u64).wrapping_mul(0x2545_F491_4F6C_DD1D))
+}
+
+impl Simulation {
+    /// A simulation of `scenario`, whose map must be built in (extractor, corridor, ASCII).
+    pub fn new(scenario: &Scenario) -> Result<Simulation, SimError> {
+        match builtin_raster(&scenario.world.map)? {
+            Some(raster) => Simulation::with_raster(scenario, raster),
+            None => Err(SimError::MapNotLoaded),
+        }
+    }
+
+    /// A simulation of `scenario` on `raster` (a loaded map file).
+    pub fn with_raster(scenario: &Scenario, raster: Raster) -> Result<Simulation, SimError> {
+        scenario.validate().map_err(SimError::Param)?;
+        let world = World::new(scenario, raster)?;
+        let r = &scenario.robots;
+        let n = r.count as usize;
+        let positions = place_robots(scenario, &world)?;
+        let mut rng = Pcg32::seed_from_u64(mix(scenario.seed ^ 0x0053_5441_5254));
+        let states: Vec<RobotState> = (0..n)
+            .map(|_| RobotState {
+                velocity: Vec2::ZERO,
+                heading: random_heading(&mut rng),
+                personal: 0.0,
+                signal: Signal::default(),
+                energy: r.energy_max,
+                load: 0.0,
+                followed: None,
+                activity: Activity::Task(ExtractorTask::Explore.id()),
+                side: 0,
+                emitting: false,
+                wall_cut: false,
+                altruism_blocked: false,
+                mine: NO_MINE,
+            })
+            .collect();
+        let grid_cell = r.signal_range.max(2.0 * r.radius + r.speed);
+        let grid = NeighbourGrid::new(world.raster.world_size(), grid_cell);
+        let mut sim = Simulation {
+            tasks: ExtractorTasks { params: scenario.extractor },
+            positions,
+            broadcast: vec![Broadcast::default(); n],
+            states,
+            grid,
+            plans: vec![Plan::default(); n],
+            moves: vec![MoveFlags::default(); n],
+            accepted: vec![false; n],
+            loaders: vec![0; world.mines.len()],
+            step: 0,
+            metrics: Metrics::default(),
+            parallel: n >= 4096,
+            scenario: scenario.clone(),
+            world,
+        };
+        sim.update_metrics(0);
+        Ok(sim)
+    }
+
+    /// Runs the sense and move phases on rayon's pool (`true`) or on this thread. The results are
+    /// the same to the bit. (default: parallel from 4,096 robots)
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
+    }
+
+    /// The scenario being run (with any live changes).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The world: map, base, mines.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The robots.
+    pub fn robots(&self) -> RobotsView<'_> {
+        RobotsView { positions: &self.positions, states: &self.states }
+    }
+
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Totals at the end of the last step.
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// Changes the model's parameters from the next step on.
+    pub fn set_model_params(&mut self, model: ModelParams) -> Result<(), SimError> {
+        model.validate().map_err(SimError::Param)?;
+        self.scenario.model = model;
+        Ok(())
+    }
+
+    /// Changes the features from the next step on.
+    pub fn set_features(&mut self, features: Features) {
+        self.scenario.features = features;
+    }
+
+    /// The state at the end of the last step.
+    pub fn frame(&self) -> Frame {
+        Frame {
+            step: self.step,
+            robots: self
+                .positions
+                .iter()
+                .zip(&self.states)
+                .enumerate()
+                .map(|(i, (&position, s))| RobotFrame {
+                    robot_id: i as u32,
+                    position,
+                    velocity: s.velocity,
+                    activity: s.activity,
+                    personal: s.personal,
+                    signal: s.signal,
+                    emitting: s.emitting,
+                    energy: s.energy,
+                    load: s.load,
+                })
+                .collect(),
+            mines: self
+                .world
+                .mines
+                .iter()
+                .map(|m| MineFrame {
+                    position: m.position,
+                    radius: m.radius,
+                    volume: m.volume,
+                    initial_volume: m.initial_volume,
+                })
+                .collect(),
+            base_position: self.world.base.position,
+            base_radius: self.world.base.radius,
+            robot_radius: self.scenario.robots.radius,
+            signal_range: self.scenario.robots.signal_range,
+            metrics: self.metrics,
+        }
+    }
+
+    /// Runs `steps` steps, reporting each to `observer`.
+    pub fn run(&mut self, steps: u64, observer: &mut impl Observer) {
+        for _ in 0..steps {
+            self.step(observer);
+        }
+    }
+
+    /// Counts the overlaps of the current state (robot pairs closer than a diameter, robots on an
+    /// obstacle). The step counts them for the state it starts from; call this after the last step.
+    pub fn overlaps_now(&mut self) -> u64 {
+        self.grid.rebuild(&self.positions);
+        let r = self.scenario.robots.radius;
+        let contact2 = (2.0 * r) * (2.0 * r);
+        let mut count = 0u64;
+        for (i, &p) in self.positions.iter().enumerate() {
+            self.grid.for_each_within(p, 2.0 * r, |j, _, d2| {
+                if j as usize > i && d2 < contact2 {
+                    count += 1;
+                }
+            });
+            if !self.world.raster.disc_is_free(p, r) {
+                count += 1;
+            }
+        }
+        count
+    }
+
+    /// Bytes held per robot by the robots' state and the neighbour grid (the map apart).
+    pub fn bytes_per_robot(&self) -> usize {
+        std::mem::size_of::<Vec2>()
+            + std::mem::size_of::<RobotState>()
+            + std::mem::size_of::<Broadcast>()
+            + std::mem::size_of::<Plan>()
+            + std::mem::size_of::<MoveFlags>()
+            + std::mem::size_of::<bool>()
+            + NeighbourGrid::bytes_per_robot()
+    }
+
+    /// One synchronous step: sense and decide, move, update.
+    pub fn step(&mut self, observer: &mut impl Observer) {
+        self.grid.rebuild(&self.positions);
+        self.plan_all();
+        self.resolve_moves();
+        self.exchange_material();
+        self.update_all();
+        self.step += 1;
+        let overlaps: u64 = self.plans.iter().map(|p| p.overlaps as u64).sum();
+        self.update_metrics(overlaps);
+        observer.on_step(self);
+    }
+
+    fn plan_all(&mut self) {
+        let ctx = PlanContext {
+            scenario: &self.scenario,
+            world: &self.world,
+            tasks: &self.tasks,
+            positions: &self.positions,
+            states: &self.states,
+            broadcast: &self.broadcast,
+            grid: &self.grid,
+            step: self.step,
+        };
+        let f = |(i, plan): (usize, &mut Plan)| *plan = ctx.plan(i as u32);
+        if self.parallel {
+            self.plans.par_iter_mut().with_min_len(512).enumerate().for_each(f);
+        } else {
+            self.plans.iter_mut().enumerate().for_each(f);
+        }
+    }
+
+    fn resolve_moves(&mut self) {
+        let r = &self.scenario.robots;
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let reach = 2.0 * r.radius + r.speed + 1e-3;
+        let (seed, step) = (self.scenario.seed, self.step);
+        for (m, plan) in self.moves.iter_mut().zip(&self.plans) {
+            *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
+        }
+        for _ in 0..self.scenario.step.move_rounds {
+            // Phase A: a pending robot is a candidate if its target is clear of every robot where it
+            // stands now.
+            {
+                let (positions, plans, grid) = (&self.positions, &self.plans, &self.grid);
+                let phase_a = |(i, m): (usize, &mut MoveFlags)| {
+                    if !m.pending {
+                        m.candidate = false;
+                        return;
+                    }
+                    let t = plans[i].target;
+                    let mut clear = true;
+                    grid.for_each_within(t, reach, |j, _, _| {
+                        if j as usize != i && positions[j as usize].distance_squared(t) < contact2 {
+                            clear = false;
+                        }
+                    });
+                    m.candidate = clear;
+                    if !clear {
+                        m.blocked_by_robot = true;
+                    }
+                };
+                if self.parallel {
+                    self.moves.par_iter_mut().with_min_len(512).enumerate().for_each(phase_a);
+                } else {
+                    self.moves.iter_mut().enumerate().for_each(phase_a);
+                }
+            }
+            // Phase B: among candidates whose targets overlap, the higher priority goes.
+            {
+                let (moves, plans, grid) = (&self.moves, &self.plans, &self.grid);
+                let phase_b = |(i, acc): (usize, &mut bool)| {
+                    *acc = false;
+                    if !moves[i].candidate {
+                        return;
+                    }
+                    let t = plans[i].target;
+                    let mine = priority(seed, step, i as u32);
+                    let mut wins = true;
+                    grid.for_each_within(t, reach + r.speed, |j, _, _| {
+                        let j = j as usize;
+                        if j != i
+                            && moves[j].candidate
+                            && plans[j].target.distance_squared(t) < contact2
+                            && (priority(seed, step, j as u32), j) > (mine, i)
+                        {
+                            wins = false;
+                        }
+                    });
+                    *acc = wins;
+                };
+                if self.parallel {
+                    self.accepted.par_iter_mut().with_min_len(512).enumerate().for_each(phase_b);
+                } else {
+                    self.accepted.iter_mut().enumerate().for_each(phase_b);
+                }
+            }
+            let mut any_pending = false;
+            for (i, (m, &acc)) in self.moves.iter_mut().zip(&self.accepted).enumerate() {
+                if acc {
+                    self.positions[i] = self.plans[i].target;
+                    m.pending = false;
+                    m.accepted = true;
+                } else if m.candidate {
+                    m.blocked_by_robot = true;
+                }
+                any_pending |= m.pending;
+            }
+            if !any_pending {
+                break;
+            }
+        }
+    }
+
+    /// Extraction at the mines (shared by the loaders when saturated), unloading, energy.
+    fn exchange_material(&mut self) {
+        let r = self.scenario.robots;
+        self.loaders.iter_mut().for_each(|c| *c = 0);
+        for plan in &self.plans {
+            if plan.load_mine != NO_MINE {
+                self.loaders[plan.load_mine as usize] += 1;
+            }
+        }
+        for (plan, s) in self.plans.iter_mut().zip(self.states.iter_mut()) {
+            plan.extracted = 0.0;
+            if plan.load_mine != NO_MINE {
+                let mine = &mut self.world.mines[plan.load_mine as usize];
+                let n = self.loaders[plan.load_mine as usize].max(1) as f32;
+                let share = (mine.max_rate / n).min(r.extraction_rate);
+                let e = share.min(mine.volume).min(r.load_max - s.load).max(0.0);
+                mine.volume = (mine.volume - e).max(0.0);
+                s.load += e;
+                plan.extracted = e;
+                self.metrics.extracted += e as f64;
+            }
+            if plan.activity == Activity::Task(ExtractorTask::Unload.id()) {
+                let u = s.load.min(r.unload_rate);
+                s.load -= u;
+                self.metrics.delivered += u as f64;
+            }
+        }
+    }
+
+    fn update_all(&mut self) {
+        let ctx = UpdateContext {
+            robots: &self.scenario.robots,
+            model: &self.scenario.model,
+            features: &self.scenario.features,
+            step_params: &self.scenario.step,
+            tasks: &self.tasks,
+            world: &self.world,
+            positions: &self.positions,
+            plans: &self.plans,
+            moves: &self.moves,
+        };
+        let f = |(i, (s, b)): (usize, (&mut RobotState, &mut Broadcast))| ctx.update(i, s, b);
+        if self.parallel {
+            self.states.par_iter_mut().zip(self.broadcast.par_iter_mut()).with_min_len(512).enumerate().for_each(f);
+        } else {
+            self.states.iter_mut().zip(self.broadcast.iter_mut()).enumerate().for_each(f);
+        }
+    }
+
+    fn update_metrics(&mut self, new_overlaps: u64) {
+        let m = &mut self.metrics;
+        m.step = self.step;
+        m.overlaps += new_overlaps;
+        m.activities = [0; crate::frame::ACTIVITY_KINDS];
+        let (mut p, mut i, mut carried) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut emitting, mut at_mines, mut exhausted) = (0u32, 0u32, 0u32);
+        for s in &self.states {
+            p += s.personal as f64;
+            i += s.signal.intensity as f64;
+            carried += s.load as f64;
+            emitting += s.emitting as u32;
+            at_mines += (s.mine != NO_MINE) as u32;
+            exhausted += (s.energy <= 0.0) as u32;
+            m.activities[activity_index(s.activity)] += 1;
+        }
+        let n = self.states.len().max(1) as f64;
+        m.mean_personal = p / n;
+        m.mean_interactive = i / n;
+        m.carried = carried;
+        m.emitting = emitting;
+        m.at_mines = at_mines;
+        m.exhausted = exhausted;
+        m.mine_volume_left = self.world.mine_volume_left();
+        if at_mines > 0 && m.first_arrival.is_none() && self.step > 0 {
+            m.first_arrival = Some(self.step);
+        }
+    }
+}
+
+struct PlanContext<'a> {
+    scenario: &'a Scenario,
+    world: &'a World,
+    tasks: &'a ExtractorTasks,
+    positions: &'a [Vec2],
+    states: &'a [RobotState],
+    broadcast: &'a [Broadcast],
+    grid: &'a NeighbourGrid,
+    step: u64,
+}
+
+impl PlanContext<'_> {
+    /// Sense and decide (Algorithm 1) for robot `i`, on the state of step `t`.
+    fn plan(&self, i: u32) -> Plan {
+        let sc = self.scenario;
+        let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
+        let p = self.positions[i as usize];
+        let s = &self.states[i as usize];
+        let mut rng = robot_rng(sc.seed, self.step, i);
+
+        // Sense the signals (and check the invariant: no robot closer than a diameter).
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let followed_source = s.followed.map(|f| f.source);
+        let mut summary = SignalSummary::default();
+        let mut overlaps = 0u32;
+        let sense_signals = features.signals;
+        let broadcast = self.broadcast;
+        self.grid.for_each_within(p, r.signal_range, |j, q, d2| {
+            if j == i {
+                return;
+            }
+            if j > i && d2 < contact2 {
+                overlaps += 1;
+            }
+            let b = broadcast[j as usize];
+            if sense_signals && b.emitting {
+                summary.add(
+                    PerceivedSignal { source: j, offset: q - p, signal: b.signal },
+                    followed_source,
+                    model.k_altruism,
+                    model.min_signal_distance,
+                );
+            }
+        });
+        if !self.world.raster.disc_is_free(p, r.radius) {
+            overlaps += 1;
+        }
+
+        // Sense the mines and the base.
+        let mut sighting: Option<(f32, Vec2)> = None;
+        let mut at_mine = NO_MINE;
+        let mut in_empty_mine = false;
+        for &k in self.world.mines_near(p) {
+            let m = &self.world.mines[k as usize];
+            let offset = m.position - p;
+            let d = offset.length();
+            if d <= m.radius {
+                if m.volume > 0.0 {
+                    at_mine = k;
+                } else {
+                    in_empty_mine = true;
+                }
+            }
+            if m.volume > 0.0 && d <= r.perception_range + m.radius && sighting.is_none_or(|(best, _)| d < best) {
+                sighting = Some((d, offset));
+            }
+        }
+        let (to_base, base_distance) = self.world.base_signal_at(p);
+        let at_base = p.distance(self.world.base.position) <= self.world.base.radius;
+        let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
+
+        // The explore heading: a correlated random walk, with the wall reaction after a cut step.
+        let exploring = s.activity == Activity::Task(ExtractorTask::Explore.id());
+        let heading = if exploring && s.wall_cut {
+            match r.wall_reaction {
+                WallReaction::NewHeading => random_heading(&mut rng),
+                WallReaction::Reflect => match self.world.raster.nearest_obstacle(p, r.radius + r.speed) {
+                    Some(to_wall) if to_wall.length_squared() > 0.0 => {
+                        let n = to_wall.normalize();
+                        let reflected = s.heading - 2.0 * s.heading.dot(n) * n;
+                        explore_heading(reflected, sc.extractor.explore_turn, &mut rng)
+                    }
+                    _ => random_heading(&mut rng),
+                },
+                WallReaction::Keep => explore_heading(s.heading, sc.extractor.explore_turn, &mut rng),
+            }
+        } else {
+            explore_heading(s.heading, sc.extractor.explore_turn, &mut rng)
+        };
+
+        let perception = ExtractorPerception {
+            current: s.activity,
+            energy: s.energy,
+            energy_max: r.energy_max,
+            energy_to_base,
+            load: s.load,
+            load_max: r.load_max,
+            at_base,
+            to_base,
+            at_mine: at_mine != NO_MINE,
+            mine: sighting.map(|(d, offset)| MineSighting {
+                offset,
+                closeness: (1.0 - d / (r.perception_range + 1e-6)).clamp(0.0, 1.0),
+            }),
+            heading,
+        };
+        let mut candidates =
+            [Candidate { task: 0, survival: false, motion: false, triggered: false, intensity: 0.0, goal: Vec2::ZERO };
+                7];
+        self.tasks.evaluate(&perception, &mut candidates);
+        let state = SelectionState {
+            current: s.activity,
+            followed: s.followed,
+            personal: s.personal,
+            altruism_blocked: s.altruism_blocked,
+        };
+        let decision = select(&state, &candidates, &summary, model, features.signals && features.altruism_goal);
+
+        let mut plan = Plan {
+            origin: p,
+            target: p,
+            goal: decision.goal,
+            heading,
+            activity: decision.activity,
+            followed: decision.followed,
+            rising_call: decision.call.filter(|c| c.signal.is_attractive()).map(|c| c.signal.intensity),
+            side: s.side,
+            wants_move: false,
+            wall_cut: false,
+            in_empty_mine,
+            load_mine: if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
+                at_mine
+            } else {
+                NO_MINE
+            },
+            overlaps,
+            extracted: 0.0,
+        };
+        if decision.motion && s.energy > 0.0 {
+            let reach = model.obstacle_safety_distance.max(r.radius + r.speed);
+            let to_obstacle = self.world.raster.nearest_obstacle(p, reach);
+            let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
+            plan.side = m.side;
+            let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
+            if displacement.length_squared() > 0.0 {
+                // Stop at a wall, without sliding: sliding is the model's V_obs, not the physics'.
+                let mut target = p;
+                for scale in [1.0, 0.5, 0.25] {
+                    let t = p + displacement * scale;
+                    if self.world.raster.disc_is_free(t, r.radius) {
+                        target = t;
+                        break;
+                    }
+                    plan.wall_cut = true;
+                }
+                plan.target = target;
+                plan.wants_move = target != p;
+            }
+        }
+        // Draw once more so that the stream's position does not depend on the branch taken above.
+        let _: u32 = rng.random();
+        plan
+    }
+}
+
+struct UpdateContext<'a> {
+    robots: &'a RobotParams,
+    model: &'a ModelParams,
+    features: &'a Features,
+    step_params: &'a StepParams,
+    tasks: &'a ExtractorTasks,
+    world: &'a World,
+    positions: &'a [Vec2],
+    plans: &'a [Plan],
+    moves: &'a [MoveFlags],
+}
+
+impl UpdateContext<'_> {
+    /// `P`, `I`, energy and the robot's memory after the move (§4.1).
+    fn update(&self, i: usize, s: &mut RobotState, published: &mut Broadcast) {
+        let (r, plan, mv) = (self.robots, &self.plans[i], &self.moves[i]);
+        let p = self.positions[i];
+        let displacement = p - plan.origin;
+        let moved = displacement.length() > self.step_params.still_fraction * r.speed;
+
+        // Energy: a running cost and a cost per distance; recharge at the base.
+        s.energy -= r.energy_per_step + r.energy_per_distance * displacement.length();
+        if plan.activity == Activity::Task(ExtractorTask::Recharge.id()) {
+            s.energy += r.recharge_rate;
+        }
+        s.energy = s.energy.clamp(0.0, r.energy_max);
+
+        // Personal satisfaction.
+        let outcome = Outcome {
+            moved,
+            motion: displacement,
+            goal: plan.goal,
+            extracted: plan.extracted,
+            rate: r.extraction_rate,
+        };
+        let rule = personal_rule_of(self.tasks.tasks(), plan.activity);
+        s.personal = personal_update(rule, s.personal, &outcome, self.model.k_personal);
+
+        // Interactive satisfaction.
+        let loading = plan.load_mine != NO_MINE;
+        let room_before = r.load_max - (s.load - plan.extracted);
+        let wanted = r.extraction_rate.min(room_before);
+        let served = loading && plan.extracted >= wanted * (1.0 - 1e-3);
+        let events = ExtractorEvents {
+            loading_served: served,
+            mine_trouble: (loading && !served) || plan.in_empty_mine,
+            hindered: plan.wants_move && !mv.accepted && mv.blocked_by_robot,
+            rising_call: plan.rising_call,
+        };
+        let (intensity, emitting) = interactive_update(
+            s.signal.intensity,
+            extractor_interaction(&events),
+            self.model.k_interactive,
+            self.model.k_interactive_relax,
+        );
+        s.signal = s.signal.advance(intensity);
+        s.emitting = emitting && self.features.signals;
+
+        s.velocity = displacement;
+        s.heading = plan.heading;
+        s.activity = plan.activity;
+        s.followed = plan.followed;
+        s.side = plan.side;
+        s.wall_cut = plan.wall_cut;
+        s.altruism_blocked = plan.activity == Activity::Altruism && !moved;
+        s.mine = self
+            .world
+            .mines_near(p)
+            .iter()
+            .copied()
+            .find(|&k| {
+                let m = &self.world.mines[k as usize];
+                m.volume > 0.0 && p.distance(m.position) <= m.radius
+            })
+            .unwrap_or(NO_MINE);
+        // Publish: the back buffer becomes what neighbours sense next step.
+        *published = Broadcast { signal: s.signal, emitting: s.emitting };
+    }
+}
+
+/// Random, non-overlapping start positions on free space inside the start disc.
+fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimError> {
+    let r = &scenario.robots;
+    let n = r.count as usize;
+    let start = &scenario.world.start;
+    let centre = Vec2::from(start.position);
+    let size = world.raster.world_size();
+    let lo = (centre - start.radius).max(Vec2::splat(r.radius));
+    let hi = (centre + start.radius).min(size - r.radius);
+    if !(lo.x < hi.x && lo.y < hi.y) {
+        return Err(SimError::Placement(format!(
+            "world.start (centre [{}, {}], radius {}) does not overlap the map",
+            centre.x, centre.y, start.radius
+        )));
+    }
+    let mut rng = Pcg32::seed_from_u64(mix(scenario.seed ^ 0x0050_4C41_4345));
+    let mut grid = NeighbourGrid::new(size, (4.0 * r.radius).max(1.0));
+    let mut placed: Vec<Vec2> = Vec::with_capacity(n);
+    let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+    let budget = 200 * n as u64 + 10_000;
+    let mut tries = 0u64;
+    let mut since_rebuild = 0usize;
+    let mut recent: Vec<Vec2> = Vec::new();
+    while placed.len() < n {
+        tries += 1;
+        if tries > budget {
+            return Err(SimError::Placement(format!(
+                "the start area has room for only {} of {} robots (world.start radius {})",
+                placed.len(),
+                n,
+                start.radius
+            )));
+        }
+        let q = Vec2::new(rng.random_range(lo.x..=hi.x), rng.random_range(lo.y..=hi.y));
+        if q.distance(centre) > start.radius || !world.raster.disc_is_free(q, r.radius) {
+            continue;
+        }
+        let mut clear = recent.iter().all(|o| o.distance_squared(q) >= contact2);
+        if clear {
+            grid.for_each_within(q, 2.0 * r.radius, |_, o, d2| {
+                if d2 < contact2 && o.distance_squared(q) < contact2 {
+                    clear = false;
+                }
+            });
+        }
+        if clear {
+            placed.push(q);
+            recent.push(q);
+            since_rebuild += 1;
+            if since_rebuild >= 256 {
+                grid.rebuild(&placed);
+                recent.clear();
+                since_rebuild = 0;
+            }
+        }
+    }
+    Ok(placed)
+}
