@@ -1,1 +1,72 @@
-//! altruist-maps
+//! Parsers for robot map files, all producing one occupancy grid type, [`GridMap`].
+//!
+//! | format | pure parser | file loader |
+//! |---|---|---|
+//! | ROS map_server (YAML + PGM/PNG) | [`parse_ros_yaml`], [`ros_grid_from_image`], [`parse_ros`] | [`load_ros`] |
+//! | MovingAI benchmark `.map` | [`parse_movingai`] | [`load_movingai`] |
+//! | plain PNG/PGM image (dark = obstacle) | [`parse_image_map`] | [`load_image_map`] |
+//! | inline ASCII art (scenario files) | [`parse_ascii`] | — |
+//! | PGM greymap on its own | [`parse_pgm`] | — |
+//!
+//! [`load_map`] picks the loader from the file extension. Grids are stored in image order (row 0
+//! at the top); [`GridMap::origin`] places the lower-left corner in the world. [`GridMap::stats`]
+//! counts cells and 4-connected free regions.
+//!
+//! Every parser is total: malformed input of any kind gives a [`MapError`] (file, line and column
+//! where they apply, and a typed [`MapErrorKind`]), never a panic, and declared sizes above
+//! [`MAX_CELLS`] are refused before anything is allocated. The parsers are fuzzed (see
+//! `FUZZING.md`) and property-tested.
+//!
+//! ROS YAML is read by a small hand-written parser of the flat subset map files use (see the
+//! `yaml` module notes) rather than a YAML crate: `serde_yaml` is deprecated, its forks are young
+//! or wrap the C libyaml port, and the few keys needed fit in a parser that can be fuzzed whole,
+//! reports exact lines and columns, and adds no dependency.
+//!
+//! ```
+//! use altruist_maps::{CellKind, parse_movingai};
+//!
+//! let text = "type octile\nheight 2\nwidth 3\nmap\n.@.\n..T\n";
+//! let map = parse_movingai(text)?;
+//! assert_eq!((map.width, map.height), (3, 2));
+//! assert_eq!(map.get(1, 0), CellKind::Occupied);
+//! let stats = map.stats();
+//! assert_eq!((stats.free, stats.occupied), (4, 2));
+//! assert_eq!((stats.largest_free_region, stats.regions), (3, 2)); // (2, 0) is cut off
+//!
+//! let err = parse_movingai("type octile\nheight 1\nwidth 3\nmap\n.?.\n").unwrap_err();
+//! assert_eq!(err.to_string(), "line 5, column 2: unknown map character '?': expected `.`, `G`, `S` (passable) or `@`, `O`, `T`, `W` (blocked)");
+//! # Ok::<(), altruist_maps::MapError>(())
+//! ```
+
+mod ascii;
+mod error;
+mod grid;
+mod image_map;
+mod load;
+mod movingai;
+mod pgm;
+mod raster;
+mod ros;
+mod yaml;
+
+pub use ascii::{AsciiMap, parse_ascii};
+pub use error::{MapError, MapErrorKind, Position};
+pub use grid::{CellKind, GridMap, MapFormat, MapStats};
+pub use image_map::{ImageOptions, load_image_map, parse_image_map};
+pub use load::{LoadOptions, load_map};
+pub use movingai::{load_movingai, parse_movingai};
+pub use pgm::{PgmImage, parse_pgm};
+pub use ros::{RosMapMeta, RosMode, load_ros, parse_ros, parse_ros_yaml, ros_grid_from_image};
+
+/// Largest map accepted, in cells (2^28, a 16384 x 16384 grid): bigger declared sizes are errors.
+pub const MAX_CELLS: u64 = 1 << 28;
+
+/// The cell count of a `width` x `height` map, or an error if it is empty or above [`MAX_CELLS`].
+pub(crate) fn check_dimensions(width: u64, height: u64) -> Result<usize, MapError> {
+    if width == 0 || height == 0 {
+        return Err(MapError::new(MapErrorKind::Empty { width, height }));
+    }
+    let too_large = || MapError::new(MapErrorKind::TooLarge { width, height, limit: MAX_CELLS });
+    let cells = width.checked_mul(height).filter(|&cells| cells <= MAX_CELLS).ok_or_else(too_large)?;
+    usize::try_from(cells).map_err(|_| too_large())
+}
