@@ -3,7 +3,8 @@
 //!
 //! Relative accuracy is better than 1e-12 over the ranges the experiments use (tested against values
 //! computed with 50-digit arithmetic). Degrees of freedom may be any positive real, including
-//! `f64::INFINITY` (the normal limit).
+//! `f64::INFINITY` (the normal limit); below about 0.1 df, quantiles of extreme tails beyond
+//! `1e150` are out of reach of `f64` arithmetic here and come out too small.
 
 use super::StatsError;
 
@@ -303,7 +304,7 @@ fn t_sf_nonneg(u: f64, df: f64) -> f64 {
     // x = df/(df+u²) and y = u²/(df+u²), each from a ratio ≤ 1 so neither overflows.
     let u2 = u * u;
     let (x, y) = if u2 > df {
-        let r = df / u2;
+        let r = df / u / u;
         (r / (1.0 + r), 1.0 / (1.0 + r))
     } else {
         let r = u2 / df;
