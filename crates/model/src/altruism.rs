@@ -45,6 +45,8 @@ pub struct PerceivedSignal {
 pub struct SignalSummary {
     /// Line 5: the signal with the largest `|I|`.
     pub strongest: Option<PerceivedSignal>,
+    /// Line 5 for a robot that is itself calling: the repulsive signal with the largest `|I|`.
+    pub strongest_repulsive: Option<PerceivedSignal>,
     /// Line 4: the signal of the robot currently followed, if it is still perceived.
     pub followed: Option<PerceivedSignal>,
     /// Line 7: `V_alt = Σ_R ϑ`, eq. 2 over the repulsive signals (`S(ΔI) < 0`) only.
@@ -58,21 +60,28 @@ impl SignalSummary {
     /// follows (line 4), if any.
     pub fn add(&mut self, s: PerceivedSignal, followed_source: Option<u32>, k: f32, min_distance: f32) {
         self.count += 1;
-        let stronger = match self.strongest {
-            None => true,
-            Some(best) => {
-                let (a, b) = (s.signal.intensity.abs(), best.signal.intensity.abs());
-                a > b || (a == b && s.source < best.source)
-            }
-        };
-        if stronger {
+        if stronger(&s, self.strongest.as_ref()) {
             self.strongest = Some(s);
+        }
+        if s.signal.is_repulsive() && stronger(&s, self.strongest_repulsive.as_ref()) {
+            self.strongest_repulsive = Some(s);
         }
         if followed_source == Some(s.source) {
             self.followed = Some(s);
         }
         if s.signal.is_repulsive() {
             self.repulsion += altruism_vector(k, s.signal.sign, s.signal.intensity, s.offset, min_distance);
+        }
+    }
+}
+
+/// Whether `s` beats `best` for line 5: larger `|I|`, ties to the lower source.
+fn stronger(s: &PerceivedSignal, best: Option<&PerceivedSignal>) -> bool {
+    match best {
+        None => true,
+        Some(best) => {
+            let (a, b) = (s.signal.intensity.abs(), best.signal.intensity.abs());
+            a > b || (a == b && s.source < best.source)
         }
     }
 }
@@ -124,6 +133,7 @@ mod tests {
         s.add(repel, Some(3), 1.0, 0.5);
         assert_eq!(s.count, 2);
         assert_eq!(s.strongest.map(|x| x.source), Some(7));
+        assert_eq!(s.strongest_repulsive.map(|x| x.source), Some(3));
         assert_eq!(s.followed.map(|x| x.source), Some(3));
         // Only the repulsive one: −1·0.5/1·(0,1) = (0, −0.5).
         assert!((s.repulsion - Vec2::new(0.0, -0.5)).length() < 1e-6);

@@ -84,7 +84,7 @@ pub struct ExtractorParams {
     /// At the base, recharge starts below this fraction of `E_max` (and, once started, goes on to
     /// `E_max`). (default: 0.9)
     pub recharge_below: f32,
-    /// Standard deviation of the explore heading's turn per step, in radians. (default: 0.35)
+    /// Standard deviation of the explore heading's turn per step, in radians. (default: 0.1)
     pub explore_turn: f32,
 }
 
@@ -96,7 +96,7 @@ impl Default for ExtractorParams {
             return_intensity_empty: 0.5,
             energy_margin: 1.5,
             recharge_below: 0.9,
-            explore_turn: 0.35,
+            explore_turn: 0.1,
         }
     }
 }
@@ -286,8 +286,13 @@ mod tests {
             [Candidate { task: 0, survival: false, motion: false, triggered: false, intensity: 0.0, goal: Vec2::ZERO };
                 7];
         tasks.evaluate(p, &mut c);
-        let st =
-            crate::selection::SelectionState { current: p.current, followed: None, personal, altruism_blocked: false };
+        let st = crate::selection::SelectionState {
+            current: p.current,
+            followed: None,
+            personal,
+            altruism_blocked: false,
+            calling: false,
+        };
         select(&st, &c, &SignalSummary::default(), &ModelParams::default(), true).activity
     }
 

@@ -27,7 +27,7 @@
 //!     signal: Signal { intensity: 0.8, variation: 0.1, sign: 1.0 } };
 //! signals.add(call, None, 1.0, 0.5);
 //! let state = SelectionState { current: Activity::Task(0), followed: None, personal: 0.3,
-//!     altruism_blocked: false };
+//!     altruism_blocked: false, calling: false };
 //! let d = select(&state, &[explore], &signals, &ModelParams::default(), true);
 //! assert_eq!(d.activity, Activity::Altruism);
 //! assert!(d.goal.x > 0.0); // toward the caller

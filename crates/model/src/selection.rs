@@ -64,6 +64,11 @@ pub struct SelectionState {
     /// and is selected anew, so that two robots cannot hold each other in it for ever (the
     /// continuity of `S` would otherwise keep a blocked robot's falling sign alive).
     pub altruism_blocked: bool,
+    /// Reading for line 5: the robot's own emitted signal is an attractive call (it loads at a
+    /// mine, or relays a call). Such a robot is itself the attraction; answering another call would
+    /// pull caller and relay toward each other and dissolve both, so it answers repulsive signals
+    /// only (line 4 still continues a call it already follows).
+    pub calling: bool,
 }
 
 /// Which line of Algorithm 1 decided.
@@ -150,7 +155,8 @@ pub fn select(
             }
         }
         // Lines 5–6.
-        if let Some(strongest) = signals.strongest {
+        let strongest = if state.calling { signals.strongest_repulsive } else { signals.strongest };
+        if let Some(strongest) = strongest {
             if strongest.signal.sign != 0.0 && altruism_wins(params.alpha, strongest.signal.intensity, f) {
                 return altruism_decision(strongest, f, params, Line::Altruism);
             }
@@ -217,7 +223,7 @@ mod tests {
     }
 
     fn state(current: Activity, personal: f32) -> SelectionState {
-        SelectionState { current, followed: None, personal, altruism_blocked: false }
+        SelectionState { current, followed: None, personal, altruism_blocked: false, calling: false }
     }
 
     fn signal(source: u32, intensity: f32, sign: f32) -> SignalSummary {
@@ -311,6 +317,20 @@ mod tests {
         // Blocked last step: re-selected even though the sign holds.
         st.altruism_blocked = true;
         assert_eq!(select(&st, &cs, &seen, &params(0.2), true).activity, Activity::Task(GO));
+    }
+
+    #[test]
+    fn a_calling_robot_answers_only_repulsion() {
+        let cs = [cand(LOAD, false, false, true, 1.0)];
+        let mut st = state(Activity::Task(LOAD), 1.0);
+        st.calling = true;
+        // A strong attractive call does not pull a caller away: α = 0.9, 0.9·0.9 > 0.1·1.
+        let d = select(&st, &cs, &signal(4, 0.9, 1.0), &params(0.9), true);
+        assert_eq!(d.activity, Activity::Task(LOAD));
+        // A strong repulsion does.
+        let d = select(&st, &cs, &signal(4, -0.9, -1.0), &params(0.9), true);
+        assert_eq!(d.activity, Activity::Altruism);
+        assert!(d.goal.x < 0.0, "away from the emitter at +x");
     }
 
     #[test]

@@ -148,14 +148,18 @@ pub struct MineSpec {
     pub max_rate: f32,
 }
 
-/// Where the robots start: a disc, filled at random on free space without overlaps.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Where the robots start: a disc, filled at random on free space without overlaps, or the
+/// given positions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartSpec {
     /// Centre, world units.
     pub position: [f32; 2],
     /// Radius, world units.
     pub radius: f32,
+    /// Explicit start positions, one per robot (the disc is then ignored). (default: [])
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub positions: Vec<[f32; 2]>,
 }
 
 /// The world: map, base, mines and the start area.
@@ -294,6 +298,14 @@ impl Scenario {
             check_range(&format!("world.mines[{k}].volume"), m.volume, 0.0, f32::MAX, "≥ 0")?;
             check_range(&format!("world.mines[{k}].max_rate"), m.max_rate, 0.0, f32::MAX, "≥ 0")?;
         }
+        let p = &self.world.start.positions;
+        if !p.is_empty() && p.len() != r.count as usize {
+            return Err(ParamError::out_of_range(
+                "world.start.positions",
+                p.len() as f64,
+                "one position per robot (robots.count)",
+            ));
+        }
         let s = &self.step;
         if s.move_rounds == 0 || s.move_rounds > 16 {
             return Err(ParamError::out_of_range("step.move_rounds", s.move_rounds as f64, "1 ≤ value ≤ 16"));
@@ -374,7 +386,7 @@ pub fn extractor() -> Scenario {
                 MineSpec { position: [14.0, 45.0], radius: 2.0, volume: 40.0, max_rate: 0.2 },
                 MineSpec { position: [24.0, 16.0], radius: 2.0, volume: 40.0, max_rate: 0.2 },
             ],
-            start: StartSpec { position: [136.0, 50.0], radius: 8.0 },
+            start: StartSpec { position: [136.0, 50.0], radius: 8.0, positions: Vec::new() },
         },
         step: StepParams::default(),
     }
@@ -409,6 +421,7 @@ pub fn corridor() -> Scenario {
             start: StartSpec {
                 position: [1.0 + CORRIDOR_START as f32 / 2.0, mid],
                 radius: CORRIDOR_START as f32 / 2.0,
+                positions: Vec::new(),
             },
         },
         step: StepParams::default(),
@@ -452,7 +465,11 @@ pub fn extractor_large(count: u32) -> Scenario {
             base_signal: BaseSignal::Beacon,
             base: BaseSpec { position: [centre_tile[0] + 140.0, centre_tile[1] + 50.0], radius: 3.0 },
             mines,
-            start: StartSpec { position: [size[0] / 2.0, size[1] / 2.0], radius: size[0].hypot(size[1]) },
+            start: StartSpec {
+                position: [size[0] / 2.0, size[1] / 2.0],
+                radius: size[0].hypot(size[1]),
+                positions: Vec::new(),
+            },
         },
         ..extractor()
     }
@@ -502,5 +519,111 @@ mod tests {
         assert!(tiles_x * tiles_y >= 5000);
         assert_eq!(s.world.mines.len() as u32, 3 * tiles_x * tiles_y);
         assert_eq!(s.robots.count, 1_000_000);
+    }
+}
+
+/// A scenario text that is not valid TOML or not a valid scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{line}:{column}: {message}")]
+pub struct ScenarioParseError {
+    /// 1-based line of the offending text (0 when unknown).
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong, on one line.
+    pub message: String,
+}
+
+impl Scenario {
+    /// Parses a scenario from TOML text (unknown keys refused) and checks its values.
+    pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioParseError> {
+        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((0, 0), |span| line_column(text, span.start));
+            ScenarioParseError { line, column, message: one_line(e.message()) }
+        })?;
+        scenario.validate().map_err(|e| {
+            let key = match &e {
+                ParamError::OutOfRange { name, .. } => name.clone(),
+                _ => String::new(),
+            };
+            let (line, column) = locate_key(text, &key);
+            ScenarioParseError { line, column, message: e.to_string() }
+        })?;
+        Ok(scenario)
+    }
+
+    /// The complete scenario as TOML, every parameter written out; [`Scenario::from_toml_str`]
+    /// reads it back unchanged.
+    pub fn to_toml_string(&self) -> String {
+        // Serialising plain data with string keys cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Where the dotted `key` (`model.alpha`, `world.mines[1].volume`) is set in `text`, as well as a
+/// line scan can tell: the line of its last segment inside its table.
+fn locate_key(text: &str, key: &str) -> (usize, usize) {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let Some(last) = parts.pop() else { return (0, 0) };
+    let last = last.split('[').next().unwrap_or(last);
+    let table = parts.join(".");
+    let table = table.split('[').next().unwrap_or("").to_string();
+    let mut current = String::new();
+    for (n, raw) in text.lines().enumerate() {
+        let l = raw.trim();
+        if let Some(name) = l.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+            current = name.trim().to_string();
+        } else if let Some(name) = l.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
+            current = name.trim().to_string();
+        } else if let Some((k, _)) = l.split_once('=') {
+            let k = k.trim();
+            let full = if current.is_empty() { k.to_string() } else { format!("{current}.{k}") };
+            let want = if table.is_empty() { last.to_string() } else { format!("{table}.{last}") };
+            if full == want || (table.is_empty() && k == last) {
+                let column = raw.find(k).map_or(1, |c| c + 1);
+                return (n + 1, column);
+            }
+        }
+    }
+    (0, 0)
+}
+
+#[cfg(test)]
+mod parse_tests {
+    use super::*;
+
+    #[test]
+    fn shown_toml_reads_back_unchanged() {
+        for name in Scenario::builtin_names() {
+            let s = Scenario::builtin(name).unwrap();
+            assert_eq!(Scenario::from_toml_str(&s.to_toml_string()).unwrap(), s);
+        }
+    }
+
+    #[test]
+    fn errors_carry_line_and_column() {
+        let text = extractor().to_toml_string().replace("alpha = 0.7", "alpha = 1.5");
+        let e = Scenario::from_toml_str(&text).unwrap_err();
+        let line = text.lines().position(|l| l.starts_with("alpha")).unwrap() + 1;
+        assert_eq!((e.line, e.column), (line, 1));
+        assert_eq!(e.message, "model.alpha = 1.5 is out of range: allowed 0 ≤ alpha ≤ 1");
+        let e = Scenario::from_toml_str("name = \"x\"\nbogus = 3\n").unwrap_err();
+        assert_eq!(e.line, 2);
+        assert!(e.message.contains("unknown field `bogus`"), "{}", e.message);
+        let e = Scenario::from_toml_str("name = [").unwrap_err();
+        assert_eq!(e.line, 1);
     }
 }

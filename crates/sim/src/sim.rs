@@ -258,6 +258,21 @@ impl Simulation {
         self.scenario.features = features;
     }
 
+    /// Replaces robot `robot_id`'s state (not its position), to set up a situation for a test or
+    /// a lesson. Out-of-range values are clamped to the model's ranges.
+    pub fn set_robot_state(&mut self, robot_id: u32, state: RobotState) {
+        let r = &self.scenario.robots;
+        if let Some(slot) = self.states.get_mut(robot_id as usize) {
+            let mut s = state;
+            s.energy = s.energy.clamp(0.0, r.energy_max);
+            s.load = s.load.clamp(0.0, r.load_max);
+            s.personal = s.personal.clamp(-1.0, 1.0);
+            s.signal.intensity = s.signal.intensity.clamp(-1.0, 1.0);
+            *slot = s;
+            self.broadcast[robot_id as usize] = Broadcast { signal: s.signal, emitting: s.emitting };
+        }
+    }
+
     /// The state at the end of the last step.
     pub fn frame(&self) -> Frame {
         Frame {
@@ -644,6 +659,7 @@ impl PlanContext<'_> {
             followed: s.followed,
             personal: s.personal,
             altruism_blocked: s.altruism_blocked,
+            calling: s.emitting && s.signal.is_attractive(),
         };
         let decision = select(&state, &candidates, &summary, model, features.signals && features.altruism_goal);
 
@@ -781,6 +797,22 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
     let start = &scenario.world.start;
     let centre = Vec2::from(start.position);
     let size = world.raster.world_size();
+    let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+    if !start.positions.is_empty() {
+        let placed: Vec<Vec2> = start.positions.iter().map(|&p| Vec2::from(p)).collect();
+        for (k, &p) in placed.iter().enumerate() {
+            if !world.raster.disc_is_free(p, r.radius) {
+                return Err(SimError::Placement(format!(
+                    "world.start.positions[{k}] = [{}, {}]: the robot would overlap an obstacle",
+                    p.x, p.y
+                )));
+            }
+            if let Some(j) = placed[..k].iter().position(|q| q.distance_squared(p) < contact2) {
+                return Err(SimError::Placement(format!("world.start.positions[{k}] overlaps positions[{j}]")));
+            }
+        }
+        return Ok(placed);
+    }
     let lo = (centre - start.radius).max(Vec2::splat(r.radius));
     let hi = (centre + start.radius).min(size - r.radius);
     if !(lo.x < hi.x && lo.y < hi.y) {
@@ -792,7 +824,6 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
     let mut rng = Pcg32::seed_from_u64(mix(scenario.seed ^ 0x0050_4C41_4345));
     let mut grid = NeighbourGrid::new(size, (4.0 * r.radius).max(1.0));
     let mut placed: Vec<Vec2> = Vec::with_capacity(n);
-    let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
     let budget = 200 * n as u64 + 10_000;
     let mut tries = 0u64;
     let mut since_rebuild = 0usize;

@@ -1,0 +1,65 @@
+//! The same seed and parameters give the same run to the bit, whatever the threads; another seed
+//! gives another run.
+
+use altruist_sim::{Frame, Scenario, Simulation};
+
+/// Every number of a frame, as bits, in order.
+fn bits(f: &Frame) -> Vec<u64> {
+    let mut out = vec![f.step];
+    for r in &f.robots {
+        for x in [r.position.x, r.position.y, r.velocity.x, r.velocity.y, r.personal, r.energy, r.load] {
+            out.push(x.to_bits() as u64);
+        }
+        for x in [r.signal.intensity, r.signal.variation, r.signal.sign] {
+            out.push(x.to_bits() as u64);
+        }
+        out.push(r.emitting as u64);
+        out.push(altruist_sim::activity_index(r.activity) as u64);
+    }
+    for m in &f.mines {
+        out.push(m.volume.to_bits() as u64);
+    }
+    out.push(f.metrics.delivered.to_bits());
+    out.push(f.metrics.extracted.to_bits());
+    out
+}
+
+fn run(scenario: &Scenario, steps: u64, parallel: bool) -> Vec<Vec<u64>> {
+    let mut sim = Simulation::new(scenario).unwrap();
+    sim.set_parallel(parallel);
+    let mut trace = Vec::new();
+    for _ in 0..steps {
+        sim.step(&mut ());
+        trace.push(bits(&sim.frame()));
+    }
+    trace
+}
+
+#[test]
+fn same_seed_same_run_to_the_bit() {
+    let s = Scenario::builtin("extractor").unwrap();
+    assert_eq!(run(&s, 300, false), run(&s, 300, false));
+}
+
+#[test]
+fn another_seed_another_run() {
+    let s = Scenario::builtin("extractor").unwrap();
+    let t = Scenario { seed: 2, ..s.clone() };
+    assert_ne!(run(&s, 50, false).last(), run(&t, 50, false).last());
+}
+
+#[test]
+fn parallel_step_equals_serial_step_to_the_bit() {
+    let mut s = Scenario::builtin("extractor-large").unwrap();
+    s.set_robot_count(6000);
+    let serial = run(&s, 40, false);
+    let parallel = run(&s, 40, true);
+    assert_eq!(serial.len(), parallel.len());
+    for (k, (a, b)) in serial.iter().zip(&parallel).enumerate() {
+        assert!(a == b, "step {} differs", k + 1);
+    }
+    // And with an explicit pool of another size.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    let three = pool.install(|| run(&s, 40, true));
+    assert!(three == serial);
+}

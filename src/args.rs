@@ -1,0 +1,75 @@
+//! Tier one: the raw command line, as clap parses it. Nothing here is validated beyond syntax;
+//! [`crate::plan`] turns it into a checked plan.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Reactive cooperation of mobile robots by satisfaction and altruism
+/// (Simonin, Liégeois & Rongier, DARS 2000).
+///
+/// With no command, runs the main job: the default `extractor` scenario for 2,000 steps with
+/// seed 1, writing its results into `altruist-out/`.
+#[derive(Debug, Parser)]
+#[command(name = "altruist", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do (default: the main job).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario and report what it did.
+    Run(RunArgs),
+    /// List or show the built-in scenarios.
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+}
+
+/// `altruist run`.
+#[derive(Debug, Args, Default)]
+pub struct RunArgs {
+    /// A built-in scenario name or a scenario TOML file.
+    #[arg(long, default_value = "extractor")]
+    pub scenario: String,
+    /// Seed of the run.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of steps.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Number of robots.
+    #[arg(long)]
+    pub robots: Option<u32>,
+    /// The altruistic factor α in [0, 1].
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Set any scenario parameter by its dotted key, e.g. `model.k_altruism=1.5`
+    /// (repeatable; `altruist scenario show NAME` lists every key).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print one JSON object on stdout instead of the human summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Folder for `summary.json` (nothing is written without it, except by the main job).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run the step on one thread (the results are the same to the bit).
+    #[arg(long)]
+    pub serial: bool,
+}
+
+/// `altruist scenario …`.
+#[derive(Debug, Subcommand)]
+pub enum ScenarioCommand {
+    /// List the built-in scenarios.
+    List,
+    /// Print a built-in scenario's complete TOML (every parameter), which
+    /// `altruist run --scenario FILE.toml` accepts back unchanged.
+    Show {
+        /// Its name.
+        name: String,
+    },
+}

@@ -1,0 +1,149 @@
+//! Tier two: the validated plan. Everything from outside is checked here, once; what leaves this
+//! module is trusted.
+
+use std::path::{Path, PathBuf};
+
+use altruist_sim::Scenario;
+
+use crate::args::RunArgs;
+
+/// Bad input: reported on one line, exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+fn bad(message: impl Into<String>) -> anyhow::Error {
+    InputError(message.into()).into()
+}
+
+/// A checked `run`.
+#[derive(Debug, Clone)]
+pub struct RunPlan {
+    /// The scenario with every override applied, validated.
+    pub scenario: Scenario,
+    /// Print JSON instead of the human summary.
+    pub json: bool,
+    /// Where to write results.
+    pub out: Option<PathBuf>,
+    /// Step on one thread.
+    pub serial: bool,
+}
+
+/// Reads a built-in scenario by name or a scenario TOML file.
+pub fn load_scenario(name_or_file: &str) -> anyhow::Result<Scenario> {
+    if let Some(s) = Scenario::builtin(name_or_file) {
+        return Ok(s);
+    }
+    let path = Path::new(name_or_file);
+    let looks_like_file = name_or_file.ends_with(".toml") || name_or_file.contains('/') || path.exists();
+    if !looks_like_file {
+        return Err(bad(format!(
+            "unknown scenario `{name_or_file}`: expected one of {} or a .toml file",
+            Scenario::builtin_names().join(", ")
+        )));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+    Scenario::from_toml_str(&text).map_err(|e| bad(format!("{}:{e}", path.display())))
+}
+
+/// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
+pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
+    let Some((key, value)) = assignment.split_once('=') else {
+        return Err(bad(format!("--set `{assignment}`: expected KEY=VALUE, e.g. model.alpha=0.5")));
+    };
+    let key = key.trim();
+    let mut root = toml::Value::try_from(scenario).map_err(|e| bad(format!("--set: {e}")))?;
+    let mut slot = &mut root;
+    for part in key.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => {
+                let i = rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok());
+                match i {
+                    Some(i) => (n, Some(i)),
+                    None => return Err(bad(format!("--set `{key}`: bad index in `{part}`"))),
+                }
+            }
+            None => (part, None),
+        };
+        slot = match slot.as_table_mut().and_then(|t| t.get_mut(name)) {
+            Some(v) => v,
+            None => return Err(bad(format!("--set: unknown parameter `{key}` (see `altruist scenario show NAME`)"))),
+        };
+        if let Some(i) = index {
+            slot = match slot.as_array_mut().and_then(|a| a.get_mut(i)) {
+                Some(v) => v,
+                None => return Err(bad(format!("--set `{key}`: no element {i}"))),
+            };
+        }
+    }
+    let value = value.trim();
+    let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.into())),
+        Err(_) => toml::Value::String(value.into()),
+    };
+    let same_kind = std::mem::discriminant(slot) == std::mem::discriminant(&parsed)
+        || matches!((&*slot, &parsed), (toml::Value::Float(_), toml::Value::Integer(_)));
+    if !same_kind {
+        return Err(bad(format!("--set `{key}`: `{value}` is not a {}", slot.type_str())));
+    }
+    *slot = match (&*slot, parsed) {
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (_, v) => v,
+    };
+    let text = toml::to_string(&root).map_err(|e| bad(format!("--set `{key}`: {e}")))?;
+    Scenario::from_toml_str(&text).map_err(|e| bad(format!("--set `{key}`: {}", e.message)))
+}
+
+impl RunPlan {
+    /// Checks the raw `run` arguments.
+    pub fn from_args(args: &RunArgs) -> anyhow::Result<RunPlan> {
+        let mut scenario = load_scenario(&args.scenario)?;
+        if let Some(seed) = args.seed {
+            scenario.seed = seed;
+        }
+        if let Some(steps) = args.steps {
+            if steps == 0 {
+                return Err(bad("--steps 0: expected a number of steps ≥ 1"));
+            }
+            scenario.steps = steps;
+        }
+        if let Some(robots) = args.robots {
+            if robots == 0 {
+                return Err(bad("--robots 0: expected a number of robots ≥ 1"));
+            }
+            scenario.set_robot_count(robots);
+        }
+        if let Some(alpha) = args.alpha {
+            if !(alpha.is_finite() && (0.0..=1.0).contains(&alpha)) {
+                return Err(bad(format!("--alpha {alpha}: expected 0 ≤ α ≤ 1")));
+            }
+            scenario.model.alpha = alpha as f32;
+        }
+        for assignment in &args.set {
+            scenario = apply_set(&scenario, assignment)?;
+        }
+        scenario.validate().map_err(|e| bad(e.to_string()))?;
+        Ok(RunPlan { scenario, json: args.json, out: args.out.clone(), serial: args.serial })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_changes_nested_values_and_refuses_unknown_keys() {
+        let s = Scenario::builtin("extractor").unwrap();
+        let t = apply_set(&s, "model.alpha=0.25").unwrap();
+        assert_eq!(t.model.alpha, 0.25);
+        let t = apply_set(&s, "features.sliding=false").unwrap();
+        assert!(!t.features.sliding);
+        let t = apply_set(&s, "robots.wall_reaction=reflect").unwrap();
+        assert_eq!(t.robots.wall_reaction, altruist_sim::WallReaction::Reflect);
+        let t = apply_set(&s, "world.mines[1].volume=7").unwrap();
+        assert_eq!(t.world.mines[1].volume, 7.0);
+        assert!(apply_set(&s, "model.alhpa=0.2").unwrap_err().to_string().contains("unknown parameter `model.alhpa`"));
+        assert!(apply_set(&s, "model.alpha=high").unwrap_err().to_string().contains("is not a float"));
+        assert!(apply_set(&s, "model.alpha=2").unwrap_err().to_string().contains("allowed 0 ≤ alpha ≤ 1"));
+    }
+}

@@ -1,0 +1,128 @@
+//! Runs a plan and reports: the human summary, the JSON object, `summary.json`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use altruist_sim::{ACTIVITY_NAMES, Metrics, Simulation};
+use serde::Serialize;
+
+use crate::plan::RunPlan;
+
+/// What `altruist run --json` prints and `summary.json` holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed.
+    pub seed: u64,
+    /// Steps run.
+    pub steps: u64,
+    /// Robots.
+    pub robots: u32,
+    /// α.
+    pub alpha: f32,
+    /// Material taken from the mines.
+    pub extracted: f64,
+    /// Material unloaded at the base.
+    pub delivered: f64,
+    /// Material in the containers at the end.
+    pub carried: f64,
+    /// Material left in the mines.
+    pub mine_volume_left: f64,
+    /// Overlaps seen during the run (must be 0).
+    pub overlaps: u64,
+    /// First step at whose end a robot was at a mine.
+    pub first_arrival: Option<u64>,
+    /// Mean `P` at the end.
+    pub mean_personal: f64,
+    /// Mean `I` at the end.
+    pub mean_interactive: f64,
+    /// Robots per activity at the end.
+    pub activities: std::collections::BTreeMap<String, u32>,
+    /// Robots with no energy left at the end.
+    pub exhausted: u32,
+    /// Wall time of the steps, seconds.
+    pub wall_seconds: f64,
+    /// Robot-steps per second of wall time.
+    pub robot_steps_per_sec: f64,
+}
+
+/// Builds and runs the simulation of `plan`.
+pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary)> {
+    let mut sim = Simulation::new(&plan.scenario).map_err(|e| crate::plan::InputError(e.to_string()))?;
+    if plan.serial {
+        sim.set_parallel(false);
+    }
+    let steps = plan.scenario.steps;
+    let started = Instant::now();
+    sim.run(steps, &mut ());
+    let wall = started.elapsed().as_secs_f64();
+    let final_overlaps = sim.overlaps_now();
+    let m = *sim.metrics();
+    let summary = summarise(&plan.scenario, &m, final_overlaps, wall);
+    Ok((sim, summary))
+}
+
+fn summarise(s: &altruist_sim::Scenario, m: &Metrics, final_overlaps: u64, wall: f64) -> RunSummary {
+    let robot_steps = s.robots.count as f64 * s.steps as f64;
+    RunSummary {
+        scenario: s.name.clone(),
+        seed: s.seed,
+        steps: m.step,
+        robots: s.robots.count,
+        alpha: s.model.alpha,
+        extracted: m.extracted,
+        delivered: m.delivered,
+        carried: m.carried,
+        mine_volume_left: m.mine_volume_left,
+        overlaps: m.overlaps + final_overlaps,
+        first_arrival: m.first_arrival,
+        mean_personal: m.mean_personal,
+        mean_interactive: m.mean_interactive,
+        activities: ACTIVITY_NAMES.iter().zip(m.activities).map(|(n, c)| (n.to_string(), c)).collect(),
+        exhausted: m.exhausted,
+        wall_seconds: wall,
+        robot_steps_per_sec: if wall > 0.0 { robot_steps / wall } else { 0.0 },
+    }
+}
+
+/// The human summary, a few lines.
+pub fn human(summary: &RunSummary) -> String {
+    let busy: Vec<String> =
+        summary.activities.iter().filter(|(_, c)| **c > 0).map(|(n, c)| format!("{n} {c}")).collect();
+    format!(
+        "altruist: scenario `{}`, {} robots, α = {}, seed {}, {} steps\n\
+         \x20 extracted {:.3}, delivered {:.3}, carried {:.3}, left in mines {:.3}\n\
+         \x20 first robot at a mine: {}; overlaps: {}\n\
+         \x20 at the end: mean P {:.3}, mean I {:.3}; {}\n\
+         \x20 {:.0} robot-steps per second ({:.3} s)",
+        summary.scenario,
+        summary.robots,
+        summary.alpha,
+        summary.seed,
+        summary.steps,
+        summary.extracted,
+        summary.delivered,
+        summary.carried,
+        summary.mine_volume_left,
+        summary.first_arrival.map_or("never".to_string(), |s| format!("step {s}")),
+        summary.overlaps,
+        summary.mean_personal,
+        summary.mean_interactive,
+        busy.join(", "),
+        summary.robot_steps_per_sec,
+        summary.wall_seconds,
+    )
+}
+
+/// Writes `bytes` to `path` whole: to a temporary name in the same folder, then renamed, so an
+/// interrupted run never leaves a half-written file that looks complete.
+pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", tmp.display())))?;
+    std::fs::rename(&tmp, path).map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", path.display())))?;
+    Ok(())
+}
