@@ -1,1 +1,299 @@
-//! altruist-viewer
+//! A live viewer of the satisfaction–altruism robots in the browser.
+//!
+//! [`serve`] starts a local HTTP server (axum + tokio) whose page — HTML, JavaScript and CSS
+//! embedded in the binary, nothing fetched from the network — draws the world on a canvas and
+//! drives a simulation running in the server. Each WebSocket connection (each browser tab) owns
+//! its own [`altruist_sim::Simulation`], stepped on a blocking thread at the rate the page asks
+//! for; frames go out in a compact binary form ([`protocol::encode_frame`]) and only the latest
+//! one is kept for sending, so the step rate and the frame rate are decoupled: a slow page gets
+//! fewer frames, never a queue, and never slows the simulation.
+//!
+//! Every message from the page is parsed and range-checked ([`protocol::Command::parse`]); a bad
+//! one gets an `error` message and the connection goes on. [`Caps`] bound the robots per
+//! simulation, the live simulations (tabs) and the size of a message.
+//!
+//! Use [`bind`] to learn the address before serving (port 0 picks a free one):
+//!
+//! ```
+//! use altruist_viewer::{ServeConfig, bind, is_loopback};
+//!
+//! # #[tokio::main(flavor = "current_thread")]
+//! # async fn main() -> Result<(), altruist_viewer::ViewerError> {
+//! let mut config = ServeConfig::default(); // 127.0.0.1:8080, the extractor scenario
+//! config.port = 0;
+//! config.caps.max_simulations = 4;
+//! assert!(is_loopback(&config.host));
+//! let server = bind(config).await?;
+//! assert!(server.url().starts_with("http://127.0.0.1:"));
+//! // server.run().await? serves until the process ends.
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! The protocol is described in [`protocol`] and in `docs/VIEWER.md`.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod protocol;
+mod server;
+mod session;
+
+use std::future::Future;
+use std::net::{IpAddr, SocketAddr};
+
+use altruist_sim::{ACTIVITY_KINDS, MapSpec, Raster, Scenario, SimError};
+
+pub use server::Server;
+
+/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`] (the same
+/// palette as the pictures): recharge, move-to-base, explore, move-to-mine, load-container,
+/// return-to-base, unload, altruism, idle. The page receives them in its `hello` message.
+pub const ACTIVITY_COLOURS: [[u8; 3]; ACTIVITY_KINDS] = [
+    [0xe6, 0xab, 0x02],
+    [0xa6, 0x76, 0x1d],
+    [0x7f, 0x7f, 0x7f],
+    [0x1b, 0x9e, 0x77],
+    [0xd9, 0x5f, 0x02],
+    [0x75, 0x70, 0xb3],
+    [0x66, 0xa6, 0x1e],
+    [0xe7, 0x29, 0x8a],
+    [0x00, 0x00, 0x00],
+];
+
+/// Limits that keep the server's memory and work bounded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Caps {
+    /// Most robots in one simulation. (default: 20,000)
+    pub max_robots: u32,
+    /// Most live simulations, one per open tab; more tabs get an error. (default: 16)
+    pub max_simulations: usize,
+    /// Longest message accepted from a page, bytes (a scenario TOML must fit). Longer ones get an
+    /// error; ones longer than [`Caps::transport_limit`] close the connection. (default: 64 KiB)
+    pub max_message_bytes: usize,
+    /// Most cells in a map. (default: 2^24)
+    pub max_map_cells: u64,
+}
+
+impl Default for Caps {
+    fn default() -> Self {
+        Caps { max_robots: 20_000, max_simulations: 16, max_message_bytes: 64 * 1024, max_map_cells: 1 << 24 }
+    }
+}
+
+impl Caps {
+    /// The WebSocket layer's own limit: 16 × `max_message_bytes`, at least 1 MiB. A message
+    /// between the two limits is refused with an error message; one above this closes the
+    /// connection.
+    pub fn transport_limit(&self) -> usize {
+        self.max_message_bytes.saturating_mul(16).max(1 << 20)
+    }
+}
+
+/// How to serve.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct ServeConfig {
+    /// Address or name to bind. (default: `127.0.0.1`; see [`is_loopback`])
+    pub host: String,
+    /// Port; 0 picks a free one. (default: 8080)
+    pub port: u16,
+    /// The scenario each new tab starts with. (default: the built-in `extractor`)
+    pub scenario: Scenario,
+    /// The map of `scenario` when it names a map file, loaded by the caller (`altruist-maps`).
+    pub raster: Option<Raster>,
+    /// Limits.
+    pub caps: Caps,
+}
+
+impl Default for ServeConfig {
+    fn default() -> Self {
+        ServeConfig::new(Scenario::builtin("extractor").unwrap_or_else(altruist_sim::scenario::extractor))
+    }
+}
+
+impl ServeConfig {
+    /// Serving `scenario` on 127.0.0.1:8080 with the default caps.
+    pub fn new(scenario: Scenario) -> ServeConfig {
+        ServeConfig { host: "127.0.0.1".into(), port: 8080, scenario, raster: None, caps: Caps::default() }
+    }
+
+    /// The same, with `raster` as the map of a scenario whose map is a file.
+    pub fn with_raster(mut self, raster: Raster) -> ServeConfig {
+        self.raster = Some(raster);
+        self
+    }
+}
+
+/// Why the viewer could not start or a scenario could not be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ViewerError {
+    /// The address could not be bound.
+    #[error("cannot listen on {addr}: {source}")]
+    Bind {
+        /// What was asked for.
+        addr: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Serving failed.
+    #[error("server error: {0}")]
+    Io(#[from] std::io::Error),
+    /// The scenario is not valid.
+    #[error("invalid scenario: {0}")]
+    Scenario(String),
+    /// The scenario's map is a file that was not loaded.
+    #[error(
+        "the scenario's map is a file ({0}); the browser cannot load map files: start `altruist serve --scenario FILE` with it instead"
+    )]
+    MapFile(String),
+    /// More robots than the cap.
+    #[error("{count} robots is above this server's cap of {cap}")]
+    TooManyRobots {
+        /// Asked for.
+        count: u32,
+        /// The cap.
+        cap: u32,
+    },
+    /// A map larger than the cap.
+    #[error("a map of {cells} cells is above this server's cap of {cap} cells")]
+    MapTooLarge {
+        /// Cells asked for.
+        cells: u64,
+        /// The cap.
+        cap: u64,
+    },
+    /// The simulation could not be built.
+    #[error("cannot build the simulation: {0}")]
+    Simulation(#[from] SimError),
+}
+
+/// Whether `host` (an IP address, possibly in brackets, or a name) is a loopback address:
+/// `localhost`, `127.0.0.0/8` or `::1`.
+///
+/// ```
+/// use altruist_viewer::is_loopback;
+/// assert!(is_loopback("127.0.0.1") && is_loopback("localhost") && is_loopback("[::1]"));
+/// assert!(!is_loopback("0.0.0.0") && !is_loopback("192.168.1.5") && !is_loopback("example.org"));
+/// ```
+pub fn is_loopback(host: &str) -> bool {
+    let h = host.trim();
+    let h = h.strip_prefix('[').and_then(|r| r.strip_suffix(']')).unwrap_or(h);
+    if h.eq_ignore_ascii_case("localhost") || h.to_ascii_lowercase().ends_with(".localhost") {
+        return true;
+    }
+    h.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
+}
+
+/// Cells of the map `spec` describes, or `None` for a map file.
+fn map_cells(spec: &MapSpec) -> Option<u64> {
+    match spec {
+        MapSpec::Extractor { tiles_x, tiles_y } => {
+            let (tw, th) = altruist_sim::scenario::EXTRACTOR_TILE;
+            Some(*tiles_x as u64 * tw as u64 * *tiles_y as u64 * th as u64)
+        }
+        MapSpec::Corridor { length, width } => Some((*length as u64 + 2) * (*width as u64 + 2)),
+        MapSpec::Ascii { rows, .. } => Some(rows.len() as u64 * rows.first().map_or(0, |r| r.chars().count() as u64)),
+        MapSpec::File { .. } => None,
+        #[allow(unreachable_patterns)]
+        _ => None,
+    }
+}
+
+/// Checks `scenario` against `caps` and validity before building it (`raster`: a loaded map).
+pub(crate) fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps) -> Result<(), ViewerError> {
+    scenario.validate().map_err(|e| ViewerError::Scenario(e.to_string()))?;
+    if scenario.robots.count > caps.max_robots {
+        return Err(ViewerError::TooManyRobots { count: scenario.robots.count, cap: caps.max_robots });
+    }
+    let cells = match (map_cells(&scenario.world.map), raster) {
+        (_, Some(r)) => r.width() as u64 * r.height() as u64,
+        (Some(c), None) => c,
+        (None, None) => {
+            let file = match &scenario.world.map {
+                MapSpec::File { file } => file.clone(),
+                _ => String::from("unknown"),
+            };
+            return Err(ViewerError::MapFile(file));
+        }
+    };
+    if cells > caps.max_map_cells {
+        return Err(ViewerError::MapTooLarge { cells, cap: caps.max_map_cells });
+    }
+    Ok(())
+}
+
+/// Binds the address of `config` and checks its scenario (building it once), without serving
+/// yet: [`Server::local_addr`] tells the address, [`Server::run`] serves.
+pub async fn bind(config: ServeConfig) -> Result<Server, ViewerError> {
+    Server::bind(config).await
+}
+
+/// Binds and serves until Ctrl-C.
+pub async fn serve(config: ServeConfig) -> Result<(), ViewerError> {
+    bind(config).await?.run_until(shutdown_signal()).await
+}
+
+async fn shutdown_signal() {
+    if tokio::signal::ctrl_c().await.is_err() {
+        // No signal handler: serve until the process is killed.
+        std::future::pending::<()>().await;
+    }
+}
+
+/// `host:port` as a URL authority (IPv6 in brackets).
+pub(crate) fn authority(addr: SocketAddr) -> String {
+    match addr {
+        SocketAddr::V4(a) => format!("{}:{}", a.ip(), a.port()),
+        SocketAddr::V6(a) => format!("[{}]:{}", a.ip(), a.port()),
+    }
+}
+
+/// A future that never completes, for [`Server::run`].
+pub(crate) fn never() -> impl Future<Output = ()> + Send + 'static {
+    std::future::pending()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loopback_hosts() {
+        for h in ["127.0.0.1", "127.3.4.5", "::1", "[::1]", "localhost", "LOCALHOST", "app.localhost"] {
+            assert!(is_loopback(h), "{h}");
+        }
+        for h in ["0.0.0.0", "::", "10.0.0.1", "192.168.0.2", "example.org", "", "[::2]"] {
+            assert!(!is_loopback(h), "{h}");
+        }
+    }
+
+    #[test]
+    fn scenarios_are_checked_against_the_caps() {
+        let caps = Caps { max_robots: 40, max_map_cells: 10_000, ..Caps::default() };
+        let mut s = Scenario::builtin("corridor").unwrap();
+        assert!(check_scenario(&s, None, &caps).is_ok());
+        s.robots.count = 41;
+        assert!(matches!(check_scenario(&s, None, &caps), Err(ViewerError::TooManyRobots { count: 41, cap: 40 })));
+        let s = Scenario::builtin("extractor").unwrap();
+        assert!(matches!(
+            check_scenario(&s, None, &Caps { max_map_cells: 10_000, ..Caps::default() }),
+            Err(ViewerError::MapTooLarge { cells: 16_000, .. })
+        ));
+        let mut s = Scenario::builtin("extractor").unwrap();
+        s.world.map = MapSpec::File { file: "maps/x.yaml".into() };
+        let e = check_scenario(&s, None, &Caps::default()).unwrap_err();
+        assert!(e.to_string().contains("maps/x.yaml"), "{e}");
+        let mut s = Scenario::builtin("extractor").unwrap();
+        s.model.alpha = 2.0;
+        assert!(matches!(check_scenario(&s, None, &Caps::default()), Err(ViewerError::Scenario(_))));
+    }
+
+    #[test]
+    fn transport_limit_is_above_the_message_cap() {
+        let c = Caps::default();
+        assert!(c.transport_limit() >= 16 * c.max_message_bytes);
+    }
+}
