@@ -28,8 +28,13 @@ impl AsciiMap {
     }
 }
 
-/// Parses an ASCII map. Rows must all have the same width; any other character is an error
-/// with its line and column.
+/// Parses an ASCII map: `.` free, `#` obstacle, `B` (base), `M` (mine) and `S` (robot start area)
+/// free cells returned in [`AsciiMap::markers`]. Rows must all have the same width; any other
+/// character is an error with its line and column.
+///
+/// Made for TOML multi-line strings: lines may be indented (spaces or tabs, stripped along with
+/// trailing ones) and blank lines before the first row and after the last are skipped; line and
+/// column numbers count from the start of the string. Resolution 1, origin (0, 0).
 pub fn parse_ascii(text: &str) -> Result<AsciiMap, MapError> {
     // (line number, column offset of the row's first character, row text)
     let mut rows: Vec<(usize, usize, &str)> = text

@@ -17,10 +17,11 @@
 //! [`MAX_CELLS`] are refused before anything is allocated. The parsers are fuzzed (see
 //! `FUZZING.md`) and property-tested.
 //!
-//! ROS YAML is read by a small hand-written parser of the flat subset map files use (see the
-//! `yaml` module notes) rather than a YAML crate: `serde_yaml` is deprecated, its forks are young
-//! or wrap the C libyaml port, and the few keys needed fit in a parser that can be fuzzed whole,
-//! reports exact lines and columns, and adds no dependency.
+//! ROS YAML is read by a small hand-written parser of the flat subset that map files use (see
+//! [`parse_ros_yaml`]) rather than a YAML crate: `serde_yaml` is deprecated, its forks are young or
+//! wrap a C-to-Rust translation of libyaml, and the seven keys needed fit in a parser that is fuzzed
+//! whole, reports exact lines and columns, and adds no dependency. Pixel rules are those of Nav2's
+//! map_server (see [`RosMode`]).
 //!
 //! ```
 //! use altruist_maps::{CellKind, parse_movingai};

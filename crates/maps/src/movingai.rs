@@ -19,8 +19,12 @@ fn cell_of(c: char) -> Option<CellKind> {
     }
 }
 
-/// Parses MovingAI `.map` text. Lines may end in `\r\n`; a final newline and blank lines after the
-/// last row are accepted. Errors carry the 1-based line and column.
+/// Parses MovingAI `.map` text: `type octile`, `height H`, `width W`, `map`, then H rows of W
+/// characters. `.`, `G` (ground) and `S` (swamp) are free; `@`, `O` (out of bounds), `T` (trees) and
+/// `W` (water) are occupied for ground robots. Resolution 1, origin (0, 0).
+///
+/// Lines may end in `\r\n`; a final newline and blank lines after the last row are accepted. Errors
+/// carry the 1-based line and column.
 pub fn parse_movingai(text: &str) -> Result<GridMap, MapError> {
     let mut lines: Vec<&str> = text.split('\n').map(|line| line.strip_suffix('\r').unwrap_or(line)).collect();
     if text.is_empty() || text.ends_with('\n') {

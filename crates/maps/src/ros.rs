@@ -1,24 +1,4 @@
 //! ROS map_server maps: a YAML file of metadata naming a PGM or PNG occupancy image.
-//!
-//! Pixel rules follow Nav2's `nav2_map_server` (`map_io.cpp`), which wrote the maps in
-//! `tests/data/maps/ros`:
-//!
-//! * The pixel's *shade* is the mean of its red, green and blue samples (grey images: the grey
-//!   value), divided by the maximum sample value. In `trinary` mode an alpha channel, when present,
-//!   is averaged in as a fourth channel, as map_server does.
-//! * Occupancy `p = 1 - shade` (`p = shade` when `negate`); for 8-bit images that is
-//!   `(255 - value) / 255`.
-//! * `trinary`: `p > occupied_thresh` is occupied, `p < free_thresh` is free, anything else unknown.
-//! * `scale`: a pixel that is not fully opaque is unknown; otherwise as trinary. map_server gives the
-//!   cells between the thresholds a graded occupancy 1..99; a three-state grid cannot hold that, so
-//!   they are unknown here too.
-//! * `raw`: the value itself is the occupancy in percent, `round(shade * 255)`, and `negate` is ignored
-//!   (as in map_server); a value above 100 is unknown. map_server hands that number on unchanged; here
-//!   it is classified with the thresholds: `value / 100 > occupied_thresh` occupied, `< free_thresh`
-//!   free, else unknown, so a `map_saver` raw map (0 free, 100 occupied, 255 unknown) comes back as saved.
-//!
-//! The origin's yaw is read and kept in [`RosMapMeta`] but not applied to the grid (map_server
-//! documents that much of ROS ignores it too).
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +8,25 @@ use crate::yaml::{Entry, Scalar, Value, parse_flat_mapping};
 use crate::{CellKind, GridMap, MapFormat};
 
 /// How map_server turns pixels into occupancy (the YAML `mode` key).
+///
+/// The rules follow Nav2's `nav2_map_server` (`map_io.cpp`), which wrote the maps in
+/// `tests/data/maps/ros`:
+///
+/// * A pixel's *shade* is the mean of its red, green and blue samples (grey images: the grey value)
+///   over the maximum sample value. In `trinary` mode an alpha channel, when present, is averaged in
+///   as a fourth channel, as map_server does.
+/// * Occupancy `p = 1 - shade` (`p = shade` when `negate`); for 8-bit images `(255 - value) / 255`.
+/// * [`Trinary`](Self::Trinary): `p > occupied_thresh` occupied, `p < free_thresh` free, else unknown.
+/// * [`Scale`](Self::Scale): a pixel that is not fully opaque is unknown, otherwise as trinary.
+///   map_server grades the band between the thresholds as occupancy 1..99; a three-state grid cannot
+///   hold that, so those cells are unknown here too.
+/// * [`Raw`](Self::Raw): the pixel value `round(shade * 255)` is the occupancy in percent and `negate`
+///   is ignored (as in map_server); above 100 is unknown. map_server passes the number on; here it is
+///   classified with the thresholds (`value / 100 > occupied_thresh` occupied, `< free_thresh` free,
+///   else unknown), so a `map_saver` raw map (0 free, 100 occupied, 255 unknown) reads back as saved.
+///
+/// The origin's yaw is kept in [`RosMapMeta`] but not applied to the grid (map_server notes that
+/// much of ROS ignores it too).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum RosMode {
@@ -109,6 +108,16 @@ impl RosMapMeta {
 
 /// Parses ROS map YAML text. Unknown keys are ignored; a missing required key, a duplicate or a bad
 /// value is an error with its line and column.
+///
+/// Required: `image`, `resolution` (> 0), `origin` (`[x, y, yaw]`), `negate` (`0`/`1`/`true`/`false`),
+/// `occupied_thresh` and `free_thresh` (in `0..=1`, free not above occupied); optional `mode`
+/// (`trinary`, `scale` or `raw`, see [`RosMode`]).
+///
+/// The YAML subset read: one top-level mapping of `key: value` lines whose values are plain or quoted
+/// scalars, one-line flow sequences (`[x, y, yaw]`) or block sequences (`- x` lines); `#` comments, a
+/// leading `---` and a closing `...`. Other YAML (nested mappings, block scalars, anchors, tags...) is
+/// accepted under keys that are not read, and reported only when a key that is read holds it, so
+/// extra keys written by other tools never break loading.
 pub fn parse_ros_yaml(text: &str) -> Result<RosMapMeta, MapError> {
     let entries = parse_flat_mapping(text)?;
     let mut found: [Option<&Entry>; KEYS.len()] = [None; KEYS.len()];

@@ -1,0 +1,11 @@
+//! MovingAI `.map` text.
+#![no_main]
+
+use altruist_maps::parse_movingai;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(map) = parse_movingai(&String::from_utf8_lossy(data)) {
+        let _ = map.stats();
+    }
+});
