@@ -39,6 +39,9 @@
 //! # Ok::<(), altruist_maps::MapError>(())
 //! ```
 
+// Malformed input must give errors, never panics: keep the panicking shortcuts out of library code.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+
 mod ascii;
 mod error;
 mod grid;

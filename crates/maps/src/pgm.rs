@@ -42,6 +42,14 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<PgmImage, MapError> {
         }
     };
     reader.offset = 2;
+    match reader.peek() {
+        Some(byte) if byte.is_ascii_whitespace() || byte == b'#' => {}
+        other => {
+            let found = other.map_or_else(|| "end of file".to_owned(), |b| format!("\"{}\"", b.escape_ascii()));
+            let kind = MapErrorKind::PgmHeader { expected: "whitespace after the magic number", found };
+            return Err(MapError::at(kind, Position::new(1, 3)));
+        }
+    }
     let width = reader.header_number("the width")?;
     let height = reader.header_number("the height")?;
     let maxval = reader.header_number("maxval")?;
@@ -285,6 +293,19 @@ mod tests {
         );
         assert_eq!(message(b""), "line 1, column 1: bad PGM magic number end of file: expected P2 or P5");
         assert_eq!(message(b"\x89P"), "line 1, column 1: bad PGM magic number \"\\x89P\": expected P2 or P5");
+    }
+
+    #[test]
+    fn magic_number_must_be_followed_by_whitespace() {
+        assert_eq!(
+            message(b"P54 4 255\n"),
+            "line 1, column 3: invalid PGM header: expected whitespace after the magic number, found \"4\""
+        );
+        assert_eq!(
+            message(b"P5"),
+            "line 1, column 3: invalid PGM header: expected whitespace after the magic number, found end of file"
+        );
+        assert!(parse_pgm(b"P5#comment\n1 1 255\n\x07").is_ok());
     }
 
     #[test]
