@@ -35,16 +35,16 @@ pub struct RunArgs {
     #[arg(long, default_value = "extractor")]
     pub scenario: String,
     /// Seed of the run.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Number of steps.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub steps: Option<u64>,
     /// Number of robots.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub robots: Option<u32>,
     /// The altruistic factor α in [0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
     /// Set any scenario parameter by its dotted key, e.g. `model.k_altruism=1.5`
     /// (repeatable; `altruist scenario show NAME` lists every key).

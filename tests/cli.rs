@@ -1,0 +1,166 @@
+//! The command line, through the binary: the main job, `run --json`, `scenario list/show`, and
+//! bad input (one line, exit code 2, nothing written).
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn altruist() -> Command {
+    Command::cargo_bin("altruist").unwrap()
+}
+
+fn run_json(args: &[&str]) -> Value {
+    let out = altruist().arg("run").arg("--json").args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The JSON without the two wall-clock fields, which measure the machine, not the run.
+fn without_timing(mut v: Value) -> Value {
+    let o = v.as_object_mut().unwrap();
+    o.remove("robot_steps_per_sec");
+    o.remove("wall_seconds");
+    v
+}
+
+#[test]
+fn run_json_has_the_promised_fields_and_delivers_without_overlaps() {
+    let v = run_json(&[]);
+    for key in [
+        "scenario",
+        "seed",
+        "steps",
+        "robots",
+        "alpha",
+        "extracted",
+        "delivered",
+        "carried",
+        "mine_volume_left",
+        "overlaps",
+        "robot_steps_per_sec",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["scenario"], "extractor");
+    assert_eq!((v["seed"].as_u64(), v["steps"].as_u64(), v["robots"].as_u64()), (Some(1), Some(2000), Some(50)));
+    assert!((v["alpha"].as_f64().unwrap() - 0.7).abs() < 1e-6);
+    assert!(v["delivered"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["overlaps"].as_u64(), Some(0));
+    let (e, d, c) = (v["extracted"].as_f64().unwrap(), v["delivered"].as_f64().unwrap(), v["carried"].as_f64().unwrap());
+    assert!((e - d - c).abs() < 1e-3, "material conserved: {e} = {d} + {c}");
+}
+
+#[test]
+fn same_seed_same_json_other_seed_other_json() {
+    let a = without_timing(run_json(&["--steps", "400", "--seed", "7"]));
+    let b = without_timing(run_json(&["--steps", "400", "--seed", "7"]));
+    assert_eq!(a.to_string(), b.to_string());
+    let serial = without_timing(run_json(&["--steps", "400", "--seed", "7", "--serial"]));
+    assert_eq!(a.to_string(), serial.to_string());
+    let c = without_timing(run_json(&["--steps", "400", "--seed", "8"]));
+    assert_ne!(a.to_string(), c.to_string());
+}
+
+#[test]
+fn overrides_reach_the_run() {
+    let v = run_json(&["--steps", "50", "--robots", "12", "--alpha", "0.25", "--set", "model.k_altruism=3"]);
+    assert_eq!(v["robots"].as_u64(), Some(12));
+    assert!((v["alpha"].as_f64().unwrap() - 0.25).abs() < 1e-6);
+}
+
+#[test]
+fn main_job_writes_summary_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = altruist().current_dir(dir.path()).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("scenario `extractor`, 50 robots, α = 0.7, seed 1, 2000 steps"), "{text}");
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("altruist-out/summary.json")).unwrap()).unwrap();
+    assert!(summary["delivered"].as_f64().unwrap() > 0.0);
+    assert_eq!(summary["overlaps"].as_u64(), Some(0));
+}
+
+#[test]
+fn scenario_show_round_trips_through_run() {
+    for name in ["extractor", "corridor", "extractor-large"] {
+        let shown = altruist().args(["scenario", "show", name]).output().unwrap();
+        assert!(shown.status.success());
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&file, &shown.stdout).unwrap();
+        let a = without_timing(run_json(&["--scenario", file.to_str().unwrap(), "--steps", "30", "--robots", "20"]));
+        let b = without_timing(run_json(&["--scenario", name, "--steps", "30", "--robots", "20"]));
+        assert_eq!(a.to_string(), b.to_string(), "{name}: the shown TOML is the scenario");
+    }
+    let list = altruist().args(["scenario", "list"]).output().unwrap();
+    let text = String::from_utf8_lossy(&list.stdout);
+    assert!(text.contains("extractor") && text.contains("corridor"), "{text}");
+}
+
+/// Each bad input: its exact one-line message, exit code 2, and nothing written to `--out`.
+#[test]
+fn bad_input_gets_one_line_and_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_toml = dir.path().join("bad.toml");
+    std::fs::write(&bad_toml, "name = \"x\"\n[model\nalpha = 0.5\n").unwrap();
+    let unknown_key = dir.path().join("unknown.toml");
+    let mut text = altruist_sim::Scenario::builtin("extractor").unwrap().to_toml_string();
+    text = text.replace("[model]\n", "[model]\nalhpa = 0.5\n");
+    std::fs::write(&unknown_key, &text).unwrap();
+    let line = text.lines().position(|l| l.starts_with("alhpa")).unwrap() + 1;
+    let out = dir.path().join("out");
+    let out_arg = out.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec!["run".into(), "--scenario".into(), "nowhere".into()],
+            "error: unknown scenario `nowhere`: expected one of extractor, corridor, extractor-large or a .toml file"
+                .into(),
+        ),
+        (vec!["run".into(), "--alpha".into(), "1.5".into()], "error: --alpha 1.5: expected 0 ≤ α ≤ 1".into()),
+        (vec!["run".into(), "--alpha".into(), "-0.1".into()], "error: --alpha -0.1: expected 0 ≤ α ≤ 1".into()),
+        (vec!["run".into(), "--robots".into(), "0".into()], "error: --robots 0: expected a number of robots ≥ 1".into()),
+        (vec!["run".into(), "--steps".into(), "0".into()], "error: --steps 0: expected a number of steps ≥ 1".into()),
+        (
+            vec!["run".into(), "--robots".into(), "-3".into()],
+            "error: invalid value '-3' for '--robots <ROBOTS>': -3 is not in 0..=4294967295".into(),
+        ),
+        (
+            vec!["run".into(), "--set".into(), "model.alhpa=0.3".into()],
+            "error: --set: unknown parameter `model.alhpa` (see `altruist scenario show NAME`)".into(),
+        ),
+        (
+            vec!["run".into(), "--set".into(), "robots.count=0".into()],
+            "error: --set `robots.count`: robots.count = 0 is out of range: allowed ≥ 1".into(),
+        ),
+        (
+            vec!["run".into(), "--set".into(), "model.alpha".into()],
+            "error: --set `model.alpha`: expected KEY=VALUE, e.g. model.alpha=0.5".into(),
+        ),
+        (
+            vec!["run".into(), "--scenario".into(), bad_toml.to_str().unwrap().into()],
+            format!("error: {}:2:7: unclosed table, expected `]`", bad_toml.display()),
+        ),
+        (
+            vec!["run".into(), "--scenario".into(), unknown_key.to_str().unwrap().into()],
+            format!("error: {}:{line}:1: unknown field `alhpa`", unknown_key.display()),
+        ),
+        (
+            vec!["run".into(), "--scenario".into(), "missing.toml".into()],
+            "error: missing.toml: cannot read: No such file or directory (os error 2)".into(),
+        ),
+        (vec!["scenario".into(), "show".into(), "nope".into()], "error: unknown scenario `nope`: expected one of extractor, corridor, extractor-large".into()),
+    ];
+    for (args, expected) in cases {
+        let mut full = args.clone();
+        full.extend(["--out".to_string(), out_arg.clone()]);
+        let is_run = args[0] == "run";
+        let o = altruist().args(if is_run { &full } else { &args }).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: one line: {stderr}");
+        let first = stderr.lines().next().unwrap_or("");
+        assert!(first.starts_with(&expected), "{args:?}:\n got  {first}\n want {expected}");
+        assert!(!stderr.contains("panicked") && !stderr.contains("backtrace"));
+        assert!(!out.exists(), "{args:?}: nothing written");
+    }
+}
