@@ -1,6 +1,7 @@
 //! Pictures of an altruist run, made headless: no display, no system font, no graphics library.
 //!
-//! - **Snapshots** ([`snapshot`], [`write_snapshot`], [`SnapshotRenderer`]), like the paper's Fig. 5:
+//! - **Snapshots** ([`snapshot`], [`write_snapshot`], [`SnapshotRenderer`], and
+//!   [`SnapshotSeries`], an observer writing one every `N` steps), like the paper's Fig. 5:
 //!   obstacles dark, free space light, the base and each mine with its remaining volume, every robot
 //!   a dot in the colour of its task ([`ACTIVITY_COLOURS`]) with its velocity vector, a legend, and
 //!   optionally a ring for the signal range of every emitting robot.
@@ -14,6 +15,8 @@
 //!   delivered volume, mean `P`, mean `I`, robots per task) and of the experiments
 //!   ([`corridor_chart`] with the paper's values marked, [`alpha_chart`] with its 95 % band), all
 //!   PNG files of [`CHART_SIZE`] pixels.
+//! - **All of a run's pictures at once** ([`write_run_pictures`]): snapshot, surface and charts
+//!   of the last frame into one folder (the main job's `altruist-out/`), beside the animation.
 //!
 //! Rendering reads only what the simulator publishes: a [`Frame`](altruist_sim::Frame) and the
 //! [`Raster`](altruist_sim::Raster) of the world. Text is drawn with DejaVu Sans, embedded in the
@@ -54,6 +57,7 @@ mod io;
 mod palette;
 mod picture;
 mod plot;
+mod series;
 mod snapshot;
 mod surface;
 
@@ -68,6 +72,7 @@ pub use palette::{
     ACTIVITY_COLOURS, BASE_COLOUR, FREE_COLOUR, MINE_COLOUR, OBSTACLE_COLOUR, activity_colour, surface_colour,
 };
 pub use picture::{Picture, Viewport};
+pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};
 pub use snapshot::{SnapshotOptions, SnapshotRenderer, snapshot, write_snapshot};
 pub use surface::{SurfaceGrid, SurfaceOptions, surface_heatmap, surface_picture, surface_view_3d, write_surface};
 
