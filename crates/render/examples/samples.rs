@@ -92,6 +92,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some((w, h, rgba)) = kept {
         image::RgbaImage::from_raw(w, h, rgba).ok_or("bad frame")?.save(dir.join("run-middle-frame.png"))?;
     }
+    // The large world: 10 000 robots, a fraction of a pixel per cell.
+    let large = Scenario::builtin("extractor-large").ok_or("no large scenario")?;
+    let mut sim = Simulation::new(&large)?;
+    sim.run(20, &mut ());
+    let started = std::time::Instant::now();
+    write_snapshot(&sim.frame(), &sim.world().raster, &SnapshotOptions::default(), dir.join("large.png"))?;
+    write_surface(&sim.frame(), &sim.world().raster, &SurfaceOptions::default(), dir.join("large-surface.png"))?;
+    println!("large world pictures in {:.2} s", started.elapsed().as_secs_f64());
     println!("samples in {}", dir.display());
     Ok(())
 }

@@ -57,6 +57,9 @@ const LABEL_TEXT: f32 = 12.0;
 pub struct SnapshotRenderer {
     options: SnapshotOptions,
     viewport: Viewport,
+    /// The painted map alone: what is drawn on it stays inside it.
+    map: Picture,
+    /// The whole picture (map and legend) without the frame's robots and numbers.
     background: Picture,
     /// Baseline of the legend's first row (the step and totals), when there is a legend.
     status_baseline: Option<f32>,
@@ -99,7 +102,9 @@ impl SnapshotRenderer {
             status_baseline = Some(top + LEGEND_PAD as f32 + LEGEND_ROW as f32 / 2.0 + cap_height(LEGEND_TEXT) / 2.0);
         }
         background.viewport = Some(viewport);
-        Ok(SnapshotRenderer { options: options.clone(), viewport, background, status_baseline })
+        let mut map = Picture::filled(viewport.width, viewport.height, WHITE)?;
+        map.paste(&background, 0, 0);
+        Ok(SnapshotRenderer { options: options.clone(), viewport, map, background, status_baseline })
     }
 
     /// Where the world lands in the pictures (the map is at the top left).
@@ -114,10 +119,10 @@ impl SnapshotRenderer {
 
     /// The snapshot of `frame`.
     pub fn render(&self, frame: &Frame) -> Picture {
-        let mut picture = self.background.clone();
+        let mut map = self.map.clone();
         let v = self.viewport;
         let scale = v.scale;
-        let pm = &mut picture.pixmap;
+        let pm = &mut map.pixmap;
 
         // The base.
         let (bx, by) = v.to_pixel(frame.base_position);
@@ -212,6 +217,9 @@ impl SnapshotRenderer {
                 draw_text(pm, &text, x, my + h / 2.0, LABEL_TEXT, MINE_COLOUR);
             }
         }
+        let mut picture = self.background.clone();
+        picture.paste(&map, 0, 0);
+        let pm = &mut picture.pixmap;
         if let Some(baseline) = self.status_baseline {
             let m = &frame.metrics;
             let status = format!(

@@ -433,3 +433,29 @@ fn a_snapshot_series_writes_every_nth_step_and_run_pictures_write_the_set() {
         assert!(decode(f).width() > 0, "{}", f.display());
     }
 }
+
+#[test]
+fn what_is_drawn_on_the_map_stays_off_the_legend() {
+    let raster = small_raster();
+    let options = SnapshotOptions { signal_rings: true, ..SnapshotOptions::default() };
+    let renderer = SnapshotRenderer::new(&raster, &options).unwrap();
+    let mut near_edge = robot(0, Vec2::new(3.0, 0.6), Activity::Task(3));
+    near_edge.signal = Signal { intensity: -0.5, variation: -0.1, sign: -1.0 };
+    near_edge.emitting = true;
+    near_edge.velocity = Vec2::new(0.0, -0.5);
+    let with = renderer.render(&frame(vec![near_edge]));
+    let without = renderer.render(&frame(vec![]));
+    let v = renderer.viewport();
+    // The ring (4 units = 240 pixels) and the vector reach past the map's bottom edge; below the
+    // legend's status row the two pictures are the same.
+    assert!(with.height() > v.height + 40);
+    for y in v.height + 32..with.height() {
+        for x in 0..with.width() {
+            assert_eq!(with.pixel(x, y), without.pixel(x, y), "pixel {x},{y}");
+        }
+    }
+    // On the map, the ring is there.
+    let (cx, cy) = v.to_pixel(near_edge.position);
+    let ring = with.pixel((cx + 240.0) as u32, cy as u32);
+    assert_ne!(ring, FREE_COLOUR);
+}
