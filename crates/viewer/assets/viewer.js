@@ -57,7 +57,11 @@
     const s = Number(v).toFixed(digits);
     return s.includes('.') ? s.replace(/0+$/, '').replace(/\.$/, '') : s;
   };
-  const fmtFixed = (v, d) => (v === null || v === undefined ? '–' : Number(v).toFixed(d));
+  const fmtFixed = (v, d) => {
+    if (v === null || v === undefined || Number.isNaN(v)) return '–';
+    const x = Math.abs(v) < 0.5 * 10 ** -d ? 0 : Number(v); // no "-0.000"
+    return x.toFixed(d);
+  };
   const rgb = (hex) => [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
   const magic = (buf) => String.fromCharCode(...new Uint8Array(buf, 0, 4));
 
@@ -563,6 +567,9 @@
       ctx.strokeStyle = 'rgba(17, 17, 17, 0.7)';
       ctx.stroke();
       ctx.setLineDash([]);
+      // Keep the inspector card off the robot.
+      const [rx] = toScreen(x, y);
+      $('inspector-card').classList.toggle('left', rx > W * 0.55);
       ctx.beginPath();
       ctx.arc(x, y, Math.max(r * 2.3, 5 * px * d), 0, 2 * Math.PI);
       ctx.lineWidth = 2.5 * px * d;
@@ -708,12 +715,13 @@
   function renderInspector() {
     const box = $('inspector');
     const r = S.robot;
+    $('inspector-card').hidden = S.selected === null;
     if (S.selected === null) {
-      box.innerHTML = '<p class="muted">No robot selected. Its neighbours within signal range are highlighted.</p>';
+      box.replaceChildren();
       return;
     }
     if (!r || r.id !== S.selected) {
-      box.innerHTML = `<p class="muted">Robot ${S.selected}…</p>`;
+      box.innerHTML = `<p class="muted">Robot #${S.selected}…</p>`;
       return;
     }
     const sign = r.sign > 0 ? 'attractive' : r.sign < 0 ? 'repulsive' : '–';
@@ -821,6 +829,7 @@
     S.dirty = true;
   }
 
+  $('inspector-close').addEventListener('click', () => select(null));
   $('zoom-in').addEventListener('click', () => zoomAt(...screenCentre(), 1.4));
   $('zoom-out').addEventListener('click', () => zoomAt(...screenCentre(), 1 / 1.4));
   $('fit').addEventListener('click', () => fitView());
@@ -925,7 +934,20 @@
   });
 
   // For tests and the console: the decoded state, and a way to select a robot.
-  window.altruist = { state: S, send, select, fit: () => fitView() };
+  window.altruist = {
+    state: S,
+    send,
+    select,
+    fit: () => fitView(),
+    // Where robot `id` is drawn, in viewport (CSS) pixels.
+    screenOf: (id) => {
+      const f = S.frame;
+      if (!f || id < 0 || id >= f.n) return null;
+      const [sx, sy] = toScreen(f.pos[2 * id], f.pos[2 * id + 1]);
+      const rect = canvas.getBoundingClientRect();
+      return { x: rect.left + sx / S.dpr, y: rect.top + sy / S.dpr };
+    },
+  };
 
   resize();
   connect();

@@ -53,12 +53,11 @@ impl Server {
     pub(crate) async fn bind(config: ServeConfig) -> Result<Server, ViewerError> {
         let origin = Origin { scenario: config.scenario, raster: config.raster };
         let caps = config.caps;
-        let (origin, template) = {
-            let caps = caps;
+        // Building a large world takes a while: off the async threads.
+        let (origin, template) =
             tokio::task::spawn_blocking(move || session::build(&origin, &caps).map(|sim| (origin, sim)))
                 .await
-                .map_err(|e| ViewerError::Io(std::io::Error::other(e)))??
-        };
+                .map_err(|e| ViewerError::Io(std::io::Error::other(e)))??;
         let wanted = format!("{}:{}", config.host, config.port);
         let host = config.host.trim_start_matches('[').trim_end_matches(']').to_string();
         let listener = TcpListener::bind((host.as_str(), config.port))
