@@ -13,12 +13,35 @@ use altruist_sim::model::{Activity, Signal};
 use altruist_sim::{Frame, Metrics, MetricsLog, Raster, Recorder, RobotFrame, Scenario, Simulation};
 use glam::Vec2;
 
-/// A fresh folder for one test.
-fn out_dir(name: &str) -> PathBuf {
+/// A fresh folder for one test, removed when the test passes (kept to look at when it fails).
+struct OutDir(PathBuf);
+
+impl std::ops::Deref for OutDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for OutDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+fn out_dir(name: &str) -> OutDir {
     let dir = std::env::temp_dir().join(format!("altruist-render-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    OutDir(dir)
 }
 
 fn decode(path: &Path) -> image::RgbImage {
