@@ -44,9 +44,10 @@ impl NeighbourGrid {
         self.cell_size
     }
 
+    #[inline]
     fn cell_coords(&self, p: Vec2) -> (i64, i64) {
-        let cx = ((p.x * self.inv_cell).floor() as i64).clamp(0, self.columns as i64 - 1);
-        let cy = ((p.y * self.inv_cell).floor() as i64).clamp(0, self.rows as i64 - 1);
+        let cx = crate::raster::floor_to_i64(p.x * self.inv_cell).clamp(0, self.columns as i64 - 1);
+        let cy = crate::raster::floor_to_i64(p.y * self.inv_cell).clamp(0, self.rows as i64 - 1);
         (cx, cy)
     }
 

@@ -15,6 +15,18 @@ pub struct Raster {
     cell_size_bits: u32,
     /// Row-major bits, row 0 at the bottom: 1 = obstacle.
     blocked: Vec<u64>,
+    /// The same raster dilated by one cell: 1 = this cell or one of its 8 neighbours (or the
+    /// border) is an obstacle. A disc no larger than a cell centred in a clear cell touches nothing,
+    /// which answers most obstacle queries with one bit. Derived: not serialised.
+    #[serde(skip)]
+    near: Vec<u64>,
+}
+
+/// `x.floor() as i64` without a libm call (the baseline x86-64 target has no rounding instruction).
+#[inline]
+pub fn floor_to_i64(x: f32) -> i64 {
+    let i = x as i64;
+    if (i as f32) > x { i - 1 } else { i }
 }
 
 /// Why a raster could not be made.
@@ -64,7 +76,15 @@ impl Raster {
             return Err(RasterError::CellSize(cell_size));
         }
         let cells = width as usize * height as usize;
-        Ok(Raster { width, height, cell_size_bits: cell_size.to_bits(), blocked: vec![0; cells.div_ceil(64)] })
+        let mut r = Raster {
+            width,
+            height,
+            cell_size_bits: cell_size.to_bits(),
+            blocked: vec![0; cells.div_ceil(64)],
+            near: Vec::new(),
+        };
+        r.refresh_near();
+        Ok(r)
     }
 
     /// A raster from ASCII rows, the first row at the top: `.` free, `#` obstacle. Other
@@ -87,6 +107,7 @@ impl Raster {
                 }
             }
         }
+        raster.refresh_near();
         Ok(raster)
     }
 
@@ -110,9 +131,9 @@ impl Raster {
         Vec2::new(self.width as f32, self.height as f32) * self.cell_size()
     }
 
-    /// Bytes the raster takes (its bits).
+    /// Bytes the raster takes (its bits and their dilated copy).
     pub fn memory_bytes(&self) -> usize {
-        self.blocked.len() * 8
+        (self.blocked.len() + self.near.len()) * 8
     }
 
     fn index(&self, x: u32, y: u32) -> usize {
@@ -130,6 +151,24 @@ impl Raster {
 
     /// Marks cell `(x, y)` (inside the raster) as obstacle or free.
     pub fn set_blocked(&mut self, x: u32, y: u32, blocked: bool) {
+        self.set_bit(x, y, blocked);
+        // Keep the dilated copy conservative at once (exact again after `refresh_near`).
+        if blocked && !self.near.is_empty() {
+            for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if nx >= 0 && ny >= 0 && nx < self.width as i64 && ny < self.height as i64 {
+                        let i = self.index(nx as u32, ny as u32);
+                        self.near[i / 64] |= 1 << (i % 64);
+                    }
+                }
+            }
+        } else if !blocked {
+            self.refresh_near();
+        }
+    }
+
+    fn set_bit(&mut self, x: u32, y: u32, blocked: bool) {
         if x >= self.width || y >= self.height {
             return;
         }
@@ -141,6 +180,32 @@ impl Raster {
         }
     }
 
+    /// Recomputes the dilated copy from the cells.
+    fn refresh_near(&mut self) {
+        let mut near = vec![0u64; self.blocked.len()];
+        for y in 0..self.height as i64 {
+            for x in 0..self.width as i64 {
+                let hit = (-1..=1).any(|dy| (-1..=1).any(|dx| self.is_blocked(x + dx, y + dy)));
+                if hit {
+                    let i = self.index(x as u32, y as u32);
+                    near[i / 64] |= 1 << (i % 64);
+                }
+            }
+        }
+        self.near = near;
+    }
+
+    /// Whether the 3×3 block around the cell of `p` is free of obstacles (inside the raster).
+    #[inline]
+    fn clear_around(&self, p: Vec2) -> bool {
+        let (x, y) = self.cell_of(p);
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || self.near.is_empty() {
+            return false;
+        }
+        let i = self.index(x as u32, y as u32);
+        self.near[i / 64] >> (i % 64) & 1 == 0
+    }
+
     /// Fills the cells of the world-unit rectangle `[min, max]` with `blocked`.
     pub fn fill_rect(&mut self, min: Vec2, max: Vec2, blocked: bool) {
         let s = self.cell_size();
@@ -148,7 +213,20 @@ impl Raster {
         let (x1, y1) = ((max.x / s).ceil().max(0.0) as u32, (max.y / s).ceil().max(0.0) as u32);
         for y in y0..y1.min(self.height) {
             for x in x0..x1.min(self.width) {
-                self.set_blocked(x, y, blocked);
+                self.set_bit(x, y, blocked);
+            }
+        }
+        if !blocked {
+            self.refresh_near();
+            return;
+        }
+        // An obstacle rectangle dilates into the near copy as the rectangle grown by one cell.
+        let (nx0, ny0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+        let (nx1, ny1) = ((x1 + 1).min(self.width), (y1 + 1).min(self.height));
+        for y in ny0..ny1 {
+            for x in nx0..nx1 {
+                let i = self.index(x, y);
+                self.near[i / 64] |= 1 << (i % 64);
             }
         }
     }
@@ -156,7 +234,7 @@ impl Raster {
     /// The cell that holds world point `p`.
     pub fn cell_of(&self, p: Vec2) -> (i64, i64) {
         let s = self.cell_size();
-        ((p.x / s).floor() as i64, (p.y / s).floor() as i64)
+        (floor_to_i64(p.x / s), floor_to_i64(p.y / s))
     }
 
     /// The centre of cell `(x, y)` in world units.
@@ -178,8 +256,8 @@ impl Raster {
     /// could lie within `reach` of it.
     fn for_each_obstacle_near(&self, centre: Vec2, reach: f32, mut f: impl FnMut(Vec2)) {
         let s = self.cell_size();
-        let (x0, y0) = (((centre.x - reach) / s).floor() as i64, ((centre.y - reach) / s).floor() as i64);
-        let (x1, y1) = (((centre.x + reach) / s).floor() as i64, ((centre.y + reach) / s).floor() as i64);
+        let (x0, y0) = (floor_to_i64((centre.x - reach) / s), floor_to_i64((centre.y - reach) / s));
+        let (x1, y1) = (floor_to_i64((centre.x + reach) / s), floor_to_i64((centre.y + reach) / s));
         for y in y0..=y1 {
             for x in x0..=x1 {
                 if self.is_blocked(x, y) {
@@ -196,6 +274,9 @@ impl Raster {
         if !centre.is_finite() {
             return false;
         }
+        if radius <= self.cell_size() && self.clear_around(centre) {
+            return true;
+        }
         let r2 = radius * radius;
         let mut free = true;
         self.for_each_obstacle_near(centre, radius, |d| {
@@ -208,6 +289,9 @@ impl Raster {
 
     /// The vector from `centre` to the nearest obstacle point within `reach`, if any.
     pub fn nearest_obstacle(&self, centre: Vec2, reach: f32) -> Option<Vec2> {
+        if reach <= self.cell_size() && self.clear_around(centre) {
+            return None;
+        }
         let mut best: Option<Vec2> = None;
         self.for_each_obstacle_near(centre, reach, |d| {
             let better = match best {

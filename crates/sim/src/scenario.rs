@@ -352,8 +352,7 @@ impl Scenario {
     pub fn set_robot_count(&mut self, count: u32) {
         self.robots.count = count;
         if self.name == "extractor-large" {
-            let seed = self.seed;
-            *self = Scenario { seed, ..extractor_large(count) };
+            self.world = extractor_large(count).world;
         }
     }
 }
@@ -458,8 +457,10 @@ pub fn extractor_large(count: u32) -> Scenario {
     let size = [tiles_x as f32 * tw, tiles_y as f32 * th];
     Scenario {
         name: "extractor-large".into(),
-        description: "The extractor at scale: 200 robots per 160×100 tile, spread over the whole map".into(),
-        robots: RobotParams { count, ..RobotParams::default() },
+        description: "The extractor at scale: 200 robots per 160×100 tile, spread over the map, no energy spent".into(),
+        // One base for the whole map: robots far from it would spend their lives going home, so
+        // energy is not spent here (the scale study measures the step, not the battery).
+        robots: RobotParams { count, energy_per_step: 0.0, energy_per_distance: 0.0, ..RobotParams::default() },
         world: WorldSpec {
             map: MapSpec::Extractor { tiles_x, tiles_y },
             base_signal: BaseSignal::Beacon,

@@ -66,6 +66,7 @@ pub struct RobotState {
 /// A robot's decision for this step (scratch, reused every step).
 #[derive(Clone, Copy, Debug)]
 struct Plan {
+    priority: u64,
     origin: Vec2,
     target: Vec2,
     goal: Vec2,
@@ -85,6 +86,7 @@ struct Plan {
 impl Default for Plan {
     fn default() -> Self {
         Plan {
+            priority: 0,
             origin: Vec2::ZERO,
             target: Vec2::ZERO,
             goal: Vec2::ZERO,
@@ -387,7 +389,6 @@ impl Simulation {
         let r = &self.scenario.robots;
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let reach = 2.0 * r.radius + r.speed + 1e-3;
-        let (seed, step) = (self.scenario.seed, self.step);
         for (m, plan) in self.moves.iter_mut().zip(&self.plans) {
             *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
         }
@@ -428,14 +429,14 @@ impl Simulation {
                         return;
                     }
                     let t = plans[i].target;
-                    let mine = priority(seed, step, i as u32);
+                    let mine = plans[i].priority;
                     let mut wins = true;
                     grid.for_each_within(t, reach + r.speed, |j, _, _| {
                         let j = j as usize;
                         if j != i
                             && moves[j].candidate
                             && plans[j].target.distance_squared(t) < contact2
-                            && (priority(seed, step, j as u32), j) > (mine, i)
+                            && (plans[j].priority, j) > (mine, i)
                         {
                             wins = false;
                         }
@@ -662,8 +663,10 @@ impl PlanContext<'_> {
             calling: s.emitting && s.signal.is_attractive(),
         };
         let decision = select(&state, &candidates, &summary, model, features.signals && features.altruism_goal);
+        let exploring_now = decision.activity == Activity::Task(ExtractorTask::Explore.id());
 
         let mut plan = Plan {
+            priority: priority(sc.seed, self.step, i),
             origin: p,
             target: p,
             goal: decision.goal,
@@ -688,6 +691,11 @@ impl PlanContext<'_> {
             let to_obstacle = self.world.raster.nearest_obstacle(p, reach);
             let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
             plan.side = m.side;
+            // Reading: an explorer that slides along an obstacle takes the sliding direction as its
+            // new heading, so that the random walk goes on along the wall instead of pressing into it.
+            if exploring_now && m.obstacle != Vec2::ZERO {
+                plan.heading = m.velocity.normalize_or(heading);
+            }
             let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
             if displacement.length_squared() > 0.0 {
                 // Stop at a wall, without sliding: sliding is the model's V_obs, not the physics'.

@@ -89,8 +89,8 @@ impl MineIndex {
     }
 
     fn near(&self, p: Vec2) -> &[u32] {
-        let x = ((p.x / self.cell).floor() as i64).clamp(0, self.columns as i64 - 1) as usize;
-        let y = ((p.y / self.cell).floor() as i64).clamp(0, self.rows as i64 - 1) as usize;
+        let x = crate::raster::floor_to_i64(p.x / self.cell).clamp(0, self.columns as i64 - 1) as usize;
+        let y = crate::raster::floor_to_i64(p.y / self.cell).clamp(0, self.rows as i64 - 1) as usize;
         let c = y * self.columns as usize + x;
         &self.mines[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
