@@ -59,6 +59,44 @@ pub struct RunArgs {
     /// Run the step on one thread (the results are the same to the bit).
     #[arg(long)]
     pub serial: bool,
+    #[command(flatten)]
+    pub pictures: PictureArgs,
+}
+
+/// The pictures a run can write.
+#[derive(Debug, Args, Clone)]
+pub struct PictureArgs {
+    /// A snapshot of the last step (like Fig. 5), as PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub snapshot: Option<PathBuf>,
+    /// A snapshot every N steps into DIR.
+    #[arg(long, num_args = 2, value_names = ["N", "DIR"])]
+    pub snapshot_every: Vec<String>,
+    /// The dissatisfaction surface Z(X,Y) of the last step (heat map and 3-D view), as PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub surface: Option<PathBuf>,
+    /// The run as an animated GIF.
+    #[arg(long, value_name = "FILE.gif")]
+    pub gif: Option<PathBuf>,
+    /// One GIF frame every N steps.
+    #[arg(long, value_name = "N", default_value_t = 10, allow_negative_numbers = true)]
+    pub gif_every: i64,
+    /// Charts of delivered volume, mean P, mean I and robots per task over time, into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub charts: Option<PathBuf>,
+}
+
+impl Default for PictureArgs {
+    fn default() -> Self {
+        PictureArgs {
+            snapshot: None,
+            snapshot_every: Vec::new(),
+            surface: None,
+            gif: None,
+            gif_every: 10,
+            charts: None,
+        }
+    }
 }
 
 /// `altruist scenario …`.

@@ -70,20 +70,24 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
 
 /// `altruist` alone: the default scenario, 2,000 steps, seed 1, results in `altruist-out/`.
 fn main_job() -> anyhow::Result<()> {
-    let args = RunArgs { scenario: "extractor".into(), out: Some(PathBuf::from("altruist-out")), ..RunArgs::default() };
-    let plan = RunPlan::from_args(&args)?;
-    let (_, summary) = run::execute(&plan)?;
+    let out = PathBuf::from("altruist-out");
+    let args = RunArgs { scenario: "extractor".into(), out: Some(out.clone()), ..RunArgs::default() };
+    let mut plan = RunPlan::from_args(&args)?;
+    plan.pictures = plan::Pictures::all_into(&out);
+    let (_, summary, written) = run::execute(&plan)?;
     println!("{}", run::human(&summary));
-    let out = plan.out.unwrap_or_else(|| PathBuf::from("altruist-out"));
     let path = out.join("summary.json");
     run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
     println!("  wrote {}", path.display());
+    for file in written {
+        println!("  wrote {}", file.display());
+    }
     Ok(())
 }
 
 fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     let plan = RunPlan::from_args(args)?;
-    let (_, summary) = run::execute(&plan)?;
+    let (_, summary, written) = run::execute(&plan)?;
     let json = serde_json::to_string(&summary)?;
     if plan.json {
         println!("{json}");
@@ -95,6 +99,11 @@ fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
         if !plan.json {
             println!("  wrote {}", path.display());
+        }
+    }
+    if !plan.json {
+        for file in written {
+            println!("  wrote {}", file.display());
         }
     }
     Ok(())

@@ -27,6 +27,70 @@ pub struct RunPlan {
     pub out: Option<PathBuf>,
     /// Step on one thread.
     pub serial: bool,
+    /// Pictures to write.
+    pub pictures: Pictures,
+}
+
+/// Checked picture outputs.
+#[derive(Debug, Clone, Default)]
+pub struct Pictures {
+    /// Snapshot of the last step.
+    pub snapshot: Option<PathBuf>,
+    /// A snapshot every N steps into a folder.
+    pub snapshot_every: Option<(u64, PathBuf)>,
+    /// Surface of the last step.
+    pub surface: Option<PathBuf>,
+    /// Animated GIF, one frame every N steps.
+    pub gif: Option<(PathBuf, u64)>,
+    /// Charts folder.
+    pub charts: Option<PathBuf>,
+}
+
+impl Pictures {
+    /// Everything, into `dir` (the main job).
+    pub fn all_into(dir: &Path) -> Pictures {
+        Pictures {
+            snapshot: Some(dir.join("snapshot.png")),
+            snapshot_every: None,
+            surface: Some(dir.join("surface.png")),
+            gif: Some((dir.join("run.gif"), 10)),
+            charts: Some(dir.to_path_buf()),
+        }
+    }
+
+    fn from_args(a: &crate::args::PictureArgs) -> anyhow::Result<Pictures> {
+        let check_ext = |p: &Option<PathBuf>, flag: &str, ext: &str| -> anyhow::Result<()> {
+            match p {
+                Some(p)
+                    if p.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case(ext)) != Some(true) =>
+                {
+                    Err(bad(format!("{flag} {}: expected a .{ext} file", p.display())))
+                }
+                _ => Ok(()),
+            }
+        };
+        check_ext(&a.snapshot, "--snapshot", "png")?;
+        check_ext(&a.surface, "--surface", "png")?;
+        check_ext(&a.gif, "--gif", "gif")?;
+        if a.gif_every < 1 {
+            return Err(bad(format!("--gif-every {}: expected a number of steps ≥ 1", a.gif_every)));
+        }
+        let snapshot_every = match a.snapshot_every.as_slice() {
+            [] => None,
+            [n, dir] => match n.parse::<u64>() {
+                Ok(n) if n >= 1 => Some((n, PathBuf::from(dir))),
+                _ => return Err(bad(format!("--snapshot-every {n}: expected a number of steps ≥ 1"))),
+            },
+            _ => return Err(bad("--snapshot-every: expected N DIR")),
+        };
+        Ok(Pictures {
+            snapshot: a.snapshot.clone(),
+            snapshot_every,
+            surface: a.surface.clone(),
+            gif: a.gif.clone().map(|g| (g, a.gif_every as u64)),
+            charts: a.charts.clone(),
+        })
+    }
 }
 
 /// Reads a built-in scenario by name or a scenario TOML file.
@@ -123,7 +187,8 @@ impl RunPlan {
             scenario = apply_set(&scenario, assignment)?;
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
-        Ok(RunPlan { scenario, json: args.json, out: args.out.clone(), serial: args.serial })
+        let pictures = Pictures::from_args(&args.pictures)?;
+        Ok(RunPlan { scenario, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
     }
 }
 

@@ -1,9 +1,10 @@
 //! Runs a plan and reports: the human summary, the JSON object, `summary.json`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use altruist_sim::{ACTIVITY_NAMES, Metrics, Simulation};
+use altruist_render::{GifOptions, GifRecorder, SnapshotOptions, SnapshotSeries, SurfaceOptions};
+use altruist_sim::{ACTIVITY_NAMES, Metrics, MetricsLog, Observer, Simulation};
 use serde::Serialize;
 
 use crate::plan::RunPlan;
@@ -47,20 +48,63 @@ pub struct RunSummary {
     pub robot_steps_per_sec: f64,
 }
 
-/// Builds and runs the simulation of `plan`.
-pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary)> {
+/// Builds and runs the simulation of `plan`, writing the pictures it asks for. Returns the
+/// simulation, its summary and the files written.
+pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<PathBuf>)> {
     let mut sim = Simulation::new(&plan.scenario).map_err(|e| crate::plan::InputError(e.to_string()))?;
     if plan.serial {
         sim.set_parallel(false);
     }
-    let steps = plan.scenario.steps;
-    let started = Instant::now();
-    sim.run(steps, &mut ());
-    let wall = started.elapsed().as_secs_f64();
+    let pictures = &plan.pictures;
+    let mut log = pictures.charts.as_ref().map(|_| MetricsLog::default());
+    let mut gif = pictures
+        .gif
+        .as_ref()
+        .map(|(path, every)| GifRecorder::new(path, GifOptions { every: *every, ..GifOptions::default() }));
+    let mut series = pictures
+        .snapshot_every
+        .as_ref()
+        .map(|(every, dir)| SnapshotSeries::new(dir, *every, SnapshotOptions::default()));
+    if let Some(g) = &mut gif {
+        g.capture(&sim)?;
+    }
+    // Only the steps are timed, not the observers that draw pictures.
+    let mut observers = (&mut log, (&mut gif, &mut series));
+    let mut stepping = std::time::Duration::ZERO;
+    for _ in 0..plan.scenario.steps {
+        let started = Instant::now();
+        sim.step(&mut ());
+        stepping += started.elapsed();
+        observers.on_step(&sim);
+    }
+    let wall = stepping.as_secs_f64();
     let final_overlaps = sim.overlaps_now();
     let m = *sim.metrics();
     let summary = summarise(&plan.scenario, &m, final_overlaps, wall);
-    Ok((sim, summary))
+
+    let mut written = Vec::new();
+    let frame = sim.frame();
+    let raster = &sim.world().raster;
+    if let Some(path) = &pictures.snapshot {
+        let options = SnapshotOptions { signal_rings: true, ..SnapshotOptions::default() };
+        altruist_render::write_snapshot(&frame, raster, &options, path)?;
+        written.push(path.clone());
+    }
+    if let Some(path) = &pictures.surface {
+        altruist_render::write_surface(&frame, raster, &SurfaceOptions::default(), path)?;
+        written.push(path.clone());
+    }
+    if let Some(mut g) = gif {
+        g.capture(&sim)?;
+        written.push(g.finish()?.path);
+    }
+    if let Some(s) = series {
+        written.extend(s.finish()?);
+    }
+    if let (Some(dir), Some(log)) = (&pictures.charts, &log) {
+        written.extend(altruist_render::write_run_charts(&log.steps, dir)?);
+    }
+    Ok((sim, summary, written))
 }
 
 fn summarise(s: &altruist_sim::Scenario, m: &Metrics, final_overlaps: u64, wall: f64) -> RunSummary {
@@ -119,10 +163,13 @@ pub fn human(summary: &RunSummary) -> String {
 /// interrupted run never leaves a half-written file that looks complete.
 pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", tmp.display())))?;
-    std::fs::rename(&tmp, path).map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", path.display())))?;
+    std::fs::write(&tmp, bytes)
+        .map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", tmp.display())))?;
+    std::fs::rename(&tmp, path)
+        .map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", path.display())))?;
     Ok(())
 }

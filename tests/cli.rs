@@ -45,7 +45,8 @@ fn run_json_has_the_promised_fields_and_delivers_without_overlaps() {
     assert!((v["alpha"].as_f64().unwrap() - 0.7).abs() < 1e-6);
     assert!(v["delivered"].as_f64().unwrap() > 0.0);
     assert_eq!(v["overlaps"].as_u64(), Some(0));
-    let (e, d, c) = (v["extracted"].as_f64().unwrap(), v["delivered"].as_f64().unwrap(), v["carried"].as_f64().unwrap());
+    let (e, d, c) =
+        (v["extracted"].as_f64().unwrap(), v["delivered"].as_f64().unwrap(), v["carried"].as_f64().unwrap());
     assert!((e - d - c).abs() < 1e-3, "material conserved: {e} = {d} + {c}");
 }
 
@@ -118,7 +119,10 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         ),
         (vec!["run".into(), "--alpha".into(), "1.5".into()], "error: --alpha 1.5: expected 0 ≤ α ≤ 1".into()),
         (vec!["run".into(), "--alpha".into(), "-0.1".into()], "error: --alpha -0.1: expected 0 ≤ α ≤ 1".into()),
-        (vec!["run".into(), "--robots".into(), "0".into()], "error: --robots 0: expected a number of robots ≥ 1".into()),
+        (
+            vec!["run".into(), "--robots".into(), "0".into()],
+            "error: --robots 0: expected a number of robots ≥ 1".into(),
+        ),
         (vec!["run".into(), "--steps".into(), "0".into()], "error: --steps 0: expected a number of steps ≥ 1".into()),
         (
             vec!["run".into(), "--robots".into(), "-3".into()],
@@ -148,7 +152,10 @@ fn bad_input_gets_one_line_and_exit_code_2() {
             vec!["run".into(), "--scenario".into(), "missing.toml".into()],
             "error: missing.toml: cannot read: No such file or directory (os error 2)".into(),
         ),
-        (vec!["scenario".into(), "show".into(), "nope".into()], "error: unknown scenario `nope`: expected one of extractor, corridor, extractor-large".into()),
+        (
+            vec!["scenario".into(), "show".into(), "nope".into()],
+            "error: unknown scenario `nope`: expected one of extractor, corridor, extractor-large".into(),
+        ),
     ];
     for (args, expected) in cases {
         let mut full = args.clone();

@@ -22,6 +22,14 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     }
 }
 
+impl<O: Observer> Observer for Option<O> {
+    fn on_step(&mut self, sim: &Simulation) {
+        if let Some(o) = self {
+            o.on_step(sim);
+        }
+    }
+}
+
 impl<O: Observer + ?Sized> Observer for &mut O {
     fn on_step(&mut self, sim: &Simulation) {
         (**self).on_step(sim);
