@@ -5,7 +5,10 @@
 //! - [`runner`]: [`run_batch`] runs them on a dedicated thread pool, results in run order;
 //! - [`stats`]: mean, sd, median, Student-t intervals, the improvement of a robot type over a
 //!   reference with its interval (the paper's §4.2 table), and Welch's test;
-//! - [`output`]: `runs.csv` and `summary.json`, each written whole, and text tables.
+//! - [`output`]: `runs.csv` and `summary.json`, each written whole, and text tables;
+//! - [`experiment`]: the paper's experiments behind one entry point, [`experiment::run`]
+//!   (`altruist experiment NAME`): [`corridor`] (§4.2, Fig. 6), [`deadlock`] (§2.3, Fig. 2b),
+//!   [`recruitment`] (§2.3, Fig. 2a) and [`alpha`] (§5); [`overrides`] applies `--set KEY=VALUE`.
 //!
 //! Everything is deterministic: the same batch seed gives the same files on any number of threads.
 //!
@@ -32,11 +35,19 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod alpha;
+pub mod corridor;
+pub mod deadlock;
+pub mod experiment;
+pub mod measures;
 pub mod output;
+pub mod overrides;
+pub mod recruitment;
 pub mod runner;
 pub mod seeding;
 pub mod stats;
 
+pub use experiment::{EXPERIMENTS, ExperimentError, ExperimentOptions, ExperimentReport, write_outputs};
 pub use output::{OutputError, RUNS_CSV, SUMMARY_JSON, Table, Value, write_atomic, write_runs_csv, write_summary_json};
 pub use runner::{Progress, RunError, run_batch};
 pub use seeding::{SplitMix64, run_seed};

@@ -1,0 +1,480 @@
+//! `corridor` — §4.2, Fig. 6: a long narrow corridor, 30 robots starting at its left end, one mine
+//! at its right end; the time (iterations) until at least one robot reaches the mine, for four
+//! robot types that switch the architecture's mechanisms on cumulatively:
+//!
+//! | type | `sliding` | `signals` | `altruism_goal` | `repulsion` |
+//! |---|---|---|---|---|
+//! | `random` | – | – | – | – |
+//! | `sliding` | ✓ | – | – | – |
+//! | `altruism-goal` | ✓ | ✓ | ✓ | – |
+//! | `repulsion` | ✓ | ✓ | ✓ | ✓ |
+//!
+//! Everything else — geometry, parameters, horizon, seeds — is the same for the four types. The
+//! paper gives no dimensions; the length was calibrated once, on `random` alone, so that `random`
+//! takes about 226 iterations (see [`CORRIDOR_LENGTH`] and `docs/REPRODUCTION.md`).
+//!
+//! A run that has no robot at the mine by the horizon is a *timeout*: it enters the statistics
+//! with the horizon as its time (a lower bound of its real time, so means with timeouts are lower
+//! bounds too), and the timeouts are counted per type.
+//!
+//! Knobs (`--set experiment.KEY=VALUE`) for the readings of `READING.md` that no scenario field
+//! switches; both work by editing the robots' state between steps, never the simulator:
+//!
+//! - `experiment.emit_relaxing=true`: a robot whose `I` relaxes toward 0 keeps emitting it (the
+//!   model's reading, §4.1, is that it does not);
+//! - `experiment.trap_rule=false`: an altruistic task is *not* ended when the altruistic move is
+//!   blocked (the model's reading of line 4 ends it), i.e. line 4 as printed.
+//!
+//! and `experiment.start_length=N`, the length of the start area in cells (default
+//! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
+
+use altruist_model::Features;
+use altruist_sim::{MapSpec, Scenario, Simulation, StartSpec};
+use serde::Serialize;
+
+use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, knob_bool, to_json, unknown_knob};
+use crate::measures::clean;
+use crate::output::{Table, Value};
+use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_t_test};
+
+/// Free length of the calibrated corridor, cells (world units): `random` takes about 226
+/// iterations (calibrated on `random` alone: 2000 runs, seed 2000, mean 225.9; see
+/// `docs/REPRODUCTION.md`).
+pub const CORRIDOR_LENGTH: u32 = 32;
+/// Free width of the corridor, cells: three robots (0.9 across) abreast at most.
+pub const CORRIDOR_WIDTH: u32 = 3;
+/// Length of the corridor's left end where the robots start, cells.
+pub const CORRIDOR_START: u32 = 16;
+
+/// The four robot types of §4.2, in the paper's order.
+pub const ROBOT_TYPES: [(&str, Features); 4] = [
+    ("random", Features { sliding: false, signals: false, altruism_goal: false, repulsion: false }),
+    ("sliding", Features { sliding: true, signals: false, altruism_goal: false, repulsion: false }),
+    ("altruism-goal", Features { sliding: true, signals: true, altruism_goal: true, repulsion: false }),
+    ("repulsion", Features { sliding: true, signals: true, altruism_goal: true, repulsion: true }),
+];
+
+/// The paper's improvements over `random`, in percent, for the types after it.
+pub const PAPER_IMPROVEMENT: [f64; 3] = [5.9, 13.6, 17.5];
+/// The paper's mean time of `random`, iterations.
+pub const PAPER_RANDOM_MEAN: f64 = 226.0;
+
+/// The built-in corridor scenario on a `length × width` corridor: the start disc covers the
+/// first [`CORRIDOR_START`] cells, the mine sits 1.5 cells from the right end wall, both on the
+/// corridor's mid-line.
+pub fn corridor_scenario(length: u32, width: u32) -> Scenario {
+    let mut s = altruist_sim::scenario::corridor();
+    s.world.map = MapSpec::Corridor { length, width };
+    place_on_corridor(&mut s, CORRIDOR_START);
+    s
+}
+
+/// The calibrated corridor scenario.
+pub fn calibrated_scenario() -> Scenario {
+    corridor_scenario(CORRIDOR_LENGTH, CORRIDOR_WIDTH)
+}
+
+/// Puts the start disc over the first `start_length` cells and the first mine 1.5 cells from the
+/// right end, both on the mid-line of the scenario's corridor map (no change for another map).
+pub fn place_on_corridor(s: &mut Scenario, start_length: u32) {
+    let MapSpec::Corridor { length, width } = s.world.map else { return };
+    let mid = 1.0 + width as f32 / 2.0;
+    let start = start_length.min(length) as f32;
+    s.world.start = StartSpec { position: [1.0 + start / 2.0, mid], radius: start / 2.0, positions: Vec::new() };
+    if let Some(m) = s.world.mines.first_mut() {
+        m.position = [length as f32 - 0.5, mid];
+    }
+    s.world.base.position = [2.0, mid];
+}
+
+/// The corridor's `experiment.` knobs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Knobs {
+    readings: Readings,
+    start_length: Option<u32>,
+}
+
+impl Knobs {
+    fn parse(knobs: &[(String, String)]) -> Result<Knobs, ExperimentError> {
+        let mut r = Readings::default();
+        let mut start_length = None;
+        for (k, v) in knobs {
+            match k.as_str() {
+                "emit_relaxing" => r.emit_relaxing = knob_bool("corridor", k, v)?,
+                "trap_rule" => r.trap_rule = knob_bool("corridor", k, v)?,
+                "start_length" => match v.parse::<u32>() {
+                    Ok(n) if n >= 1 => start_length = Some(n),
+                    _ => return Err(unknown_knob("corridor", k, v, "start_length=N with N ≥ 1 cells")),
+                },
+                _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length")),
+            }
+        }
+        Ok(Knobs { readings: r, start_length })
+    }
+}
+
+/// Changes of the robots' state between steps that stand for readings the simulator does not
+/// switch (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Readings {
+    /// A robot whose `I` relaxes keeps emitting it. (default: false, the model's reading)
+    pub emit_relaxing: bool,
+    /// An altruistic task ends when its move is blocked. (default: true, the model's reading)
+    pub trap_rule: bool,
+}
+
+impl Default for Readings {
+    fn default() -> Self {
+        Readings { emit_relaxing: false, trap_rule: true }
+    }
+}
+
+impl Readings {
+    /// Applies the readings to the state the last step left.
+    pub fn apply(&self, sim: &mut Simulation) {
+        if *self == Readings::default() {
+            return;
+        }
+        let signals = sim.scenario().features.signals;
+        for i in 0..sim.robots().states.len() {
+            let mut s = sim.robots().states[i];
+            let mut changed = false;
+            if !self.trap_rule && s.altruism_blocked {
+                s.altruism_blocked = false;
+                changed = true;
+            }
+            if self.emit_relaxing && signals && !s.emitting && s.signal.intensity != 0.0 {
+                s.emitting = true;
+                changed = true;
+            }
+            if changed {
+                sim.set_robot_state(i as u32, s);
+            }
+        }
+    }
+}
+
+/// One corridor run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrival {
+    /// The first step at whose end a robot was at the mine, if any by the horizon.
+    pub first_arrival: Option<u64>,
+    /// The time entered in the statistics: `first_arrival`, or the horizon for a timeout.
+    pub time: f64,
+    /// Overlaps seen (the simulator's invariant: 0).
+    pub overlaps: u64,
+}
+
+/// Runs `scenario` until a robot reaches the mine or the horizon.
+pub fn first_arrival(sim: &mut Simulation, readings: &Readings) -> Arrival {
+    let horizon = sim.scenario().steps;
+    while sim.step_count() < horizon && sim.metrics().first_arrival.is_none() {
+        sim.step(&mut ());
+        readings.apply(sim);
+    }
+    let m = sim.metrics();
+    Arrival { first_arrival: m.first_arrival, time: m.first_arrival.unwrap_or(horizon) as f64, overlaps: m.overlaps }
+}
+
+/// The statistics of one robot type.
+#[derive(Debug, Clone, Serialize)]
+pub struct TypeSummary {
+    /// Robot type.
+    pub name: &'static str,
+    /// Its features.
+    pub features: Features,
+    /// Runs.
+    pub runs: usize,
+    /// Mean time, timeouts counted at the horizon.
+    pub mean: f64,
+    /// Standard deviation.
+    pub sd: Option<f64>,
+    /// Median.
+    pub median: f64,
+    /// Shortest time.
+    pub min: f64,
+    /// Longest time.
+    pub max: f64,
+    /// 95 % interval of the mean (Student).
+    pub ci95_low: Option<f64>,
+    /// 95 % interval of the mean (Student).
+    pub ci95_high: Option<f64>,
+    /// `100·(1 − mean/mean_random)`; 0 for `random`.
+    pub improvement_pct: f64,
+    /// Fieller's 95 % interval of the improvement (none for `random`).
+    pub improvement_ci95_low: Option<f64>,
+    /// Fieller's 95 % interval of the improvement.
+    pub improvement_ci95_high: Option<f64>,
+    /// Percentile-bootstrap interval of the improvement (10 000 resamples, seeded), a cross-check.
+    pub improvement_bootstrap_ci95: Option<Interval>,
+    /// The paper's improvement for this type.
+    pub paper_improvement_pct: Option<f64>,
+    /// Runs with no robot at the mine by the horizon (their time is the horizon).
+    pub timeouts: usize,
+    /// Welch's two-sided p-value against the previous type (none for `random`).
+    pub welch_p_vs_previous: Option<f64>,
+    /// Overlaps seen over all runs (must be 0).
+    pub overlaps: u64,
+}
+
+#[derive(Debug, Serialize)]
+struct CorridorSummary {
+    #[serde(flatten)]
+    header: Header,
+    geometry: Geometry,
+    horizon: u64,
+    readings: Readings,
+    timeouts_rule: &'static str,
+    improvement_interval: &'static str,
+    paper_random_mean: f64,
+    types: Vec<TypeSummary>,
+    order_as_paper: bool,
+    random_within_10pct_of_226: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Geometry {
+    map: MapSpec,
+    start_position: [f64; 2],
+    start_radius: f64,
+    mine_position: Option<[f64; 2]>,
+    mine_radius: Option<f64>,
+    robots: u32,
+    robot_radius: f64,
+    speed: f64,
+    perception_range: f64,
+    signal_range: f64,
+    wall_reaction: altruist_sim::WallReaction,
+    explore_turn: f64,
+}
+
+const PAPER: &str = "§4.2: 30 robots, long narrow corridor, mine at the right end, mean time over 500 runs per \
+                     type until a robot reaches the mine: random 226 iterations; sliding 5.9 %, altruism-goal \
+                     13.6 %, repulsion 17.5 % better";
+
+/// The per-run outcomes of every type, in [`ROBOT_TYPES`] order.
+pub(crate) fn run_types(
+    ctx: &Context<'_>,
+    base: &Scenario,
+    readings: &Readings,
+) -> Result<Vec<Vec<(u64, Arrival)>>, ExperimentError> {
+    ROBOT_TYPES
+        .iter()
+        .map(|(name, features)| {
+            ctx.batch(&format!("corridor {name}"), |run, seed| {
+                let mut s = base.clone();
+                s.seed = seed;
+                s.features = *features;
+                let mut sim = build(&s, name, run, seed)?;
+                Ok((seed, first_arrival(&mut sim, readings)))
+            })
+        })
+        .collect()
+}
+
+/// The corridor's base scenario: the calibrated one with the overrides; a changed corridor keeps
+/// the start at its left end and the mine at its right end.
+pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), ExperimentError> {
+    let calibrated = calibrated_scenario();
+    let prepared = ctx.prepare(
+        "corridor",
+        calibrated.clone(),
+        &[("features", "each robot type switches the features on cumulatively")],
+    )?;
+    let knobs = Knobs::parse(&prepared.knobs)?;
+    let mut base = prepared.scenario;
+    if base.world.map != calibrated.world.map || knobs.start_length.is_some() {
+        place_on_corridor(&mut base, knobs.start_length.unwrap_or(CORRIDOR_START));
+    }
+    Ok((base, knobs.readings))
+}
+
+pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
+    let (base, readings) = prepare(ctx)?;
+    let outcomes = run_types(ctx, &base, &readings)?;
+
+    let times: Vec<Vec<f64>> = outcomes.iter().map(|o| o.iter().map(|(_, a)| a.time).collect()).collect();
+    let mut types = Vec::new();
+    for (k, ((name, features), t)) in ROBOT_TYPES.iter().zip(&times).enumerate() {
+        let s = Summary::of(t)?;
+        let (imp, boot) = if k == 0 {
+            (None, None)
+        } else {
+            (improvement(&times[0], t).ok(), improvement_bootstrap(&times[0], t, 10_000, ctx.opts.seed).ok())
+        };
+        types.push(TypeSummary {
+            name,
+            features: *features,
+            runs: s.count,
+            mean: s.mean,
+            sd: s.sd,
+            median: s.median,
+            min: s.min,
+            max: s.max,
+            ci95_low: s.ci95.map(|c| c.low),
+            ci95_high: s.ci95.map(|c| c.high),
+            improvement_pct: imp
+                .map_or(if k == 0 { 0.0 } else { 100.0 * (1.0 - s.mean / mean(&times[0])) }, |i| i.percent),
+            improvement_ci95_low: imp.map(|i| i.ci95.low),
+            improvement_ci95_high: imp.map(|i| i.ci95.high),
+            improvement_bootstrap_ci95: boot.map(|b| b.ci95),
+            paper_improvement_pct: k.checked_sub(1).map(|j| PAPER_IMPROVEMENT[j]),
+            timeouts: outcomes[k].iter().filter(|(_, a)| a.first_arrival.is_none()).count(),
+            welch_p_vs_previous: if k == 0 { None } else { welch_t_test(&times[k - 1], t).ok().map(|w| w.p_value) },
+            overlaps: outcomes[k].iter().map(|(_, a)| a.overlaps).sum(),
+        });
+    }
+    let order_as_paper = types.windows(2).all(|w| w[0].mean > w[1].mean);
+    let random_ok = (types[0].mean - PAPER_RANDOM_MEAN).abs() <= 0.1 * PAPER_RANDOM_MEAN;
+
+    let mut runs = Table::new(["type", "run", "seed", "first_arrival", "time", "timeout", "overlaps"])?;
+    for ((name, _), o) in ROBOT_TYPES.iter().zip(&outcomes) {
+        for (i, (seed, a)) in o.iter().enumerate() {
+            runs.push_row(vec![
+                (*name).into(),
+                i.into(),
+                (*seed).into(),
+                a.first_arrival.into(),
+                a.time.into(),
+                a.first_arrival.is_none().into(),
+                a.overlaps.into(),
+            ])?;
+        }
+    }
+
+    let text_table = render(&types, &base, &readings);
+    let summary = CorridorSummary {
+        header: ctx.header("corridor", PAPER),
+        geometry: Geometry {
+            map: base.world.map.clone(),
+            start_position: base.world.start.position.map(clean),
+            start_radius: clean(base.world.start.radius),
+            mine_position: base.world.mines.first().map(|m| m.position.map(clean)),
+            mine_radius: base.world.mines.first().map(|m| clean(m.radius)),
+            robots: base.robots.count,
+            robot_radius: clean(base.robots.radius),
+            speed: clean(base.robots.speed),
+            perception_range: clean(base.robots.perception_range),
+            signal_range: clean(base.robots.signal_range),
+            wall_reaction: base.robots.wall_reaction,
+            explore_turn: clean(base.extractor.explore_turn),
+        },
+        horizon: base.steps,
+        readings,
+        timeouts_rule: "a run with no robot at the mine by the horizon enters every statistic with the horizon as \
+                        its time (a lower bound), and is counted in `timeouts`",
+        improvement_interval: "Fieller's 95 % interval for the ratio of two independent means (the arms share \
+                               seeds and start placements, so treating them as independent is conservative if \
+                               anything); a seeded percentile bootstrap is given as a cross-check",
+        paper_random_mean: PAPER_RANDOM_MEAN,
+        types,
+        order_as_paper,
+        random_within_10pct_of_226: random_ok,
+    };
+    Ok(ExperimentReport { name: "corridor".into(), text_table, summary: to_json(&summary)?, runs })
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+fn interval(low: Option<f64>, high: Option<f64>, digits: usize) -> Value {
+    match (low, high) {
+        (Some(l), Some(h)) => format!("[{l:.digits$}, {h:.digits$}]").into(),
+        _ => Value::Missing,
+    }
+}
+
+fn render(types: &[TypeSummary], base: &Scenario, readings: &Readings) -> String {
+    let mut t = Table::new([
+        "type",
+        "runs",
+        "mean",
+        "sd",
+        "median",
+        "95% CI of mean",
+        "improvement %",
+        "95% CI",
+        "paper %",
+        "timeouts",
+        "p vs prev",
+    ])
+    .unwrap_or_default();
+    for s in types {
+        let _ = t.push_row(vec![
+            s.name.into(),
+            s.runs.into(),
+            s.mean.into(),
+            s.sd.into(),
+            s.median.into(),
+            interval(s.ci95_low, s.ci95_high, 1),
+            s.improvement_pct.into(),
+            interval(s.improvement_ci95_low, s.improvement_ci95_high, 1),
+            s.paper_improvement_pct.into(),
+            s.timeouts.into(),
+            s.welch_p_vs_previous.map(|p| format!("{p:.2e}")).into(),
+        ]);
+    }
+    let geometry = match base.world.map {
+        MapSpec::Corridor { length, width } => format!("corridor {length}×{width} cells"),
+        _ => "custom map".into(),
+    };
+    let mut out = format!(
+        "corridor (§4.2): {} robots, {geometry}, horizon {}, wall reaction {:?}, signal range {}, radius {}{}\n",
+        base.robots.count,
+        base.steps,
+        base.robots.wall_reaction,
+        base.robots.signal_range,
+        base.robots.radius,
+        if *readings == Readings::default() { String::new() } else { format!(", readings {readings:?}") },
+    );
+    out.push_str(&t.render_text(1));
+    out.push_str("paper: random 226 iterations; 5.9 %, 13.6 %, 17.5 % better\n");
+    out
+}
+
+/// Calibration: the mean time of `random` on corridors of each of `lengths` (width
+/// [`CORRIDOR_WIDTH`] unless an override changes it), `runs` runs each, seeded from `seed`.
+/// `overrides` are the corridor experiment's `--set KEY=VALUE` (the map's length is then set to
+/// each of `lengths`).
+pub fn calibrate(
+    lengths: &[u32],
+    runs: u64,
+    seed: u64,
+    threads: Option<usize>,
+    overrides: &[String],
+) -> Result<Vec<(u32, Summary, usize)>, ExperimentError> {
+    let opts = crate::experiment::ExperimentOptions {
+        runs: Some(runs),
+        seed,
+        threads,
+        overrides: overrides.to_vec(),
+        ..Default::default()
+    };
+    let ctx = Context { runs, opts: &opts };
+    let (base, readings) = prepare(&ctx)?;
+    let start = match base.world.start.radius {
+        r if r > 0.0 => (2.0 * r).round() as u32,
+        _ => CORRIDOR_START,
+    };
+    lengths
+        .iter()
+        .map(|&length| {
+            let mut base = base.clone();
+            if let MapSpec::Corridor { width, .. } = base.world.map {
+                base.world.map = MapSpec::Corridor { length, width };
+                place_on_corridor(&mut base, start);
+            }
+            let arrivals = ctx.batch(&format!("calibrate {length}"), |run, seed| {
+                let mut s = base.clone();
+                s.seed = seed;
+                s.features = ROBOT_TYPES[0].1;
+                let mut sim = build(&s, "random", run, seed)?;
+                Ok(first_arrival(&mut sim, &readings))
+            })?;
+            let t: Vec<f64> = arrivals.iter().map(|a| a.time).collect();
+            let timeouts = arrivals.iter().filter(|a| a.first_arrival.is_none()).count();
+            Ok((length, Summary::of(&t)?, timeouts))
+        })
+        .collect()
+}

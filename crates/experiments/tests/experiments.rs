@@ -1,0 +1,205 @@
+//! The paper's experiments through their public entry point: the seeding rule (same files for any
+//! thread count; run `i` depends on `(seed, i)` alone), and every experiment on tiny run counts
+//! giving sane values.
+
+use altruist_experiments::experiment::{self, ExperimentError, ExperimentOptions, ExperimentReport};
+use altruist_experiments::output::Value;
+use altruist_experiments::run_seed;
+
+fn opts(runs: u64, threads: Option<usize>, overrides: &[&str]) -> ExperimentOptions {
+    ExperimentOptions {
+        runs: Some(runs),
+        seed: 7,
+        threads,
+        overrides: overrides.iter().map(|s| s.to_string()).collect(),
+        ..ExperimentOptions::default()
+    }
+}
+
+fn column(report: &ExperimentReport, name: &str) -> Vec<Value> {
+    let j = report.runs.columns().iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
+    report.runs.rows().iter().map(|r| r[j].clone()).collect()
+}
+
+fn json_text(report: &ExperimentReport) -> String {
+    serde_json::to_string_pretty(&report.summary).unwrap()
+}
+
+#[test]
+fn corridor_is_the_same_on_one_and_three_threads() {
+    let one = experiment::run("corridor", &opts(6, Some(1), &[])).unwrap();
+    let three = experiment::run("corridor", &opts(6, Some(3), &[])).unwrap();
+    assert_eq!(json_text(&one), json_text(&three));
+    assert_eq!(one.runs.to_csv(), three.runs.to_csv());
+    assert_eq!(one.text_table, three.text_table);
+}
+
+#[test]
+fn every_experiment_is_the_same_on_one_and_three_threads() {
+    let short = ["steps=150"];
+    for name in ["deadlock", "recruitment", "alpha"] {
+        let one = experiment::run(name, &opts(3, Some(1), &short)).unwrap();
+        let three = experiment::run(name, &opts(3, Some(3), &short)).unwrap();
+        assert_eq!(json_text(&one), json_text(&three), "{name}");
+        assert_eq!(one.runs.to_csv(), three.runs.to_csv(), "{name}");
+    }
+}
+
+#[test]
+fn run_i_depends_on_the_seed_and_its_index_alone() {
+    // Seeds follow run_seed(S, i), and the first runs of a longer batch are the runs of a shorter one.
+    let short = experiment::run("corridor", &opts(3, Some(2), &[])).unwrap();
+    let long = experiment::run("corridor", &opts(5, Some(2), &[])).unwrap();
+    let seeds = column(&short, "seed");
+    for (k, s) in seeds.iter().enumerate() {
+        assert_eq!(*s, Value::UInt(run_seed(7, (k % 3) as u64)), "row {k}");
+    }
+    let rows_of = |r: &ExperimentReport, ty: &str| -> Vec<Vec<Value>> {
+        r.runs.rows().iter().filter(|row| row[0] == Value::Text(ty.into())).cloned().collect()
+    };
+    for ty in ["random", "sliding", "altruism-goal", "repulsion"] {
+        assert_eq!(rows_of(&short, ty)[..], rows_of(&long, ty)[..3], "{ty}");
+    }
+    // Another base seed gives other runs.
+    let other = experiment::run("corridor", &ExperimentOptions { seed: 8, ..opts(3, Some(2), &[]) }).unwrap();
+    assert_ne!(column(&other, "seed"), seeds);
+}
+
+#[test]
+fn corridor_reports_four_types_with_sane_values() {
+    let r = experiment::run("corridor", &opts(8, None, &[])).unwrap();
+    let types = r.summary["types"].as_array().unwrap();
+    let names: Vec<&str> = types.iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["random", "sliding", "altruism-goal", "repulsion"]);
+    for t in types {
+        let mean = t["mean"].as_f64().unwrap();
+        assert!(mean > 0.0 && mean <= 3000.0, "{t}");
+        assert!(t["ci95_low"].as_f64().unwrap() <= mean && mean <= t["ci95_high"].as_f64().unwrap());
+        assert_eq!(t["runs"], 8);
+        assert_eq!(t["overlaps"], 0, "robots never overlap");
+        for key in ["improvement_pct", "improvement_ci95_low", "improvement_ci95_high", "timeouts"] {
+            assert!(t.get(key).is_some(), "{key} in {t}");
+        }
+    }
+    assert_eq!(types[0]["improvement_pct"], 0.0);
+    assert!(types[0]["improvement_ci95_low"].is_null());
+    // The corridor itself: robots start at the left end, the mine at the right end.
+    assert_eq!(r.summary["geometry"]["map"]["kind"], "corridor");
+    assert_eq!(r.runs.rows().len(), 32);
+    assert!(r.text_table.contains("altruism-goal"));
+}
+
+#[test]
+fn corridor_overrides_and_knobs() {
+    // A changed width keeps the start and the mine on the corridor's mid-line.
+    let r =
+        experiment::run("corridor", &opts(2, None, &["world.map.width=4", "robots.wall_reaction=reflect"])).unwrap();
+    assert_eq!(r.summary["geometry"]["map"]["width"], 4);
+    assert_eq!(r.summary["geometry"]["mine_position"][1], 3.0);
+    assert_eq!(r.summary["geometry"]["wall_reaction"], "reflect");
+    assert_eq!(r.summary["overrides"][0], "world.map.width=4");
+    let r = experiment::run("corridor", &opts(2, None, &["experiment.trap_rule=false"])).unwrap();
+    assert_eq!(r.summary["readings"]["trap_rule"], false);
+    // The features are the types' own; a bad knob or key says so.
+    let e = experiment::run("corridor", &opts(2, None, &["features.sliding=false"])).unwrap_err();
+    assert!(matches!(e, ExperimentError::Controlled { .. }), "{e}");
+    let e = experiment::run("corridor", &opts(2, None, &["seed=3"])).unwrap_err();
+    assert!(e.to_string().contains("--seed"), "{e}");
+    let e = experiment::run("corridor", &opts(2, None, &["experiment.nope=1"])).unwrap_err();
+    assert!(e.to_string().contains("no knob `nope`"), "{e}");
+    let e = experiment::run("corridor", &opts(2, None, &["robots.nope=1"])).unwrap_err();
+    assert!(e.to_string().contains("unknown parameter"), "{e}");
+}
+
+#[test]
+fn bad_names_and_run_counts_are_refused() {
+    let e = experiment::run("nope", &opts(5, None, &[])).unwrap_err();
+    assert!(e.to_string().contains("corridor, deadlock, recruitment, alpha"), "{e}");
+    assert!(matches!(experiment::run("corridor", &opts(1, None, &[])), Err(ExperimentError::TooFewRuns)));
+}
+
+#[test]
+fn a_modifier_changes_the_base_scenario() {
+    let mut o = opts(2, None, &[]);
+    o.modifier = Some(std::sync::Arc::new(|mut s: altruist_sim::Scenario| {
+        s.robots.signal_range = 4.0;
+        Ok(s)
+    }));
+    let r = experiment::run("corridor", &o).unwrap();
+    assert_eq!(r.summary["geometry"]["signal_range"], 4.0);
+    o.modifier = Some(std::sync::Arc::new(|_| Err("refused".into())));
+    assert!(matches!(experiment::run("corridor", &o), Err(ExperimentError::Modifier(m)) if m == "refused"));
+}
+
+#[test]
+fn deadlock_head_on_without_signals_never_moves() {
+    let r = experiment::run("deadlock", &opts(3, None, &["steps=300"])).unwrap();
+    let arms = r.summary["arms"].as_array().unwrap();
+    assert_eq!(arms.len(), 4);
+    let arm = |situation: &str, name: &str| {
+        arms.iter().find(|a| a["situation"] == situation && a["arm"] == name).unwrap().clone()
+    };
+    // Two goal-directed chains nose to nose in a one-lane passage, no signal: nobody ever crosses.
+    let stuck = arm("head-on", "no-signals");
+    assert_eq!(stuck["deadlocked_at_horizon"]["share"], 1.0);
+    assert_eq!(stuck["any_crossing"]["count"], 0);
+    // With signal passing, the chain in front of a loaded robot makes way within the horizon.
+    let chain = arm("chain", "signals");
+    assert_eq!(chain["released"]["count"], 3, "{chain}");
+    for a in arms {
+        assert_eq!(a["overlaps"], 0);
+    }
+}
+
+#[test]
+fn recruitment_arrivals_come_in_order() {
+    let r = experiment::run("recruitment", &opts(4, None, &["steps=600"])).unwrap();
+    let arms = r.summary["arms"].as_array().unwrap();
+    let names: Vec<&str> = arms.iter().map(|a| a["arm"].as_str().unwrap()).collect();
+    assert_eq!(names, ["relay", "no-relay", "no-signals"]);
+    for a in arms {
+        let means: Vec<f64> =
+            a["arrivals"].as_array().unwrap().iter().map(|x| x["time"]["mean"].as_f64().unwrap()).collect();
+        assert!(means.windows(2).all(|w| w[0] <= w[1]), "{means:?}");
+        assert!(means[0] > 0.0);
+    }
+    // Per run too: the k-th arrival is never before the (k−1)-th.
+    for row in r.runs.rows() {
+        let at: Vec<u64> = row[3..7]
+            .iter()
+            .map(|v| match v {
+                Value::UInt(t) => *t,
+                _ => u64::MAX,
+            })
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] <= w[1]), "{row:?}");
+    }
+    assert_eq!(arms[2]["mean_recruited"], 0.0, "no signal, no recruit");
+}
+
+#[test]
+fn alpha_sweeps_eleven_values() {
+    let r = experiment::run("alpha", &opts(2, None, &["steps=150", "robots.count=20"])).unwrap();
+    let rows = r.summary["alphas"].as_array().unwrap();
+    assert_eq!(rows.len(), 11);
+    for (k, a) in rows.iter().enumerate() {
+        assert!((a["alpha"].as_f64().unwrap() - k as f64 / 10.0).abs() < 1e-6);
+        assert!(a["delivered"]["mean"].as_f64().unwrap() >= 0.0);
+    }
+    assert_eq!(r.summary["robots"], 20);
+    let e = experiment::run("alpha", &opts(2, None, &["model.alpha=0.5"])).unwrap_err();
+    assert!(matches!(e, ExperimentError::Controlled { .. }), "{e}");
+}
+
+#[test]
+fn outputs_are_written_whole() {
+    let r = experiment::run("corridor", &opts(2, Some(1), &[])).unwrap();
+    let dir = std::env::temp_dir().join(format!("altruist-exp-out-{}", std::process::id()));
+    let (csv, json) = experiment::write_outputs(&r, &dir).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("type,run,seed,first_arrival,time,timeout,overlaps\n"), "{text}");
+    assert_eq!(text.lines().count(), 1 + 8);
+    // Compared as text: serde_json's default float parser is not always correctly rounded.
+    assert_eq!(std::fs::read_to_string(&json).unwrap(), format!("{}\n", json_text(&r)));
+    let _ = std::fs::remove_dir_all(&dir);
+}
