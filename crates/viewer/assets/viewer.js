@@ -7,20 +7,23 @@
   const $ = (id) => document.getElementById(id);
   const FRAME_HEADER = 152;
   const MAGIC = { frame: 'ALTF', raster: 'ALTR', z: 'ALTZ' };
+  // Map colours: replaced by the server's palette (the pictures' one) from its `hello` message.
   const COLOURS = {
     background: '#e4e1d9',
-    free: '#fbfaf6',
-    obstacle: [60, 66, 80],
+    free: '#f4f3ee',
+    obstacle: '#3a3a42',
     border: '#9c978c',
-    base: '#2f6fde',
-    mine: '#8a6415',
-    mineFill: '#d8a31a',
-    attract: '#2166ac',
-    repel: '#b2182b',
+    base: '#c4d6f0',
+    baseOutline: '#28468c',
+    mine: '#965f28',
+    mineEmpty: '#ecdec8',
+    attract: '#0072b2',
+    repel: '#d55e00',
     select: '#111111',
-    neighbour: '#00a3c4',
-    vector: 'rgba(25, 25, 30, 0.6)',
+    neighbour: '#111111',
+    vector: 'rgba(20, 20, 20, 0.6)',
   };
+  let SURFACE = [[-1, '#2166ac'], [0, '#f7f7f7'], [1, '#b2182b']];
   const VECTOR_SCALE = 4; // velocity = displacement per step; drawn ×4
   const LIVE_PARAMS = ['alpha', 'k_altruism', 'gamma_goal', 'gamma_obstacle', 'gamma_altruism'];
   const MAX_HISTORY = 4000;
@@ -63,6 +66,7 @@
     return x.toFixed(d);
   };
   const rgb = (hex) => [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+  const rgba = (hex, a) => `rgba(${rgb(hex).join(', ')}, ${a})`;
   const magic = (buf) => String.fromCharCode(...new Uint8Array(buf, 0, 4));
 
   function send(obj) {
@@ -183,7 +187,7 @@
     const count = dv.getUint32(24, true);
     const image = new ImageData(w, h);
     const px = new Uint32Array(image.data.buffer);
-    const [r, g, b] = COLOURS.obstacle;
+    const [r, g, b] = rgb(COLOURS.obstacle);
     const blockedPx = ((255 << 24) | (b << 16) | (g << 8) | r) >>> 0; // little-endian RGBA
     const total = w * h;
     if (encoding === 1) {
@@ -219,15 +223,16 @@
     const scale = Math.max(maxAbs, 0.5);
     const image = new ImageData(cols, rows);
     const d = image.data;
-    const pit = rgb(COLOURS.attract);
-    const peak = rgb(COLOURS.repel);
+    const stops = SURFACE.map(([t, hex]) => [t, rgb(hex)]);
     for (let i = 0; i < values.length; i++) {
       const t = Math.max(-1, Math.min(1, values[i] / scale));
-      const c = t < 0 ? pit : peak;
-      d[4 * i] = c[0];
-      d[4 * i + 1] = c[1];
-      d[4 * i + 2] = c[2];
-      d[4 * i + 3] = Math.round(200 * Math.sqrt(Math.abs(t)));
+      let k = 1;
+      while (k < stops.length - 1 && t > stops[k][0]) k++;
+      const [t0, c0] = stops[k - 1];
+      const [t1, c1] = stops[k];
+      const u = t1 > t0 ? (t - t0) / (t1 - t0) : 0;
+      for (let j = 0; j < 3; j++) d[4 * i + j] = Math.round(c0[j] + (c1[j] - c0[j]) * u);
+      d[4 * i + 3] = Math.round(215 * Math.min(1, Math.sqrt(Math.abs(t)) * 1.1));
     }
     const c = document.createElement('canvas');
     c.width = cols;
@@ -241,6 +246,14 @@
     S.hello = m;
     S.names = m.activity_names;
     S.colours = m.activity_colours;
+    const mc = m.map_colours || {};
+    const names = { obstacle: 'obstacle', free: 'free', base: 'base', base_outline: 'baseOutline', mine: 'mine',
+      mine_empty: 'mineEmpty', ring_attractive: 'attract', ring_repulsive: 'repel' };
+    for (const [k, v] of Object.entries(names)) if (mc[k]) COLOURS[v] = mc[k];
+    if (Array.isArray(m.surface_stops) && m.surface_stops.length >= 2) SURFACE = m.surface_stops;
+    $('z-gradient').style.background = `linear-gradient(90deg, ${SURFACE.map(([t, c]) => `${c} ${((t + 1) * 50).toFixed(0)}%`).join(', ')})`;
+    document.documentElement.style.setProperty('--attract', COLOURS.attract);
+    document.documentElement.style.setProperty('--repel', COLOURS.repel);
     const sel = $('scenario');
     sel.replaceChildren(...m.scenarios.map((name) => new Option(name, name)));
     $('robots').max = String(m.caps.max_robots);
@@ -401,7 +414,9 @@
     S.dirty = true;
     S.chartsDirty = true;
   }
-  new ResizeObserver(resize).observe($('stage'));
+  const observer = new ResizeObserver(resize);
+  observer.observe($('stage'));
+  for (const c of document.querySelectorAll('.charts canvas')) observer.observe(c);
   window.addEventListener('resize', resize);
 
   // ---------- drawing ----------
@@ -443,10 +458,10 @@
     const [bx, by, br] = f.base;
     ctx.beginPath();
     ctx.arc(bx, by, br, 0, 2 * Math.PI);
-    ctx.fillStyle = 'rgba(47, 111, 222, 0.16)';
+    ctx.fillStyle = COLOURS.base;
     ctx.fill();
     ctx.lineWidth = 2 * px * d;
-    ctx.strokeStyle = COLOURS.base;
+    ctx.strokeStyle = COLOURS.baseOutline;
     ctx.stroke();
 
     // Mines: the outline is the mine, the filled disc what is left.
@@ -455,18 +470,20 @@
       if (!visible(x, y, radius)) continue;
       ctx.beginPath();
       ctx.arc(x, y, radius, 0, 2 * Math.PI);
-      ctx.fillStyle = 'rgba(216, 163, 26, 0.16)';
+      ctx.fillStyle = COLOURS.mineEmpty;
       ctx.fill();
-      ctx.lineWidth = 1.5 * px * d;
-      ctx.strokeStyle = COLOURS.mine;
-      ctx.stroke();
       const left = initial > 0 ? Math.max(0, Math.min(1, volume / initial)) : 0;
       if (left > 0) {
         ctx.beginPath();
         ctx.arc(x, y, radius * Math.sqrt(left), 0, 2 * Math.PI);
-        ctx.fillStyle = COLOURS.mineFill;
+        ctx.fillStyle = COLOURS.mine;
         ctx.fill();
       }
+      ctx.beginPath();
+      ctx.arc(x, y, radius, 0, 2 * Math.PI);
+      ctx.lineWidth = 1.5 * px * d;
+      ctx.strokeStyle = COLOURS.mine;
+      ctx.stroke();
     }
 
     // Signal ranges of the emitters.
@@ -485,13 +502,13 @@
         drawn++;
       }
       ctx.lineWidth = px * d;
-      ctx.fillStyle = 'rgba(33, 102, 172, 0.05)';
+      ctx.fillStyle = rgba(COLOURS.attract, 0.05);
       ctx.fill(plus);
-      ctx.strokeStyle = 'rgba(33, 102, 172, 0.45)';
+      ctx.strokeStyle = rgba(COLOURS.attract, 0.5);
       ctx.stroke(plus);
-      ctx.fillStyle = 'rgba(178, 24, 43, 0.05)';
+      ctx.fillStyle = rgba(COLOURS.repel, 0.05);
       ctx.fill(minus);
-      ctx.strokeStyle = 'rgba(178, 24, 43, 0.45)';
+      ctx.strokeStyle = rgba(COLOURS.repel, 0.5);
       ctx.stroke(minus);
     }
 
@@ -557,7 +574,7 @@
           ring.arc(f.pos[2 * j], f.pos[2 * j + 1], r * 1.9, 0, 2 * Math.PI);
         }
       }
-      ctx.lineWidth = 2 * px * d;
+      ctx.lineWidth = 1.6 * px * d;
       ctx.strokeStyle = COLOURS.neighbour;
       ctx.stroke(ring);
       ctx.beginPath();
@@ -571,8 +588,8 @@
       const [rx] = toScreen(x, y);
       $('inspector-card').classList.toggle('left', rx > W * 0.55);
       ctx.beginPath();
-      ctx.arc(x, y, Math.max(r * 2.3, 5 * px * d), 0, 2 * Math.PI);
-      ctx.lineWidth = 2.5 * px * d;
+      ctx.arc(x, y, Math.max(r * 2.4, 6 * px * d), 0, 2 * Math.PI);
+      ctx.lineWidth = 3.5 * px * d;
       ctx.strokeStyle = COLOURS.select;
       ctx.stroke();
     }
@@ -590,14 +607,15 @@
       ctx.fillText(text, x, y);
     };
     const [sbx, sby] = toScreen(bx, by - br);
-    label('base', sbx, sby + 3 * d, COLOURS.base);
-    if (f.m <= 200) {
-      for (let k = 0; k < f.m; k++) {
-        const [x, y, radius, volume] = f.mines.subarray(5 * k, 5 * k + 4);
-        if (!visible(x, y, radius)) continue;
-        const [sx, sy] = toScreen(x, y - radius);
-        label(`mine ${fmtFixed(volume, 1)}`, sx, sy + 3 * d, COLOURS.mine);
-      }
+    label('base', sbx, sby + 3 * d, COLOURS.baseOutline);
+    // Mine labels only where they are legible: a mine at least 14 px across, 80 labels at most.
+    let labels = 0;
+    for (let k = 0; k < f.m && labels < 80; k++) {
+      const [x, y, radius, volume] = f.mines.subarray(5 * k, 5 * k + 4);
+      if (radius * s < 7 * d || !visible(x, y, radius)) continue;
+      labels++;
+      const [sx, sy] = toScreen(x, y - radius);
+      label(`mine ${fmtFixed(volume, 1)}`, sx, sy + 3 * d, COLOURS.mine);
     }
   }
 
@@ -725,34 +743,37 @@
       return;
     }
     const sign = r.sign > 0 ? 'attractive' : r.sign < 0 ? 'repulsive' : '–';
-    const rows = [
-      ['robot', `#${r.id}`],
-      ['task', null],
-      ['P (personal)', fmtFixed(r.personal, 3)],
-      ['I (interactive)', fmtFixed(r.intensity, 3)],
-      ['ΔI', fmtFixed(r.variation, 4)],
-      ['S(ΔI)', sign],
-      ['emitting I', r.emitting ? 'yes' : 'no'],
-      ['energy', fmtFixed(r.energy, 1)],
-      ['load', fmtFixed(r.load, 3)],
-      ['neighbours in range', String(r.neighbour_count)],
-      ['position', `${fmtFixed(r.position[0], 1)}, ${fmtFixed(r.position[1], 1)}`],
+    const head = document.createElement('div');
+    head.className = 'robot-head';
+    const chip = document.createElement('i');
+    chip.className = 'chip';
+    chip.style.background = S.colours[r.activity] || '#000';
+    const id = document.createElement('b');
+    id.textContent = `#${r.id}`;
+    head.append(id, chip, document.createTextNode(r.task));
+    const cells = [
+      ['P', fmtFixed(r.personal, 3), 'personal satisfaction'],
+      ['I', fmtFixed(r.intensity, 3), 'interactive satisfaction'],
+      ['ΔI', fmtFixed(r.variation, 4), 'variation of I'],
+      ['S(ΔI)', sign, 'sign of the variation'],
+      ['energy', fmtFixed(r.energy, 1), ''],
+      ['load', fmtFixed(r.load, 3), ''],
+      ['emitting', r.emitting ? 'yes' : 'no', 'whether I is broadcast'],
+      ['neighbours', String(r.neighbour_count), 'robots within signal range'],
     ];
-    const table = document.createElement('table');
-    for (const [k, v] of rows) {
-      const tr = table.insertRow();
-      tr.insertCell().textContent = k;
-      const td = tr.insertCell();
-      if (v === null) {
-        const chip = document.createElement('i');
-        chip.className = 'chip';
-        chip.style.background = S.colours[r.activity] || '#000';
-        td.append(chip, document.createTextNode(` ${r.task}`));
-      } else {
-        td.textContent = v;
-      }
+    const grid = document.createElement('dl');
+    for (const [k, v, title] of cells) {
+      const dt = document.createElement('dt');
+      dt.textContent = k;
+      if (title) dt.title = title;
+      const dd = document.createElement('dd');
+      dd.textContent = v;
+      grid.append(dt, dd);
     }
-    box.replaceChildren(table);
+    const foot = document.createElement('p');
+    foot.className = 'muted';
+    foot.textContent = `at (${fmtFixed(r.position[0], 1)}, ${fmtFixed(r.position[1], 1)}) · step ${r.step}`;
+    box.replaceChildren(head, grid, foot);
   }
 
   function frameLoop() {

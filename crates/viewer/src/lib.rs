@@ -46,19 +46,67 @@ use altruist_sim::{ACTIVITY_KINDS, MapSpec, Raster, Scenario, SimError};
 
 pub use server::Server;
 
-/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`] (the same
-/// palette as the pictures): recharge, move-to-base, explore, move-to-mine, load-container,
-/// return-to-base, unload, altruism, idle. The page receives them in its `hello` message.
+/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`]: the same
+/// palette as the pictures of `altruist-render` (Paul Tol's "muted" scheme, distinct under the
+/// common colour-vision deficiencies; idle grey): recharge olive, move-to-base cyan, explore
+/// indigo, move-to-mine teal, load-container green, return-to-base sand, unload purple, altruism
+/// rose, idle grey. The page receives them in its `hello` message.
 pub const ACTIVITY_COLOURS: [[u8; 3]; ACTIVITY_KINDS] = [
-    [0xe6, 0xab, 0x02],
-    [0xa6, 0x76, 0x1d],
-    [0x7f, 0x7f, 0x7f],
-    [0x1b, 0x9e, 0x77],
-    [0xd9, 0x5f, 0x02],
-    [0x75, 0x70, 0xb3],
-    [0x66, 0xa6, 0x1e],
-    [0xe7, 0x29, 0x8a],
-    [0x00, 0x00, 0x00],
+    [153, 153, 51],
+    [136, 204, 238],
+    [51, 34, 136],
+    [68, 170, 153],
+    [17, 119, 51],
+    [221, 204, 119],
+    [170, 68, 153],
+    [204, 102, 119],
+    [119, 119, 119],
+];
+
+/// The colours of the map and the signals, as in the pictures; sent in the `hello` message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct MapColours {
+    /// Obstacle cells.
+    pub obstacle: [u8; 3],
+    /// Free cells.
+    pub free: [u8; 3],
+    /// The base's disc.
+    pub base: [u8; 3],
+    /// The base's outline.
+    pub base_outline: [u8; 3],
+    /// A mine's outline and the part that is left.
+    pub mine: [u8; 3],
+    /// The emptied part of a mine.
+    pub mine_empty: [u8; 3],
+    /// Ring of a robot emitting a positive (attractive) `I`.
+    pub ring_attractive: [u8; 3],
+    /// Ring of a robot emitting a negative (repulsive) `I`.
+    pub ring_repulsive: [u8; 3],
+}
+
+/// The map colours the page uses.
+pub const MAP_COLOURS: MapColours = MapColours {
+    obstacle: [58, 58, 66],
+    free: [244, 243, 238],
+    base: [196, 214, 240],
+    base_outline: [40, 70, 140],
+    mine: [150, 95, 40],
+    mine_empty: [236, 222, 200],
+    ring_attractive: [0, 114, 178],
+    ring_repulsive: [213, 94, 0],
+};
+
+/// ColorBrewer's RdBu (reversed) stops of the `Z(X, Y)` overlay, from the deepest pit (−1, blue)
+/// through zero (white) to the highest peak (+1, red), as in the pictures.
+pub const SURFACE_STOPS: [(f32, [u8; 3]); 7] = [
+    (-1.0, [33, 102, 172]),
+    (-0.6, [103, 169, 207]),
+    (-0.25, [209, 229, 240]),
+    (0.0, [247, 247, 247]),
+    (0.25, [253, 219, 199]),
+    (0.6, [239, 138, 98]),
+    (1.0, [178, 24, 43]),
 ];
 
 /// Limits that keep the server's memory and work bounded.

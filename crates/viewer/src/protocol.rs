@@ -440,6 +440,10 @@ pub enum ServerMessage {
         scenarios: Vec<String>,
         /// Robot type names.
         robot_types: Vec<String>,
+        /// Map and signal colours, `#rrggbb`, by name (`obstacle`, `free`, `base`, …).
+        map_colours: std::collections::BTreeMap<String, String>,
+        /// The `Z` overlay's colour stops: `[t, "#rrggbb"]`, `t` from −1 (pit) to +1 (peak).
+        surface_stops: Vec<(f32, String)>,
         /// Limits.
         caps: CapsInfo,
     },
@@ -471,6 +475,23 @@ impl ServerMessage {
             activity_colours: crate::ACTIVITY_COLOURS.iter().map(|c| hex(*c)).collect(),
             scenarios: Scenario::builtin_names().iter().map(|s| s.to_string()).collect(),
             robot_types: RobotType::ALL.iter().map(|t| t.name().to_string()).collect(),
+            map_colours: {
+                let c = crate::MAP_COLOURS;
+                [
+                    ("obstacle", c.obstacle),
+                    ("free", c.free),
+                    ("base", c.base),
+                    ("base_outline", c.base_outline),
+                    ("mine", c.mine),
+                    ("mine_empty", c.mine_empty),
+                    ("ring_attractive", c.ring_attractive),
+                    ("ring_repulsive", c.ring_repulsive),
+                ]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), hex(v)))
+                .collect()
+            },
+            surface_stops: crate::SURFACE_STOPS.iter().map(|(t, c)| (*t, hex(*c))).collect(),
             caps: CapsInfo {
                 max_robots: caps.max_robots,
                 max_message_bytes: caps.max_message_bytes,
@@ -966,9 +987,14 @@ mod tests {
     #[test]
     fn z_grid_matches_the_model() {
         let mut sim = Simulation::new(&Scenario::builtin("extractor").unwrap()).unwrap();
-        sim.run(150, &mut ());
-        let f = sim.frame();
-        assert!(f.robots.iter().any(|r| r.emitting), "some robot emits by step 150");
+        sim.run(20, &mut ());
+        let mut f = sim.frame();
+        // Emitters of both signs, whatever the dynamics did, one of them off the map's edge.
+        for (k, r) in f.robots.iter_mut().enumerate().take(12) {
+            r.emitting = k % 3 != 0;
+            r.signal.intensity = if k % 2 == 0 { 0.8 } else { -0.6 };
+        }
+        f.robots[1].position = glam::Vec2::new(1.0, 99.0);
         let size = sim.world().raster.world_size();
         let g = ZGrid::compute(&f, size);
         assert_eq!((g.cols, g.rows), (96, 60));

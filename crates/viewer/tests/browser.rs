@@ -230,17 +230,68 @@ async fn run(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     let note = js(client, "return document.getElementById('note').textContent;").await;
     assert!(note.as_str().unwrap_or("").contains("applied live"), "note {note}");
 
-    // Run on to an interesting state, with the Z surface on.
+    // The robot count applies on reset: the page says so, and Reset applies it.
+    js(
+        client,
+        "const el = document.getElementById('robots'); el.value = '150';
+         el.dispatchEvent(new Event('change', { bubbles: true })); return true;",
+    )
+    .await;
+    wait_for(
+        client,
+        "the pending robot count",
+        "const p = document.getElementById('pending'); return !p.hidden && p.textContent.includes('150 robots');",
+        Duration::from_secs(5),
+    )
+    .await;
+    assert_eq!(js(client, "return window.altruist.state.frame.n;").await, json!(50), "not before the reset");
+    client.find(Locator::Id("reset")).await.map_err(|e| e.to_string())?.click().await.map_err(|e| e.to_string())?;
+    wait_for(
+        client,
+        "150 robots after the reset",
+        "const s = window.altruist.state; return s.frame.n === 150 && s.frame.epoch === s.server.epoch
+           && document.getElementById('pending').hidden && document.getElementById('robots-value').textContent === '150';",
+        Duration::from_secs(10),
+    )
+    .await;
+    let alpha = js(client, "return document.getElementById('alpha-value').textContent;").await;
+    assert_eq!(alpha, json!("0.35"), "a live change survives the reset");
+
+    // Run on to a busy state, with the Z surface and the signal ranges on.
     client.find(Locator::Id("show-z")).await.map_err(|e| e.to_string())?.click().await.map_err(|e| e.to_string())?;
+    client
+        .find(Locator::Id("show-rings"))
+        .await
+        .map_err(|e| e.to_string())?
+        .click()
+        .await
+        .map_err(|e| e.to_string())?;
     js(client, "const s = document.getElementById('speed'); s.value = '300'; s.dispatchEvent(new Event('change')); return true;")
         .await;
     wait_for(
         client,
-        "the run to reach step 600",
-        "return Number(document.getElementById('step').textContent) >= 600 && window.altruist.state.z !== null;",
+        "the run to reach step 500",
+        "return Number(document.getElementById('step').textContent) >= 500 && window.altruist.state.z !== null;",
         Duration::from_secs(30),
     )
     .await;
+    // A moment with signals in the air makes a better picture: slow down, and pause from inside the
+    // page as soon as a few robots emit. The dynamics decide, so this never fails.
+    js(client, "const s = document.getElementById('speed'); s.value = '30'; s.dispatchEvent(new Event('change')); return true;")
+        .await;
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(8) {
+        let paused = js(
+            client,
+            "if (window.altruist.state.frame.emitting >= 4) { document.getElementById('pause').click(); return true; }
+             return false;",
+        )
+        .await;
+        if paused == json!(true) {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(15)).await;
+    }
     client.find(Locator::Id("pause")).await.map_err(|e| e.to_string())?.click().await.map_err(|e| e.to_string())?;
     wait_for(
         client,
@@ -251,14 +302,14 @@ async fn run(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     .await;
     tokio::time::sleep(Duration::from_millis(200)).await;
 
-    // Clicking a robot shows it in the inspector: the one with the most neighbours away from the base
-    // and the edges.
+    // Clicking a robot shows it in the inspector: the one with the most neighbours in the left half,
+    // away from the edges (the inspector then sits on the right).
     let target = js(
         client,
         "const f = window.altruist.state.frame; let best = 0, most = -1;
          for (let i = 0; i < f.n; i++) {
            const bx = f.pos[2*i] - f.base[0], by = f.pos[2*i+1] - f.base[1];
-           if (bx*bx + by*by < 100 || f.pos[2*i] < 20 || f.pos[2*i] > 130 || f.pos[2*i+1] < 12 || f.pos[2*i+1] > 88) continue;
+           if (bx*bx + by*by < 100 || f.pos[2*i] < 30 || f.pos[2*i] > 80 || f.pos[2*i+1] < 12 || f.pos[2*i+1] > 88) continue;
            let k = 0;
            for (let j = 0; j < f.n; j++) {
              const dx = f.pos[2*j] - f.pos[2*i], dy = f.pos[2*j+1] - f.pos[2*i+1];
@@ -284,9 +335,12 @@ async fn run(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     )
     .await;
     let inspector = js(client, "return document.getElementById('inspector').textContent;").await;
-    for field in ["task", "P (personal)", "I (interactive)", "ΔI", "energy", "load", "neighbours"] {
+    for field in ["P", "I", "ΔI", "S(ΔI)", "energy", "load", "emitting", "neighbours"] {
         assert!(inspector.as_str().unwrap_or("").contains(field), "inspector lacks {field}: {inspector}");
     }
+    let task = js(client, "return window.altruist.state.robot.task;").await;
+    let task = task.as_str().unwrap_or("?");
+    assert!(inspector.as_str().unwrap_or("").contains(task), "inspector names the task {task}: {inspector}");
     tokio::time::sleep(Duration::from_millis(300)).await;
 
     let error_shown = js(client, "return !document.getElementById('error').hidden;").await;

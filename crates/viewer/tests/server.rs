@@ -109,7 +109,9 @@ impl Client {
                     }
                     Some("hello") => {
                         assert_eq!(v["activity_names"].as_array().map(Vec::len), Some(9));
-                        assert_eq!(v["activity_colours"][2], "#7f7f7f");
+                        assert_eq!(v["activity_colours"][2], "#332288", "explore is indigo, as in the pictures");
+                        assert_eq!(v["map_colours"]["obstacle"], "#3a3a42");
+                        assert_eq!(v["surface_stops"].as_array().map(Vec::len), Some(7));
                         Seen::Other
                     }
                     other => panic!("unknown message type {other:?}"),
