@@ -9,6 +9,8 @@ use glam::Vec2;
 /// Robots bucketed by square cells of side `cell_size`.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourGrid {
+    /// The extent given to [`NeighbourGrid::new`]: the period of the wrap-around queries.
+    extent: Vec2,
     cell_size: f32,
     inv_cell: f32,
     columns: u32,
@@ -30,6 +32,7 @@ impl NeighbourGrid {
         let columns = ((extent.x / cell_size).ceil() as u32).max(1);
         let rows = ((extent.y / cell_size).ceil() as u32).max(1);
         NeighbourGrid {
+            extent,
             cell_size,
             inv_cell: 1.0 / cell_size,
             columns,
@@ -42,6 +45,17 @@ impl NeighbourGrid {
     /// Side of one cell.
     pub fn cell_size(&self) -> f32 {
         self.cell_size
+    }
+
+    /// The extent the grid was made for (the period of [`NeighbourGrid::for_each_within_periodic`]).
+    pub fn extent(&self) -> Vec2 {
+        self.extent
+    }
+
+    /// `p` wrapped into the periodic world `[0, extent.x) × [0, extent.y)`.
+    #[inline]
+    pub fn wrap(&self, p: Vec2) -> Vec2 {
+        Vec2::new(wrap_coordinate(p.x, self.extent.x), wrap_coordinate(p.y, self.extent.y))
     }
 
     #[inline]
@@ -101,6 +115,92 @@ impl NeighbourGrid {
         }
     }
 
+    /// Like [`NeighbourGrid::for_each_within`] in a periodic (wrap-around, toroidal) world of
+    /// period [`NeighbourGrid::extent`]: calls `f(robot_index, offset, distance²)` for every robot
+    /// whose nearest periodic image is within `radius` of `p`, where `offset` is that image minus `p`
+    /// (the shortest displacement from `p` to the robot across the wrap). Each robot is reported at
+    /// most once, with its nearest image, even when `radius` is half the period or more.
+    ///
+    /// The positions given to [`NeighbourGrid::rebuild`] and `p` must lie in
+    /// `[0, extent.x) × [0, extent.y)` (see [`NeighbourGrid::wrap`]). The order of the calls is
+    /// fixed by the positions and the robot indices, as with `for_each_within`.
+    #[inline]
+    pub fn for_each_within_periodic(&self, p: Vec2, radius: f32, mut f: impl FnMut(u32, Vec2, f32)) {
+        let r2 = radius * radius;
+        let (Some(xs), Some(ys)) = (
+            self.periodic_segments(p.x, radius, self.extent.x, self.columns),
+            self.periodic_segments(p.y, radius, self.extent.y, self.rows),
+        ) else {
+            self.for_each_within_min_image(p, r2, f);
+            return;
+        };
+        for &(y0, y1, sy) in ys.as_slice() {
+            for &(x0, x1, sx) in xs.as_slice() {
+                // A robot at q in this block is seen at q + shift: measure from p − shift.
+                let origin = p - Vec2::new(sx, sy);
+                for cy in y0..=y1 {
+                    let row = cy as usize * self.columns as usize;
+                    let (start, end) =
+                        (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+                    for k in start..end {
+                        let offset = self.positions[k] - origin;
+                        let d2 = offset.length_squared();
+                        if d2 <= r2 {
+                            f(self.entries[k], offset, d2);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The cell ranges (first, last, shift) that cover `[c − r, c + r]` on one periodic axis of
+    /// length `len` and `cells` cells; `None` when `2r ≥ len` (one range could hold two images).
+    #[inline]
+    fn periodic_segments(&self, c: f32, r: f32, len: f32, cells: u32) -> Option<Segments> {
+        if 2.0 * r >= len {
+            return None;
+        }
+        let cell = |x: f32| crate::raster::floor_to_i64(x * self.inv_cell).clamp(0, cells as i64 - 1) as u32;
+        let (lo, hi) = (c - r, c + r);
+        let mut s = Segments { ranges: [(0, 0, 0.0); 2], len: 1 };
+        if lo < 0.0 {
+            s.ranges = [(0, cell(hi), 0.0), (cell(lo + len), cells - 1, -len)];
+            s.len = 2;
+        } else if hi >= len {
+            s.ranges = [(cell(lo), cells - 1, 0.0), (0, cell(hi - len), len)];
+            s.len = 2;
+        } else {
+            s.ranges[0] = (cell(lo), cell(hi), 0.0);
+        }
+        Some(s)
+    }
+
+    /// The periodic query for a radius of half the period or more: every robot, nearest image.
+    fn for_each_within_min_image(&self, p: Vec2, r2: f32, mut f: impl FnMut(u32, Vec2, f32)) {
+        let nearest = |d: f32, len: f32| {
+            if len <= 0.0 {
+                return d;
+            }
+            let k = crate::raster::floor_to_i64(d / len + 0.5);
+            d - k as f32 * len
+        };
+        for k in 0..self.entries.len() {
+            let d = self.positions[k] - p;
+            let offset = Vec2::new(nearest(d.x, self.extent.x), nearest(d.y, self.extent.y));
+            let d2 = offset.length_squared();
+            if d2 <= r2 {
+                f(self.entries[k], offset, d2);
+            }
+        }
+    }
+
+    /// Robot indices in the grid's cell order (row by row of cells, then by index): the order in
+    /// which to store robots so that the robots of one cell lie together in memory.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.entries
+    }
+
     /// Bytes held per robot by the grid's buffers (entries, positions, cells).
     pub fn bytes_per_robot() -> usize {
         4 + 8 + 4
@@ -110,6 +210,37 @@ impl NeighbourGrid {
     pub fn cell_table_bytes(&self) -> usize {
         self.starts.len() * 4
     }
+}
+
+/// Up to two cell ranges `(first, last, shift)` on one axis.
+#[derive(Clone, Copy, Debug)]
+struct Segments {
+    ranges: [(u32, u32, f32); 2],
+    len: usize,
+}
+
+impl Segments {
+    #[inline]
+    fn as_slice(&self) -> &[(u32, u32, f32)] {
+        &self.ranges[..self.len]
+    }
+}
+
+/// `x` wrapped into `[0, len)` (`x` itself when `len` is not positive).
+#[inline]
+fn wrap_coordinate(x: f32, len: f32) -> f32 {
+    if len <= 0.0 {
+        return x;
+    }
+    let mut w = x - crate::raster::floor_to_i64(x / len) as f32 * len;
+    // Rounding can land on `len` itself (or a hair below 0).
+    if w >= len {
+        w -= len;
+    }
+    if w < 0.0 {
+        w = 0.0;
+    }
+    w
 }
 
 #[cfg(test)]
@@ -140,5 +271,106 @@ mod tests {
         let mut n = 0;
         g.for_each_within(Vec2::new(-5.0, -4.0), 1.5, |_, _, _| n += 1);
         assert_eq!(n, 1);
+    }
+
+    /// Brute force: the nearest-image offset of every point within `r` of `p` on a torus.
+    fn brute_periodic(pts: &[Vec2], p: Vec2, r: f32, period: Vec2) -> Vec<(u32, Vec2)> {
+        let nearest = |d: f32, len: f32| {
+            let mut best = d;
+            for k in -2..=2 {
+                let c = d + k as f32 * len;
+                if c.abs() < best.abs() {
+                    best = c;
+                }
+            }
+            best
+        };
+        (0..pts.len() as u32)
+            .filter_map(|j| {
+                let d = pts[j as usize] - p;
+                let o = Vec2::new(nearest(d.x, period.x), nearest(d.y, period.y));
+                (o.length_squared() <= r * r).then_some((j, o))
+            })
+            .collect()
+    }
+
+    /// A small deterministic generator for the tests (xorshift64*).
+    fn uniform(state: &mut u64) -> f32 {
+        *state ^= *state >> 12;
+        *state ^= *state << 25;
+        *state ^= *state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn periodic_query_matches_brute_force_across_the_wrap() {
+        // Extents that are not multiples of the cell, radii below and above half the period.
+        for (extent, cell, radius) in [
+            (Vec2::new(100.0, 100.0), 5.0, 5.0),
+            (Vec2::new(10.5, 7.25), 3.0, 2.9),
+            (Vec2::new(10.5, 7.25), 1.0, 3.7),
+            (Vec2::new(10.5, 7.25), 2.0, 5.0),
+            (Vec2::new(20.0, 4.0), 1.5, 2.5),
+        ] {
+            let mut state = 0x9E37_79B9_7F4A_7C15u64 ^ (extent.x.to_bits() as u64);
+            let mut pts: Vec<Vec2> =
+                (0..300).map(|_| Vec2::new(uniform(&mut state) * extent.x, uniform(&mut state) * extent.y)).collect();
+            // Points on the borders and corners.
+            pts.extend([Vec2::ZERO, Vec2::new(extent.x - 1e-3, 0.0), Vec2::new(0.0, extent.y - 1e-3), extent - 1e-3]);
+            let mut g = NeighbourGrid::new(extent, cell);
+            g.rebuild(&pts);
+            for &p in &pts {
+                let mut found = Vec::new();
+                g.for_each_within_periodic(p, radius, |j, o, d2| {
+                    assert!((o.length_squared() - d2).abs() < 1e-4);
+                    found.push((j, o));
+                });
+                found.sort_by_key(|&(j, _)| j);
+                let expected = brute_periodic(&pts, p, radius, extent);
+                let ids: Vec<u32> = found.iter().map(|&(j, _)| j).collect();
+                let want: Vec<u32> = expected.iter().map(|&(j, _)| j).collect();
+                assert_eq!(ids, want, "extent {extent}, cell {cell}, radius {radius}, at {p}");
+                for ((_, o), (_, e)) in found.iter().zip(&expected) {
+                    assert!((*o - *e).length() < 1e-3, "offset {o} vs {e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn periodic_query_sees_a_neighbour_across_the_corner() {
+        let pts = [Vec2::new(0.2, 0.3), Vec2::new(9.9, 9.8), Vec2::new(5.0, 5.0)];
+        let mut g = NeighbourGrid::new(Vec2::new(10.0, 10.0), 2.0);
+        g.rebuild(&pts);
+        let mut seen = Vec::new();
+        g.for_each_within_periodic(pts[0], 1.0, |j, o, _| seen.push((j, o)));
+        assert_eq!(seen.len(), 2);
+        let (j, o) = seen.iter().copied().find(|&(j, _)| j == 1).unwrap();
+        assert_eq!(j, 1);
+        assert!((o - Vec2::new(-0.3, -0.5)).length() < 1e-5, "{o}");
+        // The plain query does not wrap.
+        let mut n = 0;
+        g.for_each_within(pts[0], 1.0, |_, _, _| n += 1);
+        assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn wrap_brings_points_into_the_period() {
+        let g = NeighbourGrid::new(Vec2::new(10.0, 5.0), 1.0);
+        assert_eq!(g.wrap(Vec2::new(-0.5, 5.5)), Vec2::new(9.5, 0.5));
+        assert_eq!(g.wrap(Vec2::new(23.0, -10.0)), Vec2::new(3.0, 0.0));
+        let w = g.wrap(Vec2::new(-1e-9, -1e-9));
+        assert!(w.x >= 0.0 && w.x < 10.0 && w.y >= 0.0 && w.y < 5.0, "{w}");
+        assert_eq!(g.extent(), Vec2::new(10.0, 5.0));
+    }
+
+    #[test]
+    fn cell_order_lists_every_robot_once() {
+        let pts: Vec<Vec2> = (0..50).map(|i| Vec2::new((i * 7 % 10) as f32, (i * 3 % 10) as f32)).collect();
+        let mut g = NeighbourGrid::new(Vec2::new(10.0, 10.0), 2.5);
+        g.rebuild(&pts);
+        let mut order = g.cell_order().to_vec();
+        order.sort();
+        assert_eq!(order, (0..50).collect::<Vec<u32>>());
     }
 }

@@ -13,6 +13,9 @@ pub struct Raster {
     height: u32,
     /// Side of one cell in world units, as `f32` bits so that the type stays `Eq`.
     cell_size_bits: u32,
+    /// `1 / cell size` as `f32` bits (0 after deserialising: then computed on use).
+    #[serde(skip)]
+    inv_cell_bits: u32,
     /// Row-major bits, row 0 at the bottom: 1 = obstacle.
     blocked: Vec<u64>,
     /// The same raster dilated by one cell: 1 = this cell or one of its 8 neighbours (or the
@@ -80,6 +83,7 @@ impl Raster {
             width,
             height,
             cell_size_bits: cell_size.to_bits(),
+            inv_cell_bits: (1.0 / cell_size).to_bits(),
             blocked: vec![0; cells.div_ceil(64)],
             near: Vec::new(),
         };
@@ -124,6 +128,11 @@ impl Raster {
     /// Side of one cell in world units.
     pub fn cell_size(&self) -> f32 {
         f32::from_bits(self.cell_size_bits)
+    }
+
+    #[inline]
+    fn inv_cell(&self) -> f32 {
+        if self.inv_cell_bits == 0 { 1.0 / self.cell_size() } else { f32::from_bits(self.inv_cell_bits) }
     }
 
     /// The world's extent in world units.
@@ -232,9 +241,10 @@ impl Raster {
     }
 
     /// The cell that holds world point `p`.
+    #[inline]
     pub fn cell_of(&self, p: Vec2) -> (i64, i64) {
-        let s = self.cell_size();
-        (floor_to_i64(p.x / s), floor_to_i64(p.y / s))
+        let k = self.inv_cell();
+        (floor_to_i64(p.x * k), floor_to_i64(p.y * k))
     }
 
     /// The centre of cell `(x, y)` in world units.
@@ -256,8 +266,9 @@ impl Raster {
     /// could lie within `reach` of it.
     fn for_each_obstacle_near(&self, centre: Vec2, reach: f32, mut f: impl FnMut(Vec2)) {
         let s = self.cell_size();
-        let (x0, y0) = (floor_to_i64((centre.x - reach) / s), floor_to_i64((centre.y - reach) / s));
-        let (x1, y1) = (floor_to_i64((centre.x + reach) / s), floor_to_i64((centre.y + reach) / s));
+        let k = self.inv_cell();
+        let (x0, y0) = (floor_to_i64((centre.x - reach) * k), floor_to_i64((centre.y - reach) * k));
+        let (x1, y1) = (floor_to_i64((centre.x + reach) * k), floor_to_i64((centre.y + reach) * k));
         for y in y0..=y1 {
             for x in x0..=x1 {
                 if self.is_blocked(x, y) {

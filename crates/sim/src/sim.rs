@@ -109,7 +109,6 @@ impl Default for Plan {
 #[derive(Clone, Copy, Debug, Default)]
 struct MoveFlags {
     pending: bool,
-    candidate: bool,
     accepted: bool,
     blocked_by_robot: bool,
 }
@@ -393,60 +392,39 @@ impl Simulation {
             *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
         }
         for _ in 0..self.scenario.step.move_rounds {
-            // Phase A: a pending robot is a candidate if its target is clear of every robot where it
-            // stands now.
+            // One pass per round: a pending robot moves if its target is clear of every robot where
+            // it stands now, and of the target of every pending robot of higher priority. Two robots
+            // that both move therefore never overlap, and a robot that moves never overlaps one that
+            // stays; a robot refused only by a target that was itself refused retries next round.
             {
-                let (positions, plans, grid) = (&self.positions, &self.plans, &self.grid);
-                let phase_a = |(i, m): (usize, &mut MoveFlags)| {
-                    if !m.pending {
-                        m.candidate = false;
+                let (positions, plans, grid, moves) = (&self.positions, &self.plans, &self.grid, &self.moves);
+                let round = |(i, acc): (usize, &mut bool)| {
+                    *acc = false;
+                    if !moves[i].pending {
                         return;
                     }
                     let t = plans[i].target;
+                    let mine = (plans[i].priority, i);
                     let mut clear = true;
                     grid.for_each_within(t, reach, |j, _, _| {
-                        if j as usize != i && positions[j as usize].distance_squared(t) < contact2 {
+                        let j = j as usize;
+                        if j == i || !clear {
+                            return;
+                        }
+                        if positions[j].distance_squared(t) < contact2
+                            || (moves[j].pending
+                                && plans[j].target.distance_squared(t) < contact2
+                                && (plans[j].priority, j) > mine)
+                        {
                             clear = false;
                         }
                     });
-                    m.candidate = clear;
-                    if !clear {
-                        m.blocked_by_robot = true;
-                    }
+                    *acc = clear;
                 };
                 if self.parallel {
-                    self.moves.par_iter_mut().with_min_len(512).enumerate().for_each(phase_a);
+                    self.accepted.par_iter_mut().with_min_len(512).enumerate().for_each(round);
                 } else {
-                    self.moves.iter_mut().enumerate().for_each(phase_a);
-                }
-            }
-            // Phase B: among candidates whose targets overlap, the higher priority goes.
-            {
-                let (moves, plans, grid) = (&self.moves, &self.plans, &self.grid);
-                let phase_b = |(i, acc): (usize, &mut bool)| {
-                    *acc = false;
-                    if !moves[i].candidate {
-                        return;
-                    }
-                    let t = plans[i].target;
-                    let mine = plans[i].priority;
-                    let mut wins = true;
-                    grid.for_each_within(t, reach + r.speed, |j, _, _| {
-                        let j = j as usize;
-                        if j != i
-                            && moves[j].candidate
-                            && plans[j].target.distance_squared(t) < contact2
-                            && (plans[j].priority, j) > (mine, i)
-                        {
-                            wins = false;
-                        }
-                    });
-                    *acc = wins;
-                };
-                if self.parallel {
-                    self.accepted.par_iter_mut().with_min_len(512).enumerate().for_each(phase_b);
-                } else {
-                    self.accepted.iter_mut().enumerate().for_each(phase_b);
+                    self.accepted.iter_mut().enumerate().for_each(round);
                 }
             }
             let mut any_pending = false;
@@ -455,7 +433,7 @@ impl Simulation {
                     self.positions[i] = self.plans[i].target;
                     m.pending = false;
                     m.accepted = true;
-                } else if m.candidate {
+                } else if m.pending {
                     m.blocked_by_robot = true;
                 }
                 any_pending |= m.pending;

@@ -89,8 +89,9 @@ impl MineIndex {
     }
 
     fn near(&self, p: Vec2) -> &[u32] {
-        let x = crate::raster::floor_to_i64(p.x / self.cell).clamp(0, self.columns as i64 - 1) as usize;
-        let y = crate::raster::floor_to_i64(p.y / self.cell).clamp(0, self.rows as i64 - 1) as usize;
+        let k = 1.0 / self.cell;
+        let x = crate::raster::floor_to_i64(p.x * k).clamp(0, self.columns as i64 - 1) as usize;
+        let y = crate::raster::floor_to_i64(p.y * k).clamp(0, self.rows as i64 - 1) as usize;
         let c = y * self.columns as usize + x;
         &self.mines[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
