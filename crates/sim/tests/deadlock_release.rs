@@ -7,10 +7,8 @@ use altruist_sim::{BaseSpec, MapSpec, Scenario, Simulation, StartSpec};
 /// A corridor one cell wide (robots are 0.9 across), 30 cells long, base at the right end.
 fn lane(positions: Vec<[f32; 2]>) -> Scenario {
     let mut s = Scenario::builtin("extractor").unwrap();
-    s.world.map = MapSpec::Ascii {
-        rows: vec!["#".repeat(32), format!("#{}#", ".".repeat(30)), "#".repeat(32)],
-        cell_size: 1.0,
-    };
+    s.world.map =
+        MapSpec::Ascii { rows: vec!["#".repeat(32), format!("#{}#", ".".repeat(30)), "#".repeat(32)], cell_size: 1.0 };
     s.world.base = BaseSpec { position: [30.5, 1.5], radius: 0.5 };
     s.world.mines.clear();
     s.robots.count = positions.len() as u32;

@@ -32,11 +32,18 @@ impl Observer for Check {
         }
         let balance = m.extracted - (m.delivered + m.carried);
         if balance.abs() > 1e-4 * (1.0 + m.extracted) {
-            self.violations.push(format!("step {step}: extracted {} ≠ delivered {} + carried {}", m.extracted, m.delivered, m.carried));
+            self.violations.push(format!(
+                "step {step}: extracted {} ≠ delivered {} + carried {}",
+                m.extracted, m.delivered, m.carried
+            ));
         }
         let initial: f64 = sim.world().mines.iter().map(|m| m.initial_volume as f64).sum();
         if (initial - m.mine_volume_left - m.extracted).abs() > 1e-3 * (1.0 + initial) {
-            self.violations.push(format!("step {step}: mines lost {} but {} was extracted", initial - m.mine_volume_left, m.extracted));
+            self.violations.push(format!(
+                "step {step}: mines lost {} but {} was extracted",
+                initial - m.mine_volume_left,
+                m.extracted
+            ));
         }
     }
 }
