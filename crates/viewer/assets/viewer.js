@@ -947,7 +947,7 @@
 
   document.addEventListener('keydown', (e) => {
     const t = e.target;
-    if (t instanceof HTMLInputElement || t instanceof HTMLSelectElement || t instanceof HTMLTextAreaElement) return;
+    if (t instanceof HTMLInputElement || t instanceof HTMLSelectElement || t instanceof HTMLButtonElement) return;
     if (e.key === ' ') { e.preventDefault(); send({ cmd: S.server && S.server.playing ? 'pause' : 'play' }); }
     else if (e.key === '.' || e.key === 's') send({ cmd: 'step' });
     else if (e.key === 'f') fitView();

@@ -357,5 +357,68 @@ async fn run(client: &Client, url: &str, out: &Path) -> Result<(), String> {
         std::fs::write(&docs, &png).map_err(|e| format!("write {}: {e}", docs.display()))?;
         eprintln!("copied to {}", docs.display());
     }
+
+    // The view encodes as PNG (what Save PNG downloads).
+    let size = client
+        .execute_async(
+            "const done = arguments[arguments.length - 1];
+             document.getElementById('world').toBlob(b => done(b ? b.size : 0), 'image/png');",
+            vec![],
+        )
+        .await
+        .map_err(|e| format!("toBlob: {e}"))?;
+    assert!(size.as_u64().unwrap_or(0) > 1000, "the canvas encodes as a PNG: {size}");
+
+    // A scenario file from the disk, through the file input.
+    let mut scenario = altruist_sim::Scenario::builtin("corridor").expect("corridor");
+    scenario.name = "browser-corridor".into();
+    scenario.robots.count = 12;
+    let file = out.join("browser-corridor.toml");
+    std::fs::write(&file, scenario.to_toml_string()).map_err(|e| e.to_string())?;
+    let input = client.find(Locator::Id("scenario-file")).await.map_err(|e| e.to_string())?;
+    input.send_keys(&file.display().to_string()).await.map_err(|e| format!("choose the file: {e}"))?;
+    wait_for(
+        client,
+        "the loaded scenario",
+        "const s = window.altruist.state; return s.server.scenario === 'browser-corridor' && s.frame.n === 12
+           && s.frame.epoch === s.server.epoch && document.getElementById('scenario').value === 'browser-corridor';",
+        Duration::from_secs(10),
+    )
+    .await;
+
+    // A built-in scenario through the picker.
+    js(
+        client,
+        "const s = document.getElementById('scenario'); s.value = 'extractor'; s.dispatchEvent(new Event('change')); return true;",
+    )
+    .await;
+    wait_for(
+        client,
+        "the extractor again",
+        "const s = window.altruist.state; return s.server.scenario === 'extractor' && s.frame.n === 50 && s.frame.epoch === s.server.epoch;",
+        Duration::from_secs(10),
+    )
+    .await;
+    let error_shown = js(client, "return !document.getElementById('error').hidden;").await;
+    assert_eq!(error_shown, json!(false), "no error banner");
+
+    // A value the server refuses is shown on the page, and the page goes on.
+    js(client, "window.altruist.send({ cmd: 'set', alpha: 1.5 }); return true;").await;
+    let shown = wait_for(
+        client,
+        "the server's error on the page",
+        "const e = document.getElementById('error'); return e.hidden ? null : e.textContent;",
+        Duration::from_secs(5),
+    )
+    .await;
+    assert!(shown.as_str().unwrap_or("").contains("alpha = 1.5 is out of range"), "{shown}");
+    client.find(Locator::Id("step-once")).await.map_err(|e| e.to_string())?.click().await.map_err(|e| e.to_string())?;
+    wait_for(
+        client,
+        "a step after the error",
+        "return window.altruist.state.server.playing === false && window.altruist.state.server.step > 0;",
+        Duration::from_secs(5),
+    )
+    .await;
     Ok(())
 }
