@@ -26,6 +26,33 @@ pub enum Command {
     /// List or show the built-in scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
+    /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha.
+    Experiment(ExperimentArgs),
+}
+
+/// `altruist experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// corridor (§4.2), deadlock (§2.3, Fig. 2b), recruitment (§2.3, Fig. 2a) or alpha (§5).
+    pub name: String,
+    /// Runs per robot type or arm (default: the experiment's own, e.g. 500 for corridor).
+    #[arg(long, allow_negative_numbers = true)]
+    pub runs: Option<u64>,
+    /// Batch seed S: run i is seeded from (S, i) alone.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    pub seed: u64,
+    /// Worker threads (the results are the same to the bit whatever the number).
+    #[arg(long, allow_negative_numbers = true)]
+    pub threads: Option<usize>,
+    /// Print summary.json on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Folder for runs.csv, summary.json and the chart (default: altruist-out/NAME).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Change a scenario parameter for every arm, e.g. robots.wall_reaction=reflect (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// `altruist run`.

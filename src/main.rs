@@ -2,6 +2,7 @@
 //! Every error is handled once, here: one line on stderr; exit code 2 for bad input, 1 otherwise.
 
 mod args;
+mod experiment;
 mod plan;
 mod run;
 
@@ -48,6 +49,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         None => main_job(),
         Some(Command::Run(args)) => run_command(&args),
+        Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args)?),
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in Scenario::builtin_names() {
                 let s = Scenario::builtin(name).ok_or_else(|| anyhow::anyhow!("built-in `{name}` missing"))?;

@@ -171,3 +171,44 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         assert!(!out.exists(), "{args:?}: nothing written");
     }
 }
+
+#[test]
+fn experiment_writes_runs_summary_and_chart_and_ignores_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str, out: &str| {
+        let o = altruist()
+            .current_dir(dir.path())
+            .args(["experiment", "corridor", "--runs", "6", "--threads", threads, "--out", out])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.path().join(out).join("summary.json")).unwrap()
+    };
+    let one = run("1", "one");
+    let two = run("2", "two");
+    assert_eq!(one, two, "summary.json does not depend on --threads");
+    let summary: Value = serde_json::from_str(&one).unwrap();
+    let types: Vec<&str> = summary["types"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(types, ["random", "sliding", "altruism-goal", "repulsion"]);
+    let csv = std::fs::read_to_string(dir.path().join("one/runs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4 * 6, "a header and one row per run");
+    let png = image::open(dir.path().join("one/corridor.png")).unwrap();
+    assert!(png.width() > 100 && png.height() > 100);
+}
+
+#[test]
+fn experiment_bad_input_is_refused() {
+    for (args, expected) in [
+        (
+            vec!["experiment", "nope"],
+            "error: unknown experiment `nope`: expected one of corridor, deadlock, recruitment, alpha",
+        ),
+        (vec!["experiment", "corridor", "--runs", "0"], "error: --runs 0: expected at least 2 runs"),
+        (vec!["experiment", "corridor", "--threads", "0"], "error: --threads 0: expected at least 1 thread"),
+    ] {
+        let o = altruist().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim_end(), expected);
+    }
+}

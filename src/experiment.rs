@@ -1,0 +1,139 @@
+//! `altruist experiment NAME`: runs one of the paper's experiments, prints its table, writes
+//! `runs.csv`, `summary.json` and its chart into the output folder.
+
+use std::path::{Path, PathBuf};
+
+use altruist_experiments::{ExperimentOptions, ExperimentReport, Table, Value};
+
+use crate::args::ExperimentArgs;
+use crate::plan::InputError;
+
+/// A checked `experiment`.
+#[derive(Debug)]
+pub struct ExperimentPlan {
+    name: String,
+    options: ExperimentOptions,
+    json: bool,
+    out: PathBuf,
+}
+
+impl ExperimentPlan {
+    /// Checks the raw arguments.
+    pub fn from_args(a: &ExperimentArgs) -> anyhow::Result<ExperimentPlan> {
+        if !altruist_experiments::experiment::names().contains(&a.name.as_str()) {
+            return Err(InputError(format!(
+                "unknown experiment `{}`: expected one of {}",
+                a.name,
+                altruist_experiments::experiment::names().join(", ")
+            ))
+            .into());
+        }
+        if a.runs == Some(0) || a.runs == Some(1) {
+            return Err(InputError(format!("--runs {}: expected at least 2 runs", a.runs.unwrap_or(0))).into());
+        }
+        if a.threads == Some(0) {
+            return Err(InputError("--threads 0: expected at least 1 thread".into()).into());
+        }
+        let options = ExperimentOptions {
+            runs: a.runs,
+            seed: a.seed,
+            threads: a.threads,
+            progress: true,
+            overrides: a.set.clone(),
+            modifier: None,
+        };
+        let out = a.out.clone().unwrap_or_else(|| Path::new("altruist-out").join(&a.name));
+        Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out })
+    }
+}
+
+/// Runs the plan.
+pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
+    let started = std::time::Instant::now();
+    let report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
+    let wall = started.elapsed().as_secs_f64();
+    let (csv, json) = altruist_experiments::write_outputs(&report, &plan.out)?;
+    let chart = write_chart(&report, &plan.out)?;
+    if plan.json {
+        println!("{}", serde_json::to_string(&report.summary)?);
+    } else {
+        println!("{}", report.text_table);
+        println!("  {:.2} s wall time", wall);
+        println!("  wrote {}", csv.display());
+        println!("  wrote {}", json.display());
+        if let Some(c) = chart {
+            println!("  wrote {}", c.display());
+        }
+    }
+    Ok(())
+}
+
+/// Bad overrides and unknown names are the user's input; the rest is not.
+fn classify(e: altruist_experiments::ExperimentError) -> anyhow::Error {
+    use altruist_experiments::ExperimentError as E;
+    match e {
+        E::Unknown(_) | E::TooFewRuns | E::Override(_) | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
+            InputError(e.to_string()).into()
+        }
+        other => other.into(),
+    }
+}
+
+fn column(table: &Table, name: &str) -> Option<usize> {
+    table.columns().iter().position(|c| c == name)
+}
+
+fn number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(x) => Some(*x),
+        Value::Int(i) => Some(*i as f64),
+        Value::UInt(u) => Some(*u as f64),
+        _ => None,
+    }
+}
+
+fn label(v: &Value) -> String {
+    match v {
+        Value::Text(s) => s.clone(),
+        other => number(other).map_or_else(String::new, |x| format!("{x}")),
+    }
+}
+
+/// Values of `value` grouped by `key`, in order of first appearance.
+fn grouped(table: &Table, key: &str, value: &str) -> Vec<(String, Vec<f64>)> {
+    let (Some(k), Some(v)) = (column(table, key), column(table, value)) else { return Vec::new() };
+    let mut groups: Vec<(String, Vec<f64>)> = Vec::new();
+    for row in table.rows() {
+        let (Some(kv), Some(x)) = (row.get(k), row.get(v).and_then(number)) else { continue };
+        let name = label(kv);
+        match groups.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, xs)) => xs.push(x),
+            None => groups.push((name, vec![x])),
+        }
+    }
+    groups
+}
+
+/// The corridor's box plot with the paper's values, or the α curve with its 95 % band.
+fn write_chart(report: &ExperimentReport, dir: &Path) -> anyhow::Result<Option<PathBuf>> {
+    match report.name.as_str() {
+        "corridor" => {
+            let types = grouped(&report.runs, "type", "time");
+            let path = dir.join("corridor.png");
+            altruist_render::corridor_chart(&types, &altruist_render::paper_corridor_marks(), &path)?;
+            Ok(Some(path))
+        }
+        "alpha" => {
+            let mut points = Vec::new();
+            for (alpha, xs) in grouped(&report.runs, "alpha", "delivered") {
+                let s = altruist_experiments::stats::Summary::of(&xs)?;
+                let (lo, hi) = s.ci95.map_or((s.mean, s.mean), |c| (c.low, c.high));
+                points.push((alpha.parse::<f64>().unwrap_or(0.0), s.mean, lo, hi));
+            }
+            let path = dir.join("alpha.png");
+            altruist_render::alpha_chart(&points, &path)?;
+            Ok(Some(path))
+        }
+        _ => Ok(None),
+    }
+}
