@@ -43,24 +43,38 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
 mod ascii;
+mod convert;
 mod error;
 mod grid;
 mod image_map;
+mod info;
 mod load;
 mod movingai;
 mod pgm;
+mod placement;
 mod raster;
 mod ros;
+mod scenario_file;
 mod yaml;
 
 pub use ascii::{AsciiMap, parse_ascii};
+pub use convert::{UnknownCells, to_raster};
 pub use error::{MapError, MapErrorKind, Position};
 pub use grid::{CellKind, GridMap, MapFormat, MapStats};
 pub use image_map::{ImageOptions, load_image_map, parse_image_map};
+pub use info::{describe_map, map_info};
 pub use load::{LoadOptions, load_map};
 pub use movingai::{load_movingai, parse_movingai};
 pub use pgm::{PgmImage, parse_pgm};
+pub use placement::{
+    AUTO_MINES, MinePlacement, Placement, PlacementError, ROBOT_RADIUS_CELLS, ROBOT_RADIUS_MIN_METRES, RobotScale,
+    Spot, auto_robot_radius, is_metric, scenario_for_map,
+};
 pub use ros::{RosMapMeta, RosMode, load_ros, parse_ros, parse_ros_yaml, ros_grid_from_image};
+pub use scenario_file::{
+    MapFileOptions, ScenarioFileError, ScenarioFileErrorKind, WorldProblem, check_world, load_scenario_file,
+    load_scenario_file_with, locate_key, map_path, parse_scenario_file,
+};
 
 /// Largest map accepted, in cells (2^28, a 16384 x 16384 grid): bigger declared sizes are errors.
 pub const MAX_CELLS: u64 = 1 << 28;

@@ -1,5 +1,6 @@
-//! The committed fuzz seeds (`fuzz/seeds/<target>/`) are well-formed maps, except those named
-//! `truncated*`: checks the seeds keep steering the fuzzers into the parsers' success paths.
+//! The committed fuzz seeds (`fuzz/seeds/<target>/`) are well-formed maps and scenarios, except
+//! those named `truncated*` or `bad*`: checks the seeds keep steering the fuzzers into the parsers'
+//! success paths.
 
 use std::path::Path;
 
@@ -58,5 +59,13 @@ fn movingai_seeds_parse() {
 fn ascii_seeds_parse() {
     for (name, bytes) in seeds("ascii") {
         parse_ascii(std::str::from_utf8(&bytes).unwrap()).unwrap_or_else(|err| panic!("{name}: {err}"));
+    }
+}
+
+#[test]
+fn scenario_toml_seeds_parse() {
+    for (name, bytes) in seeds("scenario_toml") {
+        let result = altruist_sim::Scenario::from_toml_str(std::str::from_utf8(&bytes).unwrap());
+        assert_eq!(result.is_ok(), !name.starts_with("bad"), "{name}: {result:?}");
     }
 }
