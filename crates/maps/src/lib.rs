@@ -12,6 +12,19 @@
 //! at the top); [`GridMap::origin`] places the lower-left corner in the world. [`GridMap::stats`]
 //! counts cells and 4-connected free regions.
 //!
+//! From a map to a runnable world (see `docs/SCENARIOS.md`):
+//!
+//! * [`to_raster`] turns a [`GridMap`] into the simulator's `Raster` (one cell per map cell, of side
+//!   `resolution`, rows flipped to the simulator's bottom-up order, [`UnknownCells`] deciding what
+//!   unknown space is);
+//! * [`scenario_for_map`] builds a scenario on it, the base and mines at given [`Spot`]s or placed
+//!   automatically on free space reachable from the base (seeded), robots scaled to the map's
+//!   resolution, errors as [`PlacementError`];
+//! * [`load_scenario_file`] reads a scenario TOML file (`FILE:LINE:COLUMN: message` errors), loads
+//!   the map file it names relative to itself and checks the world against the map
+//!   ([`check_world`]);
+//! * [`map_info`] describes a map file for `altruist map info`.
+//!
 //! Every parser is total: malformed input of any kind gives a [`MapError`] (file, line and column
 //! where they apply, and a typed [`MapErrorKind`]), never a panic, and declared sizes above
 //! [`MAX_CELLS`] are refused before anything is allocated. The parsers are fuzzed (see

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use altruist_sim::model::Vec2;
 use altruist_sim::scenario::EXTRACTOR_TILE;
-use altruist_sim::{BaseSignal, MapSpec, Raster, Scenario, builtin_raster};
+use altruist_sim::{BaseSignal, MapSpec, Raster, RasterError, Scenario, SimError, builtin_raster};
 
 use crate::error::Position;
 use crate::placement::{FreeSpace, number};
@@ -184,7 +184,11 @@ pub fn parse_scenario_file(
                     Ok(Some(raster)) => check_world(&scenario, &raster).map_err(world_error)?,
                     Ok(None) => {}
                     Err(err) => {
-                        let problem = WorldProblem { key: "world.map.rows".into(), message: err.to_string() };
+                        let key = match err {
+                            SimError::Raster(RasterError::CellSize(_)) => "world.map.cell_size",
+                            _ => "world.map.rows",
+                        };
+                        let problem = WorldProblem { key: key.into(), message: err.to_string() };
                         return Err(world_error(problem));
                     }
                 }

@@ -404,3 +404,35 @@ fn map_info_of_the_real_maps() {
     let err = map_info(data("ros/missing.yaml"), &LoadOptions::default()).unwrap_err().to_string();
     assert!(err.ends_with("missing.yaml: cannot read file: No such file or directory (os error 2)"), "{err}");
 }
+
+#[test]
+fn the_scenarios_in_the_docs_run() {
+    // Every complete scenario (a TOML block with a `name`) in docs/SCENARIOS.md reads, and runs.
+    let doc_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/SCENARIOS.md");
+    let doc = std::fs::read_to_string(&doc_path).unwrap();
+    let blocks: Vec<&str> = doc.split("```toml\n").skip(1).filter_map(|rest| rest.split("\n```").next()).collect();
+    let scenarios: Vec<&&str> = blocks.iter().filter(|b| b.lines().any(|l| l.starts_with("name ="))).collect();
+    assert!(scenarios.len() >= 2, "{} scenarios", scenarios.len());
+    for text in scenarios {
+        let (scenario, raster) = altruist_maps::parse_scenario_file(text, &doc_path, &MapFileOptions::default())
+            .unwrap_or_else(|err| panic!("{err}\n{text}"));
+        let mut sim = match raster {
+            Some(raster) => Simulation::with_raster(&scenario, raster),
+            None => Simulation::new(&scenario),
+        }
+        .unwrap_or_else(|err| panic!("{}: {err}", scenario.name));
+        sim.run(50, &mut ());
+        assert_eq!((sim.metrics().overlaps, sim.overlaps_now()), (0, 0), "{}", scenario.name);
+    }
+    // The ASCII snippet is a valid map.
+    let ascii = blocks.iter().find(|b| b.starts_with("[world.map]\nkind = \"ascii\"")).unwrap();
+    let table: toml::Table = toml::from_str(ascii).unwrap();
+    let rows = table["world"]["map"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 5);
+}
+
+#[test]
+fn unknown_key_message_in_the_docs() {
+    let err = Scenario::from_toml_str("name = \"x\"\n[robots]\ncount = 1\nbogus = 1\n").unwrap_err();
+    assert!(err.message.starts_with("unknown field `bogus`, expected one of `count`, `radius`"), "{}", err.message);
+}
