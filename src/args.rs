@@ -28,6 +28,39 @@ pub enum Command {
     Scenario(ScenarioCommand),
     /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha.
     Experiment(ExperimentArgs),
+    /// The live viewer in the browser.
+    Serve(ServeArgs),
+    /// Inspect map files.
+    #[command(subcommand)]
+    Map(MapCommand),
+}
+
+/// `altruist map …`.
+#[derive(Debug, Subcommand)]
+pub enum MapCommand {
+    /// What was read: size in cells and world units, free/obstacle/unknown counts, the largest
+    /// connected free region.
+    Info {
+        /// A ROS YAML, MovingAI .map, PNG or PGM file.
+        file: PathBuf,
+    },
+}
+
+/// `altruist serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// A built-in scenario name or a scenario TOML file (built-in or inline maps).
+    #[arg(long, default_value = "extractor")]
+    pub scenario: String,
+    /// Address to listen on; anything but loopback is reachable from other machines.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub host: String,
+    /// Port (0: any free port).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// Open the page in the desktop's browser.
+    #[arg(long)]
+    pub open: bool,
 }
 
 /// `altruist experiment`.
@@ -87,7 +120,24 @@ pub struct RunArgs {
     #[arg(long)]
     pub serial: bool,
     #[command(flatten)]
+    pub map: MapArgs,
+    #[command(flatten)]
     pub pictures: PictureArgs,
+}
+
+/// A map file to run on.
+#[derive(Debug, Args, Default, Clone)]
+pub struct MapArgs {
+    /// A map file: ROS map_server YAML, MovingAI .map, or a PNG/PGM image (dark = obstacle); the
+    /// base and mines are placed automatically, seeded, on free space reachable from the base.
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
+    /// ROS maps: read this image instead of the one the YAML names.
+    #[arg(long, value_name = "FILE")]
+    pub map_image: Option<PathBuf>,
+    /// Treat unknown cells as free space (default: obstacles).
+    #[arg(long)]
+    pub unknown_free: bool,
 }
 
 /// The pictures a run can write.

@@ -5,6 +5,7 @@ mod args;
 mod experiment;
 mod plan;
 mod run;
+mod serve;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,7 +13,7 @@ use std::process::ExitCode;
 use altruist_sim::Scenario;
 use clap::Parser;
 
-use args::{Cli, Command, RunArgs, ScenarioCommand};
+use args::{Cli, Command, MapCommand, RunArgs, ScenarioCommand};
 use plan::{InputError, RunPlan};
 
 fn main() -> ExitCode {
@@ -49,6 +50,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         None => main_job(),
         Some(Command::Run(args)) => run_command(&args),
+        Some(Command::Serve(args)) => serve::execute(&args),
+        Some(Command::Map(MapCommand::Info { file })) => {
+            let text = altruist_maps::map_info(&file, &altruist_maps::LoadOptions::default())
+                .map_err(|e| InputError(e.to_string()))?;
+            print!("{text}");
+            Ok(())
+        }
         Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args)?),
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in Scenario::builtin_names() {

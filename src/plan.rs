@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use altruist_sim::Scenario;
+use altruist_sim::{Raster, Scenario};
 
-use crate::args::RunArgs;
+use crate::args::{MapArgs, RunArgs};
 
 /// Bad input: reported on one line, exit code 2.
 #[derive(Debug, thiserror::Error)]
@@ -21,6 +21,8 @@ fn bad(message: impl Into<String>) -> anyhow::Error {
 pub struct RunPlan {
     /// The scenario with every override applied, validated.
     pub scenario: Scenario,
+    /// The raster of its map, when the map comes from a file.
+    pub raster: Option<Raster>,
     /// Print JSON instead of the human summary.
     pub json: bool,
     /// Where to write results.
@@ -93,10 +95,11 @@ impl Pictures {
     }
 }
 
-/// Reads a built-in scenario by name or a scenario TOML file.
-pub fn load_scenario(name_or_file: &str) -> anyhow::Result<Scenario> {
+/// Reads a built-in scenario by name or a scenario TOML file, with the raster of its map file
+/// when it names one.
+pub fn load_scenario(name_or_file: &str) -> anyhow::Result<(Scenario, Option<Raster>)> {
     if let Some(s) = Scenario::builtin(name_or_file) {
-        return Ok(s);
+        return Ok((s, None));
     }
     let path = Path::new(name_or_file);
     let looks_like_file = name_or_file.ends_with(".toml") || name_or_file.contains('/') || path.exists();
@@ -106,8 +109,31 @@ pub fn load_scenario(name_or_file: &str) -> anyhow::Result<Scenario> {
             Scenario::builtin_names().join(", ")
         )));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-    Scenario::from_toml_str(&text).map_err(|e| bad(format!("{}:{e}", path.display())))
+    altruist_maps::load_scenario_file(path).map_err(|e| bad(e.to_string()))
+}
+
+/// `--map FILE`: the scenario's robots and model on that map, with the base and mines placed
+/// automatically (seeded) on free space reachable from the base.
+fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raster)> {
+    let Some(file) = &map.map else { return Err(bad("internal: no map")) };
+    let mut load = altruist_maps::LoadOptions::default();
+    if let Some(image) = &map.map_image {
+        load = load.with_ros_image_override(image.clone());
+    }
+    let grid = altruist_maps::load_map(file, &load).map_err(|e| bad(e.to_string()))?;
+    let unknown =
+        if map.unknown_free { altruist_maps::UnknownCells::Free } else { altruist_maps::UnknownCells::Obstacle };
+    let raster = altruist_maps::to_raster(&grid, unknown).map_err(|e| bad(e.to_string()))?;
+    let placed = altruist_maps::scenario_for_map(
+        scenario,
+        &file.to_string_lossy(),
+        &grid,
+        &raster,
+        scenario.seed,
+        &altruist_maps::Placement::default(),
+    )
+    .map_err(|e| bad(format!("{}: {e}", file.display())))?;
+    Ok((placed, raster))
 }
 
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
@@ -161,7 +187,7 @@ pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenar
 impl RunPlan {
     /// Checks the raw `run` arguments.
     pub fn from_args(args: &RunArgs) -> anyhow::Result<RunPlan> {
-        let mut scenario = load_scenario(&args.scenario)?;
+        let (mut scenario, mut raster) = load_scenario(&args.scenario)?;
         if let Some(seed) = args.seed {
             scenario.seed = seed;
         }
@@ -186,9 +212,16 @@ impl RunPlan {
         for assignment in &args.set {
             scenario = apply_set(&scenario, assignment)?;
         }
+        if args.map.map.is_some() {
+            let (placed, map_raster) = on_map(&scenario, &args.map)?;
+            scenario = placed;
+            raster = Some(map_raster);
+        } else if args.map.map_image.is_some() || args.map.unknown_free {
+            return Err(bad("--map-image and --unknown-free go with --map FILE"));
+        }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
-        Ok(RunPlan { scenario, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
+        Ok(RunPlan { scenario, raster, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
     }
 }
 

@@ -51,7 +51,11 @@ pub struct RunSummary {
 /// Builds and runs the simulation of `plan`, writing the pictures it asks for. Returns the
 /// simulation, its summary and the files written.
 pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<PathBuf>)> {
-    let mut sim = Simulation::new(&plan.scenario).map_err(|e| crate::plan::InputError(e.to_string()))?;
+    let built = match &plan.raster {
+        Some(raster) => Simulation::with_raster(&plan.scenario, raster.clone()),
+        None => Simulation::new(&plan.scenario),
+    };
+    let mut sim = built.map_err(|e| crate::plan::InputError(e.to_string()))?;
     if plan.serial {
         sim.set_parallel(false);
     }

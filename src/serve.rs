@@ -1,0 +1,44 @@
+//! `altruist serve`: the browser viewer on a local address.
+
+use crate::args::ServeArgs;
+use crate::plan::{InputError, load_scenario};
+
+/// Checks the arguments, binds, prints the address, and serves until Ctrl-C.
+pub fn execute(args: &ServeArgs) -> anyhow::Result<()> {
+    let (scenario, raster) = load_scenario(&args.scenario)?;
+    let mut config = altruist_viewer::ServeConfig::new(scenario);
+    if let Some(raster) = raster {
+        config = config.with_raster(raster);
+    }
+    config.host = args.host.clone();
+    config.port = args.port;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start the server runtime: {e}"))?;
+    runtime.block_on(async {
+        let server = altruist_viewer::bind(config).await.map_err(|e| InputError(e.to_string()))?;
+        if !altruist_viewer::is_loopback(&args.host) {
+            eprintln!(
+                "warning: serving on {} — reachable from other machines; the viewer has no authentication",
+                args.host
+            );
+        }
+        let url = server.url();
+        println!("altruist viewer at {url} (Ctrl-C to stop)");
+        if args.open {
+            open_browser(&url);
+        }
+        server.run().await.map_err(anyhow::Error::from)
+    })
+}
+
+/// Best effort: the desktop's opener, if there is one.
+fn open_browser(url: &str) {
+    for opener in ["xdg-open", "open"] {
+        if std::process::Command::new(opener).arg(url).spawn().is_ok() {
+            return;
+        }
+    }
+    eprintln!("warning: could not open a browser; visit {url}");
+}
