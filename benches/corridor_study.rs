@@ -1,1 +1,111 @@
-fn main() {}
+//! The full corridor study of the paper (§4.2, Fig. 6) end to end: 4 robot types × 500 runs, each
+//! run until a robot reaches the mine (or the horizon), the runs in parallel on rayon's pool.
+//!
+//! The study is written here with the simulator's API alone, the way `altruist experiment
+//! corridor` runs it (`altruist-experiments` is not a dependency of this package): the calibrated
+//! corridor (32×3 free cells, the start disc over the first 16 cells, the mine 1.5 cells from the
+//! right end; `altruist_experiments::corridor::calibrated_scenario`), the four types switching the
+//! features on cumulatively, run `i` of every type seeded `run_seed(1, i)` (SplitMix64, as
+//! `altruist_experiments::run_seed`). A second case runs the same study on the simulator's
+//! built-in `corridor` scenario (60×3), a longer corridor.
+//!
+//! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
+//! every simulation, placing its robots and running it are all inside the clock.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use altruist_sim::model::Features;
+use altruist_sim::{MapSpec, Scenario, Simulation, StartSpec};
+use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
+use rayon::prelude::*;
+
+/// Runs per robot type, as in the paper.
+const RUNS: u64 = 500;
+
+/// The four robot types of §4.2.
+const TYPES: [(&str, Features); 4] = [
+    ("random", Features { sliding: false, signals: false, altruism_goal: false, repulsion: false }),
+    ("sliding", Features { sliding: true, signals: false, altruism_goal: false, repulsion: false }),
+    ("altruism-goal", Features { sliding: true, signals: true, altruism_goal: true, repulsion: false }),
+    ("repulsion", Features { sliding: true, signals: true, altruism_goal: true, repulsion: true }),
+];
+
+/// SplitMix64's finaliser.
+const fn mix64(z: u64) -> u64 {
+    let z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    let z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of run `i` of a batch seeded `base` (as `altruist_experiments::run_seed`).
+const fn run_seed(base: u64, i: u64) -> u64 {
+    mix64(mix64(base).wrapping_add(i.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+}
+
+/// The built-in corridor scenario on a `length × width` corridor with the start disc over its
+/// first 16 cells and the mine 1.5 cells from the right end.
+fn corridor(length: u32, width: u32) -> Scenario {
+    let mut s = Scenario::builtin("corridor").expect("built-in scenario");
+    s.world.map = MapSpec::Corridor { length, width };
+    let mid = 1.0 + width as f32 / 2.0;
+    let start = 16.0f32.min(length as f32);
+    s.world.start = StartSpec { position: [1.0 + start / 2.0, mid], radius: start / 2.0, positions: Vec::new() };
+    if let Some(m) = s.world.mines.first_mut() {
+        m.position = [length as f32 - 0.5, mid];
+    }
+    s.world.base.position = [2.0, mid];
+    s
+}
+
+/// One run: steps until the first arrival at the mine, or the horizon.
+fn run(base: &Scenario, features: Features, seed: u64) -> (u64, u64) {
+    let mut s = base.clone();
+    s.seed = seed;
+    s.features = features;
+    let mut sim = Simulation::new(&s).expect("corridor builds");
+    while sim.step_count() < s.steps && sim.metrics().first_arrival.is_none() {
+        sim.step(&mut ());
+    }
+    let robot_steps = sim.step_count() * s.robots.count as u64;
+    (sim.metrics().first_arrival.unwrap_or(s.steps), robot_steps)
+}
+
+/// The whole study: the mean time per type and the robot-steps simulated.
+fn study(base: &Scenario) -> ([f64; 4], u64) {
+    let mut means = [0.0; 4];
+    let mut robot_steps = 0;
+    for (k, (_, features)) in TYPES.iter().enumerate() {
+        let (sum, rs) = (0..RUNS)
+            .into_par_iter()
+            .map(|i| run(base, *features, run_seed(1, i)))
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        means[k] = sum as f64 / RUNS as f64;
+        robot_steps += rs;
+    }
+    (means, robot_steps)
+}
+
+fn corridor_study(c: &mut Criterion) {
+    let mut group = c.benchmark_group("corridor_study");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(8));
+    for (label, scenario) in
+        [("calibrated-32x3", corridor(32, 3)), ("builtin-60x3", Scenario::builtin("corridor").expect("built-in"))]
+    {
+        let (means, robot_steps) = study(&scenario);
+        eprintln!(
+            "corridor study {label}: mean first arrival random {:.1}, sliding {:.1}, altruism-goal {:.1}, \
+             repulsion {:.1} steps; {robot_steps} robot-steps per study",
+            means[0], means[1], means[2], means[3]
+        );
+        group.throughput(Throughput::Elements(4 * RUNS));
+        group.bench_with_input(BenchmarkId::new("4x500", label), &scenario, |b, s| b.iter(|| black_box(study(s))));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, corridor_study);
+criterion_main!(benches);

@@ -1,1 +1,80 @@
-fn main() {}
+//! One step of the extractor scenario at scale (`extractor-large`): 1,000 to 1,000,000 robots at
+//! one fixed density, on the parallel (rayon, default pool) and the serial step.
+//!
+//! Density: 200 robots per 160×100-cell extractor tile, i.e. one robot per 80 cells of the map
+//! (`Scenario::set_robot_count` tiles the map to keep it; free cells are about 88 % of a tile, so
+//! about one robot per 70 free cells). Throughput is in robot-steps (`Throughput::Elements(n)`).
+//!
+//! `cargo bench --bench step` (all), `cargo bench --bench step -- serial/10000` (one case).
+//! The placement and a few warm-up steps happen outside the timed loop; every timed iteration is
+//! one more step of the same run, so the robots are measured in their working state (exploring,
+//! loading, calling), not at the start.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use altruist_sim::{Scenario, Simulation};
+use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
+
+/// Robot counts measured.
+const COUNTS: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
+/// Steps run before timing.
+const WARM_UP_STEPS: u64 = 5;
+
+/// The extractor-large scenario with `n` robots, placed and warmed up.
+fn simulation(n: u32, parallel: bool) -> Simulation {
+    let mut scenario = Scenario::builtin("extractor-large").expect("built-in scenario");
+    scenario.set_robot_count(n);
+    let mut sim = Simulation::new(&scenario).expect("extractor-large builds");
+    sim.set_parallel(parallel);
+    sim.run(WARM_UP_STEPS, &mut ());
+    sim
+}
+
+fn step(c: &mut Criterion) {
+    for &n in &COUNTS {
+        let mut group = c.benchmark_group("step");
+        group.throughput(Throughput::Elements(n as u64));
+        if n >= 100_000 {
+            // About 10–500 ms a step: few samples, each of a fixed number of steps.
+            group.sampling_mode(SamplingMode::Flat);
+            group.sample_size(10);
+            group.warm_up_time(Duration::from_secs(1));
+            group.measurement_time(Duration::from_secs(if n >= 1_000_000 { 4 } else { 3 }));
+        } else {
+            group.sample_size(30);
+            group.warm_up_time(Duration::from_secs(1));
+            group.measurement_time(Duration::from_secs(3));
+        }
+        for (mode, parallel) in [("parallel", true), ("serial", false)] {
+            let mut sim = simulation(n, parallel);
+            if !parallel {
+                report_memory(&sim, n);
+            }
+            group.bench_with_input(BenchmarkId::new(mode, n), &n, |b, _| {
+                b.iter(|| {
+                    sim.step(&mut ());
+                    black_box(sim.metrics().delivered);
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
+/// Prints the memory figures of issue 7 (robots' state + grid per robot; the map apart).
+fn report_memory(sim: &Simulation, n: u32) {
+    let world = sim.world();
+    eprintln!(
+        "memory at {n} robots: {} bytes/robot (state + neighbour grid); map {} bytes ({} bytes raster, \
+         {:.2} bytes/robot); {} robot-steps so far",
+        sim.bytes_per_robot(),
+        world.map_bytes(),
+        world.raster.memory_bytes(),
+        world.map_bytes() as f64 / n as f64,
+        sim.step_count() * n as u64,
+    );
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);
