@@ -210,6 +210,7 @@ fn main() -> Result<(), Error> {
         ("recruitment", &[][..], 200),
         ("alpha", &[][..], 40),
         ("alpha", &[][..], 200),
+        ("alpha", &["robots.count=100"][..], 40),
     ] {
         let o = ExperimentOptions {
             runs: Some(scale(runs)),

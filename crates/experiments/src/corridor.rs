@@ -38,9 +38,9 @@ use crate::output::{Table, Value};
 use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_t_test};
 
 /// Free length of the calibrated corridor, cells (world units): `random` takes about 226
-/// iterations (calibrated on `random` alone: 2000 runs, seed 2000, mean 225.9; see
+/// iterations (calibrated on `random` alone: 2000 runs, seed 2000, mean 228.7; see
 /// `docs/REPRODUCTION.md`).
-pub const CORRIDOR_LENGTH: u32 = 32;
+pub const CORRIDOR_LENGTH: u32 = 31;
 /// Free width of the corridor, cells: three robots (0.9 across) abreast at most.
 pub const CORRIDOR_WIDTH: u32 = 3;
 /// Length of the corridor's left end where the robots start, cells.
@@ -477,4 +477,43 @@ pub fn calibrate(
             Ok((length, Summary::of(&t)?, timeouts))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibrated_corridor_is_the_builtin_with_its_length() {
+        // The built-in differs only by the corridor's length (and so the mine's x): setting
+        // CORRIDOR_LENGTH in the simulator's scenario.rs to ours makes them equal.
+        let c = calibrated_scenario();
+        let mut b = Scenario::builtin("corridor").unwrap();
+        b.world.map = c.world.map.clone();
+        b.world.mines[0].position = c.world.mines[0].position;
+        assert_eq!(b, c);
+        assert_eq!(c.world.map, MapSpec::Corridor { length: CORRIDOR_LENGTH, width: CORRIDOR_WIDTH });
+        assert_eq!(c.world.mines[0].position, [CORRIDOR_LENGTH as f32 - 0.5, 2.5]);
+        assert_eq!(c.world.start.position, [9.0, 2.5]);
+        assert_eq!(c.world.start.radius, 8.0);
+    }
+
+    #[test]
+    fn readings_edit_only_what_they_name() {
+        let mut s = calibrated_scenario();
+        s.robots.count = 4;
+        let mut sim = Simulation::new(&s).unwrap();
+        let mut st = sim.robots().states[1];
+        st.altruism_blocked = true;
+        st.signal.intensity = -0.3;
+        st.emitting = false;
+        sim.set_robot_state(1, st);
+        Readings::default().apply(&mut sim);
+        assert_eq!(sim.robots().states[1], st, "the model's readings change nothing");
+        Readings { emit_relaxing: true, trap_rule: false }.apply(&mut sim);
+        let after = sim.robots().states[1];
+        assert!(!after.altruism_blocked && after.emitting);
+        assert_eq!(after.signal, st.signal);
+        assert!(!sim.robots().states[0].emitting, "a robot with I = 0 stays silent");
+    }
 }
