@@ -154,9 +154,53 @@ impl NeighbourGrid {
         }
     }
 
+    /// The slots of the robots that may lie within `radius` of `p` in the periodic world of
+    /// period [`NeighbourGrid::extent`], as contiguous ranges of slots, each with the shift to add
+    /// to the positions of its robots to get their images on `p`'s side of the wrap. Slot `k` holds
+    /// robot [`NeighbourGrid::cell_order`]`()[k]` at [`NeighbourGrid::slot_positions`]`()[k]`.
+    ///
+    /// This is the query for callers that keep their robots' data in the grid's cell order and
+    /// scan it themselves (in SIMD lanes, say): it reports every robot within `radius` (and others
+    /// near it), never one twice. It needs `2·radius` below both sides of the extent, and returns
+    /// `false` without calling `f` otherwise (then use [`NeighbourGrid::for_each_within_periodic`]).
+    #[inline]
+    pub fn for_each_slot_range_periodic(
+        &self,
+        p: Vec2,
+        radius: f32,
+        mut f: impl FnMut(std::ops::Range<usize>, Vec2),
+    ) -> bool {
+        let (Some(xs), Some(ys)) = (
+            self.periodic_segments(p.x, radius, self.extent.x, self.columns),
+            self.periodic_segments(p.y, radius, self.extent.y, self.rows),
+        ) else {
+            return false;
+        };
+        for &(y0, y1, sy) in ys.as_slice() {
+            for &(x0, x1, sx) in xs.as_slice() {
+                let shift = Vec2::new(sx, sy);
+                for cy in y0..=y1 {
+                    let row = cy as usize * self.columns as usize;
+                    let (start, end) =
+                        (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+                    if start < end {
+                        f(start..end, shift);
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// The positions of the last [`NeighbourGrid::rebuild`] in slot order (see
+    /// [`NeighbourGrid::cell_order`]).
+    pub fn slot_positions(&self) -> &[Vec2] {
+        &self.positions
+    }
+
     /// The cell ranges (first, last, shift) that cover `[c − r, c + r]` on one periodic axis of
     /// length `len` and `cells` cells; `None` when `2r ≥ len` (one range could hold two images).
-    #[inline]
+    #[inline(always)]
     fn periodic_segments(&self, c: f32, r: f32, len: f32, cells: u32) -> Option<Segments> {
         if 2.0 * r >= len {
             return None;
@@ -372,5 +416,41 @@ mod tests {
         let mut order = g.cell_order().to_vec();
         order.sort();
         assert_eq!(order, (0..50).collect::<Vec<u32>>());
+    }
+
+    #[test]
+    fn slot_ranges_cover_the_periodic_neighbours_once() {
+        let extent = Vec2::new(30.0, 20.0);
+        let mut state = 0x1234_5678_9ABC_DEF1u64;
+        let pts: Vec<Vec2> =
+            (0..400).map(|_| Vec2::new(uniform(&mut state) * extent.x, uniform(&mut state) * extent.y)).collect();
+        let mut g = NeighbourGrid::new(extent, 2.5);
+        g.rebuild(&pts);
+        let (order, slots) = (g.cell_order(), g.slot_positions());
+        for (k, &j) in order.iter().enumerate() {
+            assert_eq!(slots[k], pts[j as usize]);
+        }
+        for &p in pts.iter().step_by(3) {
+            let mut seen = vec![0u32; pts.len()];
+            let mut found = Vec::new();
+            assert!(g.for_each_slot_range_periodic(p, 4.0, |range, shift| {
+                for k in range {
+                    seen[k] += 1;
+                    let o = slots[k] + shift - p;
+                    if o.length_squared() <= 16.0 {
+                        found.push((order[k], o));
+                    }
+                }
+            }));
+            assert!(seen.iter().all(|&c| c <= 1), "a slot reported twice");
+            found.sort_by_key(|&(j, _)| j);
+            let expected = brute_periodic(&pts, p, 4.0, extent);
+            assert_eq!(found.len(), expected.len());
+            for ((j, o), (e, eo)) in found.iter().zip(&expected) {
+                assert_eq!(j, e);
+                assert!((*o - *eo).length() < 1e-4);
+            }
+        }
+        assert!(!g.for_each_slot_range_periodic(Vec2::ONE, 10.0, |_, _| {}), "2r ≥ the height");
     }
 }
