@@ -150,7 +150,7 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         ),
         (
             vec!["run".into(), "--scenario".into(), "missing.toml".into()],
-            "error: missing.toml: cannot read: No such file or directory (os error 2)".into(),
+            "error: missing.toml: cannot read scenario file: No such file or directory (os error 2)".into(),
         ),
         (
             vec!["scenario".into(), "show".into(), "nope".into()],

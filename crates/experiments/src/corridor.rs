@@ -37,14 +37,10 @@ use crate::measures::clean;
 use crate::output::{Table, Value};
 use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_t_test};
 
-/// Free length of the calibrated corridor, cells (world units): `random` takes about 226
-/// iterations (calibrated on `random` alone: 2000 runs, seed 2000, mean 228.7; see
-/// `docs/REPRODUCTION.md`).
-pub const CORRIDOR_LENGTH: u32 = 31;
-/// Free width of the corridor, cells: three robots (0.9 across) abreast at most.
-pub const CORRIDOR_WIDTH: u32 = 3;
-/// Length of the corridor's left end where the robots start, cells.
-pub const CORRIDOR_START: u32 = 16;
+/// The calibrated corridor of the built-in `corridor` scenario: free length (`random` takes
+/// about 226 iterations; calibrated on `random` alone, 2000 runs, seed 2000, mean 228.7; see
+/// `docs/REPRODUCTION.md`), width (three robots abreast at most) and start area, in cells.
+pub use altruist_sim::scenario::{CORRIDOR_LENGTH, CORRIDOR_START, CORRIDOR_WIDTH};
 
 /// The four robot types of §4.2, in the paper's order.
 pub const ROBOT_TYPES: [(&str, Features); 4] = [

@@ -16,10 +16,8 @@
 //! Three arms:
 //!
 //! - `relay`: the model as it is: calls, and followers of a rising call relay it (`I = I_p/2`);
-//! - `no-relay`: calls, but a robot that follows a rising call does not emit. The simulator has no
-//!   switch for this; the experiment silences, after every step, every robot whose task is the
-//!   altruistic one and whose followed signal is rising (`set_robot_state` with `emitting =
-//!   false`), so its neighbours never perceive it;
+//! - `no-relay`: calls, but a robot that follows a rising call does not relay it
+//!   (`model.relay_calls = false`): its `I` is not emitted and relaxes to 0;
 //! - `no-signals`: no signal at all (`features.signals = false`): robots find the mine by exploring.
 
 use altruist_model::{Activity, ExtractorTask, Features};
@@ -125,17 +123,6 @@ pub fn base_scenario() -> Scenario {
     s
 }
 
-/// Silences every robot that follows a rising call (the `no-relay` arm).
-pub fn silence_relays(sim: &mut Simulation) {
-    for i in 0..sim.robots().states.len() {
-        let s = sim.robots().states[i];
-        let following_call = s.activity == Activity::Altruism && s.followed.is_some_and(|f| f.sign > 0.0);
-        if following_call && s.emitting {
-            sim.set_robot_state(i as u32, altruist_sim::RobotState { emitting: false, ..s });
-        }
-    }
-}
-
 /// One run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arrivals {
@@ -148,7 +135,7 @@ pub struct Arrivals {
 }
 
 /// Runs until the 5th robot arrives or the horizon.
-pub fn run_arrivals(sim: &mut Simulation, arm: Arm) -> Arrivals {
+pub fn run_arrivals(sim: &mut Simulation) -> Arrivals {
     let horizon = sim.scenario().steps;
     let n = sim.robots().states.len();
     let mut arrived = vec![false; n];
@@ -158,9 +145,6 @@ pub fn run_arrivals(sim: &mut Simulation, arm: Arm) -> Arrivals {
     let mut at = [None; ARRIVALS];
     while sim.step_count() < horizon && count < ARRIVALS {
         sim.step(&mut ());
-        if arm == Arm::NoRelay {
-            silence_relays(sim);
-        }
         let t = sim.step_count();
         let states = sim.robots().states;
         for i in 1..n {
@@ -236,11 +220,12 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         let results = ctx.batch(&format!("recruitment {}", arm.name()), |run, seed| {
             let mut s = scenario(&base, seed);
             s.features = arm.features();
+            s.model.relay_calls = arm != Arm::NoRelay;
             let mut sim = build(&s, arm.name(), run, seed)?;
             let mut loader = sim.robots().states[0];
             loader.activity = load;
             sim.set_robot_state(0, loader);
-            Ok((seed, run_arrivals(&mut sim, arm)))
+            Ok((seed, run_arrivals(&mut sim)))
         })?;
         for (i, (seed, a)) in results.iter().enumerate() {
             let mut row = vec![arm.name().into(), i.into(), (*seed).into()];
@@ -296,8 +281,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         signal_range: clean(base.robots.signal_range),
         perception_range: clean(base.robots.perception_range),
         censoring: "a robot not arrived by the horizon enters the statistics with the horizon as its time",
-        relay_switch: "the simulator has no relay switch: `no-relay` silences, after every step, each robot that \
-                       follows a rising call",
+        relay_switch: "`no-relay` sets model.relay_calls = false: followers of a rising call do not emit",
         arms,
     };
     Ok(ExperimentReport { name: "recruitment".into(), text_table, summary: to_json(&summary)?, runs })

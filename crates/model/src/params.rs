@@ -68,6 +68,9 @@ pub struct ModelParams {
     pub obstacle_safety_distance: f32,
     /// Gain of the push away from an obstacle inside the safety distance (line 8, reading). (default: 0.3)
     pub obstacle_push: f32,
+    /// §2.3: a robot that follows a rising call relays it, emitting `I = I_p/2`; `false` makes
+    /// followers silent (for the recruitment study). (default: true)
+    pub relay_calls: bool,
 }
 
 impl Default for ModelParams {
@@ -85,6 +88,7 @@ impl Default for ModelParams {
             min_signal_distance: 0.5,
             obstacle_safety_distance: 1.0,
             obstacle_push: 0.3,
+            relay_calls: true,
         }
     }
 }

@@ -743,7 +743,7 @@ impl UpdateContext<'_> {
             loading_served: served,
             mine_trouble: (loading && !served) || plan.in_empty_mine,
             hindered: plan.wants_move && !mv.accepted && mv.blocked_by_robot,
-            rising_call: plan.rising_call,
+            rising_call: plan.rising_call.filter(|_| self.model.relay_calls),
         };
         let (intensity, emitting) = interactive_update(
             s.signal.intensity,
