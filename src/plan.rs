@@ -138,50 +138,7 @@ fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raste
 
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
-    let Some((key, value)) = assignment.split_once('=') else {
-        return Err(bad(format!("--set `{assignment}`: expected KEY=VALUE, e.g. model.alpha=0.5")));
-    };
-    let key = key.trim();
-    let mut root = toml::Value::try_from(scenario).map_err(|e| bad(format!("--set: {e}")))?;
-    let mut slot = &mut root;
-    for part in key.split('.') {
-        let (name, index) = match part.split_once('[') {
-            Some((n, rest)) => {
-                let i = rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok());
-                match i {
-                    Some(i) => (n, Some(i)),
-                    None => return Err(bad(format!("--set `{key}`: bad index in `{part}`"))),
-                }
-            }
-            None => (part, None),
-        };
-        slot = match slot.as_table_mut().and_then(|t| t.get_mut(name)) {
-            Some(v) => v,
-            None => return Err(bad(format!("--set: unknown parameter `{key}` (see `altruist scenario show NAME`)"))),
-        };
-        if let Some(i) = index {
-            slot = match slot.as_array_mut().and_then(|a| a.get_mut(i)) {
-                Some(v) => v,
-                None => return Err(bad(format!("--set `{key}`: no element {i}"))),
-            };
-        }
-    }
-    let value = value.trim();
-    let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.into())),
-        Err(_) => toml::Value::String(value.into()),
-    };
-    let same_kind = std::mem::discriminant(slot) == std::mem::discriminant(&parsed)
-        || matches!((&*slot, &parsed), (toml::Value::Float(_), toml::Value::Integer(_)));
-    if !same_kind {
-        return Err(bad(format!("--set `{key}`: `{value}` is not a {}", slot.type_str())));
-    }
-    *slot = match (&*slot, parsed) {
-        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
-        (_, v) => v,
-    };
-    let text = toml::to_string(&root).map_err(|e| bad(format!("--set `{key}`: {e}")))?;
-    Scenario::from_toml_str(&text).map_err(|e| bad(format!("--set `{key}`: {}", e.message)))
+    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(e.to_string()))
 }
 
 impl RunPlan {

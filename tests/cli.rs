@@ -130,15 +130,15 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         ),
         (
             vec!["run".into(), "--set".into(), "model.alhpa=0.3".into()],
-            "error: --set: unknown parameter `model.alhpa` (see `altruist scenario show NAME`)".into(),
+            "error: --set `model.alhpa=0.3`: unknown parameter `model.alhpa`".into(),
         ),
         (
             vec!["run".into(), "--set".into(), "robots.count=0".into()],
-            "error: --set `robots.count`: robots.count = 0 is out of range: allowed ≥ 1".into(),
+            "error: --set `robots.count=0`: robots.count = 0 is out of range: allowed ≥ 1".into(),
         ),
         (
             vec!["run".into(), "--set".into(), "model.alpha".into()],
-            "error: --set `model.alpha`: expected KEY=VALUE, e.g. model.alpha=0.5".into(),
+            "error: --set `model.alpha`: expected KEY=VALUE, e.g. robots.signal_range=4".into(),
         ),
         (
             vec!["run".into(), "--scenario".into(), bad_toml.to_str().unwrap().into()],

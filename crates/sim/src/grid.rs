@@ -170,21 +170,27 @@ impl NeighbourGrid {
         radius: f32,
         mut f: impl FnMut(std::ops::Range<usize>, Vec2),
     ) -> bool {
-        let (Some(xs), Some(ys)) = (
-            self.periodic_segments(p.x, radius, self.extent.x, self.columns),
-            self.periodic_segments(p.y, radius, self.extent.y, self.rows),
-        ) else {
+        let Some(ys) = self.periodic_segments(p.y, radius, self.extent.y, self.rows) else {
             return false;
         };
+        if 2.0 * radius >= self.extent.x {
+            return false;
+        }
+        let r2 = radius * radius;
         for &(y0, y1, sy) in ys.as_slice() {
-            for &(x0, x1, sx) in xs.as_slice() {
-                let shift = Vec2::new(sx, sy);
-                for cy in y0..=y1 {
-                    let row = cy as usize * self.columns as usize;
+            for cy in y0..=y1 {
+                // Only the cells of the row that the disc's chord over the row can reach (the row's
+                // band taken a thousandth of a cell wider against rounding).
+                let lo = cy as f32 * self.cell_size + sy;
+                let dy = ((lo - p.y).max(p.y - lo - self.cell_size) - 1e-3 * self.cell_size).max(0.0);
+                let half = (r2 - dy * dy).max(0.0).sqrt();
+                let row = cy as usize * self.columns as usize;
+                let xs = self.periodic_segments(p.x, half, self.extent.x, self.columns);
+                for &(x0, x1, sx) in xs.as_ref().map_or(&[][..], Segments::as_slice) {
                     let (start, end) =
                         (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
                     if start < end {
-                        f(start..end, shift);
+                        f(start..end, Vec2::new(sx, sy));
                     }
                 }
             }

@@ -21,6 +21,7 @@
 
 pub mod frame;
 pub mod grid;
+pub mod overrides;
 pub mod raster;
 pub mod scenario;
 mod sim;

@@ -1,0 +1,118 @@
+//! `--set KEY=VALUE` on a scenario: the dotted path of a scenario field (`model.alpha`,
+//! `robots.wall_reaction`, `world.map.width`, `world.mines[0].radius`) and a TOML value.
+//!
+//! The rules of `altruist run --set` and `altruist experiment --set`: unknown keys and values of the wrong type
+//! are refused, integers are accepted where a float is expected, bare words are strings
+//! (`robots.wall_reaction=reflect`), and the result is validated as a whole scenario.
+//!
+//! ```
+//! use altruist_sim::overrides::apply_set;
+//! use altruist_sim::{Scenario, WallReaction};
+//!
+//! let s = Scenario::builtin("corridor").unwrap();
+//! let s = apply_set(&s, "robots.wall_reaction=reflect")?;
+//! assert_eq!(s.robots.wall_reaction, WallReaction::Reflect);
+//! let s = apply_set(&s, "robots.signal_range=4")?;
+//! assert_eq!(s.robots.signal_range, 4.0);
+//! assert!(apply_set(&s, "robots.bogus=1").is_err());
+//! # Ok::<(), altruist_sim::overrides::OverrideError>(())
+//! ```
+
+use crate::Scenario;
+
+/// A `KEY=VALUE` override that cannot be applied.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("--set `{assignment}`: {message}")]
+pub struct OverrideError {
+    /// The override as given.
+    pub assignment: String,
+    /// What is wrong, on one line.
+    pub message: String,
+}
+
+fn err(assignment: &str, message: impl Into<String>) -> OverrideError {
+    OverrideError { assignment: assignment.to_owned(), message: message.into() }
+}
+
+/// Splits `KEY=VALUE` into its trimmed key and value.
+pub fn split_assignment(assignment: &str) -> Result<(&str, &str), OverrideError> {
+    match assignment.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim(), v.trim())),
+        _ => Err(err(assignment, "expected KEY=VALUE, e.g. robots.signal_range=4")),
+    }
+}
+
+/// Applies one `KEY=VALUE` override to `scenario` and validates the result.
+pub fn apply_set(scenario: &Scenario, assignment: &str) -> Result<Scenario, OverrideError> {
+    let (key, value) = split_assignment(assignment)?;
+    let mut root = toml::Value::try_from(scenario).map_err(|e| err(assignment, e.to_string()))?;
+    let mut slot = &mut root;
+    for part in key.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => match rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) {
+                Some(i) => (n, Some(i)),
+                None => return Err(err(assignment, format!("bad index in `{part}`"))),
+            },
+            None => (part, None),
+        };
+        slot = match slot.as_table_mut().and_then(|t| t.get_mut(name)) {
+            Some(v) => v,
+            None => return Err(err(assignment, format!("unknown parameter `{key}`"))),
+        };
+        if let Some(i) = index {
+            slot = match slot.as_array_mut().and_then(|a| a.get_mut(i)) {
+                Some(v) => v,
+                None => return Err(err(assignment, format!("no element {i} in `{name}`"))),
+            };
+        }
+    }
+    let parsed = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(value.into())),
+        Err(_) => toml::Value::String(value.into()),
+    };
+    let same_kind = std::mem::discriminant(&*slot) == std::mem::discriminant(&parsed)
+        || matches!((&*slot, &parsed), (toml::Value::Float(_), toml::Value::Integer(_)));
+    if !same_kind {
+        return Err(err(assignment, format!("`{value}` is not a {}", slot.type_str())));
+    }
+    *slot = match (&*slot, parsed) {
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (_, v) => v,
+    };
+    let text = toml::to_string(&root).map_err(|e| err(assignment, e.to_string()))?;
+    Scenario::from_toml_str(&text).map_err(|e| err(assignment, e.message))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::MapSpec;
+
+    #[test]
+    fn nested_enum_and_indexed_keys() {
+        let s = Scenario::builtin("corridor").unwrap();
+        let t = apply_set(&s, "world.map.width=4").unwrap();
+        assert!(matches!(t.world.map, MapSpec::Corridor { width: 4, .. }));
+        let t = apply_set(&s, "world.mines[0].radius=2").unwrap();
+        assert_eq!(t.world.mines[0].radius, 2.0);
+        let t = apply_set(&s, " robots.radius = 0.4 ").unwrap();
+        assert_eq!(t.robots.radius, 0.4);
+    }
+
+    #[test]
+    fn refusals_say_why() {
+        let s = Scenario::builtin("corridor").unwrap();
+        let e = apply_set(&s, "robots.radius").unwrap_err();
+        assert!(e.message.contains("expected KEY=VALUE"), "{e}");
+        let e = apply_set(&s, "robots.nope=1").unwrap_err();
+        assert!(e.message.contains("unknown parameter"), "{e}");
+        let e = apply_set(&s, "robots.count=many").unwrap_err();
+        assert!(e.message.contains("is not a integer"), "{e}");
+        let e = apply_set(&s, "world.mines[3].radius=1").unwrap_err();
+        assert!(e.message.contains("no element 3"), "{e}");
+        let e = apply_set(&s, "model.alpha=2").unwrap_err();
+        assert!(e.message.contains("out of range"), "{e}");
+        let e = apply_set(&s, "robots.wall_reaction=bounce").unwrap_err();
+        assert!(e.to_string().starts_with("--set `robots.wall_reaction=bounce`"), "{e}");
+    }
+}
