@@ -69,7 +69,8 @@ pub use charts::{
 };
 pub use font::{FONT_FAMILY, FONT_LICENSE, FONT_TTF};
 pub use palette::{
-    ACTIVITY_COLOURS, BASE_COLOUR, FREE_COLOUR, MINE_COLOUR, OBSTACLE_COLOUR, activity_colour, surface_colour,
+    ACTIVITY_COLOURS, BASE_COLOUR, BASE_OUTLINE, FREE_COLOUR, MINE_COLOUR, MINE_EMPTY, OBSTACLE_COLOUR,
+    RING_ATTRACTIVE, RING_REPULSIVE, SURFACE_STOPS, activity_colour, surface_colour,
 };
 pub use picture::{Picture, Viewport};
 pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};

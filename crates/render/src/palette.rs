@@ -36,16 +36,18 @@ pub const FREE_COLOUR: [u8; 3] = [244, 243, 238];
 pub const BASE_COLOUR: [u8; 3] = [196, 214, 240];
 /// A mine's outline and the filled part that shows its remaining volume.
 pub const MINE_COLOUR: [u8; 3] = [150, 95, 40];
-
-pub(crate) const BASE_OUTLINE: [u8; 3] = [40, 70, 140];
-pub(crate) const MINE_EMPTY: [u8; 3] = [236, 222, 200];
+/// The base's outline.
+pub const BASE_OUTLINE: [u8; 3] = [40, 70, 140];
+/// The emptied part of a mine.
+pub const MINE_EMPTY: [u8; 3] = [236, 222, 200];
 pub(crate) const TEXT: [u8; 3] = [25, 25, 25];
 pub(crate) const MUTED_TEXT: [u8; 3] = [90, 90, 90];
 pub(crate) const VECTOR: [u8; 3] = [20, 20, 20];
 pub(crate) const WHITE: [u8; 3] = [255, 255, 255];
-/// Ring of an emitting robot whose `I` is positive (attractive) or negative (repulsive).
-pub(crate) const RING_ATTRACTIVE: [u8; 3] = [0, 114, 178];
-pub(crate) const RING_REPULSIVE: [u8; 3] = [213, 94, 0];
+/// Ring of an emitting robot whose `I` is positive (attractive).
+pub const RING_ATTRACTIVE: [u8; 3] = [0, 114, 178];
+/// Ring of an emitting robot whose `I` is negative (repulsive).
+pub const RING_REPULSIVE: [u8; 3] = [213, 94, 0];
 
 /// The exact colours a snapshot is drawn with (the GIF palette keeps each of them exactly).
 pub(crate) fn fixed_colours() -> Vec<[u8; 3]> {
@@ -70,7 +72,7 @@ pub(crate) fn fixed_colours() -> Vec<[u8; 3]> {
 
 /// ColorBrewer's RdBu (reversed), a colour-blind-safe diverging scale: blue pits, white zero,
 /// red peaks.
-const SURFACE_STOPS: [(f32, [u8; 3]); 7] = [
+pub const SURFACE_STOPS: [(f32, [u8; 3]); 7] = [
     (-1.0, [33, 102, 172]),
     (-0.6, [103, 169, 207]),
     (-0.25, [209, 229, 240]),

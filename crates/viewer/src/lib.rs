@@ -42,26 +42,14 @@ mod session;
 use std::future::Future;
 use std::net::{IpAddr, SocketAddr};
 
-use altruist_sim::{ACTIVITY_KINDS, MapSpec, Raster, Scenario, SimError};
+use altruist_sim::{MapSpec, Raster, Scenario, SimError};
 
 pub use server::Server;
 
-/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`]: the same
-/// palette as the pictures of `altruist-render` (Paul Tol's "muted" scheme, distinct under the
-/// common colour-vision deficiencies; idle grey): recharge olive, move-to-base cyan, explore
-/// indigo, move-to-mine teal, load-container green, return-to-base sand, unload purple, altruism
-/// rose, idle grey. The page receives them in its `hello` message.
-pub const ACTIVITY_COLOURS: [[u8; 3]; ACTIVITY_KINDS] = [
-    [153, 153, 51],
-    [136, 204, 238],
-    [51, 34, 136],
-    [68, 170, 153],
-    [17, 119, 51],
-    [221, 204, 119],
-    [170, 68, 153],
-    [204, 102, 119],
-    [119, 119, 119],
-];
+/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`], and of the
+/// `Z(X, Y)` overlay: the pictures' own (`altruist-render`), so the page and the pictures agree.
+/// The page receives them in its `hello` message.
+pub use altruist_render::{ACTIVITY_COLOURS, SURFACE_STOPS};
 
 /// The colours of the map and the signals, as in the pictures; sent in the `hello` message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,27 +75,15 @@ pub struct MapColours {
 
 /// The map colours the page uses.
 pub const MAP_COLOURS: MapColours = MapColours {
-    obstacle: [58, 58, 66],
-    free: [244, 243, 238],
-    base: [196, 214, 240],
-    base_outline: [40, 70, 140],
-    mine: [150, 95, 40],
-    mine_empty: [236, 222, 200],
-    ring_attractive: [0, 114, 178],
-    ring_repulsive: [213, 94, 0],
+    obstacle: altruist_render::OBSTACLE_COLOUR,
+    free: altruist_render::FREE_COLOUR,
+    base: altruist_render::BASE_COLOUR,
+    base_outline: altruist_render::BASE_OUTLINE,
+    mine: altruist_render::MINE_COLOUR,
+    mine_empty: altruist_render::MINE_EMPTY,
+    ring_attractive: altruist_render::RING_ATTRACTIVE,
+    ring_repulsive: altruist_render::RING_REPULSIVE,
 };
-
-/// ColorBrewer's RdBu (reversed) stops of the `Z(X, Y)` overlay, from the deepest pit (−1, blue)
-/// through zero (white) to the highest peak (+1, red), as in the pictures.
-pub const SURFACE_STOPS: [(f32, [u8; 3]); 7] = [
-    (-1.0, [33, 102, 172]),
-    (-0.6, [103, 169, 207]),
-    (-0.25, [209, 229, 240]),
-    (0.0, [247, 247, 247]),
-    (0.25, [253, 219, 199]),
-    (0.6, [239, 138, 98]),
-    (1.0, [178, 24, 43]),
-];
 
 /// Limits that keep the server's memory and work bounded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

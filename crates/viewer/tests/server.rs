@@ -266,7 +266,7 @@ async fn parameters_apply_live_or_on_reset() {
     let s = c.next_state().await;
     assert_eq!(s["scenario"], "corridor");
     assert_eq!(s["robots"], 30);
-    assert_eq!(s["world"]["width"], 62);
+    assert_eq!(s["world"]["width"], altruist_sim::scenario::CORRIDOR_LENGTH + 2);
     c.frame_until(|h| h.robots == 30).await;
 
     // A scenario file's text.
@@ -283,9 +283,10 @@ async fn parameters_apply_live_or_on_reset() {
     let e = c.next_error().await;
     assert_eq!(e["code"], "scenario");
     assert!(e["message"].as_str().unwrap().contains("2:"), "{e}");
-    let file = sc
-        .to_toml_string()
-        .replace("kind = \"corridor\"\nlength = 60\nwidth = 3", "kind = \"file\"\nfile = \"map.yaml\"");
+    let file = sc.to_toml_string().replace(
+        &format!("kind = \"corridor\"\nlength = {}\nwidth = 3", altruist_sim::scenario::CORRIDOR_LENGTH),
+        "kind = \"file\"\nfile = \"map.yaml\"",
+    );
     assert!(file.contains("map.yaml"), "the map table was rewritten: {file}");
     c.send(json!({"cmd": "load_scenario", "toml": file})).await;
     let e = c.next_error().await;
