@@ -6,11 +6,11 @@
 //! corridor (32×3 free cells, the start disc over the first 16 cells, the mine 1.5 cells from the
 //! right end; `altruist_experiments::corridor::calibrated_scenario`), the four types switching the
 //! features on cumulatively, run `i` of every type seeded `run_seed(1, i)` (SplitMix64, as
-//! `altruist_experiments::run_seed`). A second case runs the same study on the simulator's
-//! built-in `corridor` scenario (60×3), a longer corridor.
+//! `altruist_experiments::run_seed`).
 //!
 //! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
 //! every simulation, placing its robots and running it are all inside the clock.
+//! `ALTRUIST_BENCH_RUNS=N` runs N per type instead of 500 (for a profile under callgrind, say).
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -20,8 +20,10 @@ use altruist_sim::{MapSpec, Scenario, Simulation, StartSpec};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
 
-/// Runs per robot type, as in the paper.
-const RUNS: u64 = 500;
+/// Runs per robot type, as in the paper (`ALTRUIST_BENCH_RUNS` overrides it).
+fn runs() -> u64 {
+    std::env::var("ALTRUIST_BENCH_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(500)
+}
 
 /// The four robot types of §4.2.
 const TYPES: [(&str, Features); 4] = [
@@ -72,15 +74,15 @@ fn run(base: &Scenario, features: Features, seed: u64) -> (u64, u64) {
 }
 
 /// The whole study: the mean time per type and the robot-steps simulated.
-fn study(base: &Scenario) -> ([f64; 4], u64) {
+fn study(base: &Scenario, runs: u64) -> ([f64; 4], u64) {
     let mut means = [0.0; 4];
     let mut robot_steps = 0;
     for (k, (_, features)) in TYPES.iter().enumerate() {
-        let (sum, rs) = (0..RUNS)
+        let (sum, rs) = (0..runs)
             .into_par_iter()
             .map(|i| run(base, *features, run_seed(1, i)))
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-        means[k] = sum as f64 / RUNS as f64;
+        means[k] = sum as f64 / runs as f64;
         robot_steps += rs;
     }
     (means, robot_steps)
@@ -92,18 +94,17 @@ fn corridor_study(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(8));
-    for (label, scenario) in
-        [("calibrated-32x3", corridor(32, 3)), ("builtin-60x3", Scenario::builtin("corridor").expect("built-in"))]
-    {
-        let (means, robot_steps) = study(&scenario);
-        eprintln!(
-            "corridor study {label}: mean first arrival random {:.1}, sliding {:.1}, altruism-goal {:.1}, \
-             repulsion {:.1} steps; {robot_steps} robot-steps per study",
-            means[0], means[1], means[2], means[3]
-        );
-        group.throughput(Throughput::Elements(4 * RUNS));
-        group.bench_with_input(BenchmarkId::new("4x500", label), &scenario, |b, s| b.iter(|| black_box(study(s))));
-    }
+    let (runs, scenario) = (runs(), corridor(32, 3));
+    let (means, robot_steps) = study(&scenario, runs);
+    eprintln!(
+        "corridor study, {runs} runs per type: mean first arrival random {:.1}, sliding {:.1}, altruism-goal {:.1}, \
+         repulsion {:.1} steps; {robot_steps} robot-steps per study",
+        means[0], means[1], means[2], means[3]
+    );
+    group.throughput(Throughput::Elements(4 * runs));
+    group.bench_with_input(BenchmarkId::new(format!("4x{runs}"), "calibrated-32x3"), &scenario, |b, s| {
+        b.iter(|| black_box(study(s, runs)))
+    });
     group.finish();
 }
 

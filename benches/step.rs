@@ -5,7 +5,8 @@
 //! (`Scenario::set_robot_count` tiles the map to keep it; free cells are about 88 % of a tile, so
 //! about one robot per 70 free cells). Throughput is in robot-steps (`Throughput::Elements(n)`).
 //!
-//! `cargo bench --bench step` (all), `cargo bench --bench step -- serial/10000` (one case).
+//! `cargo bench --bench step` (all), `cargo bench --bench step -- serial/10000` (one case);
+//! `ALTRUIST_BENCH_ROBOTS=10000,100000` builds and measures only those counts.
 //! The placement and a few warm-up steps happen outside the timed loop; every timed iteration is
 //! one more step of the same run, so the robots are measured in their working state (exploring,
 //! loading, calling), not at the start.
@@ -16,8 +17,13 @@ use std::time::Duration;
 use altruist_sim::{Scenario, Simulation};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 
-/// Robot counts measured.
-const COUNTS: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
+/// Robot counts measured (`ALTRUIST_BENCH_ROBOTS`, comma-separated, overrides them).
+fn counts() -> Vec<u32> {
+    match std::env::var("ALTRUIST_BENCH_ROBOTS") {
+        Ok(list) => list.split(',').filter_map(|n| n.trim().replace('_', "").parse().ok()).collect(),
+        Err(_) => vec![1_000, 10_000, 100_000, 1_000_000],
+    }
+}
 /// Steps run before timing.
 const WARM_UP_STEPS: u64 = 5;
 
@@ -32,7 +38,7 @@ fn simulation(n: u32, parallel: bool) -> Simulation {
 }
 
 fn step(c: &mut Criterion) {
-    for &n in &COUNTS {
+    for n in counts() {
         let mut group = c.benchmark_group("step");
         group.throughput(Throughput::Elements(n as u64));
         if n >= 100_000 {

@@ -104,6 +104,10 @@ impl Default for Rules {
 pub struct Flock {
     config: Config,
     rules: Rules,
+    /// krABMaga's flockers rules instead of Agents.jl's (see [`Flock::krabmaga`]).
+    krabmaga: bool,
+    /// The next state of a synchronous step (krABMaga's rules): `x`, `y`, `vx`, `vy`.
+    next: [Vec<f32>; 4],
     /// The three factors as the gains of line 9: `γ1` cohesion, `γ2` separation, `γ3` alignment.
     gains: ModelParams,
     /// Positions in `[0, side)²` at the start of a step (not wrapped during it), then
@@ -147,6 +151,8 @@ impl Flock {
         Flock {
             config,
             rules,
+            krabmaga: false,
+            next: Default::default(),
             gains,
             x: column(&|i| pos[i].x),
             y: column(&|i| pos[i].y),
@@ -158,6 +164,86 @@ impl Flock {
             scratch: Vec::with_capacity(n + PAD),
             scratch_pos: Vec::with_capacity(n),
         }
+    }
+
+    /// krABMaga's flockers (krABMaga/examples, `flockers/src/model/bird.rs`): every bird sees the
+    /// birds within the vision as they were at the start of the step (a double-buffered field: a
+    /// synchronous update), and with `d` the displacement from each neighbour to the bird, `N` their
+    /// number, moves `0.7` along
+    /// `cohesion + avoidance + consistency + randomness + momentum`, where
+    /// `cohesion = −Σd/N/10`, `avoidance = 400·Σ d/(|d|⁴+1)/N`, `consistency = Σ last_j/N²`,
+    /// `randomness` = 0.05 × a random unit vector, `momentum` = its own last move (all weights 1;
+    /// `last` starts at 0). Same positions draw as [`Flock::new`].
+    pub fn krabmaga(config: Config, seed: u64) -> Flock {
+        let rules = Rules { speed: KRABMAGA_JUMP, ..Rules::default() };
+        let mut flock = Flock::new(config, rules, seed);
+        flock.krabmaga = true;
+        flock.gains =
+            ModelParams { gamma_goal: 1.0, gamma_obstacle: 1.0, gamma_altruism: 1.0, ..ModelParams::default() };
+        let n = flock.len();
+        flock.vx[..n].fill(0.0);
+        flock.vy[..n].fill(0.0);
+        // Synchronous: the grid is exact at the vision itself.
+        flock.grid = NeighbourGrid::new(Vec2::splat(config.side), config.vision / CELLS_PER_REACH);
+        flock
+    }
+
+    /// One synchronous step of krABMaga's rules (four lanes, or bird by bird with `scalar`).
+    fn step_krabmaga(&mut self, scalar: bool) {
+        self.sort_by_cell();
+        let n = self.len();
+        let vision = self.config.vision;
+        let vision2 = vision * vision;
+        for column in &mut self.next {
+            column.clear();
+            column.resize(n + PAD, 0.0);
+        }
+        let cols = Columns { x: &self.x, y: &self.y, vx: &self.vx, vy: &self.vy };
+        // For the bird-by-bird query: the slot of the grid's robot j.
+        let mut slot_of = vec![0usize; if scalar { n } else { 0 }];
+        if scalar {
+            for (k, &j) in self.grid.cell_order().iter().enumerate() {
+                slot_of[j as usize] = k;
+            }
+        }
+        for i in 0..n {
+            let (p, last) = (Vec2::new(self.x[i], self.y[i]), Vec2::new(self.vx[i], self.vy[i]));
+            let sums = if scalar {
+                let mut s = KrabSums::default();
+                self.grid.for_each_within_periodic(p, vision, |j, d, d2| {
+                    let k = slot_of[j as usize];
+                    s.count += 1.0;
+                    s.cohere += d;
+                    s.avoid += d / (d2 * d2 + 1.0);
+                    s.consistency += Vec2::new(cols.vx[k], cols.vy[k]);
+                });
+                s
+            } else {
+                let mut lanes = KrabLanes::default();
+                let ranged = self.grid.for_each_slot_range_periodic(p, vision, |range, shift| {
+                    lanes.scan(&cols, range, p - shift, vision2);
+                });
+                if ranged { lanes.sums() } else { krabmaga_nearest_image_sums(&cols, n, p, self.config.side, vision2) }
+            };
+            // The bird saw itself (d = 0, no avoidance, no cohesion): take out its count and its move.
+            let count = sums.count - 1.0;
+            let (cohesion, avoidance, consistency) = if count > 0.0 {
+                (sums.cohere / count / 10.0, -400.0 * sums.avoid / count, (sums.consistency - last) / (count * count))
+            } else {
+                (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
+            };
+            let r = Vec2::new(self.rng.random::<f32>() * 2.0 - 1.0, self.rng.random::<f32>() * 2.0 - 1.0);
+            let randomness = 0.05 * r.normalize_or_zero();
+            let d = combine(&self.gains, cohesion, avoidance, consistency) + randomness + last;
+            let d = d.normalize_or_zero() * KRABMAGA_JUMP;
+            let q = self.grid.wrap(p + d);
+            (self.next[0][i], self.next[1][i], self.next[2][i], self.next[3][i]) = (q.x, q.y, d.x, d.y);
+        }
+        let [x, y, vx, vy] = &mut self.next;
+        std::mem::swap(&mut self.x, x);
+        std::mem::swap(&mut self.y, y);
+        std::mem::swap(&mut self.vx, vx);
+        std::mem::swap(&mut self.vy, vy);
     }
 
     /// The workload.
@@ -201,6 +287,9 @@ impl Flock {
 
     /// One step: every bird, in a new random order, steers and moves.
     pub fn step(&mut self) {
+        if self.krabmaga {
+            return self.step_krabmaga(false);
+        }
         self.sort_by_cell();
         shuffle(&mut self.order, &mut self.rng);
         let (vision2, sep2) = (self.config.vision * self.config.vision, self.rules.separation * self.rules.separation);
@@ -236,6 +325,9 @@ impl Flock {
     /// The same step, bird by bird with [`NeighbourGrid::for_each_within_periodic`] (no lanes):
     /// the reference the lanes are checked against.
     fn step_scalar(&mut self) {
+        if self.krabmaga {
+            return self.step_krabmaga(true);
+        }
         self.sort_by_cell();
         shuffle(&mut self.order, &mut self.rng);
         let (vision2, sep2) = (self.config.vision * self.config.vision, self.rules.separation * self.rules.separation);
@@ -332,8 +424,9 @@ pub struct Shape {
     pub too_close: f32,
 }
 
-/// Grid cells per query reach (`vision + speed`): the fewest instructions on `small`, `large` and
-/// krABMaga's 1,000 birds among 1, 1.5, 2, 3 and 4 (callgrind).
+/// Grid cells per query reach (`vision + speed`, or the vision for krABMaga's rules): the fewest
+/// instructions on `small`, `large` and krABMaga's 1,000 birds among 1, 1.5, 2, 3, 4 and 6
+/// (callgrind): finer cells scan fewer birds but more, shorter runs.
 const CELLS_PER_REACH: f32 = 1.5;
 
 /// The bird arrays, borrowed for a scan.
@@ -409,6 +502,88 @@ impl Lanes {
     }
 }
 
+/// What a bird sums over the birds it sees under krABMaga's rules (itself included), with `d`
+/// the displacement from the bird to the neighbour.
+#[derive(Clone, Copy, Debug, Default)]
+struct KrabSums {
+    count: f32,
+    cohere: Vec2,
+    /// `Σ d/(|d|⁴+1)`.
+    avoid: Vec2,
+    consistency: Vec2,
+}
+
+/// [`KrabSums`] in four lanes.
+#[derive(Clone, Copy, Debug, Default)]
+struct KrabLanes {
+    count: Vec4,
+    cohere_x: Vec4,
+    cohere_y: Vec4,
+    avoid_x: Vec4,
+    avoid_y: Vec4,
+    consistency_x: Vec4,
+    consistency_y: Vec4,
+}
+
+impl KrabLanes {
+    #[inline(always)]
+    fn scan(&mut self, c: &Columns<'_>, range: std::ops::Range<usize>, origin: Vec2, vision2: f32) {
+        let (ox, oy, v2) = (Vec4::splat(origin.x), Vec4::splat(origin.y), Vec4::splat(vision2));
+        let len = range.len();
+        let span = range.start..range.start + ((len + 3) & !3);
+        let (x, y, vx, vy) = (&c.x[span.clone()], &c.y[span.clone()], &c.vx[span.clone()], &c.vy[span]);
+        let chunks = x.chunks_exact(4).zip(y.chunks_exact(4)).zip(vx.chunks_exact(4)).zip(vy.chunks_exact(4));
+        let full = len / 4;
+        let tail = Vec4::new(0.0, 1.0, 2.0, 3.0).cmplt(Vec4::splat((len % 4) as f32));
+        for (k, (((x, y), vx), vy)) in chunks.enumerate() {
+            let dx = Vec4::from_slice(x) - ox;
+            let dy = Vec4::from_slice(y) - oy;
+            let d2 = dx * dx + dy * dy;
+            let mut seen = d2.cmple(v2);
+            if k == full {
+                seen &= tail;
+            }
+            let w = Vec4::ONE / (d2 * d2 + Vec4::ONE);
+            self.count += Vec4::select(seen, Vec4::ONE, Vec4::ZERO);
+            self.cohere_x += Vec4::select(seen, dx, Vec4::ZERO);
+            self.cohere_y += Vec4::select(seen, dy, Vec4::ZERO);
+            self.avoid_x += Vec4::select(seen, dx * w, Vec4::ZERO);
+            self.avoid_y += Vec4::select(seen, dy * w, Vec4::ZERO);
+            self.consistency_x += Vec4::select(seen, Vec4::from_slice(vx), Vec4::ZERO);
+            self.consistency_y += Vec4::select(seen, Vec4::from_slice(vy), Vec4::ZERO);
+        }
+    }
+
+    fn sums(&self) -> KrabSums {
+        KrabSums {
+            count: self.count.element_sum(),
+            cohere: Vec2::new(self.cohere_x.element_sum(), self.cohere_y.element_sum()),
+            avoid: Vec2::new(self.avoid_x.element_sum(), self.avoid_y.element_sum()),
+            consistency: Vec2::new(self.consistency_x.element_sum(), self.consistency_y.element_sum()),
+        }
+    }
+}
+
+/// [`KrabSums`] over every bird with its nearest periodic image (for a vision that spans the world).
+fn krabmaga_nearest_image_sums(c: &Columns<'_>, n: usize, p: Vec2, side: f32, vision2: f32) -> KrabSums {
+    let nearest = |d: f32| d - (d / side).round() * side;
+    let mut s = KrabSums::default();
+    for k in 0..n {
+        let d = Vec2::new(nearest(c.x[k] - p.x), nearest(c.y[k] - p.y));
+        let d2 = d.length_squared();
+        if d2 <= vision2 {
+            s.count += 1.0;
+            s.cohere += d;
+            s.avoid += d / (d2 * d2 + 1.0);
+            s.consistency += Vec2::new(c.vx[k], c.vy[k]);
+        }
+    }
+    s
+}
+
+/// krABMaga's `JUMP`: the distance a flocker moves per step.
+const KRABMAGA_JUMP: f32 = 0.7;
+
 /// [`Sums`] over every bird with its nearest periodic image (for a vision that spans the world).
 fn nearest_image_sums(c: &Columns<'_>, n: usize, p: Vec2, period: Vec2, vision2: f32, sep2: f32) -> Sums {
     let nearest = |d: f32, l: f32| d - (d / l).round() * l;
@@ -437,10 +612,12 @@ fn shuffle(v: &mut [u32], rng: &mut Pcg32) {
 }
 
 /// Median wall time of the steps of `runs` seeded runs (the model built outside the clock).
-pub fn time_runs(config: Config, runs: u32, seed: u64) -> Vec<Duration> {
+pub fn time_runs(config: Config, krabmaga: bool, runs: u32, seed: u64) -> Vec<Duration> {
     let mut times: Vec<Duration> = (0..runs as u64)
         .map(|r| {
-            let mut flock = Flock::new(config, Rules::default(), seed.wrapping_add(r));
+            let seed = seed.wrapping_add(r);
+            let mut flock =
+                if krabmaga { Flock::krabmaga(config, seed) } else { Flock::new(config, Rules::default(), seed) };
             let t = Instant::now();
             flock.run();
             let elapsed = t.elapsed();
@@ -459,14 +636,20 @@ enum Reference {
     BirdStepsPerSec(&'static str, f64),
 }
 
-fn report(label: &str, config: Config, runs: u32, seed: u64, reference: Option<Reference>) {
-    let times = time_runs(config, runs, seed);
+fn report(label: &str, config: Config, krabmaga: bool, runs: u32, seed: u64, reference: Option<Reference>) {
+    let times = time_runs(config, krabmaga, runs, seed);
     let median = times[times.len() / 2];
     let rate = config.bird_steps() as f64 / median.as_secs_f64();
     let ms = median.as_secs_f64() * 1e3;
+    // The flock's crowding at the start and the end of a run (untimed): the work per bird-step.
+    let mut flock = if krabmaga { Flock::krabmaga(config, seed) } else { Flock::new(config, Rules::default(), seed) };
+    let start = flock.shape().neighbours;
+    flock.run();
+    let end = flock.shape().neighbours;
+    let rules = if krabmaga { "krABMaga rules" } else { "Agents.jl rules" };
     print!(
-        "{label:>9}: {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, max {:.3}), \
-         {:.2} M bird-steps/s",
+        "{label:>9} ({rules}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
+         max {:.3}), {:.2} M bird-steps/s, neighbours per bird {start:.1} → {end:.1}",
         config.birds,
         config.side,
         config.vision,
@@ -610,6 +793,29 @@ fn check() -> bool {
             &format!("{name}: one step of the four-lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"),
             worst < 1e-4,
         );
+        // krABMaga's rules: the same comparison, bounds, reproducibility.
+        let mut flock = Flock::krabmaga(config, 11);
+        for _ in 0..steps {
+            flock.step();
+        }
+        let mut scalar = flock.clone();
+        flock.step();
+        scalar.step_scalar();
+        let worst = flock.velocities().zip(scalar.velocities()).map(|(a, b)| (a - b).length()).fold(0.0f32, f32::max);
+        expect(
+            &format!(
+                "{name}, krABMaga rules: one step of the four-lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"
+            ),
+            worst < 1e-4,
+        );
+        let l = config.side;
+        let moves = flock.velocities().all(|v| (v.length() - KRABMAGA_JUMP).abs() < 1e-4);
+        let inside = flock.positions().iter().all(|p| p.x >= 0.0 && p.x < l && p.y >= 0.0 && p.y < l);
+        expect(&format!("{name}, krABMaga rules: every bird moves 0.7 and stays in [0, {l})²"), moves && inside);
+        let (mut a, mut b) = (Flock::krabmaga(config, 3), Flock::krabmaga(config, 3));
+        a.run();
+        b.run();
+        expect(&format!("{name}, krABMaga rules: the same seed gives the same flock"), a.positions() == b.positions());
     }
     ok
 }
@@ -617,7 +823,7 @@ fn check() -> bool {
 fn usage() -> ExitCode {
     eprintln!(
         "usage: flocking small | large | krabmaga | --check\n       flocking --birds N --side L --vision V --steps S \
-         [--runs 20] [--seed S]"
+         [--runs 20] [--seed S] [--rules agents|krabmaga]"
     );
     ExitCode::from(2)
 }
@@ -628,6 +834,7 @@ fn main() -> ExitCode {
     let mut seed = 42u64;
     let mut custom = Config { birds: 0, side: 0.0, vision: 0.0, steps: 0 };
     let mut presets: Vec<&str> = Vec::new();
+    let mut krabmaga_rules = false;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = |name: &str| -> Option<f64> {
@@ -639,6 +846,11 @@ fn main() -> ExitCode {
         };
         match a.as_str() {
             "small" | "large" | "krabmaga" | "all" => presets.push(a.as_str()),
+            "--rules" => match it.next().map(String::as_str) {
+                Some("agents") => krabmaga_rules = false,
+                Some("krabmaga") => krabmaga_rules = true,
+                _ => return usage(),
+            },
             "--check" => return if check() { ExitCode::SUCCESS } else { ExitCode::FAILURE },
             "--birds" => match value(a) {
                 Some(v) => custom.birds = v as u32,
@@ -673,7 +885,7 @@ fn main() -> ExitCode {
             eprintln!("--birds, --side, --vision and --steps go together, each > 0");
             return usage();
         }
-        report("custom", custom, runs, seed, None);
+        report("custom", custom, krabmaga_rules, runs, seed, None);
     }
     if presets.is_empty() && !custom_given {
         presets.push("all");
@@ -681,20 +893,23 @@ fn main() -> ExitCode {
     println!("one thread; wall time of the steps, model built outside the clock");
     for preset in presets {
         if matches!(preset, "small" | "all") {
-            report("small", Config::SMALL, runs, seed, Some(Reference::Millis("Mesa 3.3", 774.0)));
+            report("small", Config::SMALL, false, runs, seed, Some(Reference::Millis("Mesa 3.3", 774.0)));
         }
         if matches!(preset, "large" | "all") {
-            report("large", Config::LARGE, runs, seed, Some(Reference::Millis("Mesa 3.3", 2334.0)));
+            report("large", Config::LARGE, false, runs, seed, Some(Reference::Millis("Mesa 3.3", 2334.0)));
         }
         if matches!(preset, "krabmaga" | "all") {
-            for (n, theirs) in [(1_000, 2.3e6), (10_000, 2.3e6), (100_000, 1.2e6)] {
-                report(
-                    &format!("krab-{}k", n / 1000),
-                    Config::krabmaga(n),
-                    runs,
-                    seed,
-                    Some(Reference::BirdStepsPerSec("krABMaga", theirs)),
-                );
+            for krabmaga in [false, true] {
+                for (n, theirs) in [(1_000, 2.3e6), (10_000, 2.3e6), (100_000, 1.2e6)] {
+                    report(
+                        &format!("krab-{}k", n / 1000),
+                        Config::krabmaga(n),
+                        krabmaga,
+                        runs,
+                        seed,
+                        Some(Reference::BirdStepsPerSec("krABMaga", theirs)),
+                    );
+                }
             }
         }
     }
