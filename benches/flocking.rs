@@ -1,8 +1,10 @@
 //! The cross-framework "Flocking" workload (see `examples/flocking.rs`, whose model this bench
 //! runs): ABMFrameworksComparison's `small` (200 birds, 100×100, vision 5) and `large` (400 birds,
 //! 150×150, vision 15), 100 steps each, and krABMaga's flockers sizes (0.1 birds per unit², vision
-//! 10, 200 steps) at 1,000, 10,000 and 100,000 birds. One thread; each iteration is one whole
-//! seeded run, the flock built outside the clock. Throughput is in bird-steps.
+//! 10, 200 steps) at 1,000, 10,000 and 100,000 birds, with the Agents.jl rules (`krabmaga/N`)
+//! and with krABMaga's own flockers rules (`krabmaga-rules/N`, `Flock::krabmaga`). One thread;
+//! each iteration is one whole seeded run, the flock built outside the clock. Throughput is in
+//! bird-steps.
 //!
 //! `cargo bench --bench flocking`.
 
@@ -20,23 +22,25 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("flocking");
     group.sampling_mode(SamplingMode::Flat);
     group.warm_up_time(Duration::from_secs(1));
-    let cases = [
-        ("small".to_string(), Config::SMALL),
-        ("large".to_string(), Config::LARGE),
-        ("krabmaga".to_string(), Config::krabmaga(1_000)),
-        ("krabmaga".to_string(), Config::krabmaga(10_000)),
-        ("krabmaga".to_string(), Config::krabmaga(100_000)),
-    ];
-    for (name, config) in cases {
+    let mut cases = vec![("small", Config::SMALL, false), ("large", Config::LARGE, false)];
+    for krabmaga_rules in [false, true] {
+        let name = if krabmaga_rules { "krabmaga-rules" } else { "krabmaga" };
+        cases.extend([1_000, 10_000, 100_000].map(|n| (name, Config::krabmaga(n), krabmaga_rules)));
+    }
+    for (name, config, krabmaga_rules) in cases {
         group.sample_size(if config.birds >= 10_000 { 10 } else { 20 });
-        group.measurement_time(Duration::from_secs(if config.birds >= 100_000 { 20 } else { 4 }));
+        group.measurement_time(Duration::from_secs(4));
         group.throughput(Throughput::Elements(config.bird_steps()));
         let mut seed = 0u64;
         group.bench_with_input(BenchmarkId::new(name, config.birds), &config, |b, &config| {
             b.iter_batched(
                 || {
                     seed += 1;
-                    Flock::new(config, Rules::default(), seed)
+                    if krabmaga_rules {
+                        Flock::krabmaga(config, seed)
+                    } else {
+                        Flock::new(config, Rules::default(), seed)
+                    }
                 },
                 |mut flock| {
                     flock.run();
