@@ -32,12 +32,25 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match dispatch(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
+    // A panic, in this program or a library (one contained by a library, such as the png crate's
+    // on some malformed files, too), must not print a backtrace: it is reported once, below, on
+    // one line.
+    std::panic::set_hook(Box::new(|_| {}));
+    match std::panic::catch_unwind(|| dispatch(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
             let bad_input = e.downcast_ref::<InputError>().is_some();
             eprintln!("error: {}", one_line(&format!("{e:#}")));
             ExitCode::from(if bad_input { 2 } else { 1 })
+        }
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            eprintln!("error: internal error (please report): {}", one_line(&what));
+            ExitCode::from(1)
         }
     }
 }

@@ -106,3 +106,15 @@ fn bad_files_get_one_exact_line_and_exit_code_2() {
     let o = altruist().args(["run", "--scenario", &walled]).output().unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("walled off"), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Regression: a palette PNG whose transparency outnumbers its palette (found by fuzzing) made
+/// the png crate panic; through the binary it is one line and exit code 2.
+#[test]
+fn a_png_that_panics_the_decoder_is_one_line_of_error() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/maps/tests/regression-png-trns-panic.png");
+    let o = altruist().args(["run", "--map"]).arg(&file).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("the PNG decoder failed on this file"), "{stderr}");
+}

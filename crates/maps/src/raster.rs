@@ -73,7 +73,16 @@ fn decode_png(bytes: &[u8]) -> Result<Raster, MapError> {
     let decoder = PngDecoder::with_limits(Cursor::new(bytes), limits).map_err(png_error)?;
     let (width, height) = decoder.dimensions();
     check_dimensions(u64::from(width), u64::from(height))?;
-    let image = DynamicImage::from_decoder(decoder).map_err(png_error)?;
+    // The png crate (0.18.1) panics on some malformed palette images (a tRNS longer than the
+    // palette): contain it, so that a bad file is an error like any other.
+    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| DynamicImage::from_decoder(decoder)));
+    let image = match decoded {
+        Ok(result) => result.map_err(png_error)?,
+        Err(_) => {
+            let message = "the PNG decoder failed on this file (malformed palette or transparency chunks)".to_string();
+            return Err(MapError::new(MapErrorKind::Png { message }));
+        }
+    };
     Ok(Raster { width, height, data: RasterData::Png(image) })
 }
 

@@ -137,3 +137,13 @@ fn image_errors_name_the_image_file() {
         format!("{}: map of 100000 x 100000 cells exceeds the limit of 268435456 cells", huge.display())
     );
 }
+
+/// Regression: found by `cargo fuzz run image` (crash-57f71175…): a palette PNG whose
+/// transparency entries outnumber its palette made the png crate panic inside the decoder
+/// (png 0.18.1, transform/palette.rs:74). It must be an error.
+#[test]
+fn png_with_more_transparency_than_palette_is_an_error_not_a_panic() {
+    let bytes = include_bytes!("regression-png-trns-panic.png");
+    let err = altruist_maps::parse_image_map(bytes, &altruist_maps::ImageOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("PNG"), "{err}");
+}
