@@ -116,5 +116,5 @@ fn a_png_that_panics_the_decoder_is_one_line_of_error() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("the PNG decoder failed on this file"), "{stderr}");
+    assert!(stderr.contains("the PLTE chunk holds 14 bytes"), "{stderr}");
 }

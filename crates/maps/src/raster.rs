@@ -67,7 +67,29 @@ fn png_error(err: image::ImageError) -> MapError {
     MapError::new(MapErrorKind::Png { message: err.to_string() })
 }
 
+/// Refuses a `PLTE` chunk whose length is not 3 to 768 bytes in whole entries (PNG spec §11.2.3),
+/// which the png crate (0.18.1) does not check and then panics on (found by fuzzing).
+fn check_png_palette(bytes: &[u8]) -> Result<(), MapError> {
+    let mut i = PNG_SIGNATURE.len();
+    while let (Some(len), Some(kind)) = (bytes.get(i..i + 4), bytes.get(i + 4..i + 8)) {
+        let n = u32::from_be_bytes([len[0], len[1], len[2], len[3]]) as usize;
+        if kind == b"PLTE" && (n == 0 || n % 3 != 0 || n > 768) {
+            let message = format!("the PLTE chunk holds {n} bytes: expected 1 to 256 entries of 3 bytes");
+            return Err(MapError::new(MapErrorKind::Png { message }));
+        }
+        if kind == b"IDAT" || kind == b"IEND" {
+            break;
+        }
+        match i.checked_add(12).and_then(|j| j.checked_add(n)) {
+            Some(next) => i = next,
+            None => break,
+        }
+    }
+    Ok(())
+}
+
 fn decode_png(bytes: &[u8]) -> Result<Raster, MapError> {
+    check_png_palette(bytes)?;
     let mut limits = Limits::default();
     limits.max_alloc = Some(PNG_MAX_ALLOC);
     let decoder = PngDecoder::with_limits(Cursor::new(bytes), limits).map_err(png_error)?;

@@ -138,12 +138,13 @@ fn image_errors_name_the_image_file() {
     );
 }
 
-/// Regression: found by `cargo fuzz run image` (crash-57f71175…): a palette PNG whose
-/// transparency entries outnumber its palette made the png crate panic inside the decoder
-/// (png 0.18.1, transform/palette.rs:74). It must be an error.
+/// Regression: found by `cargo fuzz run image` (crash-57f71175…, CRCs then fixed so that a normal
+/// build reads it too): a palette PNG whose PLTE chunk is 14 bytes, not whole 3-byte entries, made
+/// the png crate panic inside the decoder (png 0.18.1, transform/palette.rs:74). It must be an
+/// error, found before the decoder runs.
 #[test]
-fn png_with_more_transparency_than_palette_is_an_error_not_a_panic() {
+fn png_with_a_palette_of_partial_entries_is_an_error_not_a_panic() {
     let bytes = include_bytes!("regression-png-trns-panic.png");
     let err = altruist_maps::parse_image_map(bytes, &altruist_maps::ImageOptions::default()).unwrap_err();
-    assert!(err.to_string().contains("PNG"), "{err}");
+    assert_eq!(err.to_string(), "invalid PNG: the PLTE chunk holds 14 bytes: expected 1 to 256 entries of 3 bytes");
 }
