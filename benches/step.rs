@@ -8,8 +8,9 @@
 //! `cargo bench --bench step` (all), `cargo bench --bench step -- serial/10000` (one case);
 //! `ALTRUIST_BENCH_ROBOTS=10000,100000` builds and measures only those counts.
 //! The placement and a few warm-up steps happen outside the timed loop; every timed iteration is
-//! one more step of the same run, so the robots are measured in their working state (exploring,
-//! loading, calling), not at the start.
+//! one more step of the same run (the parallel cases first, then the serial ones go on with it),
+//! so the robots are measured in their working state (exploring, loading, calling), not at the
+//! start. The steps are bit-identical in both modes.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -24,8 +25,11 @@ fn counts() -> Vec<u32> {
         Err(_) => vec![1_000, 10_000, 100_000, 1_000_000],
     }
 }
-/// Steps run before timing.
-const WARM_UP_STEPS: u64 = 5;
+/// Steps run before timing (`ALTRUIST_BENCH_WARMUP` overrides it: two instruction counts under
+/// callgrind with `--bench nomatch` and different warm-ups give the instructions of a step).
+fn warm_up_steps() -> u64 {
+    std::env::var("ALTRUIST_BENCH_WARMUP").ok().and_then(|v| v.parse().ok()).unwrap_or(5)
+}
 
 /// The extractor-large scenario with `n` robots, placed and warmed up.
 fn simulation(n: u32, parallel: bool) -> Simulation {
@@ -33,7 +37,7 @@ fn simulation(n: u32, parallel: bool) -> Simulation {
     scenario.set_robot_count(n);
     let mut sim = Simulation::new(&scenario).expect("extractor-large builds");
     sim.set_parallel(parallel);
-    sim.run(WARM_UP_STEPS, &mut ());
+    sim.run(warm_up_steps(), &mut ());
     sim
 }
 
@@ -52,11 +56,11 @@ fn step(c: &mut Criterion) {
             group.warm_up_time(Duration::from_secs(1));
             group.measurement_time(Duration::from_secs(3));
         }
+        // One run per count (placing a million robots takes minutes), stepped in both modes.
+        let mut sim = simulation(n, true);
+        report_memory(&sim, n);
         for (mode, parallel) in [("parallel", true), ("serial", false)] {
-            let mut sim = simulation(n, parallel);
-            if !parallel {
-                report_memory(&sim, n);
-            }
+            sim.set_parallel(parallel);
             group.bench_with_input(BenchmarkId::new(mode, n), &n, |b, _| {
                 b.iter(|| {
                     sim.step(&mut ());
