@@ -1,27 +1,30 @@
+//! A quick look at a built-in scenario: `cargo run --release -p altruist-sim --example quick -- NAME STEPS [ROBOTS]`.
 use altruist_sim::{Scenario, Simulation};
+
 fn main() {
     let name = std::env::args().nth(1).unwrap_or("extractor".into());
-    let steps: u64 = std::env::args().nth(2).map(|s| s.parse().unwrap()).unwrap_or(2000);
-    let s = Scenario::builtin(&name).unwrap();
-    let mut sim = Simulation::new(&s).unwrap();
-    let t = std::time::Instant::now();
-    for k in 0..steps {
-        sim.step(&mut ());
-        if k % 250 == 0 {
-            let m = sim.metrics();
-            println!(
-                "{k} ext {:.2} del {:.2} car {:.2} P {:.2} I {:.2} emit {} acts {:?} first {:?}",
-                m.extracted,
-                m.delivered,
-                m.carried,
-                m.mean_personal,
-                m.mean_interactive,
-                m.emitting,
-                m.activities,
-                m.first_arrival
-            );
-        }
+    let steps: u64 = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(2000);
+    let Some(mut s) = Scenario::builtin(&name) else {
+        eprintln!("unknown scenario {name}");
+        return;
+    };
+    if let Some(n) = std::env::args().nth(3).and_then(|s| s.parse().ok()) {
+        s.set_robot_count(n);
     }
+    let Ok(mut sim) = Simulation::new(&s) else {
+        eprintln!("cannot build {name}");
+        return;
+    };
+    let t = std::time::Instant::now();
+    sim.run(steps, &mut ());
+    let secs = t.elapsed().as_secs_f64();
     let m = *sim.metrics();
-    println!("final {:?}\n{:.1} ms, overlaps_now {}", m, t.elapsed().as_secs_f64() * 1e3, sim.overlaps_now());
+    println!(
+        "{name}: {} robots, {steps} steps in {secs:.3} s ({:.0} robot-steps/s), delivered {:.2}, overlaps {}",
+        s.robots.count,
+        s.robots.count as f64 * steps as f64 / secs,
+        m.delivered,
+        m.overlaps + sim.overlaps_now()
+    );
+    println!("state + grid: {} bytes per robot; map: {} bytes", sim.bytes_per_robot(), sim.world().map_bytes());
 }

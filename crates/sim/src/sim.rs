@@ -808,12 +808,17 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         )));
     }
     let mut rng = Pcg32::seed_from_u64(mix(scenario.seed ^ 0x0050_4C41_4345));
-    let mut grid = NeighbourGrid::new(size, (4.0 * r.radius).max(1.0));
+    // Robots placed so far, bucketed by cells of one diameter in a hash map of linked lists:
+    // insertion is O(1) and a candidate checks the 3×3 cells around it, so placing a million robots
+    // costs about a million checks (a grid over the whole map would be rebuilt again and again).
+    let cell = (2.0 * r.radius).max(1e-3);
+    let key =
+        |p: Vec2| -> (i64, i64) { (crate::raster::floor_to_i64(p.x / cell), crate::raster::floor_to_i64(p.y / cell)) };
+    let mut heads: std::collections::HashMap<(i64, i64), u32> = std::collections::HashMap::with_capacity(n);
+    let mut next: Vec<u32> = Vec::with_capacity(n);
     let mut placed: Vec<Vec2> = Vec::with_capacity(n);
     let budget = 200 * n as u64 + 10_000;
     let mut tries = 0u64;
-    let mut since_rebuild = 0usize;
-    let mut recent: Vec<Vec2> = Vec::new();
     while placed.len() < n {
         tries += 1;
         if tries > budget {
@@ -828,23 +833,24 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         if q.distance(centre) > start.radius || !world.raster.disc_is_free(q, r.radius) {
             continue;
         }
-        let mut clear = recent.iter().all(|o| o.distance_squared(q) >= contact2);
-        if clear {
-            grid.for_each_within(q, 2.0 * r.radius, |_, o, d2| {
-                if d2 < contact2 && o.distance_squared(q) < contact2 {
-                    clear = false;
+        let (cx, cy) = key(q);
+        let mut clear = true;
+        'cells: for dy in -1..=1 {
+            for dx in -1..=1 {
+                let mut k = heads.get(&(cx + dx, cy + dy)).copied().unwrap_or(u32::MAX);
+                while k != u32::MAX {
+                    if placed[k as usize].distance_squared(q) < contact2 {
+                        clear = false;
+                        break 'cells;
+                    }
+                    k = next[k as usize];
                 }
-            });
+            }
         }
         if clear {
+            let id = placed.len() as u32;
             placed.push(q);
-            recent.push(q);
-            since_rebuild += 1;
-            if since_rebuild >= 256 {
-                grid.rebuild(&placed);
-                recent.clear();
-                since_rebuild = 0;
-            }
+            next.push(heads.insert((cx, cy), id).unwrap_or(u32::MAX));
         }
     }
     Ok(placed)
