@@ -2,10 +2,10 @@
 //! run until a robot reaches the mine (or the horizon), the runs in parallel on rayon's pool.
 //!
 //! The study is written here with the simulator's API alone, the way `altruist experiment
-//! corridor` runs it (`altruist-experiments` is not a dependency of this package): the calibrated
-//! corridor (32×3 free cells, the start disc over the first 16 cells, the mine 1.5 cells from the
-//! right end; `altruist_experiments::corridor::calibrated_scenario`), the four types switching the
-//! features on cumulatively, run `i` of every type seeded `run_seed(1, i)` (SplitMix64, as
+//! corridor` runs it (`altruist-experiments` is not a dependency of this package): the built-in
+//! `corridor` scenario, which is the calibrated corridor of the study (31×3 free cells, the start
+//! disc over the first 16 cells, the mine at the right end), the four types switching the features
+//! on cumulatively, run `i` of every type seeded `run_seed(1, i)` (SplitMix64, as
 //! `altruist_experiments::run_seed`).
 //!
 //! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
@@ -16,7 +16,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use altruist_sim::model::Features;
-use altruist_sim::{MapSpec, Scenario, Simulation, StartSpec};
+use altruist_sim::{Scenario, Simulation};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
 
@@ -43,21 +43,6 @@ const fn mix64(z: u64) -> u64 {
 /// The seed of run `i` of a batch seeded `base` (as `altruist_experiments::run_seed`).
 const fn run_seed(base: u64, i: u64) -> u64 {
     mix64(mix64(base).wrapping_add(i.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
-}
-
-/// The built-in corridor scenario on a `length × width` corridor with the start disc over its
-/// first 16 cells and the mine 1.5 cells from the right end.
-fn corridor(length: u32, width: u32) -> Scenario {
-    let mut s = Scenario::builtin("corridor").expect("built-in scenario");
-    s.world.map = MapSpec::Corridor { length, width };
-    let mid = 1.0 + width as f32 / 2.0;
-    let start = 16.0f32.min(length as f32);
-    s.world.start = StartSpec { position: [1.0 + start / 2.0, mid], radius: start / 2.0, positions: Vec::new() };
-    if let Some(m) = s.world.mines.first_mut() {
-        m.position = [length as f32 - 0.5, mid];
-    }
-    s.world.base.position = [2.0, mid];
-    s
 }
 
 /// One run: steps until the first arrival at the mine, or the horizon.
@@ -94,7 +79,7 @@ fn corridor_study(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(8));
-    let (runs, scenario) = (runs(), corridor(32, 3));
+    let (runs, scenario) = (runs(), Scenario::builtin("corridor").expect("built-in scenario"));
     let (means, robot_steps) = study(&scenario, runs);
     eprintln!(
         "corridor study, {runs} runs per type: mean first arrival random {:.1}, sliding {:.1}, altruism-goal {:.1}, \
@@ -102,7 +87,7 @@ fn corridor_study(c: &mut Criterion) {
         means[0], means[1], means[2], means[3]
     );
     group.throughput(Throughput::Elements(4 * runs));
-    group.bench_with_input(BenchmarkId::new(format!("4x{runs}"), "calibrated-32x3"), &scenario, |b, s| {
+    group.bench_with_input(BenchmarkId::new(format!("4x{runs}"), "corridor"), &scenario, |b, s| {
         b.iter(|| black_box(study(s, runs)))
     });
     group.finish();

@@ -885,12 +885,15 @@ fn main() -> ExitCode {
             eprintln!("--birds, --side, --vision and --steps go together, each > 0");
             return usage();
         }
+        println!("one thread; wall time of the steps, model built outside the clock");
         report("custom", custom, krabmaga_rules, runs, seed, None);
     }
     if presets.is_empty() && !custom_given {
         presets.push("all");
     }
-    println!("one thread; wall time of the steps, model built outside the clock");
+    if !presets.is_empty() && !custom_given {
+        println!("one thread; wall time of the steps, model built outside the clock");
+    }
     for preset in presets {
         if matches!(preset, "small" | "all") {
             report("small", Config::SMALL, false, runs, seed, Some(Reference::Millis("Mesa 3.3", 774.0)));
