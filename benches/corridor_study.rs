@@ -1,12 +1,11 @@
 //! The full corridor study of the paper (§4.2, Fig. 6) end to end: 4 robot types × 500 runs, each
 //! run until a robot reaches the mine (or the horizon), the runs in parallel on rayon's pool.
 //!
-//! The study is written here with the simulator's API alone, the way `altruist experiment
-//! corridor` runs it (`altruist-experiments` is not a dependency of this package): the built-in
+//! The study is written here with the simulator's API, the way `altruist experiment corridor`
+//! runs it, with the experiment's robot types and seeding rule: the built-in
 //! `corridor` scenario, which is the calibrated corridor of the study (31×3 free cells, the start
 //! disc over the first 16 cells, the mine at the right end), the four types switching the features
-//! on cumulatively, run `i` of every type seeded `run_seed(1, i)` (SplitMix64, as
-//! `altruist_experiments::run_seed`).
+//! on cumulatively, run `i` of every type seeded `altruist_experiments::run_seed(1, i)`.
 //!
 //! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
 //! every simulation, placing its robots and running it are all inside the clock.
@@ -15,6 +14,8 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+use altruist_experiments::corridor::ROBOT_TYPES as TYPES;
+use altruist_experiments::run_seed;
 use altruist_sim::model::Features;
 use altruist_sim::{Scenario, Simulation};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
@@ -23,26 +24,6 @@ use rayon::prelude::*;
 /// Runs per robot type, as in the paper (`ALTRUIST_BENCH_RUNS` overrides it).
 fn runs() -> u64 {
     std::env::var("ALTRUIST_BENCH_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(500)
-}
-
-/// The four robot types of §4.2.
-const TYPES: [(&str, Features); 4] = [
-    ("random", Features { sliding: false, signals: false, altruism_goal: false, repulsion: false }),
-    ("sliding", Features { sliding: true, signals: false, altruism_goal: false, repulsion: false }),
-    ("altruism-goal", Features { sliding: true, signals: true, altruism_goal: true, repulsion: false }),
-    ("repulsion", Features { sliding: true, signals: true, altruism_goal: true, repulsion: true }),
-];
-
-/// SplitMix64's finaliser.
-const fn mix64(z: u64) -> u64 {
-    let z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    let z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// The seed of run `i` of a batch seeded `base` (as `altruist_experiments::run_seed`).
-const fn run_seed(base: u64, i: u64) -> u64 {
-    mix64(mix64(base).wrapping_add(i.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
 }
 
 /// One run: steps until the first arrival at the mine, or the horizon.

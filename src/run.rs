@@ -169,11 +169,6 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", tmp.display())))?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| crate::plan::InputError(format!("{}: cannot write: {e}", path.display())))?;
+    altruist_experiments::write_atomic(path, bytes).map_err(|e| crate::plan::InputError(e.to_string()))?;
     Ok(())
 }
