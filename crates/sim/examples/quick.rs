@@ -1,4 +1,5 @@
-//! A quick look at a built-in scenario: `cargo run --release -p altruist-sim --example quick -- NAME STEPS [ROBOTS]`.
+//! A quick look at a built-in scenario:
+//! `cargo run --release -p altruist-sim --example quick -- NAME STEPS [ROBOTS] [serial]`.
 use altruist_sim::{Scenario, Simulation};
 
 fn main() {
@@ -15,6 +16,9 @@ fn main() {
         eprintln!("cannot build {name}");
         return;
     };
+    if std::env::args().nth(4).as_deref() == Some("serial") {
+        sim.set_parallel(false);
+    }
     let t = std::time::Instant::now();
     sim.run(steps, &mut ());
     let secs = t.elapsed().as_secs_f64();

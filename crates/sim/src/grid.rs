@@ -59,10 +59,9 @@ impl NeighbourGrid {
     }
 
     #[inline]
-    fn cell_coords(&self, p: Vec2) -> (i64, i64) {
-        let cx = crate::raster::floor_to_i64(p.x * self.inv_cell).clamp(0, self.columns as i64 - 1);
-        let cy = crate::raster::floor_to_i64(p.y * self.inv_cell).clamp(0, self.rows as i64 - 1);
-        (cx, cy)
+    fn cell_coords(&self, p: Vec2) -> (u32, u32) {
+        use crate::raster::clamped_cell;
+        (clamped_cell(p.x * self.inv_cell, self.columns - 1), clamped_cell(p.y * self.inv_cell, self.rows - 1))
     }
 
     /// Re-buckets the robots at `positions`.
@@ -74,7 +73,7 @@ impl NeighbourGrid {
         self.starts.iter_mut().for_each(|s| *s = 0);
         for (i, &p) in positions.iter().enumerate() {
             let (cx, cy) = self.cell_coords(p);
-            let c = (cy as u32) * self.columns + cx as u32;
+            let c = cy * self.columns + cx;
             self.cell_of_robot[i] = c;
             self.starts[c as usize + 1] += 1;
         }
@@ -113,6 +112,27 @@ impl NeighbourGrid {
                 }
             }
         }
+    }
+
+    /// Whether `pred(robot_index, position, distance²)` holds for some robot within `radius` of
+    /// `p`, asked in the order of [`NeighbourGrid::for_each_within`] and stopping at the first yes.
+    #[inline]
+    pub fn any_within(&self, p: Vec2, radius: f32, mut pred: impl FnMut(u32, Vec2, f32) -> bool) -> bool {
+        let r2 = radius * radius;
+        let (x0, y0) = self.cell_coords(p - radius);
+        let (x1, y1) = self.cell_coords(p + radius);
+        for cy in y0..=y1 {
+            let row = cy as usize * self.columns as usize;
+            let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+            for k in start..end {
+                let q = self.positions[k];
+                let d2 = q.distance_squared(p);
+                if d2 <= r2 && pred(self.entries[k], q, d2) {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// Like [`NeighbourGrid::for_each_within`] in a periodic (wrap-around, toroidal) world of
@@ -211,7 +231,7 @@ impl NeighbourGrid {
         if 2.0 * r >= len {
             return None;
         }
-        let cell = |x: f32| crate::raster::floor_to_i64(x * self.inv_cell).clamp(0, cells as i64 - 1) as u32;
+        let cell = |x: f32| crate::raster::clamped_cell(x * self.inv_cell, cells - 1);
         let (lo, hi) = (c - r, c + r);
         let mut s = Segments { ranges: [(0, 0, 0.0); 2], len: 1 };
         if lo < 0.0 {
@@ -310,6 +330,28 @@ mod tests {
             let expected: Vec<u32> =
                 (0..pts.len() as u32).filter(|&j| pts[j as usize].distance_squared(p) <= 4.5 * 4.5).collect();
             assert_eq!(found, expected);
+        }
+    }
+
+    #[test]
+    fn any_within_stops_at_the_first_yes_in_query_order() {
+        let pts: Vec<Vec2> =
+            (0..200).map(|i| Vec2::new((i * 37 % 101) as f32 * 0.5, (i * 53 % 97) as f32 * 0.5)).collect();
+        let mut g = NeighbourGrid::new(Vec2::new(51.0, 49.0), 3.0);
+        g.rebuild(&pts);
+        for &p in pts.iter().step_by(7) {
+            let mut order = Vec::new();
+            g.for_each_within(p, 4.5, |j, _, _| order.push(j));
+            // Ask for an odd index: the answer, and the robots asked, are those of the full query
+            // up to its first odd index.
+            let mut asked = Vec::new();
+            let found = g.any_within(p, 4.5, |j, _, _| {
+                asked.push(j);
+                j % 2 == 1
+            });
+            let first_odd = order.iter().position(|j| j % 2 == 1);
+            assert_eq!(found, first_odd.is_some());
+            assert_eq!(asked, order[..first_odd.map_or(order.len(), |k| k + 1)]);
         }
     }
 

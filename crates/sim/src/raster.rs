@@ -32,6 +32,15 @@ pub fn floor_to_i64(x: f32) -> i64 {
     if (i as f32) > x { i - 1 } else { i }
 }
 
+/// `floor(x)` clamped to `0..=last` (`0` for NaN), in a few instructions: the index of the cell
+/// of a grid of `last + 1` cells that holds coordinate `x` (already divided by the cell side).
+/// It equals `floor_to_i64(x).clamp(0, last)`.
+#[inline(always)]
+pub fn clamped_cell(x: f32, last: u32) -> u32 {
+    // For x ≥ 0 truncation is the floor; `max` maps NaN and negatives to 0.
+    (x.max(0.0) as u32).min(last)
+}
+
 /// Why a raster could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -205,13 +214,15 @@ impl Raster {
     }
 
     /// Whether the 3×3 block around the cell of `p` is free of obstacles (inside the raster).
-    #[inline]
+    #[inline(always)]
     fn clear_around(&self, p: Vec2) -> bool {
-        let (x, y) = self.cell_of(p);
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || self.near.is_empty() {
+        let k = self.inv_cell();
+        let (fx, fy) = (p.x * k, p.y * k);
+        // Float comparisons: false for NaN, and for anything outside the raster.
+        if !(fx >= 0.0 && fy >= 0.0 && fx < self.width as f32 && fy < self.height as f32) || self.near.is_empty() {
             return false;
         }
-        let i = self.index(x as u32, y as u32);
+        let i = self.index((fx as u32).min(self.width - 1), (fy as u32).min(self.height - 1));
         self.near[i / 64] >> (i % 64) & 1 == 0
     }
 
@@ -262,31 +273,65 @@ impl Raster {
         self.width as u64 * self.height as u64 - self.blocked_count()
     }
 
+    /// Bit `k` set when cell `(x0 + k, y)` is an obstacle, for `k < n ≤ 56` (cells outside the
+    /// raster are obstacles): one row of a neighbourhood, read from a word or two of the bitset.
+    #[inline]
+    fn row_bits(&self, x0: i64, y: i64, n: u32) -> u64 {
+        let all = (1u64 << n) - 1;
+        if y < 0 || y >= self.height as i64 {
+            return all;
+        }
+        let (lo, hi) = (x0.max(0), (x0 + n as i64).min(self.width as i64));
+        if lo >= hi {
+            return all;
+        }
+        let start = (y * self.width as i64 + lo) as usize;
+        let (len, offset) = ((hi - lo) as u32, (lo - x0) as u32);
+        let (word, shift) = (start / 64, (start % 64) as u32);
+        let mut bits = self.blocked[word] >> shift;
+        if shift + len > 64 {
+            bits |= self.blocked[word + 1] << (64 - shift);
+        }
+        let inside = ((1u64 << len) - 1) << offset;
+        ((bits << offset) & inside) | (all & !inside)
+    }
+
     /// Calls `f` with the vector from `centre` to the nearest point of every obstacle cell that
-    /// could lie within `reach` of it.
+    /// could lie within `reach` of it, row by row from the bottom, left to right in a row.
+    #[inline]
     fn for_each_obstacle_near(&self, centre: Vec2, reach: f32, mut f: impl FnMut(Vec2)) {
         let s = self.cell_size();
         let k = self.inv_cell();
         let (x0, y0) = (floor_to_i64((centre.x - reach) * k), floor_to_i64((centre.y - reach) * k));
         let (x1, y1) = (floor_to_i64((centre.x + reach) * k), floor_to_i64((centre.y + reach) * k));
         for y in y0..=y1 {
-            for x in x0..=x1 {
-                if self.is_blocked(x, y) {
-                    let lo = Vec2::new(x as f32, y as f32) * s;
-                    let nearest = centre.clamp(lo, lo + s);
-                    f(nearest - centre);
+            // The row in chunks of at most 56 cells, each one read as bits; only obstacles cost.
+            let mut x = x0;
+            while x <= x1 {
+                let n = (x1 - x + 1).min(56) as u32;
+                let mut bits = self.row_bits(x, y, n);
+                while bits != 0 {
+                    let dx = bits.trailing_zeros() as i64;
+                    bits &= bits - 1;
+                    let lo = Vec2::new((x + dx) as f32, y as f32) * s;
+                    f(centre.clamp(lo, lo + s) - centre);
                 }
+                x += n as i64;
             }
         }
     }
 
     /// Whether a disc of `radius` at `centre` touches no obstacle cell (nor leaves the raster).
+    #[inline(always)]
     pub fn disc_is_free(&self, centre: Vec2, radius: f32) -> bool {
+        // Most calls are far from obstacles: one bit of the dilated copy answers them.
+        (radius <= self.cell_size() && self.clear_around(centre)) || self.disc_is_free_near_obstacles(centre, radius)
+    }
+
+    #[inline(never)]
+    fn disc_is_free_near_obstacles(&self, centre: Vec2, radius: f32) -> bool {
         if !centre.is_finite() {
             return false;
-        }
-        if radius <= self.cell_size() && self.clear_around(centre) {
-            return true;
         }
         let r2 = radius * radius;
         let mut free = true;
@@ -299,10 +344,16 @@ impl Raster {
     }
 
     /// The vector from `centre` to the nearest obstacle point within `reach`, if any.
+    #[inline(always)]
     pub fn nearest_obstacle(&self, centre: Vec2, reach: f32) -> Option<Vec2> {
         if reach <= self.cell_size() && self.clear_around(centre) {
             return None;
         }
+        self.nearest_obstacle_scan(centre, reach)
+    }
+
+    #[inline(never)]
+    fn nearest_obstacle_scan(&self, centre: Vec2, reach: f32) -> Option<Vec2> {
         let mut best: Option<Vec2> = None;
         self.for_each_obstacle_near(centre, reach, |d| {
             let better = match best {
@@ -355,5 +406,42 @@ mod tests {
         let d = r.nearest_obstacle(Vec2::new(4.5, 5.5), 1.0).unwrap();
         assert!((d - Vec2::new(0.5, 0.0)).length() < 1e-6);
         assert_eq!(r.nearest_obstacle(Vec2::new(2.5, 2.5), 1.0), None);
+    }
+
+    /// The cell-by-cell scan that the bit-row scan replaced: the reference it must equal.
+    fn obstacles_near_by_cells(r: &Raster, centre: Vec2, reach: f32) -> Vec<Vec2> {
+        let s = r.cell_size();
+        let (x0, y0) = r.cell_of(centre - reach);
+        let (x1, y1) = r.cell_of(centre + reach);
+        let mut out = Vec::new();
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if r.is_blocked(x, y) {
+                    let lo = Vec2::new(x as f32, y as f32) * s;
+                    out.push(centre.clamp(lo, lo + s) - centre);
+                }
+            }
+        }
+        out
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn bit_row_scan_equals_the_cell_by_cell_scan(
+            width in 1u32..150,
+            height in 1u32..40,
+            cells in proptest::collection::vec((0u32..150, 0u32..40), 0..200),
+            centre in (-5.0f32..160.0, -5.0f32..50.0),
+            reach in 0.0f32..70.0,
+        ) {
+            let mut r = Raster::new(width, height, 1.0).unwrap();
+            for (x, y) in cells {
+                r.set_blocked(x % width, y % height, true);
+            }
+            let centre = Vec2::from(centre);
+            let mut got = Vec::new();
+            r.for_each_obstacle_near(centre, reach, |d| got.push(d));
+            proptest::prop_assert_eq!(got, obstacles_near_by_cells(&r, centre, reach));
+        }
     }
 }

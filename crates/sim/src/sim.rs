@@ -66,6 +66,7 @@ pub struct RobotState {
 /// A robot's decision for this step (scratch, reused every step).
 #[derive(Clone, Copy, Debug)]
 struct Plan {
+    /// Rank in move conflicts (higher wins); set only when `wants_move`.
     priority: u64,
     origin: Vec2,
     target: Vec2,
@@ -113,6 +114,17 @@ struct MoveFlags {
     blocked_by_robot: bool,
 }
 
+/// The outcome of one round of the move resolution for one pending robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Verdict {
+    /// The target is clear: the robot moves.
+    Accepted,
+    /// Refused by a pending robot: try again next round.
+    Retry,
+    /// Refused by a robot that no longer moves this step: refused in every later round too.
+    Refused,
+}
+
 /// A running simulation of one scenario.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -123,9 +135,15 @@ pub struct Simulation {
     states: Vec<RobotState>,
     broadcast: Vec<Broadcast>,
     grid: NeighbourGrid,
+    /// A finer grid for the contact queries of the move resolution, when robots are dense enough
+    /// that the signal grid's cells hold many of them (the corridor); `None`: use `grid`.
+    contact_grid: Option<NeighbourGrid>,
     plans: Vec<Plan>,
     moves: Vec<MoveFlags>,
-    accepted: Vec<bool>,
+    /// The robots whose move is still pending in the current round (scratch).
+    pending: Vec<u32>,
+    /// The verdict on each of `pending` this round (scratch).
+    verdicts: Vec<Verdict>,
     loaders: Vec<u32>,
     step: u64,
     metrics: Metrics,
@@ -196,15 +214,19 @@ impl Simulation {
             .collect();
         let grid_cell = r.signal_range.max(2.0 * r.radius + r.speed);
         let grid = NeighbourGrid::new(world.raster.world_size(), grid_cell);
+        let contact_grid = contact_cell(r, world.raster.free_count(), world.raster.cell_size(), grid_cell)
+            .map(|cell| NeighbourGrid::new(world.raster.world_size(), cell));
         let mut sim = Simulation {
             tasks: ExtractorTasks { params: scenario.extractor },
             positions,
             broadcast: vec![Broadcast::default(); n],
             states,
             grid,
+            contact_grid,
             plans: vec![Plan::default(); n],
             moves: vec![MoveFlags::default(); n],
-            accepted: vec![false; n],
+            pending: Vec::with_capacity(n),
+            verdicts: Vec::with_capacity(n),
             loaders: vec![0; world.mines.len()],
             step: 0,
             metrics: Metrics::default(),
@@ -388,59 +410,90 @@ impl Simulation {
         let r = &self.scenario.robots;
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let reach = 2.0 * r.radius + r.speed + 1e-3;
-        for (m, plan) in self.moves.iter_mut().zip(&self.plans) {
+        if let Some(g) = self.contact_grid.as_mut() {
+            g.rebuild(&self.positions);
+        }
+        self.pending.clear();
+        for (i, (m, plan)) in self.moves.iter_mut().zip(&self.plans).enumerate() {
             *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
+            if plan.wants_move {
+                self.pending.push(i as u32);
+            }
         }
         for _ in 0..self.scenario.step.move_rounds {
+            if self.pending.is_empty() {
+                break;
+            }
             // One pass per round: a pending robot moves if its target is clear of every robot where
             // it stands now, and of the target of every pending robot of higher priority. Two robots
             // that both move therefore never overlap, and a robot that moves never overlaps one that
-            // stays; a robot refused only by a target that was itself refused retries next round.
+            // stays; a robot refused only by pending robots retries next round. One refused by a
+            // robot that no longer moves is refused in every later round too, so it is not asked
+            // again (it stays pending for the others). Priorities are seeded hashes, computed
+            // once per moving robot.
             {
-                let (positions, plans, grid, moves) = (&self.positions, &self.plans, &self.grid, &self.moves);
-                let round = |(i, acc): (usize, &mut bool)| {
-                    *acc = false;
-                    if !moves[i].pending {
-                        return;
-                    }
-                    let t = plans[i].target;
-                    let mine = (plans[i].priority, i);
-                    let mut clear = true;
-                    grid.for_each_within(t, reach, |j, _, _| {
-                        let j = j as usize;
-                        if j == i || !clear {
-                            return;
+                let grid = self.contact_grid.as_ref().unwrap_or(&self.grid);
+                let (positions, plans, moves) = (&self.positions, &self.plans, &self.moves);
+                let round = |(&i, verdict): (&u32, &mut Verdict)| {
+                    let t = plans[i as usize].target;
+                    let mut retry = false;
+                    let refused_for_good = grid.any_within(t, reach, |j, _, _| {
+                        if j == i {
+                            return false;
                         }
-                        if positions[j].distance_squared(t) < contact2
-                            || (moves[j].pending
-                                && plans[j].target.distance_squared(t) < contact2
-                                && (plans[j].priority, j) > mine)
+                        let (ju, other) = (j as usize, &moves[j as usize]);
+                        if positions[ju].distance_squared(t) < contact2 {
+                            if !other.pending {
+                                return true;
+                            }
+                            retry = true;
+                        } else if other.pending
+                            && plans[ju].target.distance_squared(t) < contact2
+                            && (plans[ju].priority, j) > (plans[i as usize].priority, i)
                         {
-                            clear = false;
+                            retry = true;
                         }
+                        false
                     });
-                    *acc = clear;
+                    *verdict = if refused_for_good {
+                        Verdict::Refused
+                    } else if retry {
+                        Verdict::Retry
+                    } else {
+                        Verdict::Accepted
+                    };
                 };
+                self.verdicts.resize(self.pending.len(), Verdict::Retry);
                 if self.parallel {
-                    self.accepted.par_iter_mut().with_min_len(512).enumerate().for_each(round);
+                    self.pending.par_iter().zip(self.verdicts.par_iter_mut()).with_min_len(512).for_each(round);
                 } else {
-                    self.accepted.iter_mut().enumerate().for_each(round);
+                    self.pending.iter().zip(self.verdicts.iter_mut()).for_each(round);
                 }
             }
-            let mut any_pending = false;
-            for (i, (m, &acc)) in self.moves.iter_mut().zip(&self.accepted).enumerate() {
-                if acc {
-                    self.positions[i] = self.plans[i].target;
-                    m.pending = false;
-                    m.accepted = true;
-                } else if m.pending {
-                    m.blocked_by_robot = true;
+            // Commit the accepted moves; the robots to retry stay pending for the next round.
+            let mut kept = 0;
+            for k in 0..self.pending.len() {
+                let i = self.pending[k] as usize;
+                let m = &mut self.moves[i];
+                match self.verdicts[k] {
+                    Verdict::Accepted => {
+                        self.positions[i] = self.plans[i].target;
+                        m.pending = false;
+                        m.accepted = true;
+                    }
+                    Verdict::Refused => {
+                        // Still pending for the others: its target keeps blocking the robots of
+                        // lower priority that aim near it, as in every round.
+                        m.blocked_by_robot = true;
+                    }
+                    Verdict::Retry => {
+                        m.blocked_by_robot = true;
+                        self.pending[kept] = i as u32;
+                        kept += 1;
+                    }
                 }
-                any_pending |= m.pending;
             }
-            if !any_pending {
-                break;
-            }
+            self.pending.truncate(kept);
         }
     }
 
@@ -644,7 +697,7 @@ impl PlanContext<'_> {
         let exploring_now = decision.activity == Activity::Task(ExtractorTask::Explore.id());
 
         let mut plan = Plan {
-            priority: priority(sc.seed, self.step, i),
+            priority: 0,
             origin: p,
             target: p,
             goal: decision.goal,
@@ -688,6 +741,9 @@ impl PlanContext<'_> {
                 }
                 plan.target = target;
                 plan.wants_move = target != p;
+                if plan.wants_move {
+                    plan.priority = priority(sc.seed, self.step, i);
+                }
             }
         }
         // Draw once more so that the stream's position does not depend on the branch taken above.
@@ -776,6 +832,17 @@ impl UpdateContext<'_> {
     }
 }
 
+/// The side of the contact grid's cells, when robots are dense: a contact query's reach, so that
+/// a query reads 2×2 to 3×3 small cells. Dense means less free space per robot than a quarter
+/// of a signal cell; sparser worlds answer contact queries from the signal grid, whose cells then
+/// hold about a robot each (a fine grid over them would cost memory for empty cells).
+fn contact_cell(r: &RobotParams, free_cells: u64, cell_size: f32, grid_cell: f32) -> Option<f32> {
+    let reach = 2.0 * r.radius + r.speed;
+    let free_area = free_cells as f32 * cell_size * cell_size;
+    let spacing = (free_area / r.count.max(1) as f32).sqrt();
+    (spacing.is_finite() && spacing < 0.5 * grid_cell && reach < 0.5 * grid_cell).then_some(reach)
+}
+
 /// Random, non-overlapping start positions on free space inside the start disc.
 fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimError> {
     let r = &scenario.robots;
@@ -854,4 +921,31 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         }
     }
     Ok(placed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_contact_grid_changes_no_result() {
+        // The corridor is dense enough for a contact grid; without it the signal grid answers the
+        // same contact queries, and every robot must end in the same state, to the bit.
+        let scenario = Scenario::builtin("corridor").expect("built in");
+        let mut with = Simulation::new(&scenario).expect("builds");
+        assert!(with.contact_grid.is_some(), "the corridor should use a contact grid");
+        let mut without = with.clone();
+        without.contact_grid = None;
+        with.run(400, &mut ());
+        without.run(400, &mut ());
+        assert_eq!(with.positions, without.positions);
+        assert_eq!(with.states, without.states);
+        assert_eq!(with.metrics().first_arrival, without.metrics().first_arrival);
+    }
+
+    #[test]
+    fn sparse_worlds_use_the_signal_grid_for_contacts() {
+        let scenario = Scenario::builtin("extractor").expect("built in");
+        assert!(Simulation::new(&scenario).expect("builds").contact_grid.is_none());
+    }
 }

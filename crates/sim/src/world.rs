@@ -53,7 +53,7 @@ pub struct World {
 
 #[derive(Clone, Debug, Default)]
 struct MineIndex {
-    cell: f32,
+    inv_cell: f32,
     columns: u32,
     rows: u32,
     starts: Vec<u32>,
@@ -85,13 +85,13 @@ impl MineIndex {
             flat.extend_from_slice(l);
             starts.push(flat.len() as u32);
         }
-        MineIndex { cell, columns, rows, starts, mines: flat }
+        MineIndex { inv_cell: 1.0 / cell, columns, rows, starts, mines: flat }
     }
 
     fn near(&self, p: Vec2) -> &[u32] {
-        let k = 1.0 / self.cell;
-        let x = crate::raster::floor_to_i64(p.x * k).clamp(0, self.columns as i64 - 1) as usize;
-        let y = crate::raster::floor_to_i64(p.y * k).clamp(0, self.rows as i64 - 1) as usize;
+        let k = self.inv_cell;
+        let x = crate::raster::clamped_cell(p.x * k, self.columns - 1) as usize;
+        let y = crate::raster::clamped_cell(p.y * k, self.rows - 1) as usize;
         let c = y * self.columns as usize + x;
         &self.mines[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
