@@ -26,7 +26,7 @@ fn points(n: u32) -> (Vec<Vec2>, Vec2) {
     let mut scenario = Scenario::builtin("extractor-large").expect("built-in scenario");
     scenario.set_robot_count(n);
     let sim = Simulation::new(&scenario).expect("extractor-large builds");
-    (sim.robots().positions.to_vec(), sim.world().raster.world_size())
+    (sim.robots().positions().to_vec(), sim.world().raster.world_size())
 }
 
 /// Grid: rebuild, then one query per point. Returns (pairs, Σ index, Σ d²) so nothing is elided.

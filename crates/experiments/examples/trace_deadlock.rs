@@ -31,11 +31,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let r = sim.robots();
             print!("t={:<5}", sim.step_count());
             for (i, g) in goals.iter().enumerate() {
-                let st = &r.states[i];
+                let (st, at) = (r.state(i as u32), r.position(i as u32));
                 print!(
                     " | {g:?} ({:.1}, {:.1}) {} I={:.2}{}{}",
-                    r.positions[i].x,
-                    r.positions[i].y,
+                    at.x,
+                    at.y,
                     ACTIVITY_NAMES[activity_index(st.activity)],
                     st.signal.intensity,
                     if st.emitting { "*" } else { "" },

@@ -132,8 +132,8 @@ impl Readings {
             return;
         }
         let signals = sim.scenario().features.signals;
-        for i in 0..sim.robots().states.len() {
-            let mut s = sim.robots().states[i];
+        for i in 0..sim.robots().len() as u32 {
+            let mut s = *sim.robots().state(i);
             let mut changed = false;
             if !self.trap_rule && s.altruism_blocked {
                 s.altruism_blocked = false;
@@ -144,7 +144,7 @@ impl Readings {
                 changed = true;
             }
             if changed {
-                sim.set_robot_state(i as u32, s);
+                sim.set_robot_state(i, s);
             }
         }
     }
@@ -499,17 +499,17 @@ mod tests {
         let mut s = calibrated_scenario();
         s.robots.count = 4;
         let mut sim = Simulation::new(&s).unwrap();
-        let mut st = sim.robots().states[1];
+        let mut st = *sim.robots().state(1);
         st.altruism_blocked = true;
         st.signal.intensity = -0.3;
         st.emitting = false;
         sim.set_robot_state(1, st);
         Readings::default().apply(&mut sim);
-        assert_eq!(sim.robots().states[1], st, "the model's readings change nothing");
+        assert_eq!(*sim.robots().state(1), st, "the model's readings change nothing");
         Readings { emit_relaxing: true, trap_rule: false }.apply(&mut sim);
-        let after = sim.robots().states[1];
+        let after = *sim.robots().state(1);
         assert!(!after.altruism_blocked && after.emitting);
         assert_eq!(after.signal, st.signal);
-        assert!(!sim.robots().states[0].emitting, "a robot with I = 0 stays silent");
+        assert!(!sim.robots().state(0).emitting, "a robot with I = 0 stays silent");
     }
 }

@@ -193,7 +193,7 @@ impl Passage {
 pub fn set_tasks(sim: &mut Simulation, goals: &[Goal]) {
     let load_max = sim.scenario().robots.load_max;
     for (i, g) in goals.iter().enumerate() {
-        let mut s = sim.robots().states[i];
+        let mut s = *sim.robots().state(i as u32);
         match g {
             Goal::Left => {
                 s.load = load_max;
@@ -260,7 +260,7 @@ pub fn run_release(sim: &mut Simulation, goals: &[Goal], passage: &Passage) -> R
         sim.step(&mut ());
         let t = sim.step_count();
         for (i, g) in goals.iter().enumerate() {
-            let x = sim.robots().positions[i].x;
+            let x = sim.robots().position(i as u32).x;
             let now = match g {
                 Goal::Left => x < passage.x0,
                 Goal::Right => x > passage.x1,
@@ -286,7 +286,7 @@ pub fn run_release(sim: &mut Simulation, goals: &[Goal], passage: &Passage) -> R
     }
     r.steps = sim.step_count();
     r.blocked_altruists =
-        sim.robots().states.iter().filter(|s| s.activity == Activity::Altruism && s.altruism_blocked).count() as u32;
+        sim.robots().states().iter().filter(|s| s.activity == Activity::Altruism && s.altruism_blocked).count() as u32;
     r.overlaps = sim.metrics().overlaps;
     r
 }

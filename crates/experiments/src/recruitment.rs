@@ -137,7 +137,7 @@ pub struct Arrivals {
 /// Runs until the 5th robot arrives or the horizon.
 pub fn run_arrivals(sim: &mut Simulation) -> Arrivals {
     let horizon = sim.scenario().steps;
-    let n = sim.robots().states.len();
+    let n = sim.robots().len();
     let mut arrived = vec![false; n];
     arrived[0] = true;
     let mut followed = vec![false; n];
@@ -146,9 +146,9 @@ pub fn run_arrivals(sim: &mut Simulation) -> Arrivals {
     while sim.step_count() < horizon && count < ARRIVALS {
         sim.step(&mut ());
         let t = sim.step_count();
-        let states = sim.robots().states;
+        let robots = sim.robots();
         for i in 1..n {
-            let s = &states[i];
+            let s = robots.state(i as u32);
             if s.activity == Activity::Altruism && s.followed.is_some_and(|f| f.sign > 0.0) {
                 followed[i] = true;
             }
@@ -222,7 +222,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
             s.features = arm.features();
             s.model.relay_calls = arm != Arm::NoRelay;
             let mut sim = build(&s, arm.name(), run, seed)?;
-            let mut loader = sim.robots().states[0];
+            let mut loader = *sim.robots().state(0);
             loader.activity = load;
             sim.set_robot_state(0, loader);
             Ok((seed, run_arrivals(&mut sim)))

@@ -131,9 +131,17 @@ pub struct Simulation {
     scenario: Scenario,
     world: World,
     tasks: ExtractorTasks,
+    /// The robots' data, slot by slot: robots are stored in the grid's cell order (re-sorted every
+    /// `StepParams::sort_every` steps), so slot `k` holds robot `ids[k]`.
     positions: Vec<Vec2>,
     states: Vec<RobotState>,
     broadcast: Vec<Broadcast>,
+    /// The robot id of each slot.
+    ids: Vec<u32>,
+    /// The slot of each robot id.
+    slots: Vec<u32>,
+    /// Slots already moved by the re-sort (scratch bitset).
+    sorted: Vec<u64>,
     grid: NeighbourGrid,
     /// A finer grid for the contact queries of the move resolution, when robots are dense enough
     /// that the signal grid's cells hold many of them (the corridor); `None`: use `grid`.
@@ -150,13 +158,53 @@ pub struct Simulation {
     parallel: bool,
 }
 
-/// Read-only access to the robots.
+/// Read-only access to the robots. They are stored in memory order, which is not the order of
+/// their ids: look a robot up by id with [`RobotsView::position`] and [`RobotsView::state`], or
+/// visit all with [`RobotsView::iter`].
 #[derive(Clone, Copy, Debug)]
 pub struct RobotsView<'a> {
-    /// Centres.
-    pub positions: &'a [Vec2],
-    /// Everything else.
-    pub states: &'a [RobotState],
+    positions: &'a [Vec2],
+    states: &'a [RobotState],
+    ids: &'a [u32],
+    slots: &'a [u32],
+}
+
+impl<'a> RobotsView<'a> {
+    /// Number of robots.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there is no robot.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The centre of robot `robot_id` (panics on an unknown id, like indexing).
+    pub fn position(&self, robot_id: u32) -> Vec2 {
+        self.positions[self.slots[robot_id as usize] as usize]
+    }
+
+    /// The state of robot `robot_id` (panics on an unknown id, like indexing).
+    pub fn state(&self, robot_id: u32) -> &'a RobotState {
+        &self.states[self.slots[robot_id as usize] as usize]
+    }
+
+    /// Every robot as `(robot_id, centre, state)`, in memory order.
+    pub fn iter(&self) -> impl Iterator<Item = (u32, Vec2, &'a RobotState)> + 'a {
+        let (ids, positions, states) = (self.ids, self.positions, self.states);
+        ids.iter().zip(positions).zip(states).map(|((&id, &p), s)| (id, p, s))
+    }
+
+    /// The centres in memory order (for bulk use where ids do not matter).
+    pub fn positions(&self) -> &'a [Vec2] {
+        self.positions
+    }
+
+    /// The states in memory order (for bulk use where ids do not matter).
+    pub fn states(&self) -> &'a [RobotState] {
+        self.states
+    }
 }
 
 fn mix(mut z: u64) -> u64 {
@@ -221,6 +269,9 @@ impl Simulation {
             positions,
             broadcast: vec![Broadcast::default(); n],
             states,
+            ids: (0..n as u32).collect(),
+            slots: (0..n as u32).collect(),
+            sorted: Vec::with_capacity(n.div_ceil(64)),
             grid,
             contact_grid,
             plans: vec![Plan::default(); n],
@@ -256,7 +307,7 @@ impl Simulation {
 
     /// The robots.
     pub fn robots(&self) -> RobotsView<'_> {
-        RobotsView { positions: &self.positions, states: &self.states }
+        RobotsView { positions: &self.positions, states: &self.states, ids: &self.ids, slots: &self.slots }
     }
 
     /// Steps done.
@@ -285,14 +336,17 @@ impl Simulation {
     /// a lesson. Out-of-range values are clamped to the model's ranges.
     pub fn set_robot_state(&mut self, robot_id: u32, state: RobotState) {
         let r = &self.scenario.robots;
-        if let Some(slot) = self.states.get_mut(robot_id as usize) {
+        let Some(&k) = self.slots.get(robot_id as usize) else {
+            return;
+        };
+        if let Some(slot) = self.states.get_mut(k as usize) {
             let mut s = state;
             s.energy = s.energy.clamp(0.0, r.energy_max);
             s.load = s.load.clamp(0.0, r.load_max);
             s.personal = s.personal.clamp(-1.0, 1.0);
             s.signal.intensity = s.signal.intensity.clamp(-1.0, 1.0);
             *slot = s;
-            self.broadcast[robot_id as usize] = Broadcast { signal: s.signal, emitting: s.emitting };
+            self.broadcast[k as usize] = Broadcast { signal: s.signal, emitting: s.emitting };
         }
     }
 
@@ -300,13 +354,14 @@ impl Simulation {
     pub fn frame(&self) -> Frame {
         Frame {
             step: self.step,
+            // In id order, whatever the memory order.
             robots: self
-                .positions
+                .slots
                 .iter()
-                .zip(&self.states)
                 .enumerate()
-                .map(|(i, (&position, s))| RobotFrame {
-                    robot_id: i as u32,
+                .map(|(robot_id, &k)| (robot_id, self.positions[k as usize], &self.states[k as usize]))
+                .map(|(robot_id, position, s)| RobotFrame {
+                    robot_id: robot_id as u32,
                     position,
                     velocity: s.velocity,
                     activity: s.activity,
@@ -377,6 +432,11 @@ impl Simulation {
     /// One synchronous step: sense and decide, move, update.
     pub fn step(&mut self, observer: &mut impl Observer) {
         self.grid.rebuild(&self.positions);
+        let every = self.scenario.step.sort_every as u64;
+        if every > 0 && self.step % every == 0 {
+            self.sort_by_cell();
+            self.grid.rebuild(&self.positions);
+        }
         self.plan_all();
         self.resolve_moves();
         self.exchange_material();
@@ -387,6 +447,41 @@ impl Simulation {
         observer.on_step(self);
     }
 
+    /// Re-orders the robots' slots into the grid's cell order (the grid must be built on the
+    /// current positions), moving each robot's data once along the cycles of the permutation.
+    fn sort_by_cell(&mut self) {
+        let order = self.grid.cell_order();
+        let n = order.len();
+        self.sorted.clear();
+        self.sorted.resize(n.div_ceil(64), 0);
+        let (positions, states, broadcast, ids, sorted) =
+            (&mut self.positions, &mut self.states, &mut self.broadcast, &mut self.ids, &mut self.sorted);
+        for start in 0..n {
+            if sorted[start / 64] >> (start % 64) & 1 == 1 || order[start] as usize == start {
+                continue;
+            }
+            // Slot j receives the robot of slot order[j]; the cycle closes on `start`.
+            let held = (positions[start], states[start], broadcast[start], ids[start]);
+            let mut j = start;
+            loop {
+                sorted[j / 64] |= 1 << (j % 64);
+                let from = order[j] as usize;
+                if from == start {
+                    (positions[j], states[j], broadcast[j], ids[j]) = held;
+                    break;
+                }
+                positions[j] = positions[from];
+                states[j] = states[from];
+                broadcast[j] = broadcast[from];
+                ids[j] = ids[from];
+                j = from;
+            }
+        }
+        for (k, &robot_id) in self.ids.iter().enumerate() {
+            self.slots[robot_id as usize] = k as u32;
+        }
+    }
+
     fn plan_all(&mut self) {
         let ctx = PlanContext {
             scenario: &self.scenario,
@@ -395,6 +490,7 @@ impl Simulation {
             positions: &self.positions,
             states: &self.states,
             broadcast: &self.broadcast,
+            ids: &self.ids,
             grid: &self.grid,
             step: self.step,
         };
@@ -433,7 +529,7 @@ impl Simulation {
             // once per moving robot.
             {
                 let grid = self.contact_grid.as_ref().unwrap_or(&self.grid);
-                let (positions, plans, moves) = (&self.positions, &self.plans, &self.moves);
+                let (positions, plans, moves, ids) = (&self.positions, &self.plans, &self.moves, &self.ids);
                 let round = |(&i, verdict): (&u32, &mut Verdict)| {
                     let t = plans[i as usize].target;
                     let mut retry = false;
@@ -449,7 +545,7 @@ impl Simulation {
                             retry = true;
                         } else if other.pending
                             && plans[ju].target.distance_squared(t) < contact2
-                            && (plans[ju].priority, j) > (plans[i as usize].priority, i)
+                            && (plans[ju].priority, ids[ju]) > (plans[i as usize].priority, ids[i as usize])
                         {
                             retry = true;
                         }
@@ -501,13 +597,22 @@ impl Simulation {
     fn exchange_material(&mut self) {
         let r = self.scenario.robots;
         self.loaders.iter_mut().for_each(|c| *c = 0);
-        for plan in &self.plans {
+        // The robots that load or unload, taken in id order: how a mine shared by several robots
+        // is divided, and the totals, do not depend on the memory order.
+        let unload = Activity::Task(ExtractorTask::Unload.id());
+        self.pending.clear();
+        for (k, plan) in self.plans.iter().enumerate() {
             if plan.load_mine != NO_MINE {
                 self.loaders[plan.load_mine as usize] += 1;
             }
+            if plan.load_mine != NO_MINE || plan.activity == unload {
+                self.pending.push(k as u32);
+            }
         }
-        for (plan, s) in self.plans.iter_mut().zip(self.states.iter_mut()) {
-            plan.extracted = 0.0;
+        let ids = &self.ids;
+        self.pending.sort_unstable_by_key(|&k| ids[k as usize]);
+        for &k in &self.pending {
+            let (plan, s) = (&mut self.plans[k as usize], &mut self.states[k as usize]);
             if plan.load_mine != NO_MINE {
                 let mine = &mut self.world.mines[plan.load_mine as usize];
                 let n = self.loaders[plan.load_mine as usize].max(1) as f32;
@@ -518,7 +623,7 @@ impl Simulation {
                 plan.extracted = e;
                 self.metrics.extracted += e as f64;
             }
-            if plan.activity == Activity::Task(ExtractorTask::Unload.id()) {
+            if plan.activity == unload {
                 let u = s.load.min(r.unload_rate);
                 s.load -= u;
                 self.metrics.delivered += u as f64;
@@ -583,6 +688,7 @@ struct PlanContext<'a> {
     positions: &'a [Vec2],
     states: &'a [RobotState],
     broadcast: &'a [Broadcast],
+    ids: &'a [u32],
     grid: &'a NeighbourGrid,
     step: u64,
 }
@@ -594,7 +700,8 @@ impl PlanContext<'_> {
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
         let p = self.positions[i as usize];
         let s = &self.states[i as usize];
-        let mut rng = robot_rng(sc.seed, self.step, i);
+        let robot_id = self.ids[i as usize];
+        let mut rng = robot_rng(sc.seed, self.step, robot_id);
 
         // Sense the signals (and check the invariant: no robot closer than a diameter).
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
@@ -602,7 +709,7 @@ impl PlanContext<'_> {
         let mut summary = SignalSummary::default();
         let mut overlaps = 0u32;
         let sense_signals = features.signals;
-        let broadcast = self.broadcast;
+        let (broadcast, ids) = (self.broadcast, self.ids);
         self.grid.for_each_within(p, r.signal_range, |j, q, d2| {
             if j == i {
                 return;
@@ -613,7 +720,7 @@ impl PlanContext<'_> {
             let b = broadcast[j as usize];
             if sense_signals && b.emitting {
                 summary.add(
-                    PerceivedSignal { source: j, offset: q - p, signal: b.signal },
+                    PerceivedSignal { source: ids[j as usize], offset: q - p, signal: b.signal },
                     followed_source,
                     model.k_altruism,
                     model.min_signal_distance,
@@ -742,7 +849,7 @@ impl PlanContext<'_> {
                 plan.target = target;
                 plan.wants_move = target != p;
                 if plan.wants_move {
-                    plan.priority = priority(sc.seed, self.step, i);
+                    plan.priority = priority(sc.seed, self.step, robot_id);
                 }
             }
         }
@@ -947,5 +1054,64 @@ mod tests {
     fn sparse_worlds_use_the_signal_grid_for_contacts() {
         let scenario = Scenario::builtin("extractor").expect("built in");
         assert!(Simulation::new(&scenario).expect("builds").contact_grid.is_none());
+    }
+
+    /// Every robot's position and state, by id.
+    fn by_id(sim: &Simulation) -> Vec<(Vec2, RobotState)> {
+        let robots = sim.robots();
+        (0..robots.len() as u32).map(|id| (robots.position(id), *robots.state(id))).collect()
+    }
+
+    #[test]
+    fn the_memory_order_changes_no_result_without_repulsion_sums() {
+        // Ids, generators and priorities follow the robots when they are re-sorted; without the
+        // repulsion sum of eq. 2 (whose order of addition follows memory) nothing else can tell.
+        let mut scenario = Scenario::builtin("corridor").expect("built in");
+        scenario.features.repulsion = false;
+        let mut runs: Vec<Simulation> = [0, 1, 7, 16]
+            .iter()
+            .map(|&every| {
+                let mut s = scenario.clone();
+                s.step.sort_every = every;
+                Simulation::new(&s).expect("builds")
+            })
+            .collect();
+        for sim in &mut runs {
+            sim.run(300, &mut ());
+        }
+        assert!(runs[1].ids != (0..30).collect::<Vec<u32>>(), "the robots were re-ordered");
+        for sim in &runs[1..] {
+            assert_eq!(by_id(sim), by_id(&runs[0]));
+            assert_eq!(sim.metrics().first_arrival, runs[0].metrics().first_arrival);
+        }
+        // Frames list the robots by id whatever the memory order.
+        let frame = runs[1].frame();
+        for (k, r) in frame.robots.iter().enumerate() {
+            assert_eq!(r.robot_id, k as u32);
+            assert_eq!(r.position, runs[0].robots().position(k as u32));
+        }
+    }
+
+    #[test]
+    fn a_re_sort_puts_the_robots_in_cell_order_and_keeps_the_id_maps_inverse() {
+        let mut s = Scenario::builtin("extractor-large").expect("built in");
+        s.set_robot_count(2_000);
+        s.step.sort_every = 5;
+        let mut sim = Simulation::new(&s).expect("builds");
+        sim.run(11, &mut ());
+        for (slot, &id) in sim.ids.iter().enumerate() {
+            assert_eq!(sim.slots[id as usize] as usize, slot);
+        }
+        // Sorted at the start of step 10, one move ago (a move is at most 0.5, a cell is 8): along
+        // the slots, the grid cell (row-major) almost never goes down.
+        let cell = sim.grid.cell_size();
+        let columns = (sim.world.raster.world_size().x / cell).ceil() as u64;
+        let cell_of = |p: Vec2| (p.y / cell) as u64 * columns + (p.x / cell) as u64;
+        let descents = sim.positions.windows(2).filter(|w| cell_of(w[1]) < cell_of(w[0])).count();
+        assert!(descents * 20 < sim.ids.len(), "{descents} descents in {} slots", sim.ids.len());
+        let unsorted =
+            Simulation::new(&Scenario { step: StepParams { sort_every: 0, ..s.step }, ..s.clone() }).expect("builds");
+        let before = unsorted.positions.windows(2).filter(|w| cell_of(w[1]) < cell_of(w[0])).count();
+        assert!(before * 3 > unsorted.ids.len(), "placement order is random: {before} descents");
     }
 }

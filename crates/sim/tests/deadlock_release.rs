@@ -25,19 +25,20 @@ fn the_hindered_robots_signal_moves_the_chain_in_front_of_it() {
         let mut s = s.clone();
         s.seed = seed;
         let mut sim = Simulation::new(&s).unwrap();
-        let mut a = sim.robots().states[0];
+        let mut a = *sim.robots().state(0);
         a.load = 1.0;
         a.activity = Activity::Task(ExtractorTask::ReturnToBase.id());
         sim.set_robot_state(0, a);
         let (mut b_followed_a, mut c_followed_b) = (None, None);
         for _ in 0..60 {
             sim.step(&mut ());
-            let st = sim.robots().states;
-            let v = |i: usize| st[i].velocity.x;
-            if st[1].activity == Activity::Altruism && st[1].followed.map(|f| f.source) == Some(0) && v(1) >= 0.0 {
+            let robots = sim.robots();
+            let st = |i: u32| robots.state(i);
+            let v = |i: u32| st(i).velocity.x;
+            if st(1).activity == Activity::Altruism && st(1).followed.map(|f| f.source) == Some(0) && v(1) >= 0.0 {
                 b_followed_a.get_or_insert(sim.step_count());
             }
-            if st[2].activity == Activity::Altruism && st[2].followed.map(|f| f.source) == Some(1) {
+            if st(2).activity == Activity::Altruism && st(2).followed.map(|f| f.source) == Some(1) {
                 assert!(v(2) >= 0.0, "C moves away from B, never toward it");
                 c_followed_b.get_or_insert(sim.step_count());
             }
@@ -49,7 +50,7 @@ fn the_hindered_robots_signal_moves_the_chain_in_front_of_it() {
         }
         assert_eq!(sim.overlaps_now(), 0);
         assert_eq!(sim.metrics().overlaps, 0);
-        assert!(sim.robots().positions[0].x > 2.5, "A made progress");
+        assert!(sim.robots().position(0).x > 2.5, "A made progress");
     }
     assert!(found_chain >= 4, "the chain formed in {found_chain} of 8 seeds");
 }
@@ -65,13 +66,13 @@ fn a_blocked_robot_emits_a_falling_signal() {
     s.world.base = BaseSpec { position: [1.5, 1.5], radius: 0.5 };
     s.extractor.explore_turn = 0.0;
     let mut sim = Simulation::new(&s).unwrap();
-    let mut a = sim.robots().states[0];
+    let mut a = *sim.robots().state(0);
     a.heading = glam::Vec2::X;
     sim.set_robot_state(0, a);
     sim.step(&mut ());
-    let a = sim.robots().states[0];
+    let a = *sim.robots().state(0);
     assert_eq!(a.activity, Activity::Task(ExtractorTask::Explore.id()));
-    assert_eq!(sim.robots().positions[0].x, 2.5, "A is blocked by B");
+    assert_eq!(sim.robots().position(0).x, 2.5, "A is blocked by B");
     assert!(a.emitting, "hindered: I is emitted");
     // I ← I − K'(1 + I) from 0 with K' = 0.2: −0.2, a falling (repulsive) signal.
     assert!((a.signal.intensity + 0.2).abs() < 1e-6, "{:?}", a.signal);

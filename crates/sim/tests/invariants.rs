@@ -14,7 +14,7 @@ impl Observer for Check {
     fn on_step(&mut self, sim: &Simulation) {
         let m = sim.metrics();
         let step = sim.step_count();
-        for (i, s) in sim.robots().states.iter().enumerate() {
+        for (i, _, s) in sim.robots().iter() {
             if !(0.0..=self.energy_max).contains(&s.energy) {
                 self.violations.push(format!("step {step} robot {i}: E = {}", s.energy));
             }
