@@ -105,10 +105,38 @@ pub struct Decision {
 
 /// Lines 2–3: the triggered non-survival task of largest `Int` (ties: the first listed).
 pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
-    candidates.iter().filter(|c| !c.survival && c.triggered).fold(None, |best: Option<&Candidate>, c| match best {
-        Some(b) if b.intensity >= c.intensity => Some(b),
-        _ => Some(c),
-    })
+    scan(candidates, Activity::Idle).strongest
+}
+
+/// What lines 1–3 need of the candidates, read in one pass.
+struct Scan<'a> {
+    /// Line 1: the first triggered survival function.
+    survival: Option<&'a Candidate>,
+    /// The current task, when it is a triggered primitive behaviour.
+    current: Option<&'a Candidate>,
+    /// Lines 2–3: the strongest triggered primitive behaviour (ties: the first listed).
+    strongest: Option<&'a Candidate>,
+}
+
+fn scan(candidates: &[Candidate], current: Activity) -> Scan<'_> {
+    let current_id = match current {
+        Activity::Task(id) => Some(id),
+        _ => None,
+    };
+    let mut out = Scan { survival: None, current: None, strongest: None };
+    for c in candidates.iter().filter(|c| c.triggered) {
+        if c.survival {
+            out.survival = out.survival.or(Some(c));
+            continue;
+        }
+        if out.current.is_none() && current_id == Some(c.task) {
+            out.current = Some(c);
+        }
+        if out.strongest.is_none_or(|b| b.intensity < c.intensity) {
+            out.strongest = Some(c);
+        }
+    }
+    out
 }
 
 /// Line 6's test: altruism wins exactly when `α·|I_max| > (1 − α)·F`.
@@ -126,18 +154,15 @@ pub fn select(
     params: &ModelParams,
     altruism_enabled: bool,
 ) -> Decision {
+    let Scan { survival, current, strongest: best } = scan(candidates, state.current);
+
     // Line 1: survival functions first, in priority order.
-    if let Some(c) = candidates.iter().find(|c| c.survival && c.triggered) {
+    if let Some(c) = survival {
         return task_decision(c, c.intensity, Line::Survival);
     }
 
     // Lines 2–3. Reading: the current task is a candidate only while its own `Cond` holds and it
     // is a primitive behaviour; otherwise the strongest triggered task is `task_n`.
-    let current = match state.current {
-        Activity::Task(id) => candidates.iter().find(|c| c.task == id && c.triggered && !c.survival),
-        _ => None,
-    };
-    let best = strongest_task(candidates);
     let (task_n, f) = match (best, current) {
         (Some(m), Some(c)) if m.intensity <= state.personal => (Some(c), state.personal),
         (Some(m), _) => (Some(m), m.intensity),

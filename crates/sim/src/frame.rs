@@ -74,7 +74,9 @@ pub struct Metrics {
     pub carried: f64,
     /// Material left in the mines now.
     pub mine_volume_left: f64,
-    /// Robot–robot and robot–obstacle overlaps seen so far (checked at every step; must be 0).
+    /// Robot pairs closer than a diameter seen so far (checked at every step; must be 0). A robot
+    /// cannot touch an obstacle: start positions and accepted targets are checked free
+    /// ([`crate::Simulation::overlaps_now`] counts both kinds for the current state).
     pub overlaps: u64,
     /// Mean `P` over the robots now.
     pub mean_personal: f64,

@@ -104,11 +104,10 @@ impl NeighbourGrid {
             let row = cy as usize * self.columns as usize;
             let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
             // Cells x0..=x1 of one row are contiguous in `entries`.
-            for k in start..end {
-                let q = self.positions[k];
+            for (&q, &robot) in self.positions[start..end].iter().zip(&self.entries[start..end]) {
                 let d2 = q.distance_squared(p);
                 if d2 <= r2 {
-                    f(self.entries[k], q, d2);
+                    f(robot, q, d2);
                 }
             }
         }
@@ -124,10 +123,9 @@ impl NeighbourGrid {
         for cy in y0..=y1 {
             let row = cy as usize * self.columns as usize;
             let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
-            for k in start..end {
-                let q = self.positions[k];
+            for (&q, &robot) in self.positions[start..end].iter().zip(&self.entries[start..end]) {
                 let d2 = q.distance_squared(p);
-                if d2 <= r2 && pred(self.entries[k], q, d2) {
+                if d2 <= r2 && pred(robot, q, d2) {
                     return true;
                 }
             }

@@ -112,6 +112,8 @@ struct MoveFlags {
     pending: bool,
     accepted: bool,
     blocked_by_robot: bool,
+    /// Refused for the rest of the step (still pending for the others; see `resolve_moves`).
+    stuck: bool,
 }
 
 /// The outcome of one round of the move resolution for one pending robot.
@@ -121,7 +123,7 @@ enum Verdict {
     Accepted,
     /// Refused by a pending robot: try again next round.
     Retry,
-    /// Refused by a robot that no longer moves this step: refused in every later round too.
+    /// Refused for good: it would be refused in every later round of this step.
     Refused,
 }
 
@@ -523,9 +525,11 @@ impl Simulation {
             // One pass per round: a pending robot moves if its target is clear of every robot where
             // it stands now, and of the target of every pending robot of higher priority. Two robots
             // that both move therefore never overlap, and a robot that moves never overlaps one that
-            // stays; a robot refused only by pending robots retries next round. One refused by a
-            // robot that no longer moves is refused in every later round too, so it is not asked
-            // again (it stays pending for the others). Priorities are seeded hashes, computed
+            // stays. A refused robot is asked again next round only if what refused it may change:
+            // the position of a robot that may still move. Refused by a robot that no longer moves,
+            // or by a higher-priority target (which blocks while pending, and by its position once
+            // moved), it would be refused in every later round; it is not asked again and stays
+            // pending for the others, as if it had been. Priorities are seeded hashes, computed
             // once per moving robot.
             {
                 let grid = self.contact_grid.as_ref().unwrap_or(&self.grid);
@@ -539,17 +543,19 @@ impl Simulation {
                         }
                         let (ju, other) = (j as usize, &moves[j as usize]);
                         if positions[ju].distance_squared(t) < contact2 {
-                            if !other.pending {
+                            // Only a robot that may still move can clear the way.
+                            if !other.pending || other.stuck {
                                 return true;
                             }
                             retry = true;
-                        } else if other.pending
-                            && plans[ju].target.distance_squared(t) < contact2
-                            && (plans[ju].priority, ids[ju]) > (plans[i as usize].priority, ids[i as usize])
-                        {
-                            retry = true;
+                            false
+                        } else {
+                            // A pending robot of higher priority aiming near `t` blocks it for the
+                            // whole step: while pending by its target, once moved by its position.
+                            other.pending
+                                && plans[ju].target.distance_squared(t) < contact2
+                                && (plans[ju].priority, ids[ju]) > (plans[i as usize].priority, ids[i as usize])
                         }
-                        false
                     });
                     *verdict = if refused_for_good {
                         Verdict::Refused
@@ -581,6 +587,7 @@ impl Simulation {
                         // Still pending for the others: its target keeps blocking the robots of
                         // lower priority that aim near it, as in every round.
                         m.blocked_by_robot = true;
+                        m.stuck = true;
                     }
                     Verdict::Retry => {
                         m.blocked_by_robot = true;
@@ -703,7 +710,8 @@ impl PlanContext<'_> {
         let robot_id = self.ids[i as usize];
         let mut rng = robot_rng(sc.seed, self.step, robot_id);
 
-        // Sense the signals (and check the invariant: no robot closer than a diameter).
+        // Sense the signals (and check the invariant: no robot closer than a diameter; no robot can
+        // touch an obstacle, since every start position and accepted target is checked free).
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let followed_source = s.followed.map(|f| f.source);
         let mut summary = SignalSummary::default();
@@ -727,9 +735,6 @@ impl PlanContext<'_> {
                 );
             }
         });
-        if !self.world.raster.disc_is_free(p, r.radius) {
-            overlaps += 1;
-        }
 
         // Sense the mines and the base.
         let mut sighting: Option<(f32, Vec2)> = None;

@@ -14,7 +14,13 @@ impl Observer for Check {
     fn on_step(&mut self, sim: &Simulation) {
         let m = sim.metrics();
         let step = sim.step_count();
-        for (i, _, s) in sim.robots().iter() {
+        let (raster, radius) = (&sim.world().raster, sim.scenario().robots.radius);
+        for (i, p, s) in sim.robots().iter() {
+            // The step counts robot pairs closer than a diameter; a robot on an obstacle is
+            // impossible by construction (every accepted target is free), checked here.
+            if !raster.disc_is_free(p, radius) {
+                self.violations.push(format!("step {step} robot {i} at {p} touches an obstacle"));
+            }
             if !(0.0..=self.energy_max).contains(&s.energy) {
                 self.violations.push(format!("step {step} robot {i}: E = {}", s.energy));
             }
