@@ -119,10 +119,13 @@ struct MoveFlags {
 /// The outcome of one round of the move resolution for one pending robot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Verdict {
+    /// Not asked yet this step.
+    New,
     /// The target is clear: the robot moves.
     Accepted,
-    /// Refused by a pending robot: try again next round.
-    Retry,
+    /// Refused by the position of this pending robot (a slot), which may still move: ask again
+    /// next round if it has.
+    Retry(u32),
     /// Refused for good: it would be refused in every later round of this step.
     Refused,
 }
@@ -158,6 +161,9 @@ pub struct Simulation {
     step: u64,
     metrics: Metrics,
     parallel: bool,
+    /// Tests: resolve moves by the plain rounds, without the shortcuts.
+    #[cfg(test)]
+    reference_resolution: bool,
 }
 
 /// Read-only access to the robots. They are stored in memory order, which is not the order of
@@ -284,6 +290,8 @@ impl Simulation {
             step: 0,
             metrics: Metrics::default(),
             parallel: n >= 4096,
+            #[cfg(test)]
+            reference_resolution: false,
             scenario: scenario.clone(),
             world,
         };
@@ -439,7 +447,17 @@ impl Simulation {
             self.sort_by_cell();
             self.grid.rebuild(&self.positions);
         }
+        if let Some(g) = self.contact_grid.as_mut() {
+            g.rebuild(&self.positions);
+        }
         self.plan_all();
+        #[cfg(test)]
+        if self.reference_resolution {
+            self.resolve_moves_reference();
+        } else {
+            self.resolve_moves();
+        }
+        #[cfg(not(test))]
         self.resolve_moves();
         self.exchange_material();
         self.update_all();
@@ -494,6 +512,7 @@ impl Simulation {
             broadcast: &self.broadcast,
             ids: &self.ids,
             grid: &self.grid,
+            contact_grid: self.contact_grid.as_ref(),
             step: self.step,
         };
         let f = |(i, plan): (usize, &mut Plan)| *plan = ctx.plan(i as u32);
@@ -508,9 +527,6 @@ impl Simulation {
         let r = &self.scenario.robots;
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let reach = 2.0 * r.radius + r.speed + 1e-3;
-        if let Some(g) = self.contact_grid.as_mut() {
-            g.rebuild(&self.positions);
-        }
         self.pending.clear();
         for (i, (m, plan)) in self.moves.iter_mut().zip(&self.plans).enumerate() {
             *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
@@ -518,6 +534,8 @@ impl Simulation {
                 self.pending.push(i as u32);
             }
         }
+        self.verdicts.clear();
+        self.verdicts.resize(self.pending.len(), Verdict::New);
         for _ in 0..self.scenario.step.move_rounds {
             if self.pending.is_empty() {
                 break;
@@ -529,14 +547,23 @@ impl Simulation {
             // the position of a robot that may still move. Refused by a robot that no longer moves,
             // or by a higher-priority target (which blocks while pending, and by its position once
             // moved), it would be refused in every later round; it is not asked again and stays
-            // pending for the others, as if it had been. Priorities are seeded hashes, computed
-            // once per moving robot.
+            // pending for the others, as if it had been. A robot to retry remembers one robot whose
+            // position refused it: while that one has not moved, the answer is the same without
+            // asking. Priorities are seeded hashes, computed once per moving robot.
             {
                 let grid = self.contact_grid.as_ref().unwrap_or(&self.grid);
                 let (positions, plans, moves, ids) = (&self.positions, &self.plans, &self.moves, &self.ids);
                 let round = |(&i, verdict): (&u32, &mut Verdict)| {
+                    if let Verdict::Retry(blocker) = *verdict {
+                        let b = &moves[blocker as usize];
+                        if b.pending {
+                            // Still where it was: refused again, for good if it will never move.
+                            *verdict = if b.stuck { Verdict::Refused } else { Verdict::Retry(blocker) };
+                            return;
+                        }
+                    }
                     let t = plans[i as usize].target;
-                    let mut retry = false;
+                    let mut retry = None;
                     let refused_for_good = grid.any_within(t, reach, |j, _, _| {
                         if j == i {
                             return false;
@@ -547,7 +574,7 @@ impl Simulation {
                             if !other.pending || other.stuck {
                                 return true;
                             }
-                            retry = true;
+                            retry = retry.or(Some(j));
                             false
                         } else {
                             // A pending robot of higher priority aiming near `t` blocks it for the
@@ -557,15 +584,12 @@ impl Simulation {
                                 && (plans[ju].priority, ids[ju]) > (plans[i as usize].priority, ids[i as usize])
                         }
                     });
-                    *verdict = if refused_for_good {
-                        Verdict::Refused
-                    } else if retry {
-                        Verdict::Retry
-                    } else {
-                        Verdict::Accepted
+                    *verdict = match (refused_for_good, retry) {
+                        (true, _) => Verdict::Refused,
+                        (false, Some(blocker)) => Verdict::Retry(blocker),
+                        (false, None) => Verdict::Accepted,
                     };
                 };
-                self.verdicts.resize(self.pending.len(), Verdict::Retry);
                 if self.parallel {
                     self.pending.par_iter().zip(self.verdicts.par_iter_mut()).with_min_len(512).for_each(round);
                 } else {
@@ -589,14 +613,63 @@ impl Simulation {
                         m.blocked_by_robot = true;
                         m.stuck = true;
                     }
-                    Verdict::Retry => {
+                    // (`New` cannot remain after a round; kept pending like a retry if it did.)
+                    Verdict::Retry(_) | Verdict::New => {
                         m.blocked_by_robot = true;
                         self.pending[kept] = i as u32;
+                        self.verdicts[kept] = self.verdicts[k];
                         kept += 1;
                     }
                 }
             }
             self.pending.truncate(kept);
+            self.verdicts.truncate(kept);
+        }
+    }
+
+    /// The move resolution as specified, without its shortcuts: every pending robot is asked in
+    /// every round, against every robot in reach (the reference the shortcuts must equal).
+    #[cfg(test)]
+    fn resolve_moves_reference(&mut self) {
+        let r = &self.scenario.robots;
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let reach = 2.0 * r.radius + r.speed + 1e-3;
+        for (m, plan) in self.moves.iter_mut().zip(&self.plans) {
+            *m = MoveFlags { pending: plan.wants_move, ..MoveFlags::default() };
+        }
+        let n = self.positions.len();
+        for _ in 0..self.scenario.step.move_rounds {
+            let accepted: Vec<bool> = (0..n)
+                .map(|i| {
+                    if !self.moves[i].pending {
+                        return false;
+                    }
+                    let t = self.plans[i].target;
+                    let mut clear = true;
+                    self.grid.for_each_within(t, reach, |j, _, _| {
+                        let j = j as usize;
+                        if j != i
+                            && (self.positions[j].distance_squared(t) < contact2
+                                || (self.moves[j].pending
+                                    && self.plans[j].target.distance_squared(t) < contact2
+                                    && (self.plans[j].priority, self.ids[j]) > (self.plans[i].priority, self.ids[i])))
+                        {
+                            clear = false;
+                        }
+                    });
+                    clear
+                })
+                .collect();
+            for (i, &acc) in accepted.iter().enumerate() {
+                let m = &mut self.moves[i];
+                if acc {
+                    self.positions[i] = self.plans[i].target;
+                    m.pending = false;
+                    m.accepted = true;
+                } else if m.pending {
+                    m.blocked_by_robot = true;
+                }
+            }
         }
     }
 
@@ -697,6 +770,7 @@ struct PlanContext<'a> {
     broadcast: &'a [Broadcast],
     ids: &'a [u32],
     grid: &'a NeighbourGrid,
+    contact_grid: Option<&'a NeighbourGrid>,
     step: u64,
 }
 
@@ -718,7 +792,13 @@ impl PlanContext<'_> {
         let mut overlaps = 0u32;
         let sense_signals = features.signals;
         let (broadcast, ids) = (self.broadcast, self.ids);
-        self.grid.for_each_within(p, r.signal_range, |j, q, d2| {
+        // Without signals only the contact check needs the neighbours: ask for those in contact.
+        let (grid, range) = if sense_signals {
+            (self.grid, r.signal_range)
+        } else {
+            (self.contact_grid.unwrap_or(self.grid), 2.0 * r.radius)
+        };
+        grid.for_each_within(p, range, |j, q, d2| {
             if j == i {
                 return;
             }
@@ -1042,17 +1122,21 @@ mod tests {
     #[test]
     fn the_contact_grid_changes_no_result() {
         // The corridor is dense enough for a contact grid; without it the signal grid answers the
-        // same contact queries, and every robot must end in the same state, to the bit.
-        let scenario = Scenario::builtin("corridor").expect("built in");
-        let mut with = Simulation::new(&scenario).expect("builds");
-        assert!(with.contact_grid.is_some(), "the corridor should use a contact grid");
-        let mut without = with.clone();
-        without.contact_grid = None;
-        with.run(400, &mut ());
-        without.run(400, &mut ());
-        assert_eq!(with.positions, without.positions);
-        assert_eq!(with.states, without.states);
-        assert_eq!(with.metrics().first_arrival, without.metrics().first_arrival);
+        // same contact queries, and every robot must end in the same state, to the bit. Without
+        // signals the sensing step also asks the contact grid (for the contact check only).
+        for signals in [true, false] {
+            let mut scenario = Scenario::builtin("corridor").expect("built in");
+            scenario.features.signals = signals;
+            let mut with = Simulation::new(&scenario).expect("builds");
+            assert!(with.contact_grid.is_some(), "the corridor should use a contact grid");
+            let mut without = with.clone();
+            without.contact_grid = None;
+            with.run(400, &mut ());
+            without.run(400, &mut ());
+            assert_eq!(with.positions, without.positions);
+            assert_eq!(with.states, without.states);
+            assert_eq!(with.metrics().first_arrival, without.metrics().first_arrival);
+        }
     }
 
     #[test]
@@ -1118,5 +1202,32 @@ mod tests {
             Simulation::new(&Scenario { step: StepParams { sort_every: 0, ..s.step }, ..s.clone() }).expect("builds");
         let before = unsorted.positions.windows(2).filter(|w| cell_of(w[1]) < cell_of(w[0])).count();
         assert!(before * 3 > unsorted.ids.len(), "placement order is random: {before} descents");
+    }
+
+    #[test]
+    fn the_shortcuts_of_the_move_resolution_change_no_move() {
+        // Dense jams (the corridor, all four robot types) and the open extractor: the resolution
+        // with its shortcuts (lists, refusals for good, remembered blockers) against the plain
+        // rounds, to the bit.
+        let corridor = Scenario::builtin("corridor").expect("built in");
+        let mut cases = vec![Scenario::builtin("extractor").expect("built in")];
+        for (sliding, signals, repulsion) in [(false, false, false), (true, false, false), (true, true, true)] {
+            let mut s = corridor.clone();
+            s.features.sliding = sliding;
+            s.features.signals = signals;
+            s.features.repulsion = repulsion;
+            cases.push(s);
+        }
+        for s in cases {
+            let mut fast = Simulation::new(&s).expect("builds");
+            let mut plain = fast.clone();
+            plain.reference_resolution = true;
+            for step in 0..300 {
+                fast.step(&mut ());
+                plain.step(&mut ());
+                assert_eq!(fast.positions, plain.positions, "{} at step {step}", s.name);
+                assert_eq!(fast.states, plain.states, "{} at step {step}", s.name);
+            }
+        }
     }
 }
