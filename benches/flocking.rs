@@ -2,8 +2,9 @@
 //! runs): ABMFrameworksComparison's `small` (200 birds, 100×100, vision 5) and `large` (400 birds,
 //! 150×150, vision 15), 100 steps each, and krABMaga's flockers sizes (0.1 birds per unit², vision
 //! 10, 200 steps) at 1,000, 10,000 and 100,000 birds, with the Agents.jl rules (`krabmaga/N`)
-//! and with krABMaga's own flockers rules (`krabmaga-rules/N`, `Flock::krabmaga`). One thread;
-//! each iteration is one whole seeded run, the flock built outside the clock. Throughput is in
+//! and with krABMaga's own flockers rules (`krabmaga-rules/N`, `Flock::krabmaga`). One thread, on
+//! the fastest scan path the CPU has (AVX-512F, AVX2 or the baseline; printed first); each
+//! iteration is one whole seeded run, the flock built outside the clock. Throughput is in
 //! bird-steps.
 //!
 //! `cargo bench --bench flocking`.
@@ -16,9 +17,10 @@ use criterion::{BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput, cri
 #[allow(dead_code)]
 mod flocking;
 
-use flocking::{Config, Flock, Rules};
+use flocking::{Config, Flock, Path, Rules};
 
 fn bench(c: &mut Criterion) {
+    println!("flocking: scan path {:?}", Path::fastest());
     let mut group = c.benchmark_group("flocking");
     group.sampling_mode(SamplingMode::Flat);
     group.warm_up_time(Duration::from_secs(1));

@@ -10,6 +10,7 @@
 //! cargo run --release --example flocking -- large          # 400 birds, 150×150, vision 15, 100 steps
 //! cargo run --release --example flocking -- krabmaga       # 1k/10k/100k birds, 0.1 per unit², vision 10, 200 steps
 //! cargo run --release --example flocking -- --birds N --side L --vision V --steps S [--runs 20] [--seed S]
+//!     [--rules agents|krabmaga] [--path baseline|avx2|avx512]
 //! cargo run --release --example flocking -- --check        # the flock's behaviour is right (exit 1 if not)
 //! ```
 //!
@@ -32,13 +33,18 @@
 //!
 //! Timing is the one of the comparison's Mesa script: the model is built outside the clock, the
 //! clock runs over the steps, and the median over the seeded runs is reported; one thread.
+//!
+//! The neighbour scans run 16 lanes wide on the fastest instruction set the CPU has (AVX-512F,
+//! AVX2, else the build's baseline; `--path` chooses), all giving the same flock to the bit; the
+//! library's [`NeighbourGrid::for_each_within_periodic`] is the bird-by-bird reference they are
+//! checked against (`--check`).
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use altruist_sim::NeighbourGrid;
 use altruist_sim::model::{ModelParams, combine};
-use glam::{Vec2, Vec4};
+use glam::{BVec4A, Vec2, Vec4};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 
@@ -95,18 +101,19 @@ impl Default for Rules {
 
 /// A flock in a periodic square.
 ///
-/// The birds are stored by columns (`x`, `y`, `vx`, `vy`) in the neighbour grid's cell order,
-/// re-sorted at every step, so that the birds of a run of cells are a run of the arrays: a query
-/// is a few contiguous slices, scanned four birds at a time (`glam::Vec4`, SSE2). Birds carry no
-/// identity in this model, so the sort changes nothing but the seeded sequence of activation
-/// orders.
+/// The birds are stored by columns (`x`, `y`, `vx`, `vy`) in cell order ([`Cells`]), re-sorted
+/// at every step, so that the birds of a run of cells are a run of the arrays: a query is a few
+/// contiguous slices (a fixed stencil of cells), scanned 16 birds at a time on the fastest
+/// [`Path`] the CPU has. Birds carry no identity in this model, so the sort changes nothing but
+/// the seeded sequence of activation orders.
 #[derive(Clone, Debug)]
 pub struct Flock {
     config: Config,
     rules: Rules,
     /// krABMaga's flockers rules instead of Agents.jl's (see [`Flock::krabmaga`]).
     krabmaga: bool,
-    /// The next state of a synchronous step (krABMaga's rules): `x`, `y`, `vx`, `vy`.
+    /// Scratch columns `x`, `y`, `vx`, `vy`: the sort's target, and the next state of a
+    /// synchronous step (krABMaga's rules).
     next: [Vec<f32>; 4],
     /// The three factors as the gains of line 9: `γ1` cohesion, `γ2` separation, `γ3` alignment.
     gains: ModelParams,
@@ -118,14 +125,24 @@ pub struct Flock {
     vy: Vec<f32>,
     /// Activation order.
     order: Vec<u32>,
+    /// The reference query's grid (and the wrap).
     grid: NeighbourGrid,
+    /// The lane steps' cells.
+    cells: Cells,
     rng: Pcg32,
-    scratch: Vec<f32>,
     scratch_pos: Vec<Vec2>,
+    /// A query's slot ranges and their shifts (reused).
+    ranges: Vec<(std::ops::Range<usize>, Vec2)>,
+    /// Cell `c`'s ranges are `ranges[first_range[c]..first_range[c + 1]]` (Agents.jl rules).
+    first_range: Vec<u32>,
+    /// The scans' sums of a synchronous step (reused).
+    krab_sums: Vec<KrabSums>,
+    /// The instruction set of the lane scans.
+    path: Path,
 }
 
-/// Trailing entries of the bird arrays, so that a run's last four lanes can always be loaded.
-const PAD: usize = 3;
+/// Trailing entries of the bird arrays, so that a run's last chunk of [`LANES`] can always be loaded.
+const PAD: usize = LANES - 1;
 
 impl Flock {
     /// Birds at uniform random positions with velocities uniform in `[-1, 1]²`, seeded.
@@ -160,9 +177,13 @@ impl Flock {
             vy: column(&|i| vel[i].y),
             order: (0..n as u32).collect(),
             grid,
+            cells: Cells::new(l, reach, AGENTS_CELLS_PER_REACH),
             rng,
-            scratch: Vec::with_capacity(n + PAD),
             scratch_pos: Vec::with_capacity(n),
+            ranges: Vec::new(),
+            first_range: Vec::new(),
+            krab_sums: Vec::new(),
+            path: Path::fastest(),
         }
     }
 
@@ -185,60 +206,106 @@ impl Flock {
         flock.vy[..n].fill(0.0);
         // Synchronous: the grid is exact at the vision itself.
         flock.grid = NeighbourGrid::new(Vec2::splat(config.side), config.vision / CELLS_PER_REACH);
+        flock.cells = Cells::new(config.side, config.vision, KRABMAGA_CELLS_PER_REACH);
         flock
     }
 
-    /// One synchronous step of krABMaga's rules (four lanes, or bird by bird with `scalar`).
-    fn step_krabmaga(&mut self, scalar: bool) {
+    /// One synchronous step of krABMaga's rules, bird by bird with
+    /// [`NeighbourGrid::for_each_within_periodic`]: the reference the lanes are checked against.
+    fn step_krabmaga_scalar(&mut self) {
+        self.sort_by_cell();
+        self.rebuild_grid();
+        let n = self.len();
+        let vision = self.config.vision;
+        self.clear_next();
+        for i in 0..n {
+            let p = Vec2::new(self.x[i], self.y[i]);
+            let mut s = KrabSums::default();
+            let (vx, vy) = (&self.vx, &self.vy);
+            self.grid.for_each_within_periodic(p, vision, |j, d, d2| {
+                let k = j as usize;
+                s.count += 1.0;
+                s.cohere += d;
+                s.avoid += d / (d2 * d2 + 1.0);
+                s.consistency += Vec2::new(vx[k], vy[k]);
+            });
+            self.krabmaga_move(i, s);
+        }
+        self.swap_next();
+    }
+
+    /// One synchronous step of krABMaga's rules, scanned in [`LANES`] lanes by `S`.
+    fn step_krabmaga_lanes<S: Scan>(&mut self) {
         self.sort_by_cell();
         let n = self.len();
         let vision = self.config.vision;
         let vision2 = vision * vision;
+        self.clear_next();
+        let mut ranges = std::mem::take(&mut self.ranges);
+        let mut sums = std::mem::take(&mut self.krab_sums);
+
+        sums.clear();
+        sums.resize(n, KrabSums::default());
+        // Cell by cell: the birds of a cell share the stencil's ranges.
+        for cy in 0..self.cells.rows {
+            for cx in 0..self.cells.cols {
+                let c = cy * self.cells.cols + cx;
+                let birds = self.cells.starts[c] as usize..self.cells.starts[c + 1] as usize;
+                if birds.is_empty() {
+                    continue;
+                }
+                ranges.clear();
+                let ranged = self.cells.ranges(cx, cy, &mut ranges);
+                let cols = Columns { x: &self.x, y: &self.y, vx: &self.vx, vy: &self.vy };
+                for i in birds {
+                    let p = Vec2::new(self.x[i], self.y[i]);
+                    sums[i] = if ranged {
+                        S::krabmaga(&cols, &ranges, p, vision2)
+                    } else {
+                        krabmaga_nearest_image_sums(&cols, n, p, self.config.side, vision2)
+                    };
+                }
+            }
+        }
+        // The moves apart from the scans: independent birds, so their divisions and square
+        // roots overlap.
+        for (i, s) in sums.iter().enumerate() {
+            self.krabmaga_move(i, *s);
+        }
+        self.ranges = ranges;
+        self.krab_sums = sums;
+
+        self.swap_next();
+    }
+
+    /// Bird `i`'s move under krABMaga's rules from its sums (itself included), into `next`.
+    #[inline(always)]
+    fn krabmaga_move(&mut self, i: usize, sums: KrabSums) {
+        let (p, last) = (Vec2::new(self.x[i], self.y[i]), Vec2::new(self.vx[i], self.vy[i]));
+        // The bird saw itself (d = 0, no avoidance, no cohesion): take out its count and its move.
+        let count = sums.count - 1.0;
+        let (cohesion, avoidance, consistency) = if count > 0.0 {
+            (sums.cohere / count / 10.0, -400.0 * sums.avoid / count, (sums.consistency - last) / (count * count))
+        } else {
+            (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
+        };
+        let r = Vec2::new(self.rng.random::<f32>() * 2.0 - 1.0, self.rng.random::<f32>() * 2.0 - 1.0);
+        let randomness = 0.05 * r.normalize_or_zero();
+        let d = combine(&self.gains, cohesion, avoidance, consistency) + randomness + last;
+        let d = d.normalize_or_zero() * KRABMAGA_JUMP;
+        let q = self.wrap(p + d);
+        (self.next[0][i], self.next[1][i], self.next[2][i], self.next[3][i]) = (q.x, q.y, d.x, d.y);
+    }
+
+    fn clear_next(&mut self) {
+        let n = self.len();
         for column in &mut self.next {
             column.clear();
             column.resize(n + PAD, 0.0);
         }
-        let cols = Columns { x: &self.x, y: &self.y, vx: &self.vx, vy: &self.vy };
-        // For the bird-by-bird query: the slot of the grid's robot j.
-        let mut slot_of = vec![0usize; if scalar { n } else { 0 }];
-        if scalar {
-            for (k, &j) in self.grid.cell_order().iter().enumerate() {
-                slot_of[j as usize] = k;
-            }
-        }
-        for i in 0..n {
-            let (p, last) = (Vec2::new(self.x[i], self.y[i]), Vec2::new(self.vx[i], self.vy[i]));
-            let sums = if scalar {
-                let mut s = KrabSums::default();
-                self.grid.for_each_within_periodic(p, vision, |j, d, d2| {
-                    let k = slot_of[j as usize];
-                    s.count += 1.0;
-                    s.cohere += d;
-                    s.avoid += d / (d2 * d2 + 1.0);
-                    s.consistency += Vec2::new(cols.vx[k], cols.vy[k]);
-                });
-                s
-            } else {
-                let mut lanes = KrabLanes::default();
-                let ranged = self.grid.for_each_slot_range_periodic(p, vision, |range, shift| {
-                    lanes.scan(&cols, range, p - shift, vision2);
-                });
-                if ranged { lanes.sums() } else { krabmaga_nearest_image_sums(&cols, n, p, self.config.side, vision2) }
-            };
-            // The bird saw itself (d = 0, no avoidance, no cohesion): take out its count and its move.
-            let count = sums.count - 1.0;
-            let (cohesion, avoidance, consistency) = if count > 0.0 {
-                (sums.cohere / count / 10.0, -400.0 * sums.avoid / count, (sums.consistency - last) / (count * count))
-            } else {
-                (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
-            };
-            let r = Vec2::new(self.rng.random::<f32>() * 2.0 - 1.0, self.rng.random::<f32>() * 2.0 - 1.0);
-            let randomness = 0.05 * r.normalize_or_zero();
-            let d = combine(&self.gains, cohesion, avoidance, consistency) + randomness + last;
-            let d = d.normalize_or_zero() * KRABMAGA_JUMP;
-            let q = self.grid.wrap(p + d);
-            (self.next[0][i], self.next[1][i], self.next[2][i], self.next[3][i]) = (q.x, q.y, d.x, d.y);
-        }
+    }
+
+    fn swap_next(&mut self) {
         let [x, y, vx, vy] = &mut self.next;
         std::mem::swap(&mut self.x, x);
         std::mem::swap(&mut self.y, y);
@@ -270,41 +337,101 @@ impl Flock {
         (self.x[i], self.y[i], self.vx[i], self.vy[i]) = (pos.x, pos.y, vel.x, vel.y);
     }
 
-    /// Rebuilds the grid and stores the birds in its cell order: slot `k` is bird `k`.
+    /// `p` wrapped into the square: as is when inside (most birds, most steps), else by
+    /// [`NeighbourGrid::wrap`].
+    #[inline(always)]
+    fn wrap(&self, p: Vec2) -> Vec2 {
+        let l = self.config.side;
+        if p.x >= 0.0 && p.x < l && p.y >= 0.0 && p.y < l { p } else { self.grid.wrap(p) }
+    }
+
+    /// Sorts the birds by cell and stores them in that order: slot `k` is bird `k`.
     fn sort_by_cell(&mut self) {
+        let n = self.len();
+        self.cells.sort(&self.x[..n], &self.y[..n]);
+        for column in &mut self.next {
+            column.clear();
+            column.resize(n + PAD, 0.0);
+        }
+        let [x, y, vx, vy] = &mut self.next;
+        for (k, &i) in self.cells.order.iter().enumerate() {
+            let i = i as usize;
+            (x[k], y[k], vx[k], vy[k]) = (self.x[i], self.y[i], self.vx[i], self.vy[i]);
+        }
+        self.swap_next();
+    }
+
+    /// Rebuilds the reference grid on the birds as they are: the grid's robot `j` is slot `j`.
+    fn rebuild_grid(&mut self) {
         let n = self.len();
         self.scratch_pos.clear();
         self.scratch_pos.extend((0..n).map(|i| Vec2::new(self.x[i], self.y[i])));
         self.grid.rebuild(&self.scratch_pos);
-        let order = self.grid.cell_order();
-        for column in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy] {
-            self.scratch.clear();
-            self.scratch.extend(order.iter().map(|&k| column[k as usize]));
-            self.scratch.extend([0.0; PAD]);
-            std::mem::swap(column, &mut self.scratch);
-        }
     }
 
     /// One step: every bird, in a new random order, steers and moves.
     pub fn step(&mut self) {
-        if self.krabmaga {
-            return self.step_krabmaga(false);
+        match (self.krabmaga, self.path) {
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            (false, Path::Avx512) => self.step_agents_lanes::<Avx512>(),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            (false, Path::Avx2) => self.step_agents_lanes::<Avx2>(),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            (true, Path::Avx512) => self.step_krabmaga_lanes::<Avx512>(),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            (true, Path::Avx2) => self.step_krabmaga_lanes::<Avx2>(),
+            (false, _) => self.step_agents_lanes::<Baseline>(),
+            (true, _) => self.step_krabmaga_lanes::<Baseline>(),
         }
+    }
+
+    /// The scan path of the lane steps (all give the same flock to the bit).
+    pub fn path(&self) -> Path {
+        self.path
+    }
+
+    /// Uses `path` for the lane scans; `false` (and no change) when the CPU lacks it.
+    pub fn set_path(&mut self, path: Path) -> bool {
+        let ok = path.available();
+        if ok {
+            self.path = path;
+        }
+        ok
+    }
+
+    /// One step of the Agents.jl rules, scanned in [`LANES`] lanes by `S`.
+    fn step_agents_lanes<S: Scan>(&mut self) {
         self.sort_by_cell();
         shuffle(&mut self.order, &mut self.rng);
         let (vision2, sep2) = (self.config.vision * self.config.vision, self.rules.separation * self.rules.separation);
-        let reach = self.config.vision + self.rules.speed;
         let n = self.len();
-        for &i in &self.order {
+        // Every cell's stencil ranges, once: they hold during the step.
+        let mut ranges = std::mem::take(&mut self.ranges);
+        let mut first = std::mem::take(&mut self.first_range);
+        ranges.clear();
+        first.clear();
+        let mut ranged = true;
+        for cy in 0..self.cells.rows {
+            for cx in 0..self.cells.cols {
+                first.push(ranges.len() as u32);
+                ranged &= self.cells.ranges(cx, cy, &mut ranges);
+            }
+        }
+        first.push(ranges.len() as u32);
+        for (k, &i) in self.order.iter().enumerate() {
             let i = i as usize;
             let (p, v) = (Vec2::new(self.x[i], self.y[i]), Vec2::new(self.vx[i], self.vy[i]));
-            let mut lanes = Lanes::default();
             let cols = Columns { x: &self.x, y: &self.y, vx: &self.vx, vy: &self.vy };
-            let ranged = self.grid.for_each_slot_range_periodic(p, reach, |range, shift| {
-                lanes.scan(&cols, range, p - shift, vision2, sep2);
-            });
+            // The random order defeats the caches: fetch a later bird's candidates now.
+            if let Some(&later) = self.order.get(k + PREFETCH_AHEAD) {
+                let c = self.cells.slot_cell[later as usize] as usize;
+                for (range, _) in ranges.get(first[c] as usize..first[c + 1] as usize).unwrap_or(&[]) {
+                    prefetch(&cols, range.start);
+                }
+            }
             let sums = if ranged {
-                lanes.sums()
+                let c = self.cells.slot_cell[i] as usize;
+                S::agents(&cols, &ranges[first[c] as usize..first[c + 1] as usize], p, vision2, sep2)
             } else {
                 // The vision spans the world: every bird, nearest image.
                 nearest_image_sums(&cols, n, p, Vec2::splat(self.config.side), vision2, sep2)
@@ -316,8 +443,10 @@ impl Flock {
             let p = p + v * self.rules.speed;
             (self.x[i], self.y[i], self.vx[i], self.vy[i]) = (p.x, p.y, v.x, v.y);
         }
+        self.ranges = ranges;
+        self.first_range = first;
         for i in 0..n {
-            let p = self.grid.wrap(Vec2::new(self.x[i], self.y[i]));
+            let p = self.wrap(Vec2::new(self.x[i], self.y[i]));
             (self.x[i], self.y[i]) = (p.x, p.y);
         }
     }
@@ -326,9 +455,10 @@ impl Flock {
     /// the reference the lanes are checked against.
     fn step_scalar(&mut self) {
         if self.krabmaga {
-            return self.step_krabmaga(true);
+            return self.step_krabmaga_scalar();
         }
         self.sort_by_cell();
+        self.rebuild_grid();
         shuffle(&mut self.order, &mut self.rng);
         let (vision2, sep2) = (self.config.vision * self.config.vision, self.rules.separation * self.rules.separation);
         let reach = self.config.vision + self.rules.speed;
@@ -338,10 +468,9 @@ impl Flock {
             let i = i as usize;
             let (p, v) = (Vec2::new(self.x[i], self.y[i]), Vec2::new(self.vx[i], self.vy[i]));
             let (mut cohere, mut separate, mut align, mut count) = (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 0u32);
-            let order = self.grid.cell_order();
             self.grid.for_each_within_periodic(p, reach, |j, offset, _| {
-                // The grid's robot j is slot k = the bird whose start was at start[k].
-                let k = order.iter().position(|&o| o == j).unwrap_or(0);
+                // The grid's robot j is slot k, the bird whose start was at start[k].
+                let k = j as usize;
                 let d = offset + (Vec2::new(self.x[k], self.y[k]) - start[k]);
                 let d2 = d.length_squared();
                 if d2 <= vision2 && k != i {
@@ -359,7 +488,7 @@ impl Flock {
             (self.x[i], self.y[i], self.vx[i], self.vy[i]) = (p.x, p.y, v.x, v.y);
         }
         for i in 0..n {
-            let p = self.grid.wrap(Vec2::new(self.x[i], self.y[i]));
+            let p = self.wrap(Vec2::new(self.x[i], self.y[i]));
             (self.x[i], self.y[i]) = (p.x, p.y);
         }
     }
@@ -424,10 +553,141 @@ pub struct Shape {
     pub too_close: f32,
 }
 
-/// Grid cells per query reach (`vision + speed`, or the vision for krABMaga's rules): the fewest
-/// instructions on `small`, `large` and krABMaga's 1,000 birds among 1, 1.5, 2, 3, 4 and 6
-/// (callgrind): finer cells scan fewer birds but more, shorter runs.
+/// The lane steps' own cell table (a local helper: [`NeighbourGrid`] does not expose its cell
+/// starts, and its per-bird query cost more than the scans). Cells tile the period
+/// exactly; birds are counting-sorted by cell; a bird's candidates are a fixed stencil of cells
+/// around its own, row by row: every cell that any point of the bird's cell could have within
+/// `radius` (a thousandth of a cell wider against rounding), so there is no per-bird geometry.
+#[derive(Clone, Debug, Default)]
+struct Cells {
+    period: f32,
+    inv_w: f32,
+    inv_h: f32,
+    cols: usize,
+    rows: usize,
+    /// `starts[c]..starts[c + 1]` are the slots of cell `c` (row by row).
+    starts: Vec<u32>,
+    /// Half-width in cells of each stencil row, from `-widths.len()/2` rows below to as many
+    /// above; empty when the stencil would wrap onto itself (then every bird is scanned).
+    widths: Vec<usize>,
+    /// Slot → bird (input index) of the last sort.
+    order: Vec<u32>,
+    /// Each slot's cell, and each input bird's, of the last sort.
+    slot_cell: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+impl Cells {
+    /// Cells at least `radius / per_radius.0` wide and `radius / per_radius.1` tall (a little
+    /// more, so that a stencil edge never falls exactly at `radius`) over a square of side
+    /// `period`.
+    fn new(period: f32, radius: f32, per_radius: (f32, f32)) -> Cells {
+        let count = |k: f32| ((period / (radius / k * 1.001)).floor() as usize).max(1);
+        let (cols, rows) = (count(per_radius.0), count(per_radius.1));
+        let (w, h) = (period / cols as f32, period / rows as f32);
+        // Row offset `dr` is `(|dr| − 1)·h` away at least, column offsets likewise in `w`.
+        let reach = |gap: f32, side: f32| 1 + ((gap + 1e-3 * side) / side).floor() as usize;
+        let m = reach(radius, h);
+        let widths: Vec<usize> = (0..=2 * m)
+            .map(|j| {
+                let dr = j.abs_diff(m);
+                let gap = (dr.saturating_sub(1) as f32 * h - 1e-3 * h).max(0.0);
+                reach((radius * radius - gap * gap).max(0.0).sqrt(), w)
+            })
+            .collect();
+        let fits = 2 * m < rows && widths.iter().all(|&width| 2 * width < cols);
+        Cells {
+            period,
+            inv_w: 1.0 / w,
+            inv_h: 1.0 / h,
+            cols,
+            rows,
+            starts: vec![0; cols * rows + 1],
+            widths: if fits { widths } else { Vec::new() },
+            order: Vec::new(),
+            slot_cell: Vec::new(),
+            cell_of: Vec::new(),
+        }
+    }
+
+    /// The cell of a point in `[0, period)²`.
+    #[inline(always)]
+    fn index(&self, x: f32, y: f32) -> usize {
+        let cx = ((x * self.inv_w) as usize).min(self.cols - 1);
+        let cy = ((y * self.inv_h) as usize).min(self.rows - 1);
+        cy * self.cols + cx
+    }
+
+    /// Counting-sorts the birds at `(x[i], y[i])` by cell into [`Cells::order`].
+    fn sort(&mut self, x: &[f32], y: &[f32]) {
+        let n = x.len().min(y.len());
+        self.starts.fill(0);
+        self.cell_of.clear();
+        for i in 0..n {
+            let c = self.index(x[i], y[i]);
+            self.cell_of.push(c as u32);
+            self.starts[c + 1] += 1;
+        }
+        for c in 1..self.starts.len() {
+            self.starts[c] += self.starts[c - 1];
+        }
+        self.order.resize(n, 0);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.starts[c as usize];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        self.slot_cell.clear();
+        self.slot_cell.extend(self.order.iter().map(|&i| self.cell_of[i as usize]));
+        // Each start was moved to the next cell's: shift back.
+        let cells = self.starts.len() - 1;
+        self.starts.copy_within(0..cells, 1);
+        self.starts[0] = 0;
+    }
+
+    /// Pushes the stencil's slot ranges around cell `(cx, cy)` with their periodic shifts (add
+    /// the shift to a bird's position to get its image near the cell); `false` if there is no
+    /// stencil.
+    #[inline(always)]
+    fn ranges(&self, cx: usize, cy: usize, out: &mut Vec<(std::ops::Range<usize>, Vec2)>) -> bool {
+        let (cols, rows, l) = (self.cols, self.rows, self.period);
+        let m = self.widths.len() / 2;
+        let slots = |a: usize, b: usize| self.starts[a] as usize..self.starts[b] as usize;
+        for (j, &w) in self.widths.iter().enumerate() {
+            let r = cy + rows + j - m;
+            let (r, sy) = if r < rows {
+                (r, -l)
+            } else if r < 2 * rows {
+                (r - rows, 0.0)
+            } else {
+                (r - 2 * rows, l)
+            };
+            let base = r * cols;
+            if cx >= w && cx + w < cols {
+                out.push((slots(base + cx - w, base + cx + w + 1), Vec2::new(0.0, sy)));
+            } else if cx < w {
+                out.push((slots(base, base + cx + w + 1), Vec2::new(0.0, sy)));
+                out.push((slots(base + cols + cx - w, base + cols), Vec2::new(-l, sy)));
+            } else {
+                out.push((slots(base + cx - w, base + cols), Vec2::new(0.0, sy)));
+                out.push((slots(base, base + cx + w + 1 - cols), Vec2::new(l, sy)));
+            }
+        }
+        !self.widths.is_empty()
+    }
+}
+
+/// Reference grid cells per query reach (`vision + speed`, or the vision for krABMaga's rules).
 const CELLS_PER_REACH: f32 = 1.5;
+
+/// Lane-step cells per reach (columns, rows) under the Agents.jl rules: a 3 × 3 stencil. Of
+/// square cells of 1, 1.5, 2, 2.5, 3 and 4 per reach, and of (1, 2), the fastest at krABMaga's
+/// sizes: finer cells scan fewer birds but in more, shorter ranges, each with a partly empty last
+/// chunk of 16.
+const AGENTS_CELLS_PER_REACH: (f32, f32) = (1.0, 1.0);
+
+/// The same under krABMaga's rules (a 5 × 5 stencil): the fastest there of the same choices.
+const KRABMAGA_CELLS_PER_REACH: (f32, f32) = (2.0, 2.0);
 
 /// The bird arrays, borrowed for a scan.
 struct Columns<'a> {
@@ -446,58 +706,486 @@ struct Sums {
     align: Vec2,
 }
 
-/// [`Sums`] in four lanes.
-#[derive(Clone, Copy, Debug, Default)]
-struct Lanes {
-    count: Vec4,
-    cohere_x: Vec4,
-    cohere_y: Vec4,
-    separate_x: Vec4,
-    separate_y: Vec4,
-    align_x: Vec4,
-    align_y: Vec4,
+/// Lanes of a scan. A candidate at offset `o` of its slot range is summed in lane `o % LANES`,
+/// whatever the path, and the lanes are reduced in one fixed tree (lane `l` plus lane `l + 8`,
+/// then `+ 4`, `+ 2`, `+ 1`): so every [`Path`] adds the same numbers in the same order and gives
+/// the same flock to the bit (no FMA: products and sums are rounded apart on every path).
+const LANES: usize = 16;
+
+/// The instruction set a lane scan is compiled for. The code is the same on every path (plain
+/// per-lane arithmetic, vectorised by the compiler): 16 lanes are one AVX-512 register, two AVX2
+/// ones or four SSE2 ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Path {
+    /// The build's baseline (SSE2 on x86-64).
+    Baseline,
+    /// AVX2, detected at run time.
+    Avx2,
+    /// AVX-512F, detected at run time.
+    Avx512,
 }
 
-impl Lanes {
-    /// Adds the birds of slots `range` seen from `origin` (the bird's position minus the range's
-    /// periodic shift).
-    #[inline(always)]
-    fn scan(&mut self, c: &Columns<'_>, range: std::ops::Range<usize>, origin: Vec2, vision2: f32, sep2: f32) {
-        let (ox, oy) = (Vec4::splat(origin.x), Vec4::splat(origin.y));
-        let (v2, s2) = (Vec4::splat(vision2), Vec4::splat(sep2));
-        // Chunks of four from the range's start; the last may run past its end (into the next
-        // slots, or the padding), and its extra lanes are masked off.
-        let len = range.len();
-        let span = range.start..range.start + ((len + 3) & !3);
-        let (x, y, vx, vy) = (&c.x[span.clone()], &c.y[span.clone()], &c.vx[span.clone()], &c.vy[span]);
-        let chunks = x.chunks_exact(4).zip(y.chunks_exact(4)).zip(vx.chunks_exact(4)).zip(vy.chunks_exact(4));
-        let full = len / 4;
-        let tail = Vec4::new(0.0, 1.0, 2.0, 3.0).cmplt(Vec4::splat((len % 4) as f32));
-        for (k, (((x, y), vx), vy)) in chunks.enumerate() {
-            let dx = Vec4::from_slice(x) - ox;
-            let dy = Vec4::from_slice(y) - oy;
-            let d2 = dx * dx + dy * dy;
-            let mut seen = d2.cmple(v2);
-            if k == full {
-                seen &= tail;
-            }
-            let close = d2.cmplt(s2) & seen;
-            self.count += Vec4::select(seen, Vec4::ONE, Vec4::ZERO);
-            self.cohere_x += Vec4::select(seen, dx, Vec4::ZERO);
-            self.cohere_y += Vec4::select(seen, dy, Vec4::ZERO);
-            self.separate_x -= Vec4::select(close, dx, Vec4::ZERO);
-            self.separate_y -= Vec4::select(close, dy, Vec4::ZERO);
-            self.align_x += Vec4::select(seen, Vec4::from_slice(vx), Vec4::ZERO);
-            self.align_y += Vec4::select(seen, Vec4::from_slice(vy), Vec4::ZERO);
+impl Path {
+    /// Every path, slowest first.
+    pub const ALL: [Path; 3] = [Path::Baseline, Path::Avx2, Path::Avx512];
+
+    /// Whether this CPU runs it.
+    pub fn available(self) -> bool {
+        match self {
+            Path::Baseline => true,
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Path::Avx2 => std::is_x86_feature_detected!("avx2"),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Path::Avx512 => std::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+            _ => false,
         }
     }
 
-    fn sums(&self) -> Sums {
+    /// The fastest path this CPU runs.
+    pub fn fastest() -> Path {
+        Path::ALL.into_iter().rev().find(|p| p.available()).unwrap_or(Path::Baseline)
+    }
+}
+
+/// A slot range and the periodic shift of its birds' images.
+type Ranged = (std::ops::Range<usize>, Vec2);
+
+/// One path's lane scans of a bird's slot ranges (with their periodic shifts) from its position
+/// `p`. Every implementation adds the same numbers in the same lanes and order (see [`LANES`]).
+trait Scan {
+    /// [`Sums`] under the Agents.jl rules.
+    fn agents(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums;
+    /// [`KrabSums`] under krABMaga's rules.
+    fn krabmaga(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums;
+}
+
+/// The reference path, in four-lane vectors (`glam::Vec4`: SSE2 on x86-64, NEON on AArch64):
+/// the 16 lanes as four groups, a group skipped where the range has ended or no bird in it is
+/// seen (adding nothing is adding the +0 the other paths add: an accumulator that starts at +0
+/// never becomes −0).
+struct Baseline;
+
+/// One accumulator's four groups (lanes 0–3, 4–7, 8–11, 12–15), reduced in [`LANES`]'s tree.
+#[inline(always)]
+fn reduce4(g: [Vec4; 4]) -> f32 {
+    let t4 = (g[0] + g[2]) + (g[1] + g[3]);
+    (t4.x + t4.z) + (t4.y + t4.w)
+}
+
+/// The group of four lanes at slot `k` of a range with `rem` slots left from it: its columns, and
+/// the mask of the lanes in the range.
+#[inline(always)]
+fn group(c: &Columns<'_>, k: usize, rem: usize) -> ([Vec4; 4], BVec4A) {
+    let load = |column: &[f32]| Vec4::from_slice(&column[k..k + 4]);
+    let mask = Vec4::new(0.0, 1.0, 2.0, 3.0).cmplt(Vec4::splat(rem.min(4) as f32));
+    ([load(c.x), load(c.y), load(c.vx), load(c.vy)], mask)
+}
+
+impl Scan for Baseline {
+    fn agents(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        let (v2, s2) = (Vec4::splat(vision2), Vec4::splat(sep2));
+        // count, cohere x/y, separate x/y, align x/y.
+        let mut acc = [[Vec4::ZERO; 7]; 4];
+        for (range, shift) in ranges {
+            let o = p - *shift;
+            let (ox, oy) = (Vec4::splat(o.x), Vec4::splat(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                for (g, a) in acc.iter_mut().enumerate() {
+                    let j = k + 4 * g;
+                    if j >= range.end {
+                        break;
+                    }
+                    let ([x, y, vx, vy], lanes) = group(c, j, range.end - j);
+                    let (dx, dy) = (x - ox, y - oy);
+                    let d2 = dx * dx + dy * dy;
+                    let seen = d2.cmple(v2) & lanes;
+                    if !seen.any() {
+                        continue;
+                    }
+                    let close = d2.cmplt(s2) & seen;
+                    let pick = |m: BVec4A, v: Vec4| Vec4::select(m, v, Vec4::ZERO);
+                    a[0] += pick(seen, Vec4::ONE);
+                    a[1] += pick(seen, dx);
+                    a[2] += pick(seen, dy);
+                    a[3] -= pick(close, dx);
+                    a[4] -= pick(close, dy);
+                    a[5] += pick(seen, vx);
+                    a[6] += pick(seen, vy);
+                }
+                k += LANES;
+            }
+        }
+        let r: [f32; 7] = std::array::from_fn(|q| reduce4(acc.map(|a| a[q])));
         Sums {
-            count: self.count.element_sum(),
-            cohere: Vec2::new(self.cohere_x.element_sum(), self.cohere_y.element_sum()),
-            separate: Vec2::new(self.separate_x.element_sum(), self.separate_y.element_sum()),
-            align: Vec2::new(self.align_x.element_sum(), self.align_y.element_sum()),
+            count: r[0],
+            cohere: Vec2::new(r[1], r[2]),
+            separate: Vec2::new(r[3], r[4]),
+            align: Vec2::new(r[5], r[6]),
+        }
+    }
+
+    fn krabmaga(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
+        let v2 = Vec4::splat(vision2);
+        // count, cohere x/y, avoid x/y, consistency x/y.
+        let mut acc = [[Vec4::ZERO; 7]; 4];
+        for (range, shift) in ranges {
+            let o = p - *shift;
+            let (ox, oy) = (Vec4::splat(o.x), Vec4::splat(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                for (g, a) in acc.iter_mut().enumerate() {
+                    let j = k + 4 * g;
+                    if j >= range.end {
+                        break;
+                    }
+                    let ([x, y, vx, vy], lanes) = group(c, j, range.end - j);
+                    let (dx, dy) = (x - ox, y - oy);
+                    let d2 = dx * dx + dy * dy;
+                    let seen = d2.cmple(v2) & lanes;
+                    if !seen.any() {
+                        continue;
+                    }
+                    let w = Vec4::ONE / (d2 * d2 + Vec4::ONE);
+                    let pick = |v: Vec4| Vec4::select(seen, v, Vec4::ZERO);
+                    a[0] += pick(Vec4::ONE);
+                    a[1] += pick(dx);
+                    a[2] += pick(dy);
+                    a[3] += pick(dx * w);
+                    a[4] += pick(dy * w);
+                    a[5] += pick(vx);
+                    a[6] += pick(vy);
+                }
+                k += LANES;
+            }
+        }
+        let r: [f32; 7] = std::array::from_fn(|q| reduce4(acc.map(|a| a[q])));
+        KrabSums {
+            count: r[0],
+            cohere: Vec2::new(r[1], r[2]),
+            avoid: Vec2::new(r[3], r[4]),
+            consistency: Vec2::new(r[5], r[6]),
+        }
+    }
+}
+
+/// AVX2: the 16 lanes as two 8-lane registers; the upper one is skipped where the chunk's range
+/// has ended (adding nothing is adding the +0 the other paths add).
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+struct Avx2;
+
+/// AVX-512F: the 16 lanes as one register, masked adds.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+struct Avx512;
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl Scan for Avx2 {
+    fn agents(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        // SAFETY: `Flock::set_path` and `Path::fastest` choose this path only where AVX2 is.
+        unsafe { x86::agents_avx2(c, ranges, p, vision2, sep2) }
+    }
+
+    fn krabmaga(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
+        // SAFETY: as above.
+        unsafe { x86::krabmaga_avx2(c, ranges, p, vision2) }
+    }
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl Scan for Avx512 {
+    fn agents(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        // SAFETY: `Flock::set_path` and `Path::fastest` choose this path only where AVX-512F is.
+        unsafe { x86::agents_avx512(c, ranges, p, vision2, sep2) }
+    }
+
+    fn krabmaga(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
+        // SAFETY: as above.
+        unsafe { x86::krabmaga_avx512(c, ranges, p, vision2) }
+    }
+}
+
+/// The AVX2 and AVX-512F scans. Each chunk is `LANES` slots from `k`; every column holds at
+/// least `range.end + PAD` entries (checked per range), so the loads stay in bounds. The
+/// AVX-512 intrinsics and safe `#[target_feature]` functions need Rust 1.89.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[clippy::msrv = "1.89"]
+mod x86 {
+    #[cfg(target_arch = "x86")]
+    use std::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    use super::{Columns, KrabSums, LANES, PAD, Ranged, Sums};
+    use glam::Vec2;
+    use std::ops::Range;
+
+    /// The columns' common length, and a check that a range's last chunk fits in it.
+    fn fits(c: &Columns<'_>, range: &Range<usize>) -> bool {
+        let len = c.x.len().min(c.y.len()).min(c.vx.len()).min(c.vy.len());
+        range.start <= range.end && range.end + PAD <= len
+    }
+
+    /// The tree of [`super::LANES`]: 8 + 8, then 4 + 4, 2 + 2, 1 + 1.
+    #[target_feature(enable = "avx2")]
+    fn reduce8(t8: __m256) -> f32 {
+        let t4 = _mm_add_ps(_mm256_castps256_ps128(t8), _mm256_extractf128_ps::<1>(t8));
+        let t2 = _mm_add_ps(t4, _mm_movehl_ps(t4, t4));
+        _mm_cvtss_f32(_mm_add_ss(t2, _mm_shuffle_ps::<1>(t2, t2)))
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn reduce2x8(lo: __m256, hi: __m256) -> f32 {
+        reduce8(_mm256_add_ps(lo, hi))
+    }
+
+    #[target_feature(enable = "avx512f")]
+    fn reduce16(a: __m512) -> f32 {
+        let hi = _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(a)));
+        reduce8(_mm256_add_ps(_mm512_castps512_ps256(a), hi))
+    }
+
+    /// An 8-lane accumulator pair.
+    #[derive(Clone, Copy)]
+    struct Pair(__m256, __m256);
+
+    #[target_feature(enable = "avx2")]
+    fn zero2() -> Pair {
+        Pair(_mm256_setzero_ps(), _mm256_setzero_ps())
+    }
+
+    /// Lane masks of a chunk with `rem` slots left: lanes 0–7 and 8–15.
+    #[target_feature(enable = "avx2")]
+    fn masks(rem: usize) -> (__m256, __m256) {
+        let rem = _mm256_set1_epi32(rem.min(LANES) as i32);
+        let lo = _mm256_cmpgt_epi32(rem, _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        let hi = _mm256_cmpgt_epi32(rem, _mm256_setr_epi32(8, 9, 10, 11, 12, 13, 14, 15));
+        (_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi))
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn agents_avx2(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        let (v2, s2, one) = (_mm256_set1_ps(vision2), _mm256_set1_ps(sep2), _mm256_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [zero2(); 7];
+        for (range, shift) in ranges {
+            assert!(fits(c, range), "slot range past the bird arrays");
+            let o = p - *shift;
+            let (ox, oy) = (_mm256_set1_ps(o.x), _mm256_set1_ps(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                let rem = range.end - k;
+                let (m_lo, m_hi) = masks(rem);
+                // Lanes 0–7, then 8–15 if the range reaches them.
+                for (half, lanes) in [(0, m_lo), (8, m_hi)] {
+                    if half == 8 && rem <= 8 {
+                        break;
+                    }
+                    let j = k + half;
+                    // SAFETY: `fits`: `j + 8 ≤ range.end + PAD ≤` every column's length.
+                    let (x, y, vx, vy) = unsafe {
+                        (
+                            _mm256_loadu_ps(c.x.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.y.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.vx.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.vy.as_ptr().add(j)),
+                        )
+                    };
+                    let dx = _mm256_sub_ps(x, ox);
+                    let dy = _mm256_sub_ps(y, oy);
+                    let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
+                    let seen = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(d2, v2), lanes);
+                    if _mm256_movemask_ps(seen) == 0 {
+                        continue;
+                    }
+                    let close = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(d2, s2), seen);
+                    let add = |acc: &mut Pair, v: __m256| {
+                        if half == 0 {
+                            acc.0 = _mm256_add_ps(acc.0, _mm256_and_ps(seen, v));
+                        } else {
+                            acc.1 = _mm256_add_ps(acc.1, _mm256_and_ps(seen, v));
+                        }
+                    };
+                    add(&mut n, one);
+                    add(&mut cx, dx);
+                    add(&mut cy, dy);
+                    add(&mut ax, vx);
+                    add(&mut ay, vy);
+                    if half == 0 {
+                        sx.0 = _mm256_sub_ps(sx.0, _mm256_and_ps(close, dx));
+                        sy.0 = _mm256_sub_ps(sy.0, _mm256_and_ps(close, dy));
+                    } else {
+                        sx.1 = _mm256_sub_ps(sx.1, _mm256_and_ps(close, dx));
+                        sy.1 = _mm256_sub_ps(sy.1, _mm256_and_ps(close, dy));
+                    }
+                }
+                k += LANES;
+            }
+        }
+        let r = |a: Pair| reduce2x8(a.0, a.1);
+        Sums {
+            count: r(n),
+            cohere: Vec2::new(r(cx), r(cy)),
+            separate: Vec2::new(r(sx), r(sy)),
+            align: Vec2::new(r(ax), r(ay)),
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn krabmaga_avx2(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
+        let (v2, one) = (_mm256_set1_ps(vision2), _mm256_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut wx, mut wy, mut lx, mut ly] = [zero2(); 7];
+        for (range, shift) in ranges {
+            assert!(fits(c, range), "slot range past the bird arrays");
+            let o = p - *shift;
+            let (ox, oy) = (_mm256_set1_ps(o.x), _mm256_set1_ps(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                let rem = range.end - k;
+                let (m_lo, m_hi) = masks(rem);
+                for (half, lanes) in [(0, m_lo), (8, m_hi)] {
+                    if half == 8 && rem <= 8 {
+                        break;
+                    }
+                    let j = k + half;
+                    // SAFETY: `fits`: `j + 8 ≤ range.end + PAD ≤` every column's length.
+                    let (x, y, vx, vy) = unsafe {
+                        (
+                            _mm256_loadu_ps(c.x.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.y.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.vx.as_ptr().add(j)),
+                            _mm256_loadu_ps(c.vy.as_ptr().add(j)),
+                        )
+                    };
+                    let dx = _mm256_sub_ps(x, ox);
+                    let dy = _mm256_sub_ps(y, oy);
+                    let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
+                    let seen = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(d2, v2), lanes);
+                    if _mm256_movemask_ps(seen) == 0 {
+                        continue;
+                    }
+                    let w = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(d2, d2), one));
+                    let add = |acc: &mut Pair, v: __m256| {
+                        if half == 0 {
+                            acc.0 = _mm256_add_ps(acc.0, _mm256_and_ps(seen, v));
+                        } else {
+                            acc.1 = _mm256_add_ps(acc.1, _mm256_and_ps(seen, v));
+                        }
+                    };
+                    add(&mut n, one);
+                    add(&mut cx, dx);
+                    add(&mut cy, dy);
+                    add(&mut wx, _mm256_mul_ps(dx, w));
+                    add(&mut wy, _mm256_mul_ps(dy, w));
+                    add(&mut lx, vx);
+                    add(&mut ly, vy);
+                }
+                k += LANES;
+            }
+        }
+        let r = |a: Pair| reduce2x8(a.0, a.1);
+        KrabSums {
+            count: r(n),
+            cohere: Vec2::new(r(cx), r(cy)),
+            avoid: Vec2::new(r(wx), r(wy)),
+            consistency: Vec2::new(r(lx), r(ly)),
+        }
+    }
+
+    /// The mask of the first `rem` lanes of a chunk.
+    #[inline(always)]
+    fn mask16(rem: usize) -> __mmask16 {
+        if rem >= LANES { 0xffff } else { ((1u32 << rem) - 1) as __mmask16 }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn agents_avx512(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        let (v2, s2, one) = (_mm512_set1_ps(vision2), _mm512_set1_ps(sep2), _mm512_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [_mm512_setzero_ps(); 7];
+        for (range, shift) in ranges {
+            assert!(fits(c, range), "slot range past the bird arrays");
+            let o = p - *shift;
+            let (ox, oy) = (_mm512_set1_ps(o.x), _mm512_set1_ps(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                let lanes = mask16(range.end - k);
+                // SAFETY: `fits`: `k + 16 ≤ range.end + PAD ≤` every column's length.
+                let (x, y, vx, vy) = unsafe {
+                    (
+                        _mm512_loadu_ps(c.x.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.y.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.vx.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.vy.as_ptr().add(k)),
+                    )
+                };
+                let dx = _mm512_sub_ps(x, ox);
+                let dy = _mm512_sub_ps(y, oy);
+                let d2 = _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy));
+                let seen = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, d2, v2);
+                k += LANES;
+                if seen == 0 {
+                    continue;
+                }
+                let close = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(seen, d2, s2);
+                n = _mm512_mask_add_ps(n, seen, n, one);
+                cx = _mm512_mask_add_ps(cx, seen, cx, dx);
+                cy = _mm512_mask_add_ps(cy, seen, cy, dy);
+                sx = _mm512_mask_sub_ps(sx, close, sx, dx);
+                sy = _mm512_mask_sub_ps(sy, close, sy, dy);
+                ax = _mm512_mask_add_ps(ax, seen, ax, vx);
+                ay = _mm512_mask_add_ps(ay, seen, ay, vy);
+            }
+        }
+        Sums {
+            count: reduce16(n),
+            cohere: Vec2::new(reduce16(cx), reduce16(cy)),
+            separate: Vec2::new(reduce16(sx), reduce16(sy)),
+            align: Vec2::new(reduce16(ax), reduce16(ay)),
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn krabmaga_avx512(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
+        let (v2, one) = (_mm512_set1_ps(vision2), _mm512_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut wx, mut wy, mut lx, mut ly] = [_mm512_setzero_ps(); 7];
+        for (range, shift) in ranges {
+            assert!(fits(c, range), "slot range past the bird arrays");
+            let o = p - *shift;
+            let (ox, oy) = (_mm512_set1_ps(o.x), _mm512_set1_ps(o.y));
+            let mut k = range.start;
+            while k < range.end {
+                let lanes = mask16(range.end - k);
+                // SAFETY: `fits`: `k + 16 ≤ range.end + PAD ≤` every column's length.
+                let (x, y, vx, vy) = unsafe {
+                    (
+                        _mm512_loadu_ps(c.x.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.y.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.vx.as_ptr().add(k)),
+                        _mm512_loadu_ps(c.vy.as_ptr().add(k)),
+                    )
+                };
+                let dx = _mm512_sub_ps(x, ox);
+                let dy = _mm512_sub_ps(y, oy);
+                let d2 = _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy));
+                let seen = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, d2, v2);
+                k += LANES;
+                if seen == 0 {
+                    continue;
+                }
+                let w = _mm512_div_ps(one, _mm512_add_ps(_mm512_mul_ps(d2, d2), one));
+                n = _mm512_mask_add_ps(n, seen, n, one);
+                cx = _mm512_mask_add_ps(cx, seen, cx, dx);
+                cy = _mm512_mask_add_ps(cy, seen, cy, dy);
+                wx = _mm512_mask_add_ps(wx, seen, wx, _mm512_mul_ps(dx, w));
+                wy = _mm512_mask_add_ps(wy, seen, wy, _mm512_mul_ps(dy, w));
+                lx = _mm512_mask_add_ps(lx, seen, lx, vx);
+                ly = _mm512_mask_add_ps(ly, seen, ly, vy);
+            }
+        }
+        KrabSums {
+            count: reduce16(n),
+            cohere: Vec2::new(reduce16(cx), reduce16(cy)),
+            avoid: Vec2::new(reduce16(wx), reduce16(wy)),
+            consistency: Vec2::new(reduce16(lx), reduce16(ly)),
         }
     }
 }
@@ -511,57 +1199,6 @@ struct KrabSums {
     /// `Σ d/(|d|⁴+1)`.
     avoid: Vec2,
     consistency: Vec2,
-}
-
-/// [`KrabSums`] in four lanes.
-#[derive(Clone, Copy, Debug, Default)]
-struct KrabLanes {
-    count: Vec4,
-    cohere_x: Vec4,
-    cohere_y: Vec4,
-    avoid_x: Vec4,
-    avoid_y: Vec4,
-    consistency_x: Vec4,
-    consistency_y: Vec4,
-}
-
-impl KrabLanes {
-    #[inline(always)]
-    fn scan(&mut self, c: &Columns<'_>, range: std::ops::Range<usize>, origin: Vec2, vision2: f32) {
-        let (ox, oy, v2) = (Vec4::splat(origin.x), Vec4::splat(origin.y), Vec4::splat(vision2));
-        let len = range.len();
-        let span = range.start..range.start + ((len + 3) & !3);
-        let (x, y, vx, vy) = (&c.x[span.clone()], &c.y[span.clone()], &c.vx[span.clone()], &c.vy[span]);
-        let chunks = x.chunks_exact(4).zip(y.chunks_exact(4)).zip(vx.chunks_exact(4)).zip(vy.chunks_exact(4));
-        let full = len / 4;
-        let tail = Vec4::new(0.0, 1.0, 2.0, 3.0).cmplt(Vec4::splat((len % 4) as f32));
-        for (k, (((x, y), vx), vy)) in chunks.enumerate() {
-            let dx = Vec4::from_slice(x) - ox;
-            let dy = Vec4::from_slice(y) - oy;
-            let d2 = dx * dx + dy * dy;
-            let mut seen = d2.cmple(v2);
-            if k == full {
-                seen &= tail;
-            }
-            let w = Vec4::ONE / (d2 * d2 + Vec4::ONE);
-            self.count += Vec4::select(seen, Vec4::ONE, Vec4::ZERO);
-            self.cohere_x += Vec4::select(seen, dx, Vec4::ZERO);
-            self.cohere_y += Vec4::select(seen, dy, Vec4::ZERO);
-            self.avoid_x += Vec4::select(seen, dx * w, Vec4::ZERO);
-            self.avoid_y += Vec4::select(seen, dy * w, Vec4::ZERO);
-            self.consistency_x += Vec4::select(seen, Vec4::from_slice(vx), Vec4::ZERO);
-            self.consistency_y += Vec4::select(seen, Vec4::from_slice(vy), Vec4::ZERO);
-        }
-    }
-
-    fn sums(&self) -> KrabSums {
-        KrabSums {
-            count: self.count.element_sum(),
-            cohere: Vec2::new(self.cohere_x.element_sum(), self.cohere_y.element_sum()),
-            avoid: Vec2::new(self.avoid_x.element_sum(), self.avoid_y.element_sum()),
-            consistency: Vec2::new(self.consistency_x.element_sum(), self.consistency_y.element_sum()),
-        }
-    }
 }
 
 /// [`KrabSums`] over every bird with its nearest periodic image (for a vision that spans the world).
@@ -603,6 +1240,29 @@ fn nearest_image_sums(c: &Columns<'_>, n: usize, p: Vec2, period: Vec2, vision2:
     s
 }
 
+/// Birds ahead in the activation order whose candidates are prefetched.
+const PREFETCH_AHEAD: usize = 2;
+
+/// Asks for the cache lines of slot `k` of every column (a hint: no effect on results).
+#[inline(always)]
+fn prefetch(c: &Columns<'_>, k: usize) {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        #[cfg(target_arch = "x86")]
+        use std::arch::x86::{_MM_HINT_T0, _mm_prefetch};
+        #[cfg(target_arch = "x86_64")]
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        for column in [c.x, c.y, c.vx, c.vy] {
+            if let Some(v) = column.get(k) {
+                // SAFETY: a prefetch of an address inside the slice; it never faults.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>((v as *const f32).cast::<i8>()) };
+            }
+        }
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    let _ = (c, k);
+}
+
 /// Fisher–Yates.
 fn shuffle(v: &mut [u32], rng: &mut Pcg32) {
     for i in (1..v.len()).rev() {
@@ -612,12 +1272,13 @@ fn shuffle(v: &mut [u32], rng: &mut Pcg32) {
 }
 
 /// Median wall time of the steps of `runs` seeded runs (the model built outside the clock).
-pub fn time_runs(config: Config, krabmaga: bool, runs: u32, seed: u64) -> Vec<Duration> {
+pub fn time_runs(config: Config, krabmaga: bool, runs: u32, seed: u64, path: Path) -> Vec<Duration> {
     let mut times: Vec<Duration> = (0..runs as u64)
         .map(|r| {
             let seed = seed.wrapping_add(r);
             let mut flock =
                 if krabmaga { Flock::krabmaga(config, seed) } else { Flock::new(config, Rules::default(), seed) };
+            flock.set_path(path);
             let t = Instant::now();
             flock.run();
             let elapsed = t.elapsed();
@@ -636,8 +1297,17 @@ enum Reference {
     BirdStepsPerSec(&'static str, f64),
 }
 
-fn report(label: &str, config: Config, krabmaga: bool, runs: u32, seed: u64, reference: Option<Reference>) {
-    let times = time_runs(config, krabmaga, runs, seed);
+/// How to run the timed workloads.
+#[derive(Clone, Copy)]
+struct Timing {
+    runs: u32,
+    seed: u64,
+    path: Path,
+}
+
+fn report(label: &str, config: Config, krabmaga: bool, timing: Timing, reference: Option<Reference>) {
+    let Timing { runs, seed, path } = timing;
+    let times = time_runs(config, krabmaga, runs, seed, path);
     let median = times[times.len() / 2];
     let rate = config.bird_steps() as f64 / median.as_secs_f64();
     let ms = median.as_secs_f64() * 1e3;
@@ -648,7 +1318,7 @@ fn report(label: &str, config: Config, krabmaga: bool, runs: u32, seed: u64, ref
     let end = flock.shape().neighbours;
     let rules = if krabmaga { "krABMaga rules" } else { "Agents.jl rules" };
     print!(
-        "{label:>9} ({rules}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
+        "{label:>9} ({rules}, {path:?}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
          max {:.3}), {:.2} M bird-steps/s, neighbours per bird {start:.1} → {end:.1}",
         config.birds,
         config.side,
@@ -776,8 +1446,9 @@ fn check() -> bool {
         with > without,
     );
     let same = pair.velocities().zip(scalar.velocities()).all(|(a, b)| (a - b).length() < 1e-5);
-    expect("  ... and the four-lane scan steers them as the bird-by-bird query does", same);
-    // The four-lane scan against the bird-by-bird query, one step from the same flocks.
+    expect("  ... and the lane scan steers them as the bird-by-bird query does", same);
+    // The lane scan (the fastest path) against the bird-by-bird query, one step from the same
+    // flocks.
     for (name, config, steps) in
         [("small", Config::SMALL, 30), ("large", Config::LARGE, 30), ("krabmaga-1k", Config::krabmaga(1000), 60)]
     {
@@ -790,7 +1461,7 @@ fn check() -> bool {
         scalar.step_scalar();
         let worst = flock.velocities().zip(scalar.velocities()).map(|(a, b)| (a - b).length()).fold(0.0f32, f32::max);
         expect(
-            &format!("{name}: one step of the four-lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"),
+            &format!("{name}: one step of the lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"),
             worst < 1e-4,
         );
         // krABMaga's rules: the same comparison, bounds, reproducibility.
@@ -804,7 +1475,7 @@ fn check() -> bool {
         let worst = flock.velocities().zip(scalar.velocities()).map(|(a, b)| (a - b).length()).fold(0.0f32, f32::max);
         expect(
             &format!(
-                "{name}, krABMaga rules: one step of the four-lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"
+                "{name}, krABMaga rules: one step of the lane scan equals the bird-by-bird query (|Δv| ≤ {worst:.1e})"
             ),
             worst < 1e-4,
         );
@@ -817,13 +1488,45 @@ fn check() -> bool {
         b.run();
         expect(&format!("{name}, krABMaga rules: the same seed gives the same flock"), a.positions() == b.positions());
     }
+    // Every scan path this CPU runs gives the baseline path's flock, to the bit: the same lanes,
+    // the same order of additions, no FMA.
+    for (name, config) in [("small", Config::SMALL), ("krabmaga-1k", Config::krabmaga(1000))] {
+        for krabmaga in [false, true] {
+            let run = |path: Path| {
+                let mut f = if krabmaga { Flock::krabmaga(config, 5) } else { Flock::new(config, Rules::default(), 5) };
+                f.set_path(path);
+                for _ in 0..60 {
+                    f.step();
+                }
+                let bits: Vec<[u32; 4]> = f
+                    .positions()
+                    .iter()
+                    .zip(f.velocities())
+                    .map(|(p, v)| [p.x.to_bits(), p.y.to_bits(), v.x.to_bits(), v.y.to_bits()])
+                    .collect();
+                bits
+            };
+            let reference = run(Path::Baseline);
+            let rules = if krabmaga { "krABMaga rules" } else { "Agents.jl rules" };
+            for path in [Path::Avx2, Path::Avx512] {
+                if path.available() {
+                    expect(
+                        &format!("{name}, {rules}: the {path:?} scans give the baseline flock to the bit (60 steps)"),
+                        run(path) == reference,
+                    );
+                } else {
+                    println!("info {name}, {rules}: no {path:?} on this CPU, not compared");
+                }
+            }
+        }
+    }
     ok
 }
 
 fn usage() -> ExitCode {
     eprintln!(
         "usage: flocking small | large | krabmaga | --check\n       flocking --birds N --side L --vision V --steps S \
-         [--runs 20] [--seed S] [--rules agents|krabmaga]"
+         [--runs 20] [--seed S] [--rules agents|krabmaga] [--path baseline|avx2|avx512]"
     );
     ExitCode::from(2)
 }
@@ -835,6 +1538,7 @@ fn main() -> ExitCode {
     let mut custom = Config { birds: 0, side: 0.0, vision: 0.0, steps: 0 };
     let mut presets: Vec<&str> = Vec::new();
     let mut krabmaga_rules = false;
+    let mut path = Path::fastest();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = |name: &str| -> Option<f64> {
@@ -850,6 +1554,15 @@ fn main() -> ExitCode {
                 Some("agents") => krabmaga_rules = false,
                 Some("krabmaga") => krabmaga_rules = true,
                 _ => return usage(),
+            },
+            "--path" => match it.next().map(String::as_str) {
+                Some("baseline") => path = Path::Baseline,
+                Some("avx2") if Path::Avx2.available() => path = Path::Avx2,
+                Some("avx512") if Path::Avx512.available() => path = Path::Avx512,
+                _ => {
+                    eprintln!("--path: baseline, or avx2 / avx512 where the CPU has them");
+                    return usage();
+                }
             },
             "--check" => return if check() { ExitCode::SUCCESS } else { ExitCode::FAILURE },
             "--birds" => match value(a) {
@@ -879,6 +1592,7 @@ fn main() -> ExitCode {
             _ => return usage(),
         }
     }
+    let timing = Timing { runs, seed, path };
     let custom_given = custom.birds > 0 || custom.side > 0.0 || custom.vision > 0.0 || custom.steps > 0;
     if custom_given {
         if !(custom.birds > 0 && custom.side > 0.0 && custom.vision > 0.0 && custom.steps > 0) {
@@ -886,7 +1600,7 @@ fn main() -> ExitCode {
             return usage();
         }
         println!("one thread; wall time of the steps, model built outside the clock");
-        report("custom", custom, krabmaga_rules, runs, seed, None);
+        report("custom", custom, krabmaga_rules, timing, None);
     }
     if presets.is_empty() && !custom_given {
         presets.push("all");
@@ -896,10 +1610,10 @@ fn main() -> ExitCode {
     }
     for preset in presets {
         if matches!(preset, "small" | "all") {
-            report("small", Config::SMALL, false, runs, seed, Some(Reference::Millis("Mesa 3.3", 774.0)));
+            report("small", Config::SMALL, false, timing, Some(Reference::Millis("Mesa 3.3", 774.0)));
         }
         if matches!(preset, "large" | "all") {
-            report("large", Config::LARGE, false, runs, seed, Some(Reference::Millis("Mesa 3.3", 2334.0)));
+            report("large", Config::LARGE, false, timing, Some(Reference::Millis("Mesa 3.3", 2334.0)));
         }
         if matches!(preset, "krabmaga" | "all") {
             for krabmaga in [false, true] {
@@ -908,8 +1622,7 @@ fn main() -> ExitCode {
                         &format!("krab-{}k", n / 1000),
                         Config::krabmaga(n),
                         krabmaga,
-                        runs,
-                        seed,
+                        timing,
                         Some(Reference::BirdStepsPerSec("krABMaga", theirs)),
                     );
                 }
