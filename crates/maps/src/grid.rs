@@ -142,11 +142,11 @@ fn free_regions(map: &GridMap) -> (usize, usize) {
                 if !is_free(next) {
                     continue;
                 }
-                if let Some(seen) = visited.get_mut(next) {
-                    if !*seen {
-                        *seen = true;
-                        stack.push(next);
-                    }
+                if let Some(seen) = visited.get_mut(next)
+                    && !*seen
+                {
+                    *seen = true;
+                    stack.push(next);
                 }
             }
         }

@@ -74,7 +74,7 @@ fn check_png_palette(bytes: &[u8]) -> Result<(), MapError> {
     while let (Some(len), Some(kind)) = (bytes.get(i..i + 4), bytes.get(i + 4..i + 8)) {
         let Ok(len) = <[u8; 4]>::try_from(len) else { break };
         let n = u32::from_be_bytes(len) as usize;
-        if kind == b"PLTE" && (n == 0 || n % 3 != 0 || n > 768) {
+        if kind == b"PLTE" && (n == 0 || !n.is_multiple_of(3) || n > 768) {
             let message = format!("the PLTE chunk holds {n} bytes: expected 1 to 256 entries of 3 bytes");
             return Err(MapError::new(MapErrorKind::Png { message }));
         }

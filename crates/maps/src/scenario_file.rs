@@ -377,11 +377,11 @@ fn reaches_any(raster: &Raster, start: (i64, i64), goals: &[(i64, i64)]) -> bool
             if dx != 0 && dy != 0 && (raster.is_blocked(x + dx, y) || raster.is_blocked(x, y + dy)) {
                 continue;
             }
-            if let Some(slot) = seen.get_mut(index(next)) {
-                if !*slot {
-                    *slot = true;
-                    queue.push_back(next);
-                }
+            if let Some(slot) = seen.get_mut(index(next))
+                && !*slot
+            {
+                *slot = true;
+                queue.push_back(next);
             }
         }
     }

@@ -172,19 +172,21 @@ pub fn select(
 
     if altruism_enabled {
         // Line 4: keep the altruistic task while its signal keeps the sign of its variation.
-        if state.current == Activity::Altruism && !state.altruism_blocked {
-            if let (Some(followed), Some(seen)) = (state.followed, signals.followed) {
-                if seen.signal.sign != 0.0 && seen.signal.sign == followed.sign {
-                    return altruism_decision(seen, f, params, Line::Continue);
-                }
-            }
+        if state.current == Activity::Altruism
+            && !state.altruism_blocked
+            && let (Some(followed), Some(seen)) = (state.followed, signals.followed)
+            && seen.signal.sign != 0.0
+            && seen.signal.sign == followed.sign
+        {
+            return altruism_decision(seen, f, params, Line::Continue);
         }
         // Lines 5–6.
         let strongest = if state.calling { signals.strongest_repulsive } else { signals.strongest };
-        if let Some(strongest) = strongest {
-            if strongest.signal.sign != 0.0 && altruism_wins(params.alpha, strongest.signal.intensity, f) {
-                return altruism_decision(strongest, f, params, Line::Altruism);
-            }
+        if let Some(strongest) = strongest
+            && strongest.signal.sign != 0.0
+            && altruism_wins(params.alpha, strongest.signal.intensity, f)
+        {
+            return altruism_decision(strongest, f, params, Line::Altruism);
         }
     }
 

@@ -222,7 +222,7 @@ impl Drop for GifRecorder {
 impl Observer for GifRecorder {
     fn on_step(&mut self, sim: &Simulation) {
         let every = self.options.every.max(1);
-        if self.error.is_none() && sim.step_count() % every == 0 {
+        if self.error.is_none() && sim.step_count().is_multiple_of(every) {
             // The error is kept and returned by `finish`.
             let _ = self.capture(sim);
         }

@@ -70,10 +70,11 @@ impl SnapshotSeries {
 
 impl Observer for SnapshotSeries {
     fn on_step(&mut self, sim: &Simulation) {
-        if self.error.is_none() && sim.step_count() % self.every == 0 {
-            if let Err(e) = self.write(&sim.frame(), &sim.world().raster) {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && sim.step_count().is_multiple_of(self.every)
+            && let Err(e) = self.write(&sim.frame(), &sim.world().raster)
+        {
+            self.error = Some(e);
         }
     }
 }

@@ -181,7 +181,7 @@ impl Recorder {
 
 impl Observer for Recorder {
     fn on_step(&mut self, sim: &Simulation) {
-        if sim.step_count() % self.every == 0 {
+        if sim.step_count().is_multiple_of(self.every) {
             self.frames.push(sim.frame());
         }
     }

@@ -317,23 +317,19 @@ impl Scenario {
             return Err(ParamError::out_of_range("step.move_rounds", s.move_rounds as f64, "1 ≤ value ≤ 16"));
         }
         check_range("step.still_fraction", s.still_fraction, 0.0, 1.0, "0 ≤ value ≤ 1")?;
-        if let MapSpec::Extractor { tiles_x, tiles_y } = self.world.map {
-            if tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > 1 << 16 {
-                return Err(ParamError::out_of_range(
-                    "world.map.tiles_x",
-                    tiles_x as f64 * tiles_y as f64,
-                    "1 ≤ tiles_x·tiles_y ≤ 65536",
-                ));
-            }
+        if let MapSpec::Extractor { tiles_x, tiles_y } = self.world.map
+            && (tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > 1 << 16)
+        {
+            return Err(ParamError::out_of_range(
+                "world.map.tiles_x",
+                tiles_x as f64 * tiles_y as f64,
+                "1 ≤ tiles_x·tiles_y ≤ 65536",
+            ));
         }
-        if let MapSpec::Corridor { length, width } = self.world.map {
-            if length == 0 || width == 0 || length as u64 * width as u64 > 1 << 26 {
-                return Err(ParamError::out_of_range(
-                    "world.map.length",
-                    length as f64,
-                    "≥ 1 (and length·width ≤ 2^26)",
-                ));
-            }
+        if let MapSpec::Corridor { length, width } = self.world.map
+            && (length == 0 || width == 0 || length as u64 * width as u64 > 1 << 26)
+        {
+            return Err(ParamError::out_of_range("world.map.length", length as f64, "≥ 1 (and length·width ≤ 2^26)"));
         }
         Ok(())
     }

@@ -443,7 +443,7 @@ impl Simulation {
     pub fn step(&mut self, observer: &mut impl Observer) {
         self.grid.rebuild(&self.positions);
         let every = self.scenario.step.sort_every as u64;
-        if every > 0 && self.step % every == 0 {
+        if every > 0 && self.step.is_multiple_of(every) {
             self.sort_by_cell();
             self.grid.rebuild(&self.positions);
         }
@@ -1035,6 +1035,51 @@ fn contact_cell(r: &RobotParams, free_cells: u64, cell_size: f32, grid_cell: f32
     (spacing.is_finite() && spacing < 0.5 * grid_cell && reach < 0.5 * grid_cell).then_some(reach)
 }
 
+/// The first robot of each placement cell (`u32::MAX`: none): a dense table over the start area
+/// when it has few cells per robot (small, crowded starts like the corridor's), else a hash map
+/// of the cells in use (a start area over a whole large map).
+enum CellHeads {
+    Dense { x0: i64, y0: i64, columns: i64, rows: i64, heads: Vec<u32> },
+    Sparse(std::collections::HashMap<(i64, i64), u32>),
+}
+
+impl CellHeads {
+    fn new(lo: (i64, i64), hi: (i64, i64), robots: usize) -> CellHeads {
+        let (columns, rows) = (hi.0 - lo.0 + 1, hi.1 - lo.1 + 1);
+        let cells = columns.saturating_mul(rows);
+        if (1..=16 * robots as i64 + 4096).contains(&cells) {
+            CellHeads::Dense { x0: lo.0, y0: lo.1, columns, rows, heads: vec![u32::MAX; cells as usize] }
+        } else {
+            CellHeads::Sparse(std::collections::HashMap::with_capacity(robots))
+        }
+    }
+
+    fn get(&self, (x, y): (i64, i64)) -> u32 {
+        match self {
+            CellHeads::Dense { x0, y0, columns, rows, heads } => {
+                let (dx, dy) = (x - x0, y - y0);
+                if (0..*columns).contains(&dx) && (0..*rows).contains(&dy) {
+                    heads[(dy * columns + dx) as usize]
+                } else {
+                    u32::MAX
+                }
+            }
+            CellHeads::Sparse(map) => map.get(&(x, y)).copied().unwrap_or(u32::MAX),
+        }
+    }
+
+    /// Makes `id` the first of its cell; returns the previous first.
+    fn insert(&mut self, (x, y): (i64, i64), id: u32) -> u32 {
+        match self {
+            CellHeads::Dense { x0, y0, columns, heads, .. } => {
+                let slot = &mut heads[((y - *y0) * *columns + (x - *x0)) as usize];
+                std::mem::replace(slot, id)
+            }
+            CellHeads::Sparse(map) => map.insert((x, y), id).unwrap_or(u32::MAX),
+        }
+    }
+}
+
 /// Random, non-overlapping start positions on free space inside the start disc.
 fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimError> {
     let r = &scenario.robots;
@@ -1067,13 +1112,13 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         )));
     }
     let mut rng = Pcg32::seed_from_u64(mix(scenario.seed ^ 0x0050_4C41_4345));
-    // Robots placed so far, bucketed by cells of one diameter in a hash map of linked lists:
-    // insertion is O(1) and a candidate checks the 3×3 cells around it, so placing a million robots
-    // costs about a million checks (a grid over the whole map would be rebuilt again and again).
+    // Robots placed so far, bucketed by cells of one diameter in linked lists: insertion is O(1)
+    // and a candidate checks the 3×3 cells around it, so placing a million robots costs about a
+    // million checks (a grid over the whole map would be rebuilt again and again).
     let cell = (2.0 * r.radius).max(1e-3);
     let key =
         |p: Vec2| -> (i64, i64) { (crate::raster::floor_to_i64(p.x / cell), crate::raster::floor_to_i64(p.y / cell)) };
-    let mut heads: std::collections::HashMap<(i64, i64), u32> = std::collections::HashMap::with_capacity(n);
+    let mut heads = CellHeads::new(key(lo), key(hi), n);
     let mut next: Vec<u32> = Vec::with_capacity(n);
     let mut placed: Vec<Vec2> = Vec::with_capacity(n);
     let budget = 200 * n as u64 + 10_000;
@@ -1096,7 +1141,7 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         let mut clear = true;
         'cells: for dy in -1..=1 {
             for dx in -1..=1 {
-                let mut k = heads.get(&(cx + dx, cy + dy)).copied().unwrap_or(u32::MAX);
+                let mut k = heads.get((cx + dx, cy + dy));
                 while k != u32::MAX {
                     if placed[k as usize].distance_squared(q) < contact2 {
                         clear = false;
@@ -1109,7 +1154,7 @@ fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimErro
         if clear {
             let id = placed.len() as u32;
             placed.push(q);
-            next.push(heads.insert((cx, cy), id).unwrap_or(u32::MAX));
+            next.push(heads.insert((cx, cy), id));
         }
     }
     Ok(placed)

@@ -129,13 +129,11 @@ fn check_request(shared: &Shared, headers: &HeaderMap, websocket: bool) -> Resul
             return Err((StatusCode::FORBIDDEN, "this viewer only answers on a loopback address\n").into_response());
         }
     }
-    if websocket {
-        if let Some(origin) = headers.get(header::ORIGIN) {
-            let origin = origin.to_str().unwrap_or("");
-            let authority = origin.strip_prefix("http://").or_else(|| origin.strip_prefix("https://")).unwrap_or("");
-            if !authority.eq_ignore_ascii_case(host) {
-                return Err((StatusCode::FORBIDDEN, "cross-origin WebSocket refused\n").into_response());
-            }
+    if websocket && let Some(origin) = headers.get(header::ORIGIN) {
+        let origin = origin.to_str().unwrap_or("");
+        let authority = origin.strip_prefix("http://").or_else(|| origin.strip_prefix("https://")).unwrap_or("");
+        if !authority.eq_ignore_ascii_case(host) {
+            return Err((StatusCode::FORBIDDEN, "cross-origin WebSocket refused\n").into_response());
         }
     }
     Ok(())
@@ -254,11 +252,10 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
                     Some(Ok(Message::Close(_))) => break,
                     Some(Ok(_)) => None, // ping/pong: axum answers pings itself
                 };
-                if let Some(reply) = reply {
-                    if sink.send(text(&reply)).await.is_err() {
+                if let Some(reply) = reply
+                    && sink.send(text(&reply)).await.is_err() {
                         break;
                     }
-                }
             }
             changed = frame_rx.changed(), if credits > 0 => {
                 if changed.is_err() {
@@ -270,16 +267,14 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
                 if sink.send(Message::Binary(published.frame.clone())).await.is_err() {
                     break;
                 }
-                if let Some(z) = &published.z {
-                    if sink.send(Message::Binary(z.clone())).await.is_err() {
+                if let Some(z) = &published.z
+                    && sink.send(Message::Binary(z.clone())).await.is_err() {
                         break;
                     }
-                }
-                if let Some(robot) = &published.robot {
-                    if sink.send(Message::Text(Utf8Bytes::from(robot.clone()))).await.is_err() {
+                if let Some(robot) = &published.robot
+                    && sink.send(Message::Text(Utf8Bytes::from(robot.clone()))).await.is_err() {
                         break;
                     }
-                }
             }
         }
     }

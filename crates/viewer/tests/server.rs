@@ -444,10 +444,10 @@ async fn a_slow_client_gets_few_frames_not_a_queue() {
     let mut frames = Vec::new();
     let until = Instant::now() + Duration::from_millis(800);
     while let Ok(Some(Ok(m))) = tokio::time::timeout_at(until.into(), ws.next()).await {
-        if let Message::Binary(b) = m {
-            if let Some(h) = FrameHeader::decode(&b) {
-                frames.push(h.step);
-            }
+        if let Message::Binary(b) = m
+            && let Some(h) = FrameHeader::decode(&b)
+        {
+            frames.push(h.step);
         }
     }
     assert!(frames.len() <= 2, "at most the window without acks: {frames:?}");
@@ -455,10 +455,10 @@ async fn a_slow_client_gets_few_frames_not_a_queue() {
     ws.send(Message::text(r#"{"cmd":"ack"}"#)).await.unwrap();
     let step = loop {
         let m = tokio::time::timeout(TIMEOUT, ws.next()).await.unwrap().unwrap().unwrap();
-        if let Message::Binary(b) = m {
-            if let Some(h) = FrameHeader::decode(&b) {
-                break h.step;
-            }
+        if let Message::Binary(b) = m
+            && let Some(h) = FrameHeader::decode(&b)
+        {
+            break h.step;
         }
     };
     assert!(step > frames.last().copied().unwrap_or(0) + 50, "stepped on meanwhile: {frames:?} then {step}");
