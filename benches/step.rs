@@ -72,13 +72,19 @@ fn step(c: &mut Criterion) {
     }
 }
 
-/// Prints the memory figures of issue 7 (robots' state + grid per robot; the map apart).
+/// Prints the memory figures of issue 7 (robots' state, step scratch and grid per robot; the map
+/// and the grid's cell table apart).
 fn report_memory(sim: &Simulation, n: u32) {
     let world = sim.world();
+    let m = sim.memory_per_robot();
     eprintln!(
-        "memory at {n} robots: {} bytes/robot (state + neighbour grid); map {} bytes ({} bytes raster, \
-         {:.2} bytes/robot); {} robot-steps so far",
+        "memory at {n} robots: {} bytes/robot = state {} + step scratch {} + neighbour grid {}; grid cell table \
+         {:.2} bytes/robot; map {} bytes ({} bytes raster, {:.2} bytes/robot); {} robot-steps so far",
         sim.bytes_per_robot(),
+        m.state,
+        m.scratch,
+        m.grids,
+        sim.grid_cell_table_bytes() as f64 / n as f64,
         world.map_bytes(),
         world.raster.memory_bytes(),
         world.map_bytes() as f64 / n as f64,

@@ -30,5 +30,13 @@ fn main() {
         m.delivered,
         m.overlaps + sim.overlaps_now()
     );
-    println!("state + grid: {} bytes per robot; map: {} bytes", sim.bytes_per_robot(), sim.world().map_bytes());
+    let mem = sim.memory_per_robot();
+    println!(
+        "{} bytes per robot (state {}, step scratch {}, grids {}); map: {} bytes",
+        sim.bytes_per_robot(),
+        mem.state,
+        mem.scratch,
+        mem.grids,
+        sim.world().map_bytes()
+    );
 }

@@ -36,7 +36,7 @@ pub use raster::{Raster, RasterError};
 pub use scenario::{
     BaseSignal, BaseSpec, MapSpec, MineSpec, RobotParams, Scenario, StartSpec, StepParams, WallReaction, WorldSpec,
 };
-pub use sim::{RobotState, RobotsView, Simulation};
+pub use sim::{MemoryPerRobot, RobotState, RobotsView, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};
 
 pub use altruist_model as model;

@@ -116,6 +116,17 @@ struct MoveFlags {
     stuck: bool,
 }
 
+/// Bytes per robot of a simulation, by kind (see [`Simulation::memory_per_robot`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryPerRobot {
+    /// What persists from step to step: position, [`RobotState`], published signal, id maps.
+    pub state: usize,
+    /// Rewritten every step: the decision, the move resolution's flags and lists.
+    pub scratch: usize,
+    /// The neighbour grids' per-robot arrays (robot index, position copy, cell).
+    pub grids: usize,
+}
+
 /// The outcome of one round of the move resolution for one pending robot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Verdict {
@@ -428,15 +439,28 @@ impl Simulation {
         count
     }
 
-    /// Bytes held per robot by the robots' state and the neighbour grid (the map apart).
+    /// Bytes held per robot by the robots' state, the per-step scratch and the neighbour grids
+    /// (the map and the grids' cell tables apart): [`Simulation::memory_per_robot`] summed.
     pub fn bytes_per_robot(&self) -> usize {
-        std::mem::size_of::<Vec2>()
-            + std::mem::size_of::<RobotState>()
-            + std::mem::size_of::<Broadcast>()
-            + std::mem::size_of::<Plan>()
-            + std::mem::size_of::<MoveFlags>()
-            + std::mem::size_of::<bool>()
-            + NeighbourGrid::bytes_per_robot()
+        let m = self.memory_per_robot();
+        m.state + m.scratch + m.grids
+    }
+
+    /// Bytes of the neighbour grids' cell tables (they grow with the map, not the robots).
+    pub fn grid_cell_table_bytes(&self) -> usize {
+        self.grid.cell_table_bytes() + self.contact_grid.as_ref().map_or(0, NeighbourGrid::cell_table_bytes)
+    }
+
+    /// Bytes per robot by kind (the map and the grids' cell tables apart).
+    pub fn memory_per_robot(&self) -> MemoryPerRobot {
+        use std::mem::size_of;
+        MemoryPerRobot {
+            // Position, own state, published signal, id and the id's slot.
+            state: size_of::<Vec2>() + size_of::<RobotState>() + size_of::<Broadcast>() + 2 * size_of::<u32>(),
+            // Plan, move flags, the pending list with its verdicts, the re-sort's bit.
+            scratch: size_of::<Plan>() + size_of::<MoveFlags>() + size_of::<u32>() + size_of::<Verdict>() + 1,
+            grids: NeighbourGrid::bytes_per_robot() * (1 + self.contact_grid.is_some() as usize),
+        }
     }
 
     /// One synchronous step: sense and decide, move, update.
