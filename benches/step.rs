@@ -7,16 +7,15 @@
 //!
 //! `cargo bench --bench step` (all), `cargo bench --bench step -- serial/10000` (one case);
 //! `ALTRUIST_BENCH_ROBOTS=10000,100000` builds and measures only those counts.
-//! The placement and a few warm-up steps happen outside the timed loop; every timed iteration is
-//! one more step of the same run (the parallel cases first, then the serial ones go on with it),
-//! so the robots are measured in their working state (exploring, loading, calling), not at the
-//! start. The steps are bit-identical in both modes.
+//! The placement and 20 warm-up steps (`ALTRUIST_BENCH_WARMUP`) happen outside the timed loop;
+//! every timed iteration is step 21 of a copy of that run (copied outside the clock), so every
+//! count and mode times the same moment of a run. The steps are bit-identical in both modes.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use altruist_sim::{Scenario, Simulation};
-use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 
 /// Robot counts measured (`ALTRUIST_BENCH_ROBOTS`, comma-separated, overrides them).
 fn counts() -> Vec<u32> {
@@ -28,7 +27,7 @@ fn counts() -> Vec<u32> {
 /// Steps run before timing (`ALTRUIST_BENCH_WARMUP` overrides it: two instruction counts under
 /// callgrind with `--bench nomatch` and different warm-ups give the instructions of a step).
 fn warm_up_steps() -> u64 {
-    std::env::var("ALTRUIST_BENCH_WARMUP").ok().and_then(|v| v.parse().ok()).unwrap_or(5)
+    std::env::var("ALTRUIST_BENCH_WARMUP").ok().and_then(|v| v.parse().ok()).unwrap_or(20)
 }
 
 /// The extractor-large scenario with `n` robots, placed and warmed up.
@@ -56,16 +55,24 @@ fn step(c: &mut Criterion) {
             group.warm_up_time(Duration::from_secs(1));
             group.measurement_time(Duration::from_secs(3));
         }
-        // One run per count (placing a million robots takes minutes), stepped in both modes.
+        // One warmed-up run per count; every timed iteration is the same next step of a copy of it
+        // (the copy is made outside the clock), so that every count and mode times the same
+        // moment of its run: robots crowd mines and the base as a run goes on, and a step costs
+        // more then.
         let mut sim = simulation(n, true);
         report_memory(&sim, n);
         for (mode, parallel) in [("parallel", true), ("serial", false)] {
             sim.set_parallel(parallel);
             group.bench_with_input(BenchmarkId::new(mode, n), &n, |b, _| {
-                b.iter(|| {
-                    sim.step(&mut ());
-                    black_box(sim.metrics().delivered);
-                })
+                b.iter_batched(
+                    || sim.clone(),
+                    |mut run| {
+                        run.step(&mut ());
+                        black_box(run.metrics().delivered);
+                        run
+                    },
+                    BatchSize::LargeInput,
+                )
             });
         }
         group.finish();
