@@ -315,12 +315,18 @@ fn wrap_coordinate(x: f32, len: f32) -> f32 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn query_finds_exactly_the_points_within_radius() {
+    /// 200 scattered points on a 51 × 49 extent, in a grid of cells of 3.
+    fn scattered() -> (Vec<Vec2>, NeighbourGrid) {
         let pts: Vec<Vec2> =
             (0..200).map(|i| Vec2::new((i * 37 % 101) as f32 * 0.5, (i * 53 % 97) as f32 * 0.5)).collect();
         let mut g = NeighbourGrid::new(Vec2::new(51.0, 49.0), 3.0);
         g.rebuild(&pts);
+        (pts, g)
+    }
+
+    #[test]
+    fn query_finds_exactly_the_points_within_radius() {
+        let (pts, g) = scattered();
         for &p in pts.iter().step_by(7) {
             let mut found = Vec::new();
             g.for_each_within(p, 4.5, |j, _, _| found.push(j));
@@ -333,10 +339,7 @@ mod tests {
 
     #[test]
     fn any_within_stops_at_the_first_yes_in_query_order() {
-        let pts: Vec<Vec2> =
-            (0..200).map(|i| Vec2::new((i * 37 % 101) as f32 * 0.5, (i * 53 % 97) as f32 * 0.5)).collect();
-        let mut g = NeighbourGrid::new(Vec2::new(51.0, 49.0), 3.0);
-        g.rebuild(&pts);
+        let (pts, g) = scattered();
         for &p in pts.iter().step_by(7) {
             let mut order = Vec::new();
             g.for_each_within(p, 4.5, |j, _, _| order.push(j));
