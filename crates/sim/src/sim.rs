@@ -465,9 +465,17 @@ impl Simulation {
 
     /// One synchronous step: sense and decide, move, update.
     pub fn step(&mut self, observer: &mut impl Observer) {
-        self.grid.rebuild(&self.positions);
         let every = self.scenario.step.sort_every as u64;
-        if every > 0 && self.step.is_multiple_of(every) {
+        let sort_now = every > 0 && self.step.is_multiple_of(every);
+        // The signal grid serves the signals, the contacts when there is no contact grid, and the
+        // re-sort; robots without signals in a dense world need only the contact grid.
+        let signal_grid_needed = self.scenario.features.signals || self.contact_grid.is_none() || sort_now;
+        #[cfg(test)]
+        let signal_grid_needed = signal_grid_needed || self.reference_resolution;
+        if signal_grid_needed {
+            self.grid.rebuild(&self.positions);
+        }
+        if sort_now {
             self.sort_by_cell();
             self.grid.rebuild(&self.positions);
         }
@@ -962,8 +970,6 @@ impl PlanContext<'_> {
                 }
             }
         }
-        // Draw once more so that the stream's position does not depend on the branch taken above.
-        let _: u32 = rng.random();
         plan
     }
 }
