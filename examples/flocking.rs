@@ -945,13 +945,36 @@ mod x86 {
         reduce8(_mm256_add_ps(_mm512_castps512_ps256(a), hi))
     }
 
-    /// An 8-lane accumulator pair.
+    /// An 8-lane accumulator pair: lanes 0–7 and 8–15 of the 16 of [`super::LANES`].
     #[derive(Clone, Copy)]
     struct Pair(__m256, __m256);
 
-    #[target_feature(enable = "avx2")]
-    fn zero2() -> Pair {
-        Pair(_mm256_setzero_ps(), _mm256_setzero_ps())
+    impl Pair {
+        #[target_feature(enable = "avx2")]
+        fn zero() -> Pair {
+            Pair(_mm256_setzero_ps(), _mm256_setzero_ps())
+        }
+
+        /// Adds `v` in the lanes of `mask` to the half `half` (0 or 8).
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn add(&mut self, half: usize, mask: __m256, v: __m256) {
+            let acc = if half == 0 { &mut self.0 } else { &mut self.1 };
+            *acc = _mm256_add_ps(*acc, _mm256_and_ps(mask, v));
+        }
+
+        /// Subtracts `v` in the lanes of `mask` from the half `half` (0 or 8).
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn sub(&mut self, half: usize, mask: __m256, v: __m256) {
+            let acc = if half == 0 { &mut self.0 } else { &mut self.1 };
+            *acc = _mm256_sub_ps(*acc, _mm256_and_ps(mask, v));
+        }
+
+        #[target_feature(enable = "avx2")]
+        fn sum(self) -> f32 {
+            reduce2x8(self.0, self.1)
+        }
     }
 
     /// Lane masks of a chunk with `rem` slots left: lanes 0–7 and 8–15.
@@ -963,10 +986,23 @@ mod x86 {
         (_mm256_castsi256_ps(lo), _mm256_castsi256_ps(hi))
     }
 
+    /// Eight candidate lanes as a bird at `p` sees them: offsets, squared distances, velocities,
+    /// and the lanes within the vision.
+    struct Lanes8 {
+        dx: __m256,
+        dy: __m256,
+        d2: __m256,
+        vx: __m256,
+        vy: __m256,
+        seen: __m256,
+    }
+
+    /// Calls `visit(half, lanes)` for every half-chunk of `ranges` (lanes 0–7, then 8–15 of each
+    /// chunk of [`super::LANES`] slots) with a bird within the vision of `p`.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn agents_avx2(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
-        let (v2, s2, one) = (_mm256_set1_ps(vision2), _mm256_set1_ps(sep2), _mm256_set1_ps(1.0));
-        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [zero2(); 7];
+    #[inline]
+    fn scan8(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, mut visit: impl FnMut(usize, &Lanes8)) {
+        let v2 = _mm256_set1_ps(vision2);
         for (range, shift) in ranges {
             assert!(fits(c, range), "slot range past the bird arrays");
             let o = p - *shift;
@@ -994,100 +1030,56 @@ mod x86 {
                     let dy = _mm256_sub_ps(y, oy);
                     let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
                     let seen = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(d2, v2), lanes);
-                    if _mm256_movemask_ps(seen) == 0 {
-                        continue;
-                    }
-                    let close = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(d2, s2), seen);
-                    let add = |acc: &mut Pair, v: __m256| {
-                        if half == 0 {
-                            acc.0 = _mm256_add_ps(acc.0, _mm256_and_ps(seen, v));
-                        } else {
-                            acc.1 = _mm256_add_ps(acc.1, _mm256_and_ps(seen, v));
-                        }
-                    };
-                    add(&mut n, one);
-                    add(&mut cx, dx);
-                    add(&mut cy, dy);
-                    add(&mut ax, vx);
-                    add(&mut ay, vy);
-                    if half == 0 {
-                        sx.0 = _mm256_sub_ps(sx.0, _mm256_and_ps(close, dx));
-                        sy.0 = _mm256_sub_ps(sy.0, _mm256_and_ps(close, dy));
-                    } else {
-                        sx.1 = _mm256_sub_ps(sx.1, _mm256_and_ps(close, dx));
-                        sy.1 = _mm256_sub_ps(sy.1, _mm256_and_ps(close, dy));
+                    if _mm256_movemask_ps(seen) != 0 {
+                        visit(half, &Lanes8 { dx, dy, d2, vx, vy, seen });
                     }
                 }
                 k += LANES;
             }
         }
-        let r = |a: Pair| reduce2x8(a.0, a.1);
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn agents_avx2(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        let (s2, one) = (_mm256_set1_ps(sep2), _mm256_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [Pair::zero(); 7];
+        scan8(c, ranges, p, vision2, |half, l| {
+            let close = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(l.d2, s2), l.seen);
+            n.add(half, l.seen, one);
+            cx.add(half, l.seen, l.dx);
+            cy.add(half, l.seen, l.dy);
+            ax.add(half, l.seen, l.vx);
+            ay.add(half, l.seen, l.vy);
+            sx.sub(half, close, l.dx);
+            sy.sub(half, close, l.dy);
+        });
         Sums {
-            count: r(n),
-            cohere: Vec2::new(r(cx), r(cy)),
-            separate: Vec2::new(r(sx), r(sy)),
-            align: Vec2::new(r(ax), r(ay)),
+            count: n.sum(),
+            cohere: Vec2::new(cx.sum(), cy.sum()),
+            separate: Vec2::new(sx.sum(), sy.sum()),
+            align: Vec2::new(ax.sum(), ay.sum()),
         }
     }
 
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn krabmaga_avx2(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
-        let (v2, one) = (_mm256_set1_ps(vision2), _mm256_set1_ps(1.0));
-        let [mut n, mut cx, mut cy, mut wx, mut wy, mut lx, mut ly] = [zero2(); 7];
-        for (range, shift) in ranges {
-            assert!(fits(c, range), "slot range past the bird arrays");
-            let o = p - *shift;
-            let (ox, oy) = (_mm256_set1_ps(o.x), _mm256_set1_ps(o.y));
-            let mut k = range.start;
-            while k < range.end {
-                let rem = range.end - k;
-                let (m_lo, m_hi) = masks(rem);
-                for (half, lanes) in [(0, m_lo), (8, m_hi)] {
-                    if half == 8 && rem <= 8 {
-                        break;
-                    }
-                    let j = k + half;
-                    // SAFETY: `fits`: `j + 8 ≤ range.end + PAD ≤` every column's length.
-                    let (x, y, vx, vy) = unsafe {
-                        (
-                            _mm256_loadu_ps(c.x.as_ptr().add(j)),
-                            _mm256_loadu_ps(c.y.as_ptr().add(j)),
-                            _mm256_loadu_ps(c.vx.as_ptr().add(j)),
-                            _mm256_loadu_ps(c.vy.as_ptr().add(j)),
-                        )
-                    };
-                    let dx = _mm256_sub_ps(x, ox);
-                    let dy = _mm256_sub_ps(y, oy);
-                    let d2 = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
-                    let seen = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(d2, v2), lanes);
-                    if _mm256_movemask_ps(seen) == 0 {
-                        continue;
-                    }
-                    let w = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(d2, d2), one));
-                    let add = |acc: &mut Pair, v: __m256| {
-                        if half == 0 {
-                            acc.0 = _mm256_add_ps(acc.0, _mm256_and_ps(seen, v));
-                        } else {
-                            acc.1 = _mm256_add_ps(acc.1, _mm256_and_ps(seen, v));
-                        }
-                    };
-                    add(&mut n, one);
-                    add(&mut cx, dx);
-                    add(&mut cy, dy);
-                    add(&mut wx, _mm256_mul_ps(dx, w));
-                    add(&mut wy, _mm256_mul_ps(dy, w));
-                    add(&mut lx, vx);
-                    add(&mut ly, vy);
-                }
-                k += LANES;
-            }
-        }
-        let r = |a: Pair| reduce2x8(a.0, a.1);
+        let one = _mm256_set1_ps(1.0);
+        let [mut n, mut cx, mut cy, mut wx, mut wy, mut lx, mut ly] = [Pair::zero(); 7];
+        scan8(c, ranges, p, vision2, |half, l| {
+            let w = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(l.d2, l.d2), one));
+            n.add(half, l.seen, one);
+            cx.add(half, l.seen, l.dx);
+            cy.add(half, l.seen, l.dy);
+            wx.add(half, l.seen, _mm256_mul_ps(l.dx, w));
+            wy.add(half, l.seen, _mm256_mul_ps(l.dy, w));
+            lx.add(half, l.seen, l.vx);
+            ly.add(half, l.seen, l.vy);
+        });
         KrabSums {
-            count: r(n),
-            cohere: Vec2::new(r(cx), r(cy)),
-            avoid: Vec2::new(r(wx), r(wy)),
-            consistency: Vec2::new(r(lx), r(ly)),
+            count: n.sum(),
+            cohere: Vec2::new(cx.sum(), cy.sum()),
+            avoid: Vec2::new(wx.sum(), wy.sum()),
+            consistency: Vec2::new(lx.sum(), ly.sum()),
         }
     }
 
@@ -1097,10 +1089,23 @@ mod x86 {
         if rem >= LANES { 0xffff } else { ((1u32 << rem) - 1) as __mmask16 }
     }
 
+    /// Sixteen candidate lanes as a bird at `p` sees them: offsets, squared distances,
+    /// velocities, and the lanes within the vision.
+    struct Lanes16 {
+        dx: __m512,
+        dy: __m512,
+        d2: __m512,
+        vx: __m512,
+        vy: __m512,
+        seen: __mmask16,
+    }
+
+    /// Calls `visit(lanes)` for every chunk of [`super::LANES`] slots of `ranges` with a bird
+    /// within the vision of `p`.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn agents_avx512(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
-        let (v2, s2, one) = (_mm512_set1_ps(vision2), _mm512_set1_ps(sep2), _mm512_set1_ps(1.0));
-        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [_mm512_setzero_ps(); 7];
+    #[inline]
+    fn scan16(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, mut visit: impl FnMut(&Lanes16)) {
+        let v2 = _mm512_set1_ps(vision2);
         for (range, shift) in ranges {
             assert!(fits(c, range), "slot range past the bird arrays");
             let o = p - *shift;
@@ -1122,19 +1127,27 @@ mod x86 {
                 let d2 = _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy));
                 let seen = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, d2, v2);
                 k += LANES;
-                if seen == 0 {
-                    continue;
+                if seen != 0 {
+                    visit(&Lanes16 { dx, dy, d2, vx, vy, seen });
                 }
-                let close = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(seen, d2, s2);
-                n = _mm512_mask_add_ps(n, seen, n, one);
-                cx = _mm512_mask_add_ps(cx, seen, cx, dx);
-                cy = _mm512_mask_add_ps(cy, seen, cy, dy);
-                sx = _mm512_mask_sub_ps(sx, close, sx, dx);
-                sy = _mm512_mask_sub_ps(sy, close, sy, dy);
-                ax = _mm512_mask_add_ps(ax, seen, ax, vx);
-                ay = _mm512_mask_add_ps(ay, seen, ay, vy);
             }
         }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn agents_avx512(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32, sep2: f32) -> Sums {
+        let (s2, one) = (_mm512_set1_ps(sep2), _mm512_set1_ps(1.0));
+        let [mut n, mut cx, mut cy, mut sx, mut sy, mut ax, mut ay] = [_mm512_setzero_ps(); 7];
+        scan16(c, ranges, p, vision2, |l| {
+            let close = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(l.seen, l.d2, s2);
+            n = _mm512_mask_add_ps(n, l.seen, n, one);
+            cx = _mm512_mask_add_ps(cx, l.seen, cx, l.dx);
+            cy = _mm512_mask_add_ps(cy, l.seen, cy, l.dy);
+            sx = _mm512_mask_sub_ps(sx, close, sx, l.dx);
+            sy = _mm512_mask_sub_ps(sy, close, sy, l.dy);
+            ax = _mm512_mask_add_ps(ax, l.seen, ax, l.vx);
+            ay = _mm512_mask_add_ps(ay, l.seen, ay, l.vy);
+        });
         Sums {
             count: reduce16(n),
             cohere: Vec2::new(reduce16(cx), reduce16(cy)),
@@ -1145,42 +1158,18 @@ mod x86 {
 
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn krabmaga_avx512(c: &Columns<'_>, ranges: &[Ranged], p: Vec2, vision2: f32) -> KrabSums {
-        let (v2, one) = (_mm512_set1_ps(vision2), _mm512_set1_ps(1.0));
+        let one = _mm512_set1_ps(1.0);
         let [mut n, mut cx, mut cy, mut wx, mut wy, mut lx, mut ly] = [_mm512_setzero_ps(); 7];
-        for (range, shift) in ranges {
-            assert!(fits(c, range), "slot range past the bird arrays");
-            let o = p - *shift;
-            let (ox, oy) = (_mm512_set1_ps(o.x), _mm512_set1_ps(o.y));
-            let mut k = range.start;
-            while k < range.end {
-                let lanes = mask16(range.end - k);
-                // SAFETY: `fits`: `k + 16 ≤ range.end + PAD ≤` every column's length.
-                let (x, y, vx, vy) = unsafe {
-                    (
-                        _mm512_loadu_ps(c.x.as_ptr().add(k)),
-                        _mm512_loadu_ps(c.y.as_ptr().add(k)),
-                        _mm512_loadu_ps(c.vx.as_ptr().add(k)),
-                        _mm512_loadu_ps(c.vy.as_ptr().add(k)),
-                    )
-                };
-                let dx = _mm512_sub_ps(x, ox);
-                let dy = _mm512_sub_ps(y, oy);
-                let d2 = _mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy));
-                let seen = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, d2, v2);
-                k += LANES;
-                if seen == 0 {
-                    continue;
-                }
-                let w = _mm512_div_ps(one, _mm512_add_ps(_mm512_mul_ps(d2, d2), one));
-                n = _mm512_mask_add_ps(n, seen, n, one);
-                cx = _mm512_mask_add_ps(cx, seen, cx, dx);
-                cy = _mm512_mask_add_ps(cy, seen, cy, dy);
-                wx = _mm512_mask_add_ps(wx, seen, wx, _mm512_mul_ps(dx, w));
-                wy = _mm512_mask_add_ps(wy, seen, wy, _mm512_mul_ps(dy, w));
-                lx = _mm512_mask_add_ps(lx, seen, lx, vx);
-                ly = _mm512_mask_add_ps(ly, seen, ly, vy);
-            }
-        }
+        scan16(c, ranges, p, vision2, |l| {
+            let w = _mm512_div_ps(one, _mm512_add_ps(_mm512_mul_ps(l.d2, l.d2), one));
+            n = _mm512_mask_add_ps(n, l.seen, n, one);
+            cx = _mm512_mask_add_ps(cx, l.seen, cx, l.dx);
+            cy = _mm512_mask_add_ps(cy, l.seen, cy, l.dy);
+            wx = _mm512_mask_add_ps(wx, l.seen, wx, _mm512_mul_ps(l.dx, w));
+            wy = _mm512_mask_add_ps(wy, l.seen, wy, _mm512_mul_ps(l.dy, w));
+            lx = _mm512_mask_add_ps(lx, l.seen, lx, l.vx);
+            ly = _mm512_mask_add_ps(ly, l.seen, ly, l.vy);
+        });
         KrabSums {
             count: reduce16(n),
             cohere: Vec2::new(reduce16(cx), reduce16(cy)),

@@ -75,14 +75,7 @@ mod tests {
     use crate::MapFormat;
 
     fn map(width: u32, height: u32, cells: &str) -> GridMap {
-        let cells = cells
-            .chars()
-            .map(|c| match c {
-                '.' => CellKind::Free,
-                '?' => CellKind::Unknown,
-                _ => CellKind::Occupied,
-            })
-            .collect();
+        let cells = crate::grid::test_cells(cells);
         GridMap { width, height, resolution: 0.05, origin: [-1.0, 2.0], cells, source: MapFormat::Ros }
     }
 

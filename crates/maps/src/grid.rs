@@ -155,19 +155,25 @@ fn free_regions(map: &GridMap) -> (usize, usize) {
     (largest, regions)
 }
 
+/// Test cells from characters, row-major: `.` free, `?` unknown, anything else occupied.
+#[cfg(test)]
+pub(crate) fn test_cells(cells: &str) -> Vec<CellKind> {
+    cells
+        .chars()
+        .map(|c| match c {
+            '.' => CellKind::Free,
+            '?' => CellKind::Unknown,
+            _ => CellKind::Occupied,
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn grid(width: u32, height: u32, cells: &str) -> GridMap {
-        let cells = cells
-            .chars()
-            .map(|c| match c {
-                '.' => CellKind::Free,
-                '?' => CellKind::Unknown,
-                _ => CellKind::Occupied,
-            })
-            .collect();
+        let cells = test_cells(cells);
         GridMap { width, height, resolution: 0.5, origin: [1.0, 2.0], cells, source: MapFormat::Ascii }
     }
 

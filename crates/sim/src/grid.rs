@@ -97,20 +97,10 @@ impl NeighbourGrid {
     /// (the robot at `p` itself included, if it is in the grid).
     #[inline]
     pub fn for_each_within(&self, p: Vec2, radius: f32, mut f: impl FnMut(u32, Vec2, f32)) {
-        let r2 = radius * radius;
-        let (x0, y0) = self.cell_coords(p - radius);
-        let (x1, y1) = self.cell_coords(p + radius);
-        for cy in y0..=y1 {
-            let row = cy as usize * self.columns as usize;
-            let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
-            // Cells x0..=x1 of one row are contiguous in `entries`.
-            for (&q, &robot) in self.positions[start..end].iter().zip(&self.entries[start..end]) {
-                let d2 = q.distance_squared(p);
-                if d2 <= r2 {
-                    f(robot, q, d2);
-                }
-            }
-        }
+        self.any_within(p, radius, |robot, q, d2| {
+            f(robot, q, d2);
+            false
+        });
     }
 
     /// Whether `pred(robot_index, position, distance²)` holds for some robot within `radius` of
@@ -123,6 +113,7 @@ impl NeighbourGrid {
         for cy in y0..=y1 {
             let row = cy as usize * self.columns as usize;
             let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+            // Cells x0..=x1 of one row are contiguous in `entries`.
             for (&q, &robot) in self.positions[start..end].iter().zip(&self.entries[start..end]) {
                 let d2 = q.distance_squared(p);
                 if d2 <= r2 && pred(robot, q, d2) {

@@ -544,7 +544,7 @@ impl Simulation {
             broadcast: &self.broadcast,
             ids: &self.ids,
             grid: &self.grid,
-            contact_grid: self.contact_grid.as_ref(),
+            contacts: self.contact_grid.as_ref().unwrap_or(&self.grid),
             step: self.step,
         };
         let f = |(i, plan): (usize, &mut Plan)| *plan = ctx.plan(i as u32);
@@ -802,7 +802,8 @@ struct PlanContext<'a> {
     broadcast: &'a [Broadcast],
     ids: &'a [u32],
     grid: &'a NeighbourGrid,
-    contact_grid: Option<&'a NeighbourGrid>,
+    /// The grid that answers contact queries: the contact grid in dense worlds, else `grid`.
+    contacts: &'a NeighbourGrid,
     step: u64,
 }
 
@@ -825,11 +826,7 @@ impl PlanContext<'_> {
         let sense_signals = features.signals;
         let (broadcast, ids) = (self.broadcast, self.ids);
         // Without signals only the contact check needs the neighbours: ask for those in contact.
-        let (grid, range) = if sense_signals {
-            (self.grid, r.signal_range)
-        } else {
-            (self.contact_grid.unwrap_or(self.grid), 2.0 * r.radius)
-        };
+        let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
         grid.for_each_within(p, range, |j, q, d2| {
             if j == i {
                 return;
