@@ -17,13 +17,13 @@
 //! with the horizon as its time (a lower bound of its real time, so means with timeouts are lower
 //! bounds too), and the timeouts are counted per type.
 //!
-//! Knobs (`--set experiment.KEY=VALUE`) for the readings of `READING.md` that no scenario field
-//! switches; both work by editing the robots' state between steps, never the simulator:
+//! Knobs (`--set experiment.KEY=VALUE`), kept as short names for two model switches (the same as
+//! `--set model.KEY=VALUE`):
 //!
-//! - `experiment.emit_relaxing=true`: a robot whose `I` relaxes toward 0 keeps emitting it (the
-//!   model's reading, §4.1, is that it does not);
-//! - `experiment.trap_rule=false`: an altruistic task is *not* ended when the altruistic move is
-//!   blocked (the model's reading of line 4 ends it), i.e. line 4 as printed.
+//! - `experiment.emit_relaxing=true`: `model.emit_relaxing`, a robot whose `I` relaxes toward 0
+//!   keeps emitting it (the model's reading, §4.1, is that it does not);
+//! - `experiment.trap_rule=false`: `model.trap_rule`, an altruistic task is *not* ended when the
+//!   altruistic move is blocked (the model's reading of line 4 ends it), i.e. line 4 as printed.
 //!
 //! and `experiment.start_length=N`, the length of the start area in cells (default
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
@@ -86,18 +86,18 @@ pub fn place_on_corridor(s: &mut Scenario, start_length: u32) {
 /// The corridor's `experiment.` knobs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Knobs {
-    readings: Readings,
+    emit_relaxing: Option<bool>,
+    trap_rule: Option<bool>,
     start_length: Option<u32>,
 }
 
 impl Knobs {
     fn parse(knobs: &[(String, String)]) -> Result<Knobs, ExperimentError> {
-        let mut r = Readings::default();
-        let mut start_length = None;
+        let (mut emit_relaxing, mut trap_rule, mut start_length) = (None, None, None);
         for (k, v) in knobs {
             match k.as_str() {
-                "emit_relaxing" => r.emit_relaxing = knob_bool("corridor", k, v)?,
-                "trap_rule" => r.trap_rule = knob_bool("corridor", k, v)?,
+                "emit_relaxing" => emit_relaxing = Some(knob_bool("corridor", k, v)?),
+                "trap_rule" => trap_rule = Some(knob_bool("corridor", k, v)?),
                 "start_length" => match v.parse::<u32>() {
                     Ok(n) if n >= 1 => start_length = Some(n),
                     _ => return Err(unknown_knob("corridor", k, v, "start_length=N with N ≥ 1 cells")),
@@ -105,12 +105,12 @@ impl Knobs {
                 _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length")),
             }
         }
-        Ok(Knobs { readings: r, start_length })
+        Ok(Knobs { emit_relaxing, trap_rule, start_length })
     }
 }
 
-/// Changes of the robots' state between steps that stand for readings the simulator does not
-/// switch (see the module documentation).
+/// The two readings the corridor study reports beside its table: the model switches of the same
+/// names, as the run used them (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Readings {
     /// A robot whose `I` relaxes keeps emitting it. (default: false, the model's reading)
@@ -126,27 +126,9 @@ impl Default for Readings {
 }
 
 impl Readings {
-    /// Applies the readings to the state the last step left.
-    pub fn apply(&self, sim: &mut Simulation) {
-        if *self == Readings::default() {
-            return;
-        }
-        let signals = sim.scenario().features.signals;
-        for i in 0..sim.robots().len() as u32 {
-            let mut s = *sim.robots().state(i);
-            let mut changed = false;
-            if !self.trap_rule && s.altruism_blocked {
-                s.altruism_blocked = false;
-                changed = true;
-            }
-            if self.emit_relaxing && signals && !s.emitting && s.signal.intensity != 0.0 {
-                s.emitting = true;
-                changed = true;
-            }
-            if changed {
-                sim.set_robot_state(i, s);
-            }
-        }
+    /// The readings of `model`.
+    pub fn of(model: &altruist_model::ModelParams) -> Readings {
+        Readings { emit_relaxing: model.emit_relaxing, trap_rule: model.trap_rule }
     }
 }
 
@@ -162,11 +144,10 @@ pub struct Arrival {
 }
 
 /// Runs `scenario` until a robot reaches the mine or the horizon.
-pub fn first_arrival(sim: &mut Simulation, readings: &Readings) -> Arrival {
+pub fn first_arrival(sim: &mut Simulation) -> Arrival {
     let horizon = sim.scenario().steps;
     while sim.step_count() < horizon && sim.metrics().first_arrival.is_none() {
         sim.step(&mut ());
-        readings.apply(sim);
     }
     let m = sim.metrics();
     Arrival { first_arrival: m.first_arrival, time: m.first_arrival.unwrap_or(horizon) as f64, overlaps: m.overlaps }
@@ -249,11 +230,7 @@ const PAPER: &str = "§4.2: 30 robots, long narrow corridor, mine at the right e
                      13.6 %, repulsion 17.5 % better";
 
 /// The per-run outcomes of every type, in [`ROBOT_TYPES`] order.
-pub(crate) fn run_types(
-    ctx: &Context<'_>,
-    base: &Scenario,
-    readings: &Readings,
-) -> Result<Vec<Vec<(u64, Arrival)>>, ExperimentError> {
+pub(crate) fn run_types(ctx: &Context<'_>, base: &Scenario) -> Result<Vec<Vec<(u64, Arrival)>>, ExperimentError> {
     ROBOT_TYPES
         .iter()
         .map(|(name, features)| {
@@ -262,7 +239,7 @@ pub(crate) fn run_types(
                 s.seed = seed;
                 s.features = *features;
                 let mut sim = build(&s, name, run, seed)?;
-                Ok((seed, first_arrival(&mut sim, readings)))
+                Ok((seed, first_arrival(&mut sim)))
             })
         })
         .collect()
@@ -282,12 +259,18 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
     if base.world.map != calibrated.world.map || knobs.start_length.is_some() {
         place_on_corridor(&mut base, knobs.start_length.unwrap_or(CORRIDOR_START));
     }
-    Ok((base, knobs.readings))
+    if let Some(v) = knobs.emit_relaxing {
+        base.model.emit_relaxing = v;
+    }
+    if let Some(v) = knobs.trap_rule {
+        base.model.trap_rule = v;
+    }
+    Ok((base.clone(), Readings::of(&base.model)))
 }
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
     let (base, readings) = prepare(ctx)?;
-    let outcomes = run_types(ctx, &base, &readings)?;
+    let outcomes = run_types(ctx, &base)?;
 
     let times: Vec<Vec<f64>> = outcomes.iter().map(|o| o.iter().map(|(_, a)| a.time).collect()).collect();
     let mut types = Vec::new();
@@ -448,7 +431,7 @@ pub fn calibrate(
         ..Default::default()
     };
     let ctx = Context { runs, opts: &opts };
-    let (base, readings) = prepare(&ctx)?;
+    let (base, _) = prepare(&ctx)?;
     let start = match base.world.start.radius {
         r if r > 0.0 => (2.0 * r).round() as u32,
         _ => CORRIDOR_START,
@@ -466,7 +449,7 @@ pub fn calibrate(
                 s.seed = seed;
                 s.features = ROBOT_TYPES[0].1;
                 let mut sim = build(&s, "random", run, seed)?;
-                Ok(first_arrival(&mut sim, &readings))
+                Ok(first_arrival(&mut sim))
             })?;
             let t: Vec<f64> = arrivals.iter().map(|a| a.time).collect();
             let timeouts = arrivals.iter().filter(|a| a.first_arrival.is_none()).count();
@@ -495,21 +478,12 @@ mod tests {
     }
 
     #[test]
-    fn readings_edit_only_what_they_name() {
-        let mut s = calibrated_scenario();
-        s.robots.count = 4;
-        let mut sim = Simulation::new(&s).unwrap();
-        let mut st = *sim.robots().state(1);
-        st.altruism_blocked = true;
-        st.signal.intensity = -0.3;
-        st.emitting = false;
-        sim.set_robot_state(1, st);
-        Readings::default().apply(&mut sim);
-        assert_eq!(*sim.robots().state(1), st, "the model's readings change nothing");
-        Readings { emit_relaxing: true, trap_rule: false }.apply(&mut sim);
-        let after = *sim.robots().state(1);
-        assert!(!after.altruism_blocked && after.emitting);
-        assert_eq!(after.signal, st.signal);
-        assert!(!sim.robots().state(0).emitting, "a robot with I = 0 stays silent");
+    fn the_reading_knobs_set_the_model_switches() {
+        let knobs = [("trap_rule".to_string(), "false".to_string()), ("emit_relaxing".into(), "true".into())];
+        let k = Knobs::parse(&knobs).unwrap();
+        assert_eq!((k.trap_rule, k.emit_relaxing), (Some(false), Some(true)));
+        assert_eq!(Knobs::parse(&[]).unwrap().trap_rule, None, "an absent knob leaves --set model.* alone");
+        let model = altruist_model::ModelParams { trap_rule: false, ..Default::default() };
+        assert_eq!(Readings::of(&model), Readings { emit_relaxing: false, trap_rule: false });
     }
 }

@@ -194,15 +194,17 @@ pub fn set_tasks(sim: &mut Simulation, goals: &[Goal]) {
     let load_max = sim.scenario().robots.load_max;
     for (i, g) in goals.iter().enumerate() {
         let mut s = *sim.robots().state(i as u32);
+        let mut own = *sim.robots().own(i as u32);
         match g {
             Goal::Left => {
-                s.load = load_max;
+                own.load = load_max;
                 s.activity = Activity::Task(ExtractorTask::ReturnToBase.id());
             }
             Goal::Right => s.activity = Activity::Task(ExtractorTask::MoveToMine.id()),
             Goal::Idle => {}
         }
         sim.set_robot_state(i as u32, s);
+        sim.set_robot_own(i as u32, own);
     }
 }
 

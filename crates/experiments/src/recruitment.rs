@@ -152,7 +152,7 @@ pub fn run_arrivals(sim: &mut Simulation) -> Arrivals {
             if s.activity == Activity::Altruism && s.followed.is_some_and(|f| f.sign > 0.0) {
                 followed[i] = true;
             }
-            if !arrived[i] && s.mine != u32::MAX {
+            if !arrived[i] && robots.own(i as u32).mine != altruist_sim::NO_MINE {
                 arrived[i] = true;
                 if count < ARRIVALS {
                     at[count] = Some(t);

@@ -71,6 +71,13 @@ pub struct ModelParams {
     /// §2.3: a robot that follows a rising call relays it, emitting `I = I_p/2`; `false` makes
     /// followers silent (for the recruitment study). (default: true)
     pub relay_calls: bool,
+    /// Reading of line 4: an altruistic task whose move was blocked last step ends and is selected
+    /// anew, so that two blocked altruists cannot hold each other for ever; `false` is line 4 as
+    /// printed. (default: true)
+    pub trap_rule: bool,
+    /// Reading of §4.1 "no interaction": `false`, a robot whose `I` relaxes toward 0 is silent;
+    /// `true`, it keeps emitting the relaxing `I` while it is not 0. (default: false)
+    pub emit_relaxing: bool,
 }
 
 impl Default for ModelParams {
@@ -89,6 +96,8 @@ impl Default for ModelParams {
             obstacle_safety_distance: 1.0,
             obstacle_push: 0.3,
             relay_calls: true,
+            trap_rule: true,
+            emit_relaxing: false,
         }
     }
 }

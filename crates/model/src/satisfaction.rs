@@ -81,15 +81,23 @@ pub enum Interaction {
     None,
 }
 
-/// §4.1: the new `I` and whether it is emitted this step.
-pub fn interactive_update(previous: f32, interaction: Interaction, k: f32, relax_rate: f32) -> (f32, bool) {
+/// §4.1: the new `I` and whether it is emitted this step. `emit_relaxing` is the reading that a
+/// relaxing `I` is still emitted while it is not 0 (`ModelParams::emit_relaxing`).
+pub fn interactive_update(
+    previous: f32,
+    interaction: Interaction,
+    k: f32,
+    relax_rate: f32,
+    emit_relaxing: bool,
+) -> (f32, bool) {
     let (value, emitted) = match interaction {
         Interaction::AtExploitableMine => (interactive_rise(previous, k), true),
         Interaction::Hindered => (interactive_fall(previous, k), true),
         Interaction::Relaying(call) => (interactive_relay(call), true),
         Interaction::None => (interactive_relax(previous, relax_rate), false),
     };
-    (value.clamp(-1.0, 1.0), emitted)
+    let value = value.clamp(-1.0, 1.0);
+    (value, emitted || (emit_relaxing && value != 0.0))
 }
 
 #[cfg(test)]
@@ -143,7 +151,10 @@ mod tests {
         assert_eq!(interactive_relay(0.8), 0.4);
         // 0.5·(1 − 0.2) = 0.4
         assert!((interactive_relax(0.5, 0.2) - 0.4).abs() < 1e-6);
-        assert!(!interactive_update(0.5, Interaction::None, 0.2, 0.2).1);
-        assert_eq!(interactive_update(0.5, Interaction::Relaying(0.6), 0.2, 0.2), (0.3, true));
+        assert!(!interactive_update(0.5, Interaction::None, 0.2, 0.2, false).1);
+        // The emit_relaxing reading: 0.5·(1 − 0.2) = 0.4, still emitted; a silent 0 stays silent.
+        assert_eq!(interactive_update(0.5, Interaction::None, 0.2, 0.2, true), (0.4, true));
+        assert!(!interactive_update(0.0, Interaction::None, 0.2, 0.2, true).1);
+        assert_eq!(interactive_update(0.5, Interaction::Relaying(0.6), 0.2, 0.2, false), (0.3, true));
     }
 }

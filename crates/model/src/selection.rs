@@ -24,8 +24,9 @@ pub enum Activity {
     Idle,
 }
 
-/// One primitive behaviour, evaluated on the robot's current perceptions (§3.1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One primitive behaviour, evaluated on the robot's current perceptions (§3.1). The default is
+/// task 0, not triggered.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Candidate {
     /// Which behaviour.
     pub task: TaskId,
@@ -173,7 +174,7 @@ pub fn select(
     if altruism_enabled {
         // Line 4: keep the altruistic task while its signal keeps the sign of its variation.
         if state.current == Activity::Altruism
-            && !state.altruism_blocked
+            && !(params.trap_rule && state.altruism_blocked)
             && let (Some(followed), Some(seen)) = (state.followed, signals.followed)
             && seen.signal.sign != 0.0
             && seen.signal.sign == followed.sign
@@ -344,6 +345,9 @@ mod tests {
         // Blocked last step: re-selected even though the sign holds.
         st.altruism_blocked = true;
         assert_eq!(select(&st, &cs, &seen, &params(0.2), true).activity, Activity::Task(GO));
+        // Without the trap rule (line 4 as printed) the blocked altruist continues.
+        let printed = ModelParams { trap_rule: false, ..params(0.2) };
+        assert_eq!(select(&st, &cs, &seen, &printed, true).line, Line::Continue);
     }
 
     #[test]

@@ -1,97 +1,43 @@
-//! What a run shows: metrics, per-step frames, and the observer hook that receives them.
-//! The recorded run is the contract between the simulator, the renderer and the viewer.
+//! What a run shows: per-step frames, and the observer hook that receives them. The recorded run
+//! is the contract between the simulator, the renderer and the viewer; a frame is the extractor
+//! robots' (energy, load, mines), other behaviours are read through `Simulation::robots`.
 
-use altruist_model::{Activity, ExtractorTask, Signal};
+use altruist_model::{Activity, Signal};
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::Simulation;
+use crate::behaviour::Behaviour;
+use crate::extractor::{Extractor, Metrics};
 
-/// Reports from a running simulation. Metrics, traces, pictures and the viewer are observers.
-pub trait Observer {
+/// Reports from a running simulation of robots of behaviour `B`. Metrics, traces, pictures and
+/// the viewer are observers.
+pub trait Observer<B: Behaviour = Extractor> {
     /// Called after every step, with the state at the end of it.
-    fn on_step(&mut self, _sim: &Simulation) {}
+    fn on_step(&mut self, _sim: &Simulation<B>) {}
 }
 
-impl Observer for () {}
+impl<B: Behaviour> Observer<B> for () {}
 
-impl<A: Observer, B: Observer> Observer for (A, B) {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: Behaviour, X: Observer<B>, Y: Observer<B>> Observer<B> for (X, Y) {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         self.0.on_step(sim);
         self.1.on_step(sim);
     }
 }
 
-impl<O: Observer> Observer for Option<O> {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: Behaviour, O: Observer<B>> Observer<B> for Option<O> {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         if let Some(o) = self {
             o.on_step(sim);
         }
     }
 }
 
-impl<O: Observer + ?Sized> Observer for &mut O {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: Behaviour, O: Observer<B> + ?Sized> Observer<B> for &mut O {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         (**self).on_step(sim);
     }
-}
-
-/// Number of activity kinds: the seven extractor tasks, altruism and idle.
-pub const ACTIVITY_KINDS: usize = 9;
-
-/// The names of the activity kinds, indexed by [`activity_index`].
-pub const ACTIVITY_NAMES: [&str; ACTIVITY_KINDS] = [
-    "recharge",
-    "move-to-base",
-    "explore",
-    "move-to-mine",
-    "load-container",
-    "return-to-base",
-    "unload",
-    "altruism",
-    "idle",
-];
-
-/// A dense index for an activity: the task id, then altruism (7) and idle (8).
-pub fn activity_index(activity: Activity) -> usize {
-    match activity {
-        Activity::Task(id) if (id as usize) < ExtractorTask::ALL.len() => id as usize,
-        Activity::Task(_) | Activity::Idle => 8,
-        Activity::Altruism => 7,
-    }
-}
-
-/// Totals at the end of a step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
-    /// Steps done.
-    pub step: u64,
-    /// Material taken out of the mines so far.
-    pub extracted: f64,
-    /// Material unloaded at the base so far.
-    pub delivered: f64,
-    /// Material in the robots' containers now.
-    pub carried: f64,
-    /// Material left in the mines now.
-    pub mine_volume_left: f64,
-    /// Robot pairs closer than a diameter seen so far (checked at every step; must be 0). A robot
-    /// cannot touch an obstacle: start positions and accepted targets are checked free
-    /// ([`crate::Simulation::overlaps_now`] counts both kinds for the current state).
-    pub overlaps: u64,
-    /// Mean `P` over the robots now.
-    pub mean_personal: f64,
-    /// Mean `I` over the robots now.
-    pub mean_interactive: f64,
-    /// Robots emitting their signal now.
-    pub emitting: u32,
-    /// Robots in each activity now, indexed by [`activity_index`].
-    pub activities: [u32; ACTIVITY_KINDS],
-    /// Robots at some mine now.
-    pub at_mines: u32,
-    /// The first step at whose end a robot was at a mine.
-    pub first_arrival: Option<u64>,
-    /// Robots with no energy left.
-    pub exhausted: u32,
 }
 
 /// One robot in a frame.

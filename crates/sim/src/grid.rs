@@ -93,6 +93,29 @@ impl NeighbourGrid {
         self.starts[0] = 0;
     }
 
+    /// [`NeighbourGrid::rebuild`], then each cell's robots ordered by `keys[robot]`: a query then
+    /// visits neighbours in an order fixed by the positions and the keys (robot ids), whatever
+    /// the robots' indices, so sums over neighbours do not depend on the memory order.
+    pub fn rebuild_keyed<K: Ord + Copy>(&mut self, positions: &[Vec2], keys: &[K]) {
+        self.rebuild(positions);
+        for c in 0..self.starts.len() - 1 {
+            let (start, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
+            // Insertion sort: cells hold a few robots, usually already in order after a re-sort.
+            for k in start + 1..end {
+                let (entry, position) = (self.entries[k], self.positions[k]);
+                let key = keys[entry as usize];
+                let mut j = k;
+                while j > start && keys[self.entries[j - 1] as usize] > key {
+                    self.entries[j] = self.entries[j - 1];
+                    self.positions[j] = self.positions[j - 1];
+                    j -= 1;
+                }
+                self.entries[j] = entry;
+                self.positions[j] = position;
+            }
+        }
+    }
+
     /// Calls `f(robot_index, position, distance²)` for every robot within `radius` of `p`
     /// (the robot at `p` itself included, if it is in the grid).
     #[inline]

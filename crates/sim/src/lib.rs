@@ -19,24 +19,40 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod behaviour;
+pub mod exact;
+pub mod extractor;
 pub mod frame;
 pub mod grid;
+mod ids;
+pub mod metrics;
 pub mod overrides;
+pub mod physics;
+mod placement;
 pub mod raster;
+mod robots;
 pub mod scenario;
+pub mod seeding;
+mod sense;
 mod sim;
+mod update;
 pub mod world;
 
-pub use frame::{
-    ACTIVITY_KINDS, ACTIVITY_NAMES, Frame, Metrics, MetricsLog, MineFrame, Observer, Recorder, RobotFrame,
-    activity_index,
+pub use behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+pub use extractor::{
+    ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, Metrics, NO_MINE, activity_index,
 };
+pub use frame::{Frame, MetricsLog, MineFrame, Observer, Recorder, RobotFrame};
 pub use grid::NeighbourGrid;
+pub use ids::{RobotId, Slot};
+pub use metrics::SwarmMetrics;
+pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};
+pub use robots::{RobotState, RobotsView};
 pub use scenario::{
     BaseSignal, BaseSpec, MapSpec, MineSpec, RobotParams, Scenario, StartSpec, StepParams, WallReaction, WorldSpec,
 };
-pub use sim::{MemoryPerRobot, RobotState, RobotsView, Simulation};
+pub use sim::{DEFAULT_SORT_EVERY, MemoryPerRobot, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};
 
 pub use altruist_model as model;

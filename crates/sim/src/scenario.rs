@@ -193,17 +193,11 @@ pub struct StepParams {
     pub move_rounds: u32,
     /// A robot whose displacement is below this fraction of `speed` "cannot move" (§4.1). (default: 0.05)
     pub still_fraction: f32,
-    /// Every this many steps the robots are re-ordered in memory by grid cell, so that neighbours
-    /// lie together and a step reads memory in order (0: never). Robot ids, generators and
-    /// priorities do not change; only the order of floating-point sums over neighbours (the
-    /// repulsion of eq. 2) and of shared mines does, so results stay deterministic for a given
-    /// value. (default: 16)
-    pub sort_every: u32,
 }
 
 impl Default for StepParams {
     fn default() -> Self {
-        StepParams { move_rounds: 3, still_fraction: 0.05, sort_every: 16 }
+        StepParams { move_rounds: 3, still_fraction: 0.05 }
     }
 }
 

@@ -26,9 +26,11 @@ fn the_hindered_robots_signal_moves_the_chain_in_front_of_it() {
         s.seed = seed;
         let mut sim = Simulation::new(&s).unwrap();
         let mut a = *sim.robots().state(0);
-        a.load = 1.0;
+        let mut a_own = *sim.robots().own(0);
+        a_own.load = 1.0;
         a.activity = Activity::Task(ExtractorTask::ReturnToBase.id());
         sim.set_robot_state(0, a);
+        sim.set_robot_own(0, a_own);
         let (mut b_followed_a, mut c_followed_b) = (None, None);
         for _ in 0..60 {
             sim.step(&mut ());
@@ -66,9 +68,9 @@ fn a_blocked_robot_emits_a_falling_signal() {
     s.world.base = BaseSpec { position: [1.5, 1.5], radius: 0.5 };
     s.extractor.explore_turn = 0.0;
     let mut sim = Simulation::new(&s).unwrap();
-    let mut a = *sim.robots().state(0);
+    let mut a = *sim.robots().own(0);
     a.heading = glam::Vec2::X;
-    sim.set_robot_state(0, a);
+    sim.set_robot_own(0, a);
     sim.step(&mut ());
     let a = *sim.robots().state(0);
     assert_eq!(a.activity, Activity::Task(ExtractorTask::Explore.id()));

@@ -15,17 +15,19 @@ impl Observer for Check {
         let m = sim.metrics();
         let step = sim.step_count();
         let (raster, radius) = (&sim.world().raster, sim.scenario().robots.radius);
-        for (i, p, s) in sim.robots().iter() {
+        let robots = sim.robots();
+        for (i, p, s) in robots.iter() {
+            let own = robots.own(i);
             // The step counts robot pairs closer than a diameter; a robot on an obstacle is
             // impossible by construction (every accepted target is free), checked here.
             if !raster.disc_is_free(p, radius) {
                 self.violations.push(format!("step {step} robot {i} at {p} touches an obstacle"));
             }
-            if !(0.0..=self.energy_max).contains(&s.energy) {
-                self.violations.push(format!("step {step} robot {i}: E = {}", s.energy));
+            if !(0.0..=self.energy_max).contains(&own.energy) {
+                self.violations.push(format!("step {step} robot {i}: E = {}", own.energy));
             }
-            if !(0.0..=self.load_max).contains(&s.load) {
-                self.violations.push(format!("step {step} robot {i}: V = {}", s.load));
+            if !(0.0..=self.load_max).contains(&own.load) {
+                self.violations.push(format!("step {step} robot {i}: V = {}", own.load));
             }
             if !(-1.0..=1.0).contains(&s.personal) || !(-1.0..=1.0).contains(&s.signal.intensity) {
                 self.violations.push(format!("step {step} robot {i}: P = {}, I = {}", s.personal, s.signal.intensity));

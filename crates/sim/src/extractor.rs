@@ -1,0 +1,367 @@
+//! The extractor robots of §4.1 as a [`Behaviour`]: explore, find a mine, load, carry back, unload,
+//! recharge. Their mines, energy, load, totals and activity names live here; the primitive
+//! behaviours themselves are the model's [`ExtractorTasks`].
+
+use altruist_model::{
+    Activity, Candidate, Decision, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
+    Motion,
+    extractor::{explore_heading, extractor_interaction, random_heading},
+};
+use glam::Vec2;
+use rand_pcg::Pcg32;
+use serde::{Deserialize, Serialize};
+
+use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+use crate::exact::ExactSum;
+use crate::ids::Slot;
+use crate::metrics::SwarmMetrics;
+use crate::robots::RobotsView;
+use crate::scenario::{Scenario, WallReaction};
+use crate::world::World;
+
+/// No mine (`ExtractorState::mine`, `ExtractorScratch::load_mine`).
+pub const NO_MINE: u32 = u32::MAX;
+
+/// Number of activity kinds: the seven extractor tasks, altruism and idle.
+pub const ACTIVITY_KINDS: usize = 9;
+
+/// The names of the activity kinds, indexed by [`activity_index`].
+pub const ACTIVITY_NAMES: [&str; ACTIVITY_KINDS] = [
+    "recharge",
+    "move-to-base",
+    "explore",
+    "move-to-mine",
+    "load-container",
+    "return-to-base",
+    "unload",
+    "altruism",
+    "idle",
+];
+
+/// A dense index for an extractor's activity: the task id, then altruism (7) and idle (8).
+pub fn activity_index(activity: Activity) -> usize {
+    match activity {
+        Activity::Task(id) if (id as usize) < ExtractorTask::ALL.len() => id as usize,
+        Activity::Task(_) | Activity::Idle => 8,
+        Activity::Altruism => 7,
+    }
+}
+
+/// An extractor robot's own state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExtractorState {
+    /// Explore heading (unit).
+    pub heading: Vec2,
+    /// Energy `E`.
+    pub energy: f32,
+    /// Load `V`.
+    pub load: f32,
+    /// The mine it is at ([`NO_MINE`] for none).
+    pub mine: u32,
+}
+
+/// What an extractor's sensing hands on to the exchange and the update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExtractorScratch {
+    /// The heading after this step's turn (and the sliding direction, when it slid).
+    pub heading: Vec2,
+    /// Inside a mine that is empty.
+    pub in_empty_mine: bool,
+    /// The usable mine it stands in ([`NO_MINE`] for none).
+    pub at_mine: u32,
+    /// The mine it loads at this step ([`NO_MINE`] for none).
+    pub load_mine: u32,
+    /// Material it extracted this step.
+    pub extracted: f32,
+}
+
+impl Default for ExtractorScratch {
+    fn default() -> Self {
+        ExtractorScratch {
+            heading: Vec2::X,
+            in_empty_mine: false,
+            at_mine: NO_MINE,
+            load_mine: NO_MINE,
+            extracted: 0.0,
+        }
+    }
+}
+
+/// Totals of an extractor run at the end of a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Steps done.
+    pub step: u64,
+    /// Material taken out of the mines so far.
+    pub extracted: f64,
+    /// Material unloaded at the base so far.
+    pub delivered: f64,
+    /// Material in the robots' containers now.
+    pub carried: f64,
+    /// Material left in the mines now.
+    pub mine_volume_left: f64,
+    /// Robot pairs closer than a diameter seen so far (checked at every step; must be 0). A robot
+    /// cannot touch an obstacle: start positions and accepted targets are checked free
+    /// ([`crate::Simulation::overlaps_now`] counts both kinds for the current state).
+    pub overlaps: u64,
+    /// Mean `P` over the robots now.
+    pub mean_personal: f64,
+    /// Mean `I` over the robots now.
+    pub mean_interactive: f64,
+    /// Robots emitting their signal now.
+    pub emitting: u32,
+    /// Robots in each activity now, indexed by [`activity_index`].
+    pub activities: [u32; ACTIVITY_KINDS],
+    /// Robots at some mine now.
+    pub at_mines: u32,
+    /// The first step at whose end a robot was at a mine.
+    pub first_arrival: Option<u64>,
+    /// Robots with no energy left.
+    pub exhausted: u32,
+}
+
+/// The extractor robots.
+#[derive(Clone, Debug)]
+pub struct Extractor {
+    tasks: ExtractorTasks,
+    /// Loaders per mine this step (scratch of the exchange).
+    loaders: Vec<u32>,
+    /// The slots that load or unload this step (scratch of the exchange).
+    queue: Vec<Slot>,
+}
+
+impl Extractor {
+    /// The extractor robots of `scenario` (its `extractor` parameters).
+    pub fn new(scenario: &Scenario) -> Extractor {
+        Extractor {
+            tasks: ExtractorTasks { params: scenario.extractor },
+            loaders: vec![0; scenario.world.mines.len()],
+            queue: Vec::new(),
+        }
+    }
+}
+
+impl Behaviour for Extractor {
+    type Tasks = ExtractorTasks;
+    type Candidates = [Candidate; 7];
+    type State = ExtractorState;
+    type Scratch = ExtractorScratch;
+    type Metrics = Metrics;
+
+    fn tasks(&self) -> &ExtractorTasks {
+        &self.tasks
+    }
+
+    fn start(&self, scenario: &Scenario, _robot_id: crate::RobotId, rng: &mut Pcg32) -> (Activity, ExtractorState) {
+        let own = ExtractorState {
+            heading: random_heading(rng),
+            energy: scenario.robots.energy_max,
+            load: 0.0,
+            mine: NO_MINE,
+        };
+        (Activity::Task(ExtractorTask::Explore.id()), own)
+    }
+
+    fn perceive(
+        &self,
+        env: &Env<'_>,
+        robot: &Sensing<'_, ExtractorState>,
+        rng: &mut Pcg32,
+        scratch: &mut ExtractorScratch,
+    ) -> ExtractorPerception {
+        let (sc, world) = (env.scenario, env.world);
+        let r = &sc.robots;
+        let (p, s, own) = (robot.position, robot.state, robot.own);
+
+        // The mines and the base.
+        let mut sighting: Option<(f32, Vec2)> = None;
+        let mut at_mine = NO_MINE;
+        let mut in_empty_mine = false;
+        for &k in world.mines_near(p) {
+            let m = &world.mines[k as usize];
+            let offset = m.position - p;
+            let d = offset.length();
+            if d <= m.radius {
+                if m.volume > 0.0 {
+                    at_mine = k;
+                } else {
+                    in_empty_mine = true;
+                }
+            }
+            if m.volume > 0.0 && d <= r.perception_range + m.radius && sighting.is_none_or(|(best, _)| d < best) {
+                sighting = Some((d, offset));
+            }
+        }
+        let (to_base, base_distance) = world.base_signal_at(p);
+        let at_base = p.distance(world.base.position) <= world.base.radius;
+        let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
+
+        // The explore heading: a correlated random walk, with the wall reaction after a cut step.
+        let exploring = s.activity == Activity::Task(ExtractorTask::Explore.id());
+        let turn = sc.extractor.explore_turn;
+        let heading = if exploring && s.wall_cut {
+            match r.wall_reaction {
+                WallReaction::NewHeading => random_heading(rng),
+                WallReaction::Reflect => match world.raster.nearest_obstacle(p, r.radius + r.speed) {
+                    Some(to_wall) if to_wall.length_squared() > 0.0 => {
+                        let n = to_wall.normalize();
+                        let reflected = own.heading - 2.0 * own.heading.dot(n) * n;
+                        explore_heading(reflected, turn, rng)
+                    }
+                    _ => random_heading(rng),
+                },
+                WallReaction::Keep => explore_heading(own.heading, turn, rng),
+            }
+        } else {
+            explore_heading(own.heading, turn, rng)
+        };
+        *scratch = ExtractorScratch { heading, in_empty_mine, at_mine, load_mine: NO_MINE, extracted: 0.0 };
+
+        ExtractorPerception {
+            current: s.activity,
+            energy: own.energy,
+            energy_max: r.energy_max,
+            energy_to_base,
+            load: own.load,
+            load_max: r.load_max,
+            at_base,
+            to_base,
+            at_mine: at_mine != NO_MINE,
+            mine: sighting.map(|(d, offset)| MineSighting {
+                offset,
+                closeness: (1.0 - d / (r.perception_range + 1e-6)).clamp(0.0, 1.0),
+            }),
+            heading,
+        }
+    }
+
+    fn decided(
+        &self,
+        robot: &Sensing<'_, ExtractorState>,
+        decision: &Decision,
+        scratch: &mut ExtractorScratch,
+    ) -> bool {
+        if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
+            scratch.load_mine = scratch.at_mine;
+        }
+        robot.own.energy > 0.0
+    }
+
+    fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
+        // Reading: an explorer that slides along an obstacle takes the sliding direction as its
+        // new heading, so that the random walk goes on along the wall instead of pressing into it.
+        if decision.activity == Activity::Task(ExtractorTask::Explore.id()) && motion.obstacle != Vec2::ZERO {
+            scratch.heading = motion.velocity.normalize_or(scratch.heading);
+        }
+    }
+
+    fn exchange(
+        &mut self,
+        scenario: &Scenario,
+        world: &mut World,
+        robots: &mut ExchangeRobots<'_, Self>,
+        metrics: &mut Metrics,
+    ) {
+        let r = &scenario.robots;
+        // Extraction at the mines (shared by the loaders when saturated) and unloading, by the
+        // robots taken in id order: how a mine shared by several robots is divided, and the
+        // totals, do not depend on the memory order.
+        let unload = Activity::Task(ExtractorTask::Unload.id());
+        self.loaders.iter_mut().for_each(|c| *c = 0);
+        self.queue.clear();
+        for k in (0..robots.len() as u32).map(Slot) {
+            let load_mine = robots.scratch(k).load_mine;
+            if load_mine != NO_MINE {
+                self.loaders[load_mine as usize] += 1;
+            }
+            if load_mine != NO_MINE || robots.activity(k) == unload {
+                self.queue.push(k);
+            }
+        }
+        self.queue.sort_unstable_by_key(|&k| robots.robot_id(k));
+        for &k in &self.queue {
+            let activity = robots.activity(k);
+            let (scratch, own) = robots.get_mut(k);
+            if scratch.load_mine != NO_MINE {
+                let mine = &mut world.mines[scratch.load_mine as usize];
+                let n = self.loaders[scratch.load_mine as usize].max(1) as f32;
+                let share = (mine.max_rate / n).min(r.extraction_rate);
+                let e = share.min(mine.volume).min(r.load_max - own.load).max(0.0);
+                mine.volume = (mine.volume - e).max(0.0);
+                own.load += e;
+                scratch.extracted = e;
+                metrics.extracted += e as f64;
+            }
+            if activity == unload {
+                let u = own.load.min(r.unload_rate);
+                own.load -= u;
+                metrics.delivered += u as f64;
+            }
+        }
+    }
+
+    fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut ExtractorState, scratch: &ExtractorScratch) -> Effects {
+        let r = &env.scenario.robots;
+        // Energy: a running cost and a cost per distance; recharge at the base.
+        own.energy -= r.energy_per_step + r.energy_per_distance * robot.displacement.length();
+        if robot.activity == Activity::Task(ExtractorTask::Recharge.id()) {
+            own.energy += r.recharge_rate;
+        }
+        own.energy = own.energy.clamp(0.0, r.energy_max);
+
+        // Which rule gives `I` (§4.1).
+        let loading = scratch.load_mine != NO_MINE;
+        let room_before = r.load_max - (own.load - scratch.extracted);
+        let wanted = r.extraction_rate.min(room_before);
+        let served = loading && scratch.extracted >= wanted * (1.0 - 1e-3);
+        let events = ExtractorEvents {
+            loading_served: served,
+            mine_trouble: (loading && !served) || scratch.in_empty_mine,
+            hindered: robot.hindered,
+            rising_call: robot.rising_call,
+        };
+
+        own.heading = scratch.heading;
+        let p = robot.position;
+        let world = env.world;
+        own.mine = world
+            .mines_near(p)
+            .iter()
+            .copied()
+            .find(|&k| {
+                let m = &world.mines[k as usize];
+                m.volume > 0.0 && p.distance(m.position) <= m.radius
+            })
+            .unwrap_or(NO_MINE);
+        Effects { extracted: scratch.extracted, rate: r.extraction_rate, interaction: extractor_interaction(&events) }
+    }
+
+    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut Metrics) {
+        let mut carried = ExactSum::default();
+        let (mut at_mines, mut exhausted) = (0u32, 0u32);
+        m.activities = [0; ACTIVITY_KINDS];
+        for (_, s, own) in robots.iter_own() {
+            carried.add(own.load);
+            at_mines += (own.mine != NO_MINE) as u32;
+            exhausted += (own.energy <= 0.0) as u32;
+            m.activities[activity_index(s.activity)] += 1;
+        }
+        m.step = swarm.step;
+        m.overlaps = swarm.overlaps;
+        m.mean_personal = swarm.mean_personal;
+        m.mean_interactive = swarm.mean_interactive;
+        m.emitting = swarm.emitting;
+        m.carried = carried.value();
+        m.at_mines = at_mines;
+        m.exhausted = exhausted;
+        m.mine_volume_left = world.mine_volume_left();
+        if at_mines > 0 && m.first_arrival.is_none() && swarm.step > 0 {
+            m.first_arrival = Some(swarm.step);
+        }
+    }
+
+    fn sanitize(&self, scenario: &Scenario, own: &mut ExtractorState) {
+        own.energy = own.energy.clamp(0.0, scenario.robots.energy_max);
+        own.load = own.load.clamp(0.0, scenario.robots.load_max);
+    }
+}

@@ -1,0 +1,219 @@
+//! The robots' data by column, in memory slots: positions, the step's state, the behaviour's state
+//! and the published signals, with the two maps between robot ids and slots. Robots are kept in the
+//! neighbour grid's cell order (re-sorted every few steps) so that neighbours lie together in
+//! memory; nothing the step computes depends on that order.
+
+use altruist_model::{Activity, Followed, Signal};
+use glam::Vec2;
+
+use crate::behaviour::Behaviour;
+use crate::ids::{RobotId, Slot};
+
+/// What a robot broadcasts, as its neighbours sense it (the front buffer of the signals).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Broadcast {
+    pub signal: Signal,
+    pub emitting: bool,
+}
+
+/// The part of a robot's state that the architecture itself needs (Algorithm 1, `P`, `I`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotState {
+    /// Displacement in the last step (`V_motion`).
+    pub velocity: Vec2,
+    /// `P`.
+    pub personal: f32,
+    /// `I`, `ΔI`, `S` as computed at the end of the last step.
+    pub signal: Signal,
+    /// The signal followed while altruistic.
+    pub followed: Option<Followed>,
+    /// `task_c`.
+    pub activity: Activity,
+    /// Sliding side memory (line 8).
+    pub side: i8,
+    /// Whether `I` is emitted.
+    pub emitting: bool,
+    /// The last step was cut short by a wall.
+    pub wall_cut: bool,
+    /// The last altruistic move was blocked (line 4's trap rule, see MODEL.md).
+    pub altruism_blocked: bool,
+}
+
+impl RobotState {
+    /// A robot at rest in `activity`: no velocity, `P = 0`, silent.
+    pub fn at_rest(activity: Activity) -> RobotState {
+        RobotState {
+            velocity: Vec2::ZERO,
+            personal: 0.0,
+            signal: Signal::default(),
+            followed: None,
+            activity,
+            side: 0,
+            emitting: false,
+            wall_cut: false,
+            altruism_blocked: false,
+        }
+    }
+}
+
+/// The columns of the robots' data, slot by slot.
+#[derive(Clone, Debug)]
+pub(crate) struct Columns<B: Behaviour> {
+    pub positions: Vec<Vec2>,
+    pub states: Vec<RobotState>,
+    pub own: Vec<B::State>,
+    pub broadcast: Vec<Broadcast>,
+    /// The robot id of each slot.
+    pub ids: Vec<RobotId>,
+    /// The slot of each robot id.
+    pub slots: Vec<Slot>,
+    /// Slots already moved by the re-sort (scratch bitset).
+    sorted: Vec<u64>,
+}
+
+impl<B: Behaviour> Columns<B> {
+    pub fn new(positions: Vec<Vec2>, states: Vec<RobotState>, own: Vec<B::State>) -> Columns<B> {
+        let n = positions.len();
+        Columns {
+            broadcast: vec![Broadcast::default(); n],
+            ids: (0..n as u32).map(RobotId).collect(),
+            slots: (0..n as u32).map(Slot).collect(),
+            sorted: Vec::with_capacity(n.div_ceil(64)),
+            positions,
+            states,
+            own,
+        }
+    }
+
+    pub fn view(&self) -> RobotsView<'_, B> {
+        RobotsView {
+            positions: &self.positions,
+            states: &self.states,
+            own: &self.own,
+            ids: &self.ids,
+            slots: &self.slots,
+        }
+    }
+
+    /// Re-orders the slots by `order` (slot `j` receives the robot of slot `order[j]`), moving
+    /// each robot's data once along the cycles of the permutation.
+    pub fn permute(&mut self, order: &[u32]) {
+        let n = order.len();
+        self.sorted.clear();
+        self.sorted.resize(n.div_ceil(64), 0);
+        let Columns { positions, states, own, broadcast, ids, sorted, .. } = self;
+        for start in 0..n {
+            if sorted[start / 64] >> (start % 64) & 1 == 1 || order[start] as usize == start {
+                continue;
+            }
+            let held = (positions[start], states[start], own[start], broadcast[start], ids[start]);
+            let mut j = start;
+            loop {
+                sorted[j / 64] |= 1 << (j % 64);
+                let from = order[j] as usize;
+                if from == start {
+                    (positions[j], states[j], own[j], broadcast[j], ids[j]) = held;
+                    break;
+                }
+                positions[j] = positions[from];
+                states[j] = states[from];
+                own[j] = own[from];
+                broadcast[j] = broadcast[from];
+                ids[j] = ids[from];
+                j = from;
+            }
+        }
+        for (k, &robot_id) in self.ids.iter().enumerate() {
+            self.slots[robot_id.index()] = Slot(k as u32);
+        }
+    }
+}
+
+/// Read-only access to the robots. They are stored in memory order, which is not the order of
+/// their ids: look a robot up by id with [`RobotsView::position`], [`RobotsView::state`] and
+/// [`RobotsView::own`], or visit all with [`RobotsView::iter`].
+pub struct RobotsView<'a, B: Behaviour> {
+    positions: &'a [Vec2],
+    states: &'a [RobotState],
+    own: &'a [B::State],
+    ids: &'a [RobotId],
+    slots: &'a [Slot],
+}
+
+impl<B: Behaviour> Clone for RobotsView<'_, B> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<B: Behaviour> Copy for RobotsView<'_, B> {}
+
+impl<'a, B: Behaviour> RobotsView<'a, B> {
+    /// Number of robots.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of robots.
+    /// Whether there is no robot.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    fn slot(&self, robot_id: impl Into<RobotId>) -> usize {
+        self.slots[robot_id.into().index()].index()
+    }
+
+    /// The centre of robot `robot_id` (panics on an unknown id, like indexing).
+    pub fn position(&self, robot_id: impl Into<RobotId>) -> Vec2 {
+        self.positions[self.slot(robot_id)]
+    }
+
+    /// The architecture's state of robot `robot_id` (panics on an unknown id, like indexing).
+    pub fn state(&self, robot_id: impl Into<RobotId>) -> &'a RobotState {
+        &self.states[self.slot(robot_id)]
+    }
+
+    /// The behaviour's state of robot `robot_id` (panics on an unknown id, like indexing).
+    pub fn own(&self, robot_id: impl Into<RobotId>) -> &'a B::State {
+        &self.own[self.slot(robot_id)]
+    }
+
+    /// Every robot as `(robot_id, centre, state)`, in memory order.
+    pub fn iter(&self) -> impl Iterator<Item = (u32, Vec2, &'a RobotState)> + 'a {
+        let (ids, positions, states) = (self.ids, self.positions, self.states);
+        ids.iter().zip(positions).zip(states).map(|((&id, &p), s)| (id.0, p, s))
+    }
+
+    /// Every robot as `(robot_id, state, behaviour's state)`, in memory order.
+    pub fn iter_own(&self) -> impl Iterator<Item = (u32, &'a RobotState, &'a B::State)> + 'a {
+        let (ids, states, own) = (self.ids, self.states, self.own);
+        ids.iter().zip(states).zip(own).map(|((&id, s), o)| (id.0, s, o))
+    }
+
+    /// Every robot in id order, as `(centre, state, behaviour's state)`.
+    pub fn by_id(&self) -> impl Iterator<Item = (Vec2, &'a RobotState, &'a B::State)> + 'a {
+        let (slots, positions, states, own) = (self.slots, self.positions, self.states, self.own);
+        slots.iter().map(move |k| (positions[k.index()], &states[k.index()], &own[k.index()]))
+    }
+
+    /// The centres in memory order (for bulk use where ids do not matter).
+    pub fn positions(&self) -> &'a [Vec2] {
+        self.positions
+    }
+
+    /// The states in memory order (for bulk use where ids do not matter).
+    pub fn states(&self) -> &'a [RobotState] {
+        self.states
+    }
+
+    /// The behaviour's states in memory order (for bulk use where ids do not matter).
+    pub fn own_states(&self) -> &'a [B::State] {
+        self.own
+    }
+
+    /// The robot id of each memory slot.
+    pub fn ids(&self) -> &'a [RobotId] {
+        self.ids
+    }
+}

@@ -1,0 +1,62 @@
+//! The one seeding module of the workspace: SplitMix64's finaliser, the counter-based generator of
+//! a robot at a step, and the seeded move priorities. Everything that derives a seed from another
+//! (robots, placement, runs of an experiment) goes through [`mix`], so the streams of a run are a
+//! pure function of its seed.
+
+use rand_pcg::Pcg32;
+
+/// SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.
+#[inline]
+pub fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of robot `robot_id` at step `step` of a run seeded `seed`: a counter-based
+/// stream, so no generator state is stored per robot and any thread may draw for any robot.
+#[inline]
+pub fn robot_rng(seed: u64, step: u64, robot_id: u32) -> Pcg32 {
+    Pcg32::new(mix(seed ^ mix(step ^ mix(robot_id as u64))), (robot_id as u64) << 1 | 1)
+}
+
+/// The priority of robot `robot_id` in the move conflicts of step `step`: a seeded hash, fair
+/// across robots and steps, identical whatever the threads.
+#[inline]
+pub fn priority(seed: u64, step: u64, robot_id: u32) -> u64 {
+    mix(mix(seed.wrapping_add(0xA5A5_5A5A)) ^ mix(step) ^ (robot_id as u64).wrapping_mul(0x2545_F491_4F6C_DD1D))
+}
+
+/// The seed of a run-level stream named by `tag` (start headings, placement): `mix(seed ^ tag)`.
+#[inline]
+pub fn stream_seed(seed: u64, tag: u64) -> u64 {
+    mix(seed ^ tag)
+}
+
+/// Tag of the start-state stream (initial headings).
+pub const START_STREAM: u64 = 0x0053_5441_5254;
+/// Tag of the placement stream (start positions).
+pub const PLACEMENT_STREAM: u64 = 0x0050_4C41_4345;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mix_matches_splitmix64_reference_values() {
+        // SplitMix64 from state 0: the first output is mix(0) = 0xE220A8397B1DCDAF.
+        assert_eq!(mix(0), 0xE220_A839_7B1D_CDAF);
+        assert_ne!(mix(1), mix(2));
+    }
+
+    #[test]
+    fn robot_streams_differ_by_robot_and_step() {
+        use rand::RngExt;
+        let a: u32 = robot_rng(1, 5, 3).random();
+        let b: u32 = robot_rng(1, 5, 4).random();
+        let c: u32 = robot_rng(1, 6, 3).random();
+        assert!(a != b && a != c);
+        assert_eq!(a, robot_rng(1, 5, 3).random::<u32>());
+    }
+}

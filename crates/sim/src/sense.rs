@@ -1,0 +1,147 @@
+//! Sense and decide: every robot reads the published state of step `t` — the signals of its
+//! neighbours, what its behaviour perceives — and runs Algorithm 1 (lines 1–6 `select`, lines 7–9
+//! `motion`) into a plan and a move request. Robots read only what the previous step published, so
+//! they may be visited in any order and on any thread.
+
+use altruist_model::{Activity, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, motion, select};
+use glam::Vec2;
+
+use crate::behaviour::{Behaviour, Env, Sensing};
+use crate::grid::NeighbourGrid;
+use crate::physics::{MoveRequest, Physics};
+use crate::robots::Columns;
+use crate::seeding::{priority, robot_rng};
+
+/// A robot's decision for this step, handed from sensing to the update (scratch, reused).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plan<S> {
+    pub origin: Vec2,
+    pub goal: Vec2,
+    pub activity: Activity,
+    pub followed: Option<Followed>,
+    /// The followed call's `I_p`, when it is rising (for the relay rule).
+    pub rising_call: Option<f32>,
+    pub side: i8,
+    pub wall_cut: bool,
+    /// Robots closer than a diameter, of higher slot (the overlap invariant).
+    pub overlaps: u32,
+    pub scratch: S,
+}
+
+impl<S: Default> Default for Plan<S> {
+    fn default() -> Self {
+        Plan {
+            origin: Vec2::ZERO,
+            goal: Vec2::ZERO,
+            activity: Activity::Idle,
+            followed: None,
+            rising_call: None,
+            side: 0,
+            wall_cut: false,
+            overlaps: 0,
+            scratch: S::default(),
+        }
+    }
+}
+
+/// What sensing reads: the published state of the step.
+pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
+    pub env: Env<'a>,
+    pub behaviour: &'a B,
+    pub physics: &'a P,
+    pub robots: &'a Columns<B>,
+    /// The signal grid (cells of the signal range), built on the current positions.
+    pub grid: &'a NeighbourGrid,
+    /// The grid that answers contact queries: the physics' own in dense worlds, else `grid`.
+    pub contacts: &'a NeighbourGrid,
+}
+
+impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
+    /// Sense and decide for the robot in slot `i`.
+    pub fn plan(&self, i: usize) -> (Plan<B::Scratch>, MoveRequest) {
+        let sc = self.env.scenario;
+        let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
+        let robots = self.robots;
+        let p = robots.positions[i];
+        let s = &robots.states[i];
+        let robot_id = robots.ids[i];
+        let mut rng = robot_rng(sc.seed, self.env.step, robot_id.0);
+
+        // Sense the signals (and check the invariant: no robot closer than a diameter; no robot can
+        // touch an obstacle, since every start position and accepted target is checked free).
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let followed_source = s.followed.map(|f| f.source);
+        let mut summary = SignalSummary::default();
+        let mut overlaps = 0u32;
+        let sense_signals = features.signals;
+        let (broadcast, ids) = (&robots.broadcast, &robots.ids);
+        let me = i as u32;
+        // Without signals only the contact check needs the neighbours: ask for those in contact.
+        let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
+        grid.for_each_within(p, range, |j, q, d2| {
+            if j == me {
+                return;
+            }
+            if j > me && d2 < contact2 {
+                overlaps += 1;
+            }
+            let b = broadcast[j as usize];
+            if sense_signals && b.emitting {
+                summary.add(
+                    PerceivedSignal { source: ids[j as usize].0, offset: q - p, signal: b.signal },
+                    followed_source,
+                    model.k_altruism,
+                    model.min_signal_distance,
+                );
+            }
+        });
+
+        // What the behaviour perceives, and Algorithm 1, lines 1–6.
+        let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i] };
+        let mut scratch = B::Scratch::default();
+        let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);
+        let mut candidates = B::Candidates::default();
+        self.behaviour.tasks().evaluate(&perception, candidates.as_mut());
+        let state = SelectionState {
+            current: s.activity,
+            followed: s.followed,
+            personal: s.personal,
+            altruism_blocked: s.altruism_blocked,
+            calling: s.emitting && s.signal.is_attractive(),
+        };
+        let decision = select(&state, candidates.as_ref(), &summary, model, features.signals && features.altruism_goal);
+        let may_move = self.behaviour.decided(&sensing, &decision, &mut scratch);
+
+        let mut plan = Plan {
+            origin: p,
+            goal: decision.goal,
+            activity: decision.activity,
+            followed: decision.followed,
+            rising_call: decision.call.filter(|c| c.signal.is_attractive()).map(|c| c.signal.intensity),
+            side: s.side,
+            wall_cut: false,
+            overlaps,
+            scratch,
+        };
+        let mut request = MoveRequest { target: p, priority: 0, wants_move: false };
+        // Lines 7–9, then the physics' target.
+        if decision.motion && may_move {
+            let reach = model.obstacle_safety_distance.max(r.radius + r.speed);
+            let to_obstacle = self.env.world.raster.nearest_obstacle(p, reach);
+            let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
+            plan.side = m.side;
+            self.behaviour.steered(&decision, &m, &mut plan.scratch);
+            let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
+            if displacement.length_squared() > 0.0 {
+                let aim = self.physics.aim(self.env.world, r, p, displacement);
+                plan.wall_cut = aim.wall_cut;
+                request.target = aim.target;
+                request.wants_move = aim.target != p;
+                if request.wants_move {
+                    request.priority = priority(sc.seed, self.env.step, robot_id.0);
+                }
+            }
+        }
+        (plan, request)
+    }
+}
