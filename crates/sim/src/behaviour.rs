@@ -15,9 +15,10 @@ use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
+use crate::grid::NeighbourGrid;
 use crate::ids::{RobotId, Slot};
 use crate::metrics::SwarmMetrics;
-use crate::robots::{RobotState, RobotsView};
+use crate::robots::{Columns, RobotState, RobotsView};
 use crate::scenario::Scenario;
 use crate::sense::Plan;
 use crate::world::World;
@@ -34,8 +35,7 @@ pub struct Env<'a> {
 }
 
 /// One robot as its behaviour senses it, at the start of the step.
-#[derive(Clone, Copy, Debug)]
-pub struct Sensing<'a, S> {
+pub struct Sensing<'a, B: Behaviour> {
     /// Its id.
     pub robot_id: RobotId,
     /// Its centre.
@@ -43,7 +43,53 @@ pub struct Sensing<'a, S> {
     /// The step's part of its state.
     pub state: &'a RobotState,
     /// The behaviour's part of its state.
+    pub own: &'a B::State,
+    /// The other robots around it, as published at the end of the last step.
+    pub neighbours: Neighbours<'a, B>,
+}
+
+/// One neighbour as a robot senses it.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbour<'a, S> {
+    /// Its id.
+    pub robot_id: RobotId,
+    /// Vector from the sensing robot to it.
+    pub offset: Vec2,
+    /// `|offset|²`.
+    pub distance_squared: f32,
+    /// The step's part of its state.
+    pub state: &'a RobotState,
+    /// The behaviour's part of its state.
     pub own: &'a S,
+}
+
+/// The neighbour queries of one sensing robot (the step's uniform grid; nothing is allocated).
+pub struct Neighbours<'a, B: Behaviour> {
+    pub(crate) grid: &'a NeighbourGrid,
+    pub(crate) robots: &'a Columns<B>,
+    pub(crate) me: u32,
+    pub(crate) origin: Vec2,
+}
+
+impl<B: Behaviour> Neighbours<'_, B> {
+    /// Calls `f` for every other robot within `radius`, in an order fixed by positions and ids.
+    /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`] (otherwise the grid may be stale).
+    #[inline]
+    pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, B::State>)) {
+        let robots = self.robots;
+        self.grid.for_each_within(self.origin, radius, |j, q, d2| {
+            if j != self.me {
+                let k = j as usize;
+                f(Neighbour {
+                    robot_id: robots.ids[k],
+                    offset: q - self.origin,
+                    distance_squared: d2,
+                    state: &robots.states[k],
+                    own: &robots.own[k],
+                });
+            }
+        });
+    }
 }
 
 /// One robot after the move, for its update.
@@ -140,6 +186,10 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// The behaviour's totals.
     type Metrics: Copy + Debug + Default + PartialEq + Send + Sync;
 
+    /// Whether [`Behaviour::perceive`] reads [`Sensing::neighbours`]: the step then builds the
+    /// neighbour grid every step, even for robots without signals. (default: false)
+    const SENSES_NEIGHBOURS: bool = false;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
 
@@ -152,14 +202,14 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn perceive(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self::State>,
+        robot: &Sensing<'_, Self>,
         rng: &mut Pcg32,
         scratch: &mut Self::Scratch,
     ) -> <Self::Tasks as TaskSet>::Perception;
 
     /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
     /// (a robot out of energy). (default: may move)
-    fn decided(&self, _robot: &Sensing<'_, Self::State>, _decision: &Decision, _scratch: &mut Self::Scratch) -> bool {
+    fn decided(&self, _robot: &Sensing<'_, Self>, _decision: &Decision, _scratch: &mut Self::Scratch) -> bool {
         true
     }
 

@@ -165,7 +165,7 @@ impl Behaviour for Extractor {
     fn perceive(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, ExtractorState>,
+        robot: &Sensing<'_, Self>,
         rng: &mut Pcg32,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
@@ -235,12 +235,7 @@ impl Behaviour for Extractor {
         }
     }
 
-    fn decided(
-        &self,
-        robot: &Sensing<'_, ExtractorState>,
-        decision: &Decision,
-        scratch: &mut ExtractorScratch,
-    ) -> bool {
+    fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
             scratch.load_mine = scratch.at_mine;
         }

@@ -38,7 +38,7 @@ mod sim;
 mod update;
 pub mod world;
 
-pub use behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+pub use behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Neighbour, Neighbours, Sensing};
 pub use extractor::{
     ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, Metrics, NO_MINE, activity_index,
 };

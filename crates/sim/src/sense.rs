@@ -6,7 +6,7 @@
 use altruist_model::{Activity, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, motion, select};
 use glam::Vec2;
 
-use crate::behaviour::{Behaviour, Env, Sensing};
+use crate::behaviour::{Behaviour, Env, Neighbours, Sensing};
 use crate::grid::NeighbourGrid;
 use crate::physics::{MoveRequest, Physics};
 use crate::robots::Columns;
@@ -97,7 +97,8 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         });
 
         // What the behaviour perceives, and Algorithm 1, lines 1–6.
-        let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i] };
+        let neighbours = Neighbours { grid: self.grid, robots, me, origin: p };
+        let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
         let mut scratch = B::Scratch::default();
         let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);
         let mut candidates = B::Candidates::default();

@@ -306,7 +306,7 @@ impl<B: Behaviour> Simulation<B> {
         let sort_now = self.sort_every > 0 && self.step.is_multiple_of(self.sort_every as u64);
         // The signal grid serves the signals, the contacts when the physics has no grid of its
         // own, and the re-sort; robots without signals in a dense world need only the contacts.
-        if self.scenario.features.signals || self.physics.needs_step_grid() || sort_now {
+        if self.scenario.features.signals || B::SENSES_NEIGHBOURS || self.physics.needs_step_grid() || sort_now {
             self.grid.rebuild_keyed(&self.robots.positions, &self.robots.ids);
         }
         if sort_now {
