@@ -69,6 +69,7 @@ pub struct Neighbours<'a, B: Behaviour> {
     pub(crate) robots: &'a Columns<B>,
     pub(crate) me: u32,
     pub(crate) origin: Vec2,
+    pub(crate) periodic: bool,
 }
 
 impl<B: Behaviour> Neighbours<'_, B> {
@@ -77,18 +78,23 @@ impl<B: Behaviour> Neighbours<'_, B> {
     #[inline]
     pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, B::State>)) {
         let robots = self.robots;
-        self.grid.for_each_within(self.origin, radius, |j, q, d2| {
+        let mut visit = |j: u32, offset: Vec2, d2: f32| {
             if j != self.me {
                 let k = j as usize;
                 f(Neighbour {
                     robot_id: robots.ids[k],
-                    offset: q - self.origin,
+                    offset,
                     distance_squared: d2,
                     state: &robots.states[k],
                     own: &robots.own[k],
                 });
             }
-        });
+        };
+        if self.periodic {
+            self.grid.for_each_within_periodic(self.origin, radius, &mut visit);
+        } else {
+            self.grid.for_each_within(self.origin, radius, |j, q, d2| visit(j, q - self.origin, d2));
+        }
     }
 }
 

@@ -82,6 +82,16 @@ pub trait Physics {
 
     /// The outcome of each slot's request, after [`Physics::execute`].
     fn outcomes(&self) -> &[MoveOutcome];
+
+    /// Whether the world wraps around (neighbours are seen across the edges).
+    fn periodic(&self) -> bool {
+        false
+    }
+
+    /// Whether robots are discs that must never overlap (the step then counts overlaps).
+    fn solid(&self) -> bool {
+        true
+    }
 }
 
 /// The outcome of one round of the move resolution for one pending robot.
@@ -343,6 +353,166 @@ impl Physics for ContinuousDiscs {
 
     fn outcomes(&self) -> &[MoveOutcome] {
         &self.outcomes
+    }
+}
+
+/// A wrap-around world over the map's extent: robots are points that never block each other, and
+/// a move that would end on an obstacle of the map is cut like [`ContinuousDiscs`]'s (full, half,
+/// a quarter, else none), the target wrapped into the world.
+#[derive(Clone, Debug)]
+pub struct PeriodicPoints {
+    extent: Vec2,
+    outcomes: Vec<MoveOutcome>,
+}
+
+impl PeriodicPoints {
+    /// The physics for `robots` on `world`.
+    pub fn new(world: &World, robots: &RobotParams) -> PeriodicPoints {
+        PeriodicPoints {
+            extent: world.raster.world_size(),
+            outcomes: vec![MoveOutcome::default(); robots.count as usize],
+        }
+    }
+}
+
+impl Physics for PeriodicPoints {
+    #[inline]
+    fn aim(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim {
+        let mut aim = Aim { target: from, wall_cut: false };
+        for scale in [1.0, 0.5, 0.25] {
+            let t = wrap(from + displacement * scale, self.extent);
+            if world.raster.disc_is_free(t, POINT) {
+                aim.target = t;
+                break;
+            }
+            aim.wall_cut = true;
+        }
+        aim
+    }
+
+    fn prepare(&mut self, _positions: &[Vec2]) {}
+
+    fn contacts(&self) -> Option<&NeighbourGrid> {
+        None
+    }
+
+    fn needs_step_grid(&self) -> bool {
+        false
+    }
+
+    fn execute(&mut self, _ctx: &MoveContext<'_>, requests: &[MoveRequest], positions: &mut [Vec2]) {
+        for ((m, request), p) in self.outcomes.iter_mut().zip(requests).zip(positions.iter_mut()) {
+            *m = MoveOutcome { accepted: request.wants_move, ..MoveOutcome::default() };
+            if request.wants_move {
+                *p = request.target;
+            }
+        }
+    }
+
+    fn outcomes(&self) -> &[MoveOutcome] {
+        &self.outcomes
+    }
+
+    fn periodic(&self) -> bool {
+        true
+    }
+
+    fn solid(&self) -> bool {
+        false
+    }
+}
+
+/// The radius a point robot is checked against obstacles with.
+const POINT: f32 = 1e-3;
+
+/// `p` wrapped into `[0, extent.x) × [0, extent.y)`.
+#[inline]
+pub fn wrap(p: Vec2, extent: Vec2) -> Vec2 {
+    let w = |x: f32, e: f32| {
+        let r = x.rem_euclid(e);
+        if r >= e { 0.0 } else { r }
+    };
+    Vec2::new(w(p.x, extent.x), w(p.y, extent.y))
+}
+
+/// The physics a scenario asks for (`world.physics`), behind the one [`Physics`] interface.
+#[derive(Clone, Debug)]
+pub enum PhysicsModel {
+    /// [`ContinuousDiscs`].
+    Continuous(ContinuousDiscs),
+    /// [`PeriodicPoints`].
+    Periodic(PeriodicPoints),
+}
+
+macro_rules! each_physics {
+    ($self:expr, $p:ident => $e:expr) => {
+        match $self {
+            PhysicsModel::Continuous($p) => $e,
+            PhysicsModel::Periodic($p) => $e,
+        }
+    };
+}
+
+impl PhysicsModel {
+    /// Bytes per robot of its per-robot arrays.
+    pub fn bytes_per_robot(&self) -> usize {
+        match self {
+            PhysicsModel::Continuous(p) => p.bytes_per_robot(),
+            PhysicsModel::Periodic(_) => std::mem::size_of::<MoveOutcome>(),
+        }
+    }
+
+    /// Bytes per robot of its own grid.
+    pub fn grid_bytes_per_robot(&self) -> usize {
+        match self {
+            PhysicsModel::Continuous(p) => p.grid_bytes_per_robot(),
+            PhysicsModel::Periodic(_) => 0,
+        }
+    }
+
+    /// Bytes of its own grid's cell table.
+    pub fn cell_table_bytes(&self) -> usize {
+        match self {
+            PhysicsModel::Continuous(p) => p.cell_table_bytes(),
+            PhysicsModel::Periodic(_) => 0,
+        }
+    }
+}
+
+impl Physics for PhysicsModel {
+    #[inline]
+    fn aim(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim {
+        each_physics!(self, p => p.aim(world, robots, from, displacement))
+    }
+
+    fn prepare(&mut self, positions: &[Vec2]) {
+        each_physics!(self, p => p.prepare(positions))
+    }
+
+    fn contacts(&self) -> Option<&NeighbourGrid> {
+        each_physics!(self, p => p.contacts())
+    }
+
+    fn needs_step_grid(&self) -> bool {
+        each_physics!(self, p => p.needs_step_grid())
+    }
+
+    fn execute(&mut self, ctx: &MoveContext<'_>, requests: &[MoveRequest], positions: &mut [Vec2]) {
+        each_physics!(self, p => p.execute(ctx, requests, positions))
+    }
+
+    fn outcomes(&self) -> &[MoveOutcome] {
+        each_physics!(self, p => p.outcomes())
+    }
+
+    #[inline]
+    fn periodic(&self) -> bool {
+        each_physics!(self, p => p.periodic())
+    }
+
+    #[inline]
+    fn solid(&self) -> bool {
+        each_physics!(self, p => p.solid())
     }
 }
 

@@ -178,6 +178,24 @@ pub struct WorldSpec {
     pub mines: Vec<MineSpec>,
     /// The start area.
     pub start: StartSpec,
+    /// How moves are executed. (default: "continuous")
+    #[serde(default)]
+    pub physics: PhysicsKind,
+}
+
+/// How moves are executed (see `altruist_sim::physics`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PhysicsKind {
+    /// Robots are discs in continuous space that never overlap each other or an obstacle; moves
+    /// are resolved in rounds with seeded priorities.
+    #[default]
+    Continuous,
+    /// A wrap-around (toroidal) world over the map's extent; robots are points that never block
+    /// each other (flocking workloads). Obstacles of the map still stop a move; the sliding of
+    /// line 8 does not wrap (it sees the map's edge as a wall), so use it on open maps with
+    /// `features.sliding = false`.
+    Periodic,
 }
 
 fn gradient() -> BaseSignal {
@@ -382,6 +400,7 @@ pub fn extractor() -> Scenario {
                 MineSpec { position: [24.0, 16.0], radius: 2.0, volume: 40.0, max_rate: 0.2 },
             ],
             start: StartSpec { position: [136.0, 50.0], radius: 8.0, positions: Vec::new() },
+            physics: PhysicsKind::Continuous,
         },
         step: StepParams::default(),
     }
@@ -418,6 +437,7 @@ pub fn corridor() -> Scenario {
                 radius: CORRIDOR_START as f32 / 2.0,
                 positions: Vec::new(),
             },
+            physics: PhysicsKind::Continuous,
         },
         step: StepParams::default(),
     }
@@ -468,6 +488,7 @@ pub fn extractor_large(count: u32) -> Scenario {
                 radius: size[0].hypot(size[1]),
                 positions: Vec::new(),
             },
+            physics: PhysicsKind::Continuous,
         },
         ..extractor()
     }

@@ -54,6 +54,8 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub grid: &'a NeighbourGrid,
     /// The grid that answers contact queries: the physics' own in dense worlds, else `grid`.
     pub contacts: &'a NeighbourGrid,
+    /// The world wraps around: queries see across the edges.
+    pub periodic: bool,
 }
 
 impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
@@ -78,26 +80,34 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let me = i as u32;
         // Without signals only the contact check needs the neighbours: ask for those in contact.
         let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
-        grid.for_each_within(p, range, |j, q, d2| {
+        let solid = self.physics.solid();
+        let mut visit = |j: u32, offset: Vec2, d2: f32| {
             if j == me {
                 return;
             }
-            if j > me && d2 < contact2 {
+            if solid && j > me && d2 < contact2 {
                 overlaps += 1;
             }
             let b = broadcast[j as usize];
             if sense_signals && b.emitting {
                 summary.add(
-                    PerceivedSignal { source: ids[j as usize].0, offset: q - p, signal: b.signal },
+                    PerceivedSignal { source: ids[j as usize].0, offset, signal: b.signal },
                     followed_source,
                     model.k_altruism,
                     model.min_signal_distance,
                 );
             }
-        });
+        };
+        if self.periodic {
+            if sense_signals {
+                grid.for_each_within_periodic(p, range, &mut visit);
+            }
+        } else {
+            grid.for_each_within(p, range, |j, q, d2| visit(j, q - p, d2));
+        }
 
         // What the behaviour perceives, and Algorithm 1, lines 1–6.
-        let neighbours = Neighbours { grid: self.grid, robots, me, origin: p };
+        let neighbours = Neighbours { grid: self.grid, robots, me, origin: p, periodic: self.periodic };
         let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
         let mut scratch = B::Scratch::default();
         let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);

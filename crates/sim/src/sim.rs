@@ -17,11 +17,11 @@ use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::metrics::SwarmMetrics;
-use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, Physics};
+use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel};
 use crate::placement::place_robots;
 use crate::raster::Raster;
 use crate::robots::{Broadcast, Columns, RobotState, RobotsView};
-use crate::scenario::Scenario;
+use crate::scenario::{PhysicsKind, Scenario};
 use crate::seeding::{START_STREAM, stream_seed};
 use crate::sense::{Plan, SenseContext};
 use crate::update::UpdateContext;
@@ -52,7 +52,7 @@ pub struct Simulation<B: Behaviour = Extractor> {
     robots: Columns<B>,
     /// The signal grid: cells of the signal range, rebuilt every step (ordered by id in a cell).
     grid: NeighbourGrid,
-    physics: ContinuousDiscs,
+    physics: PhysicsModel,
     plans: Vec<Plan<B::Scratch>>,
     requests: Vec<MoveRequest>,
     step: u64,
@@ -139,7 +139,10 @@ impl<B: Behaviour> Simulation<B> {
             .unzip();
         let grid_cell = r.signal_range.max(2.0 * r.radius + r.speed);
         let grid = NeighbourGrid::new(world.raster.world_size(), grid_cell);
-        let physics = ContinuousDiscs::new(&world, r, grid_cell);
+        let physics = match scenario.world.physics {
+            PhysicsKind::Continuous => PhysicsModel::Continuous(ContinuousDiscs::new(&world, r, grid_cell)),
+            PhysicsKind::Periodic => PhysicsModel::Periodic(PeriodicPoints::new(&world, r)),
+        };
         let mut sim = Simulation {
             behaviour,
             robots: Columns::new(positions, states, own),
@@ -339,6 +342,7 @@ impl<B: Behaviour> Simulation<B> {
             robots: &self.robots,
             grid: &self.grid,
             contacts: self.physics.contacts().unwrap_or(&self.grid),
+            periodic: self.physics.periodic(),
         };
         let f = |(i, (plan, request)): (usize, (&mut Plan<B::Scratch>, &mut MoveRequest))| {
             (*plan, *request) = ctx.plan(i);
@@ -388,6 +392,23 @@ impl<B: Behaviour> Simulation<B> {
 }
 
 #[cfg(test)]
+impl Simulation {
+    fn discs(&self) -> &ContinuousDiscs {
+        match &self.physics {
+            PhysicsModel::Continuous(p) => p,
+            PhysicsModel::Periodic(_) => panic!("not continuous"),
+        }
+    }
+
+    fn discs_mut(&mut self) -> &mut ContinuousDiscs {
+        match &mut self.physics {
+            PhysicsModel::Continuous(p) => p,
+            PhysicsModel::Periodic(_) => panic!("not continuous"),
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::extractor::ExtractorState;
@@ -406,9 +427,9 @@ mod tests {
             let mut scenario = Scenario::builtin("corridor").expect("built in");
             scenario.features.signals = signals;
             let mut with = Simulation::new(&scenario).expect("builds");
-            assert!(with.physics.has_contact_grid(), "the corridor should use a contact grid");
+            assert!(with.discs().has_contact_grid(), "the corridor should use a contact grid");
             let mut without = with.clone();
-            without.physics.drop_contact_grid();
+            without.discs_mut().drop_contact_grid();
             with.run(400, &mut ());
             without.run(400, &mut ());
             assert_eq!(by_id(&with), by_id(&without));
@@ -419,7 +440,7 @@ mod tests {
     #[test]
     fn sparse_worlds_use_the_signal_grid_for_contacts() {
         let scenario = Scenario::builtin("extractor").expect("built in");
-        assert!(!Simulation::new(&scenario).expect("builds").physics.has_contact_grid());
+        assert!(!Simulation::new(&scenario).expect("builds").discs().has_contact_grid());
     }
 
     #[test]
@@ -496,7 +517,7 @@ mod tests {
         for s in cases {
             let mut fast = Simulation::new(&s).expect("builds");
             let mut plain = fast.clone();
-            plain.physics.reference = true;
+            plain.discs_mut().reference = true;
             for step in 0..300 {
                 fast.step(&mut ());
                 plain.step(&mut ());
@@ -504,5 +525,44 @@ mod tests {
                 assert_eq!(fast.robots.states, plain.robots.states, "{} at step {step}", s.name);
             }
         }
+    }
+
+    #[test]
+    fn the_periodic_world_wraps_moves_and_signals() {
+        // An open 20 × 6 map on the periodic physics; explore headings do not turn.
+        let mut s = Scenario::builtin("extractor").expect("built in");
+        s.world.map = crate::MapSpec::Ascii { rows: vec![".".repeat(20); 6], cell_size: 1.0 };
+        s.world.mines.clear();
+        s.world.base = crate::BaseSpec { position: [10.0, 3.0], radius: 0.5 };
+        s.world.physics = PhysicsKind::Periodic;
+        s.extractor.explore_turn = 0.0;
+        s.features.sliding = false;
+        s.robots.radius = 0.3;
+        s.robots.count = 2;
+        let run = |positions: Vec<[f32; 2]>, heading: Vec2, signal: bool| {
+            let mut s = s.clone();
+            s.world.start.positions = positions;
+            let mut sim = Simulation::new(&s).expect("builds");
+            if signal {
+                let mut a = *sim.robots().state(0);
+                a.signal = altruist_model::Signal { intensity: -0.8, variation: -0.2, sign: -1.0 };
+                a.emitting = true;
+                sim.set_robot_state(0, a);
+            }
+            let mut own = *sim.robots().own(1);
+            own.heading = heading;
+            sim.set_robot_own(1, own);
+            sim.step(&mut ());
+            sim.robots().position(1)
+        };
+        // A move past the right edge comes back on the left: 19.6 + 0.5 = 20.1 → 0.1.
+        let p = run(vec![[5.0, 3.0], [19.6, 3.0]], Vec2::X, false);
+        assert!((p.x - 0.1).abs() < 1e-4 && (p.y - 3.0).abs() < 1e-6, "wrapped to {p}");
+        // Robot 0 at x = 0.5 is 1 to the right of robot 1 at 19.5 across the edge: its falling
+        // signal pushes robot 1, heading up, to the left (eq. 1 through the wrap).
+        let silent = run(vec![[0.5, 3.0], [19.5, 2.0]], Vec2::Y, false);
+        let pushed = run(vec![[0.5, 3.0], [19.5, 2.0]], Vec2::Y, true);
+        assert_eq!(silent.x, 19.5);
+        assert!(pushed.x < 19.5 - 0.05, "pushed to {pushed}");
     }
 }
