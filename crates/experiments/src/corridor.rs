@@ -42,13 +42,8 @@ use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_
 /// `docs/REPRODUCTION.md`), width (three robots abreast at most) and start area, in cells.
 pub use altruist_sim::scenario::{CORRIDOR_LENGTH, CORRIDOR_START, CORRIDOR_WIDTH};
 
-/// The four robot types of §4.2, in the paper's order.
-pub const ROBOT_TYPES: [(&str, Features); 4] = [
-    ("random", Features { sliding: false, signals: false, altruism_goal: false, repulsion: false }),
-    ("sliding", Features { sliding: true, signals: false, altruism_goal: false, repulsion: false }),
-    ("altruism-goal", Features { sliding: true, signals: true, altruism_goal: true, repulsion: false }),
-    ("repulsion", Features { sliding: true, signals: true, altruism_goal: true, repulsion: true }),
-];
+/// The four robot types of §4.2, in the paper's order: the model's presets.
+pub use altruist_model::ROBOT_TYPES;
 
 /// The paper's improvements over `random`, in percent, for the types after it.
 pub const PAPER_IMPROVEMENT: [f64; 3] = [5.9, 13.6, 17.5];

@@ -40,6 +40,7 @@ pub mod altruism;
 pub mod extractor;
 pub mod motion;
 pub mod params;
+pub mod presets;
 pub mod satisfaction;
 pub mod selection;
 pub mod signal;
@@ -53,11 +54,12 @@ pub use extractor::{
 };
 pub use motion::{Motion, cap_altruism, combine, motion};
 pub use params::{Features, ModelParams, ParamError};
+pub use presets::{ROBOT_TYPES, RobotType};
 pub use satisfaction::{Interaction, empathy, interactive_update, satisfaction};
 pub use selection::{Activity, Candidate, Decision, Followed, Line, SelectionState, TaskId, altruism_wins, select};
 pub use signal::{Signal, sign_of_variation};
 pub use sliding::{SlideSide, sliding_vector};
-pub use surface::{dissatisfaction_at, signal_spread};
+pub use surface::{dissatisfaction_at, dissatisfaction_grid, signal_spread};
 pub use task::{Outcome, PersonalRule, TaskInfo, TaskSet, activity_name, personal_rule_of, personal_update};
 
 pub use glam::Vec2;

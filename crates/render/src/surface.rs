@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use altruist_sim::model::signal_spread;
+use altruist_sim::model::dissatisfaction_grid;
 use altruist_sim::{Frame, Raster};
 use glam::Vec2;
 use plotters::prelude::*;
@@ -38,28 +38,9 @@ impl SurfaceGrid {
         let cell = if cell.is_finite() && cell > 0.0 { cell } else { 1.0 };
         let columns = ((world_size.x / cell).ceil() as u32).max(1);
         let rows = ((world_size.y / cell).ceil() as u32).max(1);
-        let mut grid = SurfaceGrid { columns, rows, cell, values: vec![0.0; columns as usize * rows as usize] };
-        let range = frame.signal_range;
-        if range <= 0.0 {
-            return grid;
-        }
-        let span = |c: f32, n: u32| {
-            let lo = ((c - range) / cell - 0.5).floor().max(0.0) as u32;
-            let hi = (((c + range) / cell - 0.5).ceil().max(0.0) as u32).min(n - 1);
-            lo..=hi
-        };
-        for r in frame.robots.iter().filter(|r| r.emitting) {
-            let (p, intensity) = (r.position, r.signal.intensity);
-            for row in span(p.y, rows) {
-                for column in span(p.x, columns) {
-                    let spread = signal_spread(grid.centre(column, row).distance(p), range);
-                    if spread > 0.0 {
-                        grid.values[(row * columns + column) as usize] -= intensity * spread;
-                    }
-                }
-            }
-        }
-        grid
+        let emitted = frame.robots.iter().filter(|r| r.emitting).map(|r| (r.position, r.signal.intensity));
+        let values = dissatisfaction_grid(columns, rows, Vec2::splat(cell), emitted, frame.signal_range);
+        SurfaceGrid { columns, rows, cell, values }
     }
 
     /// `Z` of `frame` with one value per cell of `raster`.

@@ -21,7 +21,9 @@
 
 pub mod frame;
 pub mod grid;
+mod map_size;
 pub mod overrides;
+pub mod palette;
 pub mod raster;
 pub mod scenario;
 mod sim;
