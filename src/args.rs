@@ -61,6 +61,14 @@ pub struct ServeArgs {
     /// Open the page in the desktop's browser.
     #[arg(long)]
     pub open: bool,
+    /// A secret (8–128 characters of A–Z a–z 0–9 - _ .) the page's URL must carry; required,
+    /// or --allow-host, with a --host that is not loopback.
+    #[arg(long)]
+    pub token: Option<String>,
+    /// A host name the page may be reached by (repeatable); with a --host that is not loopback,
+    /// requests naming another host are refused.
+    #[arg(long = "allow-host")]
+    pub allow_host: Vec<String>,
 }
 
 /// `altruist experiment`.

@@ -12,6 +12,8 @@ pub fn execute(args: &ServeArgs) -> anyhow::Result<()> {
     }
     config.host = args.host.clone();
     config.port = args.port;
+    config.token = args.token.clone();
+    config.allowed_hosts = args.allow_host.clone();
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -19,10 +21,7 @@ pub fn execute(args: &ServeArgs) -> anyhow::Result<()> {
     runtime.block_on(async {
         let server = altruist_viewer::bind(config).await.map_err(|e| InputError(e.to_string()))?;
         if !altruist_viewer::is_loopback(&args.host) {
-            eprintln!(
-                "warning: serving on {} — reachable from other machines; the viewer has no authentication",
-                args.host
-            );
+            eprintln!("warning: serving on {} — reachable from other machines", args.host);
         }
         let url = server.url();
         println!("altruist viewer at {url} (Ctrl-C to stop)");

@@ -46,10 +46,11 @@ use altruist_sim::{MapSpec, Raster, Scenario, SimError};
 
 pub use server::Server;
 
+use altruist_sim::palette;
 /// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`], and of the
-/// `Z(X, Y)` overlay: the pictures' own (`altruist-render`), so the page and the pictures agree.
-/// The page receives them in its `hello` message.
-pub use altruist_render::{ACTIVITY_COLOURS, SURFACE_STOPS};
+/// `Z(X, Y)` overlay: the pictures' own (`altruist_sim::palette`, which `altruist-render` draws
+/// with), so the page and the pictures agree. The page receives them in its `hello` message.
+pub use altruist_sim::palette::{ACTIVITY_COLOURS, SURFACE_STOPS};
 
 /// The colours of the map and the signals, as in the pictures; sent in the `hello` message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,14 +76,14 @@ pub struct MapColours {
 
 /// The map colours the page uses.
 pub const MAP_COLOURS: MapColours = MapColours {
-    obstacle: altruist_render::OBSTACLE_COLOUR,
-    free: altruist_render::FREE_COLOUR,
-    base: altruist_render::BASE_COLOUR,
-    base_outline: altruist_render::BASE_OUTLINE,
-    mine: altruist_render::MINE_COLOUR,
-    mine_empty: altruist_render::MINE_EMPTY,
-    ring_attractive: altruist_render::RING_ATTRACTIVE,
-    ring_repulsive: altruist_render::RING_REPULSIVE,
+    obstacle: palette::OBSTACLE_COLOUR,
+    free: palette::FREE_COLOUR,
+    base: palette::BASE_COLOUR,
+    base_outline: palette::BASE_OUTLINE,
+    mine: palette::MINE_COLOUR,
+    mine_empty: palette::MINE_EMPTY,
+    ring_attractive: palette::RING_ATTRACTIVE,
+    ring_repulsive: palette::RING_REPULSIVE,
 };
 
 /// Limits that keep the server's memory and work bounded.
@@ -129,6 +130,12 @@ pub struct ServeConfig {
     pub raster: Option<Raster>,
     /// Limits.
     pub caps: Caps,
+    /// A secret every page load and WebSocket must carry (`?token=…`); required, or
+    /// `allowed_hosts`, when `host` is not loopback. (default: none)
+    pub token: Option<String>,
+    /// The `Host` names (without port) accepted when `host` is not loopback; empty accepts any
+    /// name, then only with `token`. (default: empty)
+    pub allowed_hosts: Vec<String>,
 }
 
 impl Default for ServeConfig {
@@ -140,7 +147,15 @@ impl Default for ServeConfig {
 impl ServeConfig {
     /// Serving `scenario` on 127.0.0.1:8080 with the default caps.
     pub fn new(scenario: Scenario) -> ServeConfig {
-        ServeConfig { host: "127.0.0.1".into(), port: 8080, scenario, raster: None, caps: Caps::default() }
+        ServeConfig {
+            host: "127.0.0.1".into(),
+            port: 8080,
+            scenario,
+            raster: None,
+            caps: Caps::default(),
+            token: None,
+            allowed_hosts: Vec::new(),
+        }
     }
 
     /// The same, with `raster` as the map of a scenario whose map is a file.
@@ -192,6 +207,18 @@ pub enum ViewerError {
     /// The simulation could not be built.
     #[error("cannot build the simulation: {0}")]
     Simulation(#[from] SimError),
+    /// A non-loopback address without a token or host allow-list: any page in any browser that
+    /// can reach the machine (DNS rebinding included) could drive the simulations.
+    #[error(
+        "serving on {host}, which is not a loopback address, needs a token (--token SECRET) or the host names to accept (--allow-host NAME)"
+    )]
+    Unprotected {
+        /// The address asked for.
+        host: String,
+    },
+    /// A token that cannot travel in a URL.
+    #[error("the token must be 8 to 128 characters from A–Z, a–z, 0–9, '-', '_' and '.'")]
+    BadToken,
 }
 
 /// Whether `host` (an IP address, possibly in brackets, or a name) is a loopback address:
@@ -211,28 +238,13 @@ pub fn is_loopback(host: &str) -> bool {
     h.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
 }
 
-/// Cells of the map `spec` describes, or `None` for a map file.
-fn map_cells(spec: &MapSpec) -> Option<u64> {
-    match spec {
-        MapSpec::Extractor { tiles_x, tiles_y } => {
-            let (tw, th) = altruist_sim::scenario::EXTRACTOR_TILE;
-            Some(*tiles_x as u64 * tw as u64 * *tiles_y as u64 * th as u64)
-        }
-        MapSpec::Corridor { length, width } => Some((*length as u64 + 2) * (*width as u64 + 2)),
-        MapSpec::Ascii { rows, .. } => Some(rows.len() as u64 * rows.first().map_or(0, |r| r.chars().count() as u64)),
-        MapSpec::File { .. } => None,
-        #[allow(unreachable_patterns)]
-        _ => None,
-    }
-}
-
 /// Checks `scenario` against `caps` and validity before building it (`raster`: a loaded map).
 pub(crate) fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps) -> Result<(), ViewerError> {
     scenario.validate().map_err(|e| ViewerError::Scenario(e.to_string()))?;
     if scenario.robots.count > caps.max_robots {
         return Err(ViewerError::TooManyRobots { count: scenario.robots.count, cap: caps.max_robots });
     }
-    let cells = match (map_cells(&scenario.world.map), raster) {
+    let cells = match (scenario.world.map.cells(), raster) {
         (_, Some(r)) => r.width() as u64 * r.height() as u64,
         (Some(c), None) => c,
         (None, None) => {
@@ -280,9 +292,42 @@ pub(crate) fn never() -> impl Future<Output = ()> + Send + 'static {
     std::future::pending()
 }
 
+/// Checks the address's protection: a non-loopback `host` needs a token or an allow-list, and a
+/// token must be URL-safe.
+pub(crate) fn check_protection(config: &ServeConfig) -> Result<(), ViewerError> {
+    if let Some(t) = &config.token {
+        let ok = (8..=128).contains(&t.len())
+            && t.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'-' | b'_' | b'.'));
+        if !ok {
+            return Err(ViewerError::BadToken);
+        }
+    }
+    if !is_loopback(&config.host) && config.token.is_none() && config.allowed_hosts.is_empty() {
+        return Err(ViewerError::Unprotected { host: protocol::quote(&config.host) });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_public_address_needs_a_token_or_an_allow_list() {
+        let mut c = ServeConfig::default();
+        assert!(check_protection(&c).is_ok());
+        c.host = "0.0.0.0".into();
+        assert!(matches!(check_protection(&c), Err(ViewerError::Unprotected { .. })));
+        c.allowed_hosts = vec!["lab.example".into()];
+        assert!(check_protection(&c).is_ok());
+        c.allowed_hosts.clear();
+        c.token = Some("s3cret-token".into());
+        assert!(check_protection(&c).is_ok());
+        for bad in ["short", "has space in it", "quote\"d-token", &"x".repeat(129)] {
+            c.token = Some(bad.to_string());
+            assert!(matches!(check_protection(&c), Err(ViewerError::BadToken)), "{bad}");
+        }
+    }
 
     #[test]
     fn loopback_hosts() {

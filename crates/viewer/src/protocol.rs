@@ -14,10 +14,9 @@
 //! simulation keeps stepping meanwhile, and only the latest frame is kept for sending, so a slow
 //! page gets fewer frames, never a queue.
 
-use altruist_model::{Features, ModelParams, signal_spread};
-use altruist_sim::{ACTIVITY_KINDS, ACTIVITY_NAMES, Frame, Raster, Scenario, activity_index};
-use glam::Vec2;
-use serde::{Deserialize, Serialize};
+use altruist_model::{ModelParams, Vec2, dissatisfaction_grid};
+use altruist_sim::{ACTIVITY_KINDS, ACTIVITY_NAMES, Frame, Metrics, Raster, Scenario, activity_index};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::Caps;
 
@@ -39,6 +38,11 @@ pub const FRAME_WINDOW: u32 = 2;
 
 /// Largest `steps_per_second` a page may ask for (`null` asks for as fast as possible).
 pub const MAX_STEPS_PER_SECOND: f64 = 10_000.0;
+/// Smallest `steps_per_second`: one step every ten seconds. Slower is no use to a viewer, and the
+/// interval between two steps must stay a representable duration.
+pub const MIN_STEPS_PER_SECOND: f64 = 0.1;
+/// Most characters of the page's input quoted back in an error message.
+pub const MAX_QUOTED_CHARS: usize = 80;
 /// Largest number of steps one `step` command may ask for.
 pub const MAX_STEP_COUNT: u32 = 1000;
 /// Largest `k` (`model.k_altruism`) a page may set.
@@ -48,52 +52,8 @@ pub const MAX_GAMMA: f64 = 10.0;
 /// Neighbours listed at most in a `robot` message.
 pub const MAX_LISTED_NEIGHBOURS: usize = 256;
 
-/// The robot types of the corridor study (§4.2), cumulative: each adds a mechanism to the one
-/// before.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RobotType {
-    /// A random walk: no sliding, no signals.
-    Random,
-    /// Sliding along obstacles.
-    Sliding,
-    /// Sliding, signals, and the altruism vector as goal behaviour.
-    AltruismGoal,
-    /// Everything: also the repulsive signals added to the motion.
-    Repulsion,
-}
-
-impl RobotType {
-    /// All types, in the study's order.
-    pub const ALL: [RobotType; 4] =
-        [RobotType::Random, RobotType::Sliding, RobotType::AltruismGoal, RobotType::Repulsion];
-
-    /// The features this type switches on.
-    pub fn features(self) -> Features {
-        let (sliding, signals, altruism_goal, repulsion) = match self {
-            RobotType::Random => (false, false, false, false),
-            RobotType::Sliding => (true, false, false, false),
-            RobotType::AltruismGoal => (true, true, true, false),
-            RobotType::Repulsion => (true, true, true, true),
-        };
-        Features { sliding, signals, altruism_goal, repulsion }
-    }
-
-    /// The type whose features are exactly `features`, if any.
-    pub fn of(features: Features) -> Option<RobotType> {
-        RobotType::ALL.into_iter().find(|t| t.features() == features)
-    }
-
-    /// The name used in messages (`"altruism-goal"`, …).
-    pub fn name(self) -> &'static str {
-        match self {
-            RobotType::Random => "random",
-            RobotType::Sliding => "sliding",
-            RobotType::AltruismGoal => "altruism-goal",
-            RobotType::Repulsion => "repulsion",
-        }
-    }
-}
+/// The robot types of the corridor study (§4.2): the model's presets.
+pub use altruist_model::RobotType;
 
 /// A change of parameters (`{"cmd":"set", …}`): every field is optional. `alpha`, `k_altruism`,
 /// the gammas and `robot_type` apply live, from the next step; `robots` and `seed` apply on the
@@ -136,11 +96,21 @@ pub enum Command {
     },
     /// Rebuild the simulation from its scenario with the pending robot count and seed.
     Reset {},
-    /// Set the speed: `steps_per_second` in `(0, MAX_STEPS_PER_SECOND]`, or `null` for as fast
-    /// as possible.
+    /// Set the speed: `steps_per_second` in `[MIN_STEPS_PER_SECOND, MAX_STEPS_PER_SECOND]`, or
+    /// `null` for as fast as possible. The field is required: a missing value is an error, not a
+    /// request for full speed.
     Speed {
         /// Steps per second, or `None` for as fast as possible.
+        #[serde(deserialize_with = "nullable")]
         steps_per_second: Option<f64>,
+    },
+    /// Play on after a stop (the horizon, or the end of the robots' work): that stop does not
+    /// come back until the next reset.
+    Continue {},
+    /// Ask for a file of the current run: the reply is an `export` message.
+    Export {
+        /// What to export.
+        what: ExportKind,
     },
     /// Change parameters.
     Set(ParamChange),
@@ -170,6 +140,77 @@ pub enum Command {
 
 fn one() -> u32 {
     1
+}
+
+/// A field that must be present but may be `null`.
+fn nullable<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Option::<f64>::deserialize(d)
+}
+
+/// A file the page can ask for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExportKind {
+    /// The current run's metrics, one row per logged step, as CSV.
+    MetricsCsv,
+    /// The current scenario with the live parameters, as TOML.
+    ScenarioToml,
+}
+
+/// `text` as quoted in an error message: at most [`MAX_QUOTED_CHARS`] characters, an ellipsis
+/// and the full length when cut.
+pub fn quote(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= MAX_QUOTED_CHARS {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(MAX_QUOTED_CHARS).collect();
+        format!("{head}… ({n} characters)")
+    }
+}
+
+/// An error message built from a library's text that may quote the input (serde's
+/// "unknown variant `…`", a TOML line): every run of more than [`MAX_QUOTED_CHARS`] characters
+/// between two quote marks, and every line, is cut to that length, and the text to four lines.
+pub fn bounded(message: &str) -> String {
+    let mut out = String::new();
+    for (k, line) in message.lines().take(4).enumerate() {
+        if k > 0 {
+            out.push('\n');
+        }
+        let mut quoted = String::new();
+        let mut open: Option<char> = None;
+        for c in line.chars() {
+            match open {
+                Some(q) if c == q => {
+                    out.push_str(&quote(&quoted));
+                    out.push(c);
+                    quoted.clear();
+                    open = None;
+                }
+                Some(_) => quoted.push(c),
+                None => {
+                    out.push(c);
+                    if matches!(c, '`' | '"') {
+                        open = Some(c);
+                    }
+                }
+            }
+        }
+        out.push_str(&quote(&quoted));
+    }
+    let lines: Vec<String> = out.lines().map(quote_line).collect();
+    lines.join("\n")
+}
+
+/// A line cut to twice [`MAX_QUOTED_CHARS`] characters (the words around a quote stay).
+fn quote_line(line: &str) -> String {
+    if line.chars().count() <= 2 * MAX_QUOTED_CHARS {
+        line.to_string()
+    } else {
+        let head: String = line.chars().take(2 * MAX_QUOTED_CHARS).collect();
+        format!("{head}…")
+    }
 }
 
 /// Why a command was refused.
@@ -217,10 +258,17 @@ impl CommandError {
 fn check_f64(name: &'static str, value: Option<f64>, lo: f64, hi: f64) -> Result<(), CommandError> {
     match value {
         Some(v) if !(v.is_finite() && v >= lo && v <= hi) => {
-            Err(CommandError::OutOfRange { name, value: v.to_string(), allowed: format!("{lo} ≤ {name} ≤ {hi}") })
+            Err(CommandError::OutOfRange { name, value: number(v), allowed: format!("{lo} ≤ {name} ≤ {hi}") })
         }
         _ => Ok(()),
     }
+}
+
+/// A number as quoted in an error: plain when short, else in exponent form (`1e300`, not 301
+/// digits).
+fn number(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() <= 24 { plain } else { format!("{v:e}") }
 }
 
 impl Command {
@@ -230,7 +278,8 @@ impl Command {
         if text.len() > caps.max_message_bytes {
             return Err(CommandError::TooLarge { size: text.len(), limit: caps.max_message_bytes });
         }
-        let command: Command = serde_json::from_str(text).map_err(|e| CommandError::Malformed(e.to_string()))?;
+        let command: Command =
+            serde_json::from_str(text).map_err(|e| CommandError::Malformed(bounded(&e.to_string())))?;
         command.validate(caps)?;
         Ok(command)
     }
@@ -244,12 +293,14 @@ impl Command {
                 allowed: format!("1 ≤ count ≤ {MAX_STEP_COUNT}"),
             }),
             Command::Speed { steps_per_second: Some(r) }
-                if !(r.is_finite() && *r > 0.0 && *r <= MAX_STEPS_PER_SECOND) =>
+                if !(r.is_finite() && *r >= MIN_STEPS_PER_SECOND && *r <= MAX_STEPS_PER_SECOND) =>
             {
                 Err(CommandError::OutOfRange {
                     name: "steps_per_second",
-                    value: r.to_string(),
-                    allowed: format!("0 < steps_per_second ≤ {MAX_STEPS_PER_SECOND}, or null for as fast as possible"),
+                    value: number(*r),
+                    allowed: format!(
+                        "{MIN_STEPS_PER_SECOND} ≤ steps_per_second ≤ {MAX_STEPS_PER_SECOND}, or null for as fast as possible"
+                    ),
                 })
             }
             Command::Set(change) => {
@@ -270,7 +321,7 @@ impl Command {
             Command::Scenario { name } if !Scenario::builtin_names().contains(&name.as_str()) => {
                 Err(CommandError::OutOfRange {
                     name: "name",
-                    value: format!("{name:?}"),
+                    value: format!("{:?}", quote(name)),
                     allowed: format!("one of {}", Scenario::builtin_names().join(", ")),
                 })
             }
@@ -338,13 +389,104 @@ pub struct Note {
     pub text: String,
 }
 
+/// Why the simulation stopped by itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The scenario's horizon (`steps`) is reached.
+    Horizon,
+    /// Every robot is out of energy: nothing can move any more.
+    OutOfEnergy,
+    /// The mines are empty and everything extracted is delivered: the work is done.
+    MinesEmpty,
+}
+
+impl StopReason {
+    /// All reasons.
+    pub const ALL: [StopReason; 3] = [StopReason::Horizon, StopReason::OutOfEnergy, StopReason::MinesEmpty];
+}
+
+/// A stop of the simulation by itself, with the page's choices: `reset` (run again) or
+/// `continue`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stop {
+    /// Why.
+    pub reason: StopReason,
+    /// The step it stopped at.
+    pub step: u64,
+    /// One line for the page.
+    pub text: String,
+}
+
+impl Stop {
+    /// The stop that `metrics` of a `robots`-robot run with `horizon` calls for, among the
+    /// reasons not yet passed with `continue` (`passed`, indexed like [`StopReason::ALL`]);
+    /// `initial_volume` is the mines' volume at the start.
+    pub fn check(metrics: &Metrics, robots: u32, horizon: u64, initial_volume: f64, passed: [bool; 3]) -> Option<Stop> {
+        let step = metrics.step;
+        let delivered = trim(metrics.delivered as f32);
+        let (reason, text) = if !passed[1] && robots > 0 && metrics.exhausted >= robots {
+            (
+                StopReason::OutOfEnergy,
+                format!(
+                    "all {robots} robots are out of energy at step {step} (delivered {delivered}): nothing moves any more"
+                ),
+            )
+        } else if !passed[2] && initial_volume > 0.0 && metrics.mine_volume_left <= 0.0 && metrics.carried <= 0.0 {
+            (
+                StopReason::MinesEmpty,
+                format!("the mines are empty and everything is delivered ({delivered}) at step {step}"),
+            )
+        } else if !passed[0] && step >= horizon {
+            (StopReason::Horizon, format!("the scenario's horizon of {horizon} steps is reached"))
+        } else {
+            return None;
+        };
+        Some(Stop { reason, step, text })
+    }
+}
+
+/// A parameter value as the page shows it: up to three decimals, no trailing zeros, never "-0".
+pub fn trim(v: f32) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" || s == "-0" { "0".into() } else { s.to_string() }
+}
+
+/// The one line the page shows for a scenario: its name and robots, then the live parameters.
+pub fn describe(scenario: &Scenario) -> String {
+    let m = &scenario.model;
+    let kind = match RobotType::of(scenario.features) {
+        Some(t) => format!("robot type {}", t.name()),
+        None => "custom robot type".to_string(),
+    };
+    format!(
+        "{} · {} robots · α = {} · k = {} · γ1 {} γ2 {} γ3 {} · {kind} · seed {} · horizon {} steps",
+        scenario.name,
+        scenario.robots.count,
+        trim(m.alpha),
+        trim(m.k_altruism),
+        trim(m.gamma_goal),
+        trim(m.gamma_obstacle),
+        trim(m.gamma_altruism),
+        scenario.seed,
+        scenario.steps,
+    )
+}
+
 /// The simulation's state after a command: the server-confirmed values the page shows.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct State {
     /// Scenario name.
     pub scenario: String,
-    /// Its description.
+    /// One line generated from the live parameters ([`describe`]).
     pub description: String,
+    /// The scenario file's own description.
+    pub about: String,
+    /// The scenario's horizon, steps.
+    pub horizon: u64,
+    /// Why the simulation stopped by itself, while it stands at that stop.
+    pub stop: Option<Stop>,
     /// Increases at every reset; frames carry it too.
     pub epoch: u32,
     /// The world's size.
@@ -451,10 +593,22 @@ pub enum ServerMessage {
     State(State),
     /// The selected robot, sent with each frame while one is selected.
     Robot(RobotInfo),
-    /// A refused command or a failed change; the connection goes on.
+    /// A file asked for with `export`.
+    Export {
+        /// What it is.
+        what: ExportKind,
+        /// A file name for it.
+        file_name: String,
+        /// Its MIME type.
+        mime: String,
+        /// Its text.
+        text: String,
+    },
+    /// A refused command or a failed change; the connection goes on (except after `busy` when
+    /// connecting, and `internal`).
     Error {
         /// Short code: `malformed`, `too_large`, `out_of_range`, `binary`, `scenario`, `busy`,
-        /// `simulation`.
+        /// `simulation`, `internal` (the simulation stopped on a bug; the connection closes).
         code: String,
         /// What went wrong.
         message: String,
@@ -773,25 +927,9 @@ impl ZGrid {
         let long = size.x.max(size.y).max(f32::MIN_POSITIVE);
         let cols = ((Z_GRID_LONG_SIDE as f32 * size.x / long).round() as u32).clamp(2, Z_GRID_LONG_SIDE);
         let rows = ((Z_GRID_LONG_SIDE as f32 * size.y / long).round() as u32).clamp(2, Z_GRID_LONG_SIDE);
-        let (cw, ch) = (size.x / cols as f32, size.y / rows as f32);
-        let mut values = vec![0f32; cols as usize * rows as usize];
-        let range = frame.signal_range;
-        for r in frame.robots.iter().filter(|r| r.emitting) {
-            let p = r.position;
-            let x0 = ((p.x - range) / cw - 0.5).floor().max(0.0) as u32;
-            let x1 = (((p.x + range) / cw - 0.5).ceil().max(0.0) as u32).min(cols - 1);
-            let y0 = ((p.y - range) / ch - 0.5).floor().max(0.0) as u32;
-            let y1 = (((p.y + range) / ch - 0.5).ceil().max(0.0) as u32).min(rows - 1);
-            for j in y0..=y1 {
-                for i in x0..=x1 {
-                    let c = Vec2::new((i as f32 + 0.5) * cw, (j as f32 + 0.5) * ch);
-                    let s = signal_spread(c.distance(p), range);
-                    if s > 0.0 {
-                        values[(j * cols + i) as usize] -= r.signal.intensity * s;
-                    }
-                }
-            }
-        }
+        let cell = Vec2::new(size.x / cols as f32, size.y / rows as f32);
+        let emitted = frame.robots.iter().filter(|r| r.emitting).map(|r| (r.position, r.signal.intensity));
+        let values = dissatisfaction_grid(cols, rows, cell, emitted, frame.signal_range);
         ZGrid { cols, rows, size, values }
     }
 }
@@ -909,19 +1047,6 @@ mod tests {
     }
 
     #[test]
-    fn robot_types_are_cumulative_and_round_trip() {
-        let mut on = 0;
-        for t in RobotType::ALL {
-            let f = t.features();
-            let n = [f.sliding, f.signals, f.altruism_goal, f.repulsion].iter().filter(|b| **b).count();
-            assert!(n >= on);
-            on = n;
-            assert_eq!(RobotType::of(f), Some(t));
-        }
-        assert_eq!(RobotType::of(Features::default()), Some(RobotType::Repulsion));
-    }
-
-    #[test]
     fn frame_header_round_trips() {
         let mut sim = Simulation::new(&Scenario::builtin("extractor").unwrap()).unwrap();
         sim.run(5, &mut ());
@@ -997,7 +1122,7 @@ mod tests {
             r.emitting = k % 3 != 0;
             r.signal.intensity = if k % 2 == 0 { 0.8 } else { -0.6 };
         }
-        f.robots[1].position = glam::Vec2::new(1.0, 99.0);
+        f.robots[1].position = Vec2::new(1.0, 99.0);
         let size = sim.world().raster.world_size();
         let g = ZGrid::compute(&f, size);
         assert_eq!((g.cols, g.rows), (96, 60));

@@ -8,7 +8,7 @@ use altruist_sim::Simulation;
 use axum::Router;
 use axum::extract::State;
 use axum::extract::ws::{Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, Uri, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use futures_util::{SinkExt, StreamExt};
@@ -17,7 +17,7 @@ use tokio::sync::{Semaphore, mpsc, watch};
 
 use crate::protocol::{Command, CommandError, FRAME_WINDOW, ServerMessage};
 use crate::session::{self, Origin, Outgoing};
-use crate::{Caps, ServeConfig, ViewerError, authority, is_loopback};
+use crate::{Caps, ServeConfig, ViewerError, authority, check_protection, is_loopback};
 
 const INDEX_HTML: &str = include_str!("../assets/index.html");
 const VIEWER_JS: &str = include_str!("../assets/viewer.js");
@@ -34,6 +34,10 @@ struct Shared {
     simulations: Arc<Semaphore>,
     /// Only loopback `Host` headers are accepted (against DNS rebinding) when bound to loopback.
     loopback_only: bool,
+    /// The `Host` names accepted on another address (empty: any, with the token).
+    allowed_hosts: Vec<String>,
+    /// The secret the page and its WebSocket must carry as `?token=…`.
+    token: Option<String>,
 }
 
 /// A bound server: [`Server::local_addr`] is known, [`Server::run`] serves.
@@ -51,6 +55,7 @@ impl std::fmt::Debug for Server {
 
 impl Server {
     pub(crate) async fn bind(config: ServeConfig) -> Result<Server, ViewerError> {
+        check_protection(&config)?;
         let origin = Origin { scenario: config.scenario, raster: config.raster };
         let caps = config.caps;
         // Building a large world takes a while: off the async threads.
@@ -70,6 +75,8 @@ impl Server {
             template,
             simulations: Arc::new(Semaphore::new(caps.max_simulations)),
             loopback_only: is_loopback(&config.host),
+            allowed_hosts: config.allowed_hosts,
+            token: config.token,
         });
         Ok(Server { listener, addr, shared })
     }
@@ -79,9 +86,12 @@ impl Server {
         self.addr
     }
 
-    /// The page's URL, `http://host:port/`.
+    /// The page's URL, `http://host:port/`, with `?token=…` when there is a token.
     pub fn url(&self) -> String {
-        format!("http://{}/", authority(self.addr))
+        match &self.shared.token {
+            Some(t) => format!("http://{}/?token={t}", authority(self.addr)),
+            None => format!("http://{}/", authority(self.addr)),
+        }
     }
 
     /// Serves until the process ends.
@@ -119,15 +129,28 @@ fn asset(content_type: &'static str, body: &'static str) -> Response {
     r
 }
 
-/// Refuses requests whose `Host` is not loopback when bound to loopback (DNS rebinding), and
+/// Refuses, against DNS rebinding and strangers: a `Host` that is not loopback when bound to
+/// loopback, or not in the allow-list when there is one; the page or its WebSocket without the
+/// token when there is one (`uri`: `None` for the static scripts, which hold no secret); and
 /// WebSocket upgrades from another origin.
-fn check_request(shared: &Shared, headers: &HeaderMap, websocket: bool) -> Result<(), Response> {
+fn check_request(shared: &Shared, headers: &HeaderMap, uri: Option<&Uri>, websocket: bool) -> Result<(), Response> {
     let host = headers.get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("");
+    let name = host_name(host);
     if shared.loopback_only {
-        let name = host_name(host);
         if !is_loopback(name) {
             return Err((StatusCode::FORBIDDEN, "this viewer only answers on a loopback address\n").into_response());
         }
+    } else if !shared.allowed_hosts.is_empty() && !shared.allowed_hosts.iter().any(|h| h.eq_ignore_ascii_case(name)) {
+        return Err((StatusCode::FORBIDDEN, "this viewer does not answer to that host name\n").into_response());
+    }
+    if let (Some(token), Some(uri)) = (&shared.token, uri)
+        && !query_token(uri).is_some_and(|t| same_secret(t, token))
+    {
+        return Err((
+            StatusCode::FORBIDDEN,
+            "this viewer needs its token: open the URL that `altruist serve` printed\n",
+        )
+            .into_response());
     }
     if websocket && let Some(origin) = headers.get(header::ORIGIN) {
         let origin = origin.to_str().unwrap_or("");
@@ -139,6 +162,16 @@ fn check_request(shared: &Shared, headers: &HeaderMap, websocket: bool) -> Resul
     Ok(())
 }
 
+/// The `token` parameter of a request's query.
+fn query_token(uri: &Uri) -> Option<&str> {
+    uri.query()?.split('&').find_map(|pair| pair.strip_prefix("token="))
+}
+
+/// Compares two secrets in a time that depends on their lengths only.
+fn same_secret(a: &str, b: &str) -> bool {
+    a.len() == b.len() && a.bytes().zip(b.bytes()).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
 /// The host part of a `Host` header (`[::1]:8080` → `[::1]`, `localhost:80` → `localhost`).
 fn host_name(host: &str) -> &str {
     if host.starts_with('[') {
@@ -147,29 +180,29 @@ fn host_name(host: &str) -> &str {
     host.rsplit_once(':').map_or(host, |(name, _)| name)
 }
 
-async fn index(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
-    match check_request(&shared, &headers, false) {
+async fn index(State(shared): State<Arc<Shared>>, headers: HeaderMap, uri: Uri) -> Response {
+    match check_request(&shared, &headers, Some(&uri), false) {
         Ok(()) => asset("text/html; charset=utf-8", INDEX_HTML),
         Err(r) => r,
     }
 }
 
 async fn script(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
-    match check_request(&shared, &headers, false) {
+    match check_request(&shared, &headers, None, false) {
         Ok(()) => asset("text/javascript; charset=utf-8", VIEWER_JS),
         Err(r) => r,
     }
 }
 
 async fn style(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
-    match check_request(&shared, &headers, false) {
+    match check_request(&shared, &headers, None, false) {
         Ok(()) => asset("text/css; charset=utf-8", VIEWER_CSS),
         Err(r) => r,
     }
 }
 
-async fn upgrade(State(shared): State<Arc<Shared>>, headers: HeaderMap, ws: WebSocketUpgrade) -> Response {
-    if let Err(r) = check_request(&shared, &headers, true) {
+async fn upgrade(State(shared): State<Arc<Shared>>, headers: HeaderMap, uri: Uri, ws: WebSocketUpgrade) -> Response {
+    if let Err(r) = check_request(&shared, &headers, Some(&uri), true) {
         return r;
     }
     let limit = shared.caps.transport_limit();
@@ -205,8 +238,11 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
     tokio::task::spawn_blocking(move || {
         // The permit is held for as long as the simulation lives.
         let _permit = permit;
-        let sim = worker_shared.template.clone();
-        session::run(worker_shared.caps, worker_shared.origin.clone(), sim, command_rx, out_tx, frame_tx);
+        let guard = out_tx.clone();
+        session::guarded(&guard, move || {
+            let sim = worker_shared.template.clone();
+            session::run(worker_shared.caps, worker_shared.origin.clone(), sim, command_rx, out_tx, frame_tx);
+        });
     });
     let caps = shared.caps;
     let mut credits = FRAME_WINDOW;
@@ -259,6 +295,16 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
             }
             changed = frame_rx.changed(), if credits > 0 => {
                 if changed.is_err() {
+                    // The simulation ended: send what it said last (an `internal` error) first.
+                    while let Some(outgoing) = out_rx.recv().await {
+                        let message = match outgoing {
+                            Outgoing::Text(t) => Message::Text(Utf8Bytes::from(t)),
+                            Outgoing::Binary(b) => Message::Binary(b),
+                        };
+                        if sink.send(message).await.is_err() {
+                            break;
+                        }
+                    }
                     break;
                 }
                 let latest = frame_rx.borrow_and_update().clone();
@@ -288,7 +334,16 @@ fn error_message(e: &CommandError) -> ServerMessage {
 
 #[cfg(test)]
 mod tests {
-    use super::host_name;
+    use super::{host_name, query_token, same_secret};
+
+    #[test]
+    fn tokens_are_read_from_the_query_and_compared_whole() {
+        let uri: axum::http::Uri = "/ws?x=1&token=abc-123".parse().unwrap();
+        assert_eq!(query_token(&uri), Some("abc-123"));
+        assert_eq!(query_token(&"/".parse().unwrap()), None);
+        assert!(same_secret("abc-123", "abc-123"));
+        assert!(!same_secret("abc-123", "abc-124") && !same_secret("abc", "abc-123"));
+    }
 
     #[test]
     fn host_names() {

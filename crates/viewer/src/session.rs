@@ -1,18 +1,20 @@
 //! One tab's simulation: a loop on a blocking thread that takes commands, steps at the requested
 //! rate and publishes the latest frame.
 
+use std::fmt::Write as _;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
 use altruist_model::ModelParams;
-use altruist_sim::{Raster, Scenario, Simulation};
+use altruist_sim::{ACTIVITY_NAMES, Metrics, Raster, Scenario, Simulation};
 use axum::body::Bytes;
 use tokio::sync::{mpsc, watch};
 
 use crate::protocol::{
-    Command, LiveParams, Note, ParamChange, Pending, RobotType, ServerMessage, State, WorldInfo, ZGrid, encode_frame,
-    encode_raster, encode_z_grid, robot_info,
+    Command, ExportKind, LiveParams, Note, ParamChange, Pending, RobotType, ServerMessage, State, Stop, StopReason,
+    WorldInfo, ZGrid, bounded, describe, encode_frame, encode_raster, encode_z_grid, quote, robot_info, trim,
 };
 use crate::{Caps, ViewerError, check_scenario};
 
@@ -42,6 +44,69 @@ const CHUNK: Duration = Duration::from_millis(10);
 const PUBLISH_INTERVAL: Duration = Duration::from_millis(15);
 /// The default speed, steps per second.
 pub(crate) const DEFAULT_RATE: f64 = 30.0;
+
+/// Rows of the metrics log at most; beyond, every other row is dropped and the interval doubles,
+/// so a long run keeps its whole history at a coarser step.
+pub(crate) const MAX_LOG_ROWS: usize = 20_000;
+
+/// The metrics of the current run, one row every `every` steps (and step 0).
+#[derive(Debug)]
+pub(crate) struct MetricsRows {
+    every: u64,
+    rows: Vec<Metrics>,
+}
+
+impl MetricsRows {
+    fn new(first: &Metrics) -> MetricsRows {
+        MetricsRows { every: 1, rows: vec![*first] }
+    }
+
+    fn record(&mut self, m: &Metrics) {
+        if !m.step.is_multiple_of(self.every) {
+            return;
+        }
+        self.rows.push(*m);
+        if self.rows.len() > MAX_LOG_ROWS {
+            self.every *= 2;
+            let every = self.every;
+            self.rows.retain(|r| r.step.is_multiple_of(every));
+        }
+    }
+
+    /// The rows as CSV, with a header line.
+    pub(crate) fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "step,extracted,delivered,carried,mine_volume_left,mean_personal,mean_interactive,emitting,at_mines,exhausted,overlaps",
+        );
+        for name in ACTIVITY_NAMES {
+            out.push_str(",robots_");
+            out.push_str(&name.replace('-', "_"));
+        }
+        out.push('\n');
+        for m in &self.rows {
+            let _ = write!(
+                out,
+                "{},{},{},{},{},{},{},{},{},{},{}",
+                m.step,
+                m.extracted,
+                m.delivered,
+                m.carried,
+                m.mine_volume_left,
+                m.mean_personal,
+                m.mean_interactive,
+                m.emitting,
+                m.at_mines,
+                m.exhausted,
+                m.overlaps
+            );
+            for a in m.activities {
+                let _ = write!(out, ",{a}");
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
 
 /// What a simulation is made from.
 #[derive(Clone, Debug)]
@@ -75,6 +140,31 @@ struct Session {
     next_due: Instant,
     last_publish: Option<Instant>,
     dirty: bool,
+    log: MetricsRows,
+    /// The stop the simulation stands at, if any.
+    stop: Option<Stop>,
+    /// Stops passed with `continue` since the last reset, indexed like [`StopReason::ALL`].
+    passed: [bool; 3],
+    /// The mines' volume at the start of the run.
+    initial_volume: f64,
+}
+
+/// Runs `body` (a tab's session), and when it panics logs the panic on stderr and tells the tab
+/// with an `internal` error before its connection closes; a panic never ends silently.
+pub(crate) fn guarded(out: &mpsc::Sender<Outgoing>, body: impl FnOnce()) {
+    if let Err(panic) = catch_unwind(AssertUnwindSafe(body)) {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".to_string());
+        eprintln!("altruist viewer: the simulation of a tab panicked: {what}");
+        let message = format!(
+            "the simulation stopped on an internal error ({}); it was logged on the server. Reload to start a new one.",
+            quote(&what)
+        );
+        let _ = out.blocking_send(Outgoing::Text(ServerMessage::error("internal", message).to_json()));
+    }
 }
 
 /// Runs one tab's simulation until the connection goes away (its command sender is dropped or
@@ -102,7 +192,12 @@ pub(crate) fn run(
         next_due: Instant::now(),
         last_publish: None,
         dirty: true,
+        log: MetricsRows::new(&Metrics::default()),
+        stop: None,
+        passed: [false; 3],
+        initial_volume: 0.0,
     };
+    s.start_run();
     if !s.send_world() || !s.send_state(None) {
         return;
     }
@@ -138,8 +233,8 @@ pub(crate) fn run(
             Err(RecvTimeoutError::Timeout) => {}
         }
         let now = Instant::now();
-        if s.playing && s.next_due <= now {
-            s.advance(now);
+        if s.playing && s.next_due <= now && !s.advance(now) {
+            return;
         }
         let now = Instant::now();
         if s.dirty && s.publish_due(now) {
@@ -153,12 +248,42 @@ impl Session {
         self.last_publish.is_none_or(|t| now.duration_since(t) >= PUBLISH_INTERVAL)
     }
 
-    /// Steps while playing: one step at a set rate, a chunk of about [`CHUNK`] flat out.
-    fn advance(&mut self, now: Instant) {
+    /// Resets what belongs to one run: the log, the stops, the initial volume.
+    fn start_run(&mut self) {
+        self.log = MetricsRows::new(self.sim.metrics());
+        self.stop = None;
+        self.passed = [false; 3];
+        self.initial_volume = self.sim.frame().mines.iter().map(|m| f64::from(m.volume)).sum();
+    }
+
+    /// One step, logged.
+    fn step_once(&mut self) {
+        self.sim.step(&mut ());
+        self.log.record(self.sim.metrics());
+    }
+
+    /// Stops playing when the run calls for it; `true` when it stopped.
+    fn check_stop(&mut self) -> bool {
+        let sc = self.sim.scenario();
+        let stop = Stop::check(self.sim.metrics(), sc.robots.count, sc.steps, self.initial_volume, self.passed);
+        match stop {
+            Some(stop) => {
+                self.playing = false;
+                self.stop = Some(stop);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Steps while playing: one step at a set rate, a chunk of about [`CHUNK`] flat out; stops
+    /// at the horizon or the end of the robots' work (and sends the state).
+    fn advance(&mut self, now: Instant) -> bool {
         match self.rate {
             Some(rate) => {
-                self.sim.step(&mut ());
-                self.next_due += Duration::from_secs_f64(1.0 / rate);
+                self.step_once();
+                // The rate is range-checked; the fallback keeps a bad one from ever panicking.
+                self.next_due += Duration::try_from_secs_f64(1.0 / rate).unwrap_or(Duration::from_secs(10));
                 // Too slow for the rate: do not try to catch up a backlog.
                 if self.next_due + Duration::from_millis(250) < Instant::now() {
                     self.next_due = Instant::now();
@@ -166,8 +291,8 @@ impl Session {
             }
             None => {
                 loop {
-                    self.sim.step(&mut ());
-                    if now.elapsed() >= CHUNK {
+                    self.step_once();
+                    if self.check_stop() || now.elapsed() >= CHUNK {
                         break;
                     }
                 }
@@ -175,6 +300,11 @@ impl Session {
             }
         }
         self.dirty = true;
+        if self.stop.is_none() && !self.check_stop() {
+            return true;
+        }
+        let text = self.stop.as_ref().map(|s| s.text.clone()).unwrap_or_default();
+        self.send_state(Some(Note { applied: "stopped".into(), fields: Vec::new(), text }))
     }
 
     fn publish(&mut self) {
@@ -207,7 +337,10 @@ impl Session {
         let r = &self.sim.world().raster;
         State {
             scenario: sc.name.clone(),
-            description: sc.description.clone(),
+            description: describe(sc),
+            about: sc.description.clone(),
+            horizon: sc.steps,
+            stop: self.stop.clone(),
             epoch: self.epoch,
             world: WorldInfo { width: r.width(), height: r.height(), cell_size: r.cell_size() },
             playing: self.playing,
@@ -232,10 +365,34 @@ impl Session {
     fn handle(&mut self, command: Command) -> bool {
         self.dirty = true;
         let note = match command {
-            Command::Play {} => {
+            // Play at a stop passes it, as `continue` does; so does playing on from a point past
+            // one (after single steps beyond the horizon).
+            Command::Play {} | Command::Continue {} => {
+                self.stop = None;
+                let sc = self.sim.scenario();
+                let (robots, horizon) = (sc.robots.count, sc.steps);
+                while let Some(stop) =
+                    Stop::check(self.sim.metrics(), robots, horizon, self.initial_volume, self.passed)
+                {
+                    let k = StopReason::ALL.iter().position(|r| *r == stop.reason).unwrap_or(0);
+                    self.passed[k] = true;
+                }
                 self.playing = true;
                 self.next_due = Instant::now();
                 None
+            }
+            Command::Export { what } => {
+                let sc = self.sim.scenario();
+                let (file_name, mime, text) = match what {
+                    ExportKind::MetricsCsv => (
+                        format!("{}-seed{}-step{}.csv", sc.name, sc.seed, self.sim.step_count()),
+                        "text/csv",
+                        self.log.to_csv(),
+                    ),
+                    ExportKind::ScenarioToml => (format!("{}.toml", sc.name), "application/toml", sc.to_toml_string()),
+                };
+                let message = ServerMessage::Export { what, file_name, mime: mime.into(), text };
+                return self.send(Outgoing::Text(message.to_json()));
             }
             Command::Pause {} => {
                 self.playing = false;
@@ -243,8 +400,9 @@ impl Session {
             }
             Command::Step { count } => {
                 self.playing = false;
+                self.stop = None;
                 for _ in 0..count {
-                    self.sim.step(&mut ());
+                    self.step_once();
                 }
                 None
             }
@@ -283,7 +441,7 @@ impl Session {
                         Some(Note { applied: "reset-done".into(), fields, text })
                     }
                     Err(e) => {
-                        if !self.send_error("simulation", format!("reset failed: {e}")) {
+                        if !self.send_error("simulation", bounded(&format!("reset failed: {e}"))) {
                             return false;
                         }
                         None
@@ -314,7 +472,7 @@ impl Session {
                     self.load(Origin { scenario, raster: None }, text)
                 }
                 None => {
-                    if !self.send_error("scenario", format!("no built-in scenario named {name:?}")) {
+                    if !self.send_error("scenario", format!("no built-in scenario named {:?}", quote(&name))) {
                         return false;
                     }
                     None
@@ -322,11 +480,11 @@ impl Session {
             },
             Command::LoadScenario { toml } => match Scenario::from_toml_str(&toml) {
                 Ok(scenario) => {
-                    let text = format!("scenario {} loaded from a file", scenario.name);
+                    let text = format!("scenario {} loaded from a file", quote(&scenario.name));
                     self.load(Origin { scenario, raster: None }, text)
                 }
                 Err(e) => {
-                    if !self.send_error("scenario", format!("the scenario file is not valid: {e}")) {
+                    if !self.send_error("scenario", bounded(&format!("the scenario file is not valid: {e}"))) {
                         return false;
                     }
                     None
@@ -357,13 +515,17 @@ impl Session {
         self.send_state(note)
     }
 
-    /// Switches to a new scenario; the note, or `None` after sending an error.
+    /// Switches to a new scenario, deselecting the robot (it belonged to the old world); the
+    /// note, or `None` after sending an error.
     fn load(&mut self, origin: Origin, text: String) -> Option<Note> {
         self.pending = Pending::default();
         match self.rebuild(origin) {
-            Ok(()) => Some(Note { applied: "reset-done".into(), fields: vec!["scenario".into()], text }),
+            Ok(()) => {
+                self.selected = None;
+                Some(Note { applied: "reset-done".into(), fields: vec!["scenario".into()], text })
+            }
             Err(e) => {
-                self.send_error("scenario", e.to_string());
+                self.send_error("scenario", bounded(&e.to_string()));
                 None
             }
         }
@@ -379,6 +541,7 @@ impl Session {
             self.selected = None;
         }
         self.next_due = Instant::now();
+        self.start_run();
         self.send_world();
         Ok(())
     }
@@ -399,7 +562,8 @@ impl Session {
         ];
         for (name, symbol, value, slot) in fields {
             if let Some(v) = value {
-                *slot = v as f32;
+                // -0.0 is 0: never shown as "-0".
+                *slot = v as f32 + 0.0;
                 live.push(name.to_string());
                 live_text.push(format!("{symbol} = {}", trim(v as f32)));
             }
@@ -441,16 +605,9 @@ impl Session {
     }
 }
 
-/// A parameter value as the page shows it: up to three decimals, no trailing zeros.
-fn trim(v: f32) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s.is_empty() || s == "-" { "0".into() } else { s.to_string() }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::trim;
+    use super::*;
 
     #[test]
     fn values_are_trimmed() {
@@ -458,6 +615,45 @@ mod tests {
         assert_eq!(trim(0.35), "0.35");
         assert_eq!(trim(2.0), "2");
         assert_eq!(trim(0.0), "0");
+        assert_eq!(trim(-0.0), "0");
+        assert_eq!(trim(-0.0001), "0");
         assert_eq!(trim(0.1234), "0.123");
+    }
+
+    #[test]
+    fn a_panic_in_the_session_is_logged_and_told_to_the_tab() {
+        let (tx, mut rx) = mpsc::channel(4);
+        guarded(&tx, || panic!("{}", "boom ".repeat(40)));
+        let Some(Outgoing::Text(t)) = rx.try_recv().ok() else { panic!("no message to the tab") };
+        let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        assert_eq!(v["type"], "error");
+        assert_eq!(v["code"], "internal");
+        let m = v["message"].as_str().unwrap();
+        assert!(m.contains("boom boom") && m.contains("(200 characters)"), "{m}");
+        // A session that ends normally says nothing.
+        guarded(&tx, || {});
+        assert!(rx.try_recv().is_err());
+    }
+
+    #[test]
+    fn the_log_keeps_the_whole_run_at_a_coarser_step() {
+        let mut log = MetricsRows::new(&Metrics::default());
+        for step in 1..=3 * MAX_LOG_ROWS as u64 {
+            log.record(&Metrics { step, delivered: step as f64, ..Metrics::default() });
+        }
+        assert!(log.rows.len() <= MAX_LOG_ROWS && log.rows.len() > MAX_LOG_ROWS / 2, "{}", log.rows.len());
+        assert_eq!(log.every, 4);
+        assert_eq!(log.rows.first().map(|m| m.step), Some(0));
+        assert_eq!(log.rows.last().map(|m| m.step), Some(3 * MAX_LOG_ROWS as u64));
+        assert!(log.rows.windows(2).all(|w| w[1].step - w[0].step == 4));
+        let csv = log.to_csv();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header.len(), 11 + ACTIVITY_NAMES.len());
+        assert_eq!(header[..3], ["step", "extracted", "delivered"]);
+        assert!(header.contains(&"robots_explore"));
+        let second: Vec<&str> = lines.nth(1).unwrap().split(',').collect();
+        assert_eq!((second[0], second[2]), ("4", "4"));
+        assert_eq!(csv.lines().count(), log.rows.len() + 1);
     }
 }

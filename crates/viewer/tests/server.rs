@@ -38,6 +38,7 @@ struct Client {
     rasters: usize,
     z_grids: usize,
     robots: Vec<Value>,
+    exports: Vec<Value>,
 }
 
 enum Seen {
@@ -58,6 +59,7 @@ impl Client {
             rasters: 0,
             z_grids: 0,
             robots: Vec::new(),
+            exports: Vec::new(),
         };
         let hello = c.next().await;
         assert!(matches!(hello, Seen::Other), "hello first");
@@ -105,6 +107,10 @@ impl Client {
                     }
                     Some("robot") => {
                         self.robots.push(v);
+                        Seen::Other
+                    }
+                    Some("export") => {
+                        self.exports.push(v);
                         Seen::Other
                     }
                     Some("hello") => {
@@ -462,4 +468,275 @@ async fn a_slow_client_gets_few_frames_not_a_queue() {
         }
     };
     assert!(step > frames.last().copied().unwrap_or(0) + 50, "stepped on meanwhile: {frames:?} then {step}");
+}
+
+/// A state whose `ok` holds, skipping the others.
+async fn state_until(c: &mut Client, ok: impl Fn(&Value) -> bool) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let s = c.next_state().await;
+        if ok(&s) {
+            return s;
+        }
+        assert!(t0.elapsed() < TIMEOUT, "no such state in time; last {s}");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_speed_the_code_cannot_do_is_refused_and_the_session_lives() {
+    let addr = start(config()).await;
+    let mut c = Client::connect(addr).await;
+    c.next_state().await;
+    // Inside the old documented (0, 10000]: one step every 10^19 s is no duration at all.
+    for rate in ["1e-19", "1e-300", "0.05"] {
+        c.send_text(format!(r#"{{"cmd":"speed","steps_per_second":{rate}}}"#)).await;
+        let e = c.next_error().await;
+        assert_eq!(e["code"], "out_of_range", "{rate}: {e}");
+        assert!(e["message"].as_str().unwrap().contains("0.1 ≤ steps_per_second"), "{e}");
+    }
+    // Missing is not "as fast as possible".
+    c.send_text(r#"{"cmd":"speed"}"#.into()).await;
+    let e = c.next_error().await;
+    assert_eq!(e["code"], "malformed");
+    assert!(e["message"].as_str().unwrap().contains("steps_per_second"), "{e}");
+    // The slowest allowed rate works, and the session goes on.
+    c.send(json!({"cmd": "speed", "steps_per_second": 0.1})).await;
+    assert_eq!(c.next_state().await["steps_per_second"], 0.1);
+    c.send(json!({"cmd": "play"})).await;
+    c.next_state().await;
+    c.send(json!({"cmd": "step", "count": 3})).await;
+    let s = c.next_state().await;
+    assert!(s["step"].as_u64().unwrap() >= 3 && s["playing"] == false, "{s}");
+    assert!(c.errors.iter().all(|e| e["code"] != "internal"), "{:?}", c.errors);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn errors_quote_at_most_80_characters_of_the_input() {
+    let addr = start(config()).await;
+    let mut c = Client::connect(addr).await;
+    c.next_state().await;
+    let long = "x".repeat(60 * 1024);
+    for text in [
+        json!({"cmd": "scenario", "name": long}).to_string(),
+        json!({"cmd": long}).to_string(),
+        json!({"cmd": "set", "robot_type": long}).to_string(),
+        json!({"cmd": "load_scenario", "toml": format!("name = \"{long}\"\nbogus = 1\n")}).to_string(),
+        json!({"cmd": "load_scenario", "toml": format!("{long} = 1\n")}).to_string(),
+    ] {
+        c.send_text(text.clone()).await;
+        let e = c.next_error().await;
+        let m = e["message"].as_str().unwrap();
+        let run = m.split(|ch: char| ch != 'x').map(str::len).max().unwrap_or(0);
+        assert!(
+            run <= 80 && m.len() < 600,
+            "{} characters quoted, message of {} bytes: {}",
+            run,
+            m.len(),
+            &m[..m.len().min(300)]
+        );
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_public_address_needs_a_token_and_refuses_rebinding() {
+    let mut cfg = config();
+    cfg.host = "0.0.0.0".into();
+    let e = bind(cfg.clone()).await.unwrap_err();
+    assert!(e.to_string().contains("--token"), "{e}");
+
+    cfg.token = Some("t0ken-for-tests".into());
+    let server = bind(cfg.clone()).await.expect("bind with a token");
+    assert!(server.url().ends_with("/?token=t0ken-for-tests"), "{}", server.url());
+    let port = server.local_addr().port();
+    tokio::spawn(server.run());
+    let addr = SocketAddr::from(([127, 0, 0, 1], port));
+    let get = |path: String, host: &'static str| async move {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let req = format!("GET {path} HTTP/1.1\r\nHost: {host}\r\nOrigin: http://{host}\r\nConnection: close\r\n\r\n");
+        let mut s = TcpStream::connect(addr).await.unwrap();
+        s.write_all(req.as_bytes()).await.unwrap();
+        let mut out = String::new();
+        s.read_to_string(&mut out).await.unwrap();
+        out
+    };
+    // DNS rebinding: Host and Origin both evil.example, as a rebound page sends them.
+    assert!(get("/".into(), "evil.example").await.starts_with("HTTP/1.1 403"));
+    assert!(get("/?token=wrong-token-xx".into(), "evil.example").await.starts_with("HTTP/1.1 403"));
+    assert!(get("/?token=t0ken-for-tests".into(), "evil.example").await.starts_with("HTTP/1.1 200"));
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    for (path, ok) in [("/ws", false), ("/ws?token=nope-nope-nope", false), ("/ws?token=t0ken-for-tests", true)] {
+        let mut req = format!("ws://{addr}{path}").into_client_request().unwrap();
+        req.headers_mut().insert("Host", "evil.example".parse().unwrap());
+        req.headers_mut().insert("Origin", "http://evil.example".parse().unwrap());
+        assert_eq!(connect_async(req).await.is_ok(), ok, "{path}");
+    }
+
+    // An allow-list instead: only the names listed.
+    let mut cfg = config();
+    cfg.host = "0.0.0.0".into();
+    cfg.allowed_hosts = vec!["lab.example".into()];
+    let server = bind(cfg).await.expect("bind with an allow-list");
+    let port = server.local_addr().port();
+    tokio::spawn(server.run());
+    let addr = SocketAddr::from(([127, 0, 0, 1], port));
+    let get = |host: &'static str| async move {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let req = format!("GET / HTTP/1.1\r\nHost: {host}:{port}\r\nConnection: close\r\n\r\n");
+        let mut s = TcpStream::connect(addr).await.unwrap();
+        s.write_all(req.as_bytes()).await.unwrap();
+        let mut out = String::new();
+        s.read_to_string(&mut out).await.unwrap();
+        out
+    };
+    assert!(get("evil.example").await.starts_with("HTTP/1.1 403"));
+    assert!(get("lab.example").await.starts_with("HTTP/1.1 200"));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_horizon_stops_the_run_and_continue_passes_it() {
+    let mut cfg = config();
+    let mut sc = Scenario::builtin("corridor").unwrap();
+    sc.steps = 40;
+    cfg.scenario = sc;
+    let addr = start(cfg).await;
+    let mut c = Client::connect(addr).await;
+    let s = c.next_state().await;
+    assert_eq!(s["horizon"], 40);
+    assert_eq!(s["stop"], Value::Null);
+    c.send(json!({"cmd": "speed", "steps_per_second": null})).await;
+    let s = state_until(&mut c, |s| !s["stop"].is_null()).await;
+    assert_eq!(
+        (s["stop"]["reason"].as_str(), s["step"].as_u64(), s["playing"].as_bool()),
+        (Some("horizon"), Some(40), Some(false))
+    );
+    assert!(s["stop"]["text"].as_str().unwrap().contains("40 steps"), "{s}");
+    let h = c.drain(Duration::from_millis(300)).await.unwrap();
+    assert_eq!(h.step, 40, "no step past the horizon");
+    // Continue: on past it, for good.
+    c.send(json!({"cmd": "continue"})).await;
+    let s = c.next_state().await;
+    assert_eq!((s["stop"].clone(), s["playing"].as_bool()), (Value::Null, Some(true)));
+    c.frame_until(|h| h.step > 100).await;
+    // Run again: a reset clears it, and the horizon stops the new run too.
+    c.send(json!({"cmd": "reset"})).await;
+    let s = state_until(&mut c, |s| s["note"]["applied"] == "reset-done").await;
+    assert_eq!(s["stop"], Value::Null);
+    let s = state_until(&mut c, |s| !s["stop"].is_null()).await;
+    assert_eq!(s["step"], 40);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_end_of_the_robots_work_stops_the_run() {
+    // Batteries that cannot last: every robot runs dry.
+    let mut dry = Scenario::builtin("extractor").unwrap();
+    dry.robots.count = 10;
+    dry.robots.energy_max = 30.0;
+    dry.robots.energy_per_step = 1.0;
+    dry.robots.recharge_rate = 0.5;
+    // Mines that hold almost nothing: emptied and delivered.
+    let mut empty = Scenario::builtin("extractor").unwrap();
+    for m in &mut empty.world.mines {
+        m.volume = 0.2;
+    }
+    for (sc, reason) in [(dry, "out_of_energy"), (empty, "mines_empty")] {
+        let mut cfg = config();
+        sc.validate().unwrap();
+        cfg.scenario = sc;
+        let addr = start(cfg).await;
+        let mut c = Client::connect(addr).await;
+        c.next_state().await;
+        c.send(json!({"cmd": "speed", "steps_per_second": null})).await;
+        let s = state_until(&mut c, |s| !s["stop"].is_null()).await;
+        assert_eq!(s["stop"]["reason"], reason, "{s}");
+        assert_eq!(s["playing"], false);
+        assert!(s["step"].as_u64().unwrap() < 2000, "before the horizon: {s}");
+        let step = s["step"].as_u64().unwrap();
+        let h = c.frame_until(|h| h.step == step).await;
+        let text = s["stop"]["text"].as_str().unwrap();
+        if reason == "out_of_energy" {
+            assert!(text.contains("all 10 robots are out of energy"), "{text}");
+        } else {
+            // Three mines of 0.2, all delivered.
+            assert!(text.contains("the mines are empty"), "{text}");
+            assert!((h.delivered - 0.6).abs() < 1e-4, "{h:?}");
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_page_gets_the_metrics_as_csv_and_the_scenario_as_toml() {
+    let addr = start(config()).await;
+    let mut c = Client::connect(addr).await;
+    c.next_state().await;
+    c.send(json!({"cmd": "pause"})).await;
+    c.send(json!({"cmd": "set", "alpha": 0.3})).await;
+    c.send(json!({"cmd": "reset"})).await;
+    state_until(&mut c, |s| s["note"]["applied"] == "reset-done").await;
+    c.send(json!({"cmd": "step", "count": 25})).await;
+    c.next_state().await;
+    c.send(json!({"cmd": "export", "what": "metrics_csv"})).await;
+    c.send(json!({"cmd": "export", "what": "scenario_toml"})).await;
+    let t0 = Instant::now();
+    while c.exports.len() < 2 {
+        c.next().await;
+        assert!(t0.elapsed() < TIMEOUT);
+    }
+    let csv = &c.exports[0];
+    assert_eq!((csv["what"].as_str(), csv["mime"].as_str()), (Some("metrics_csv"), Some("text/csv")));
+    assert_eq!(csv["file_name"], "extractor-seed1-step25.csv");
+    let text = csv["text"].as_str().unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0][0], "step");
+    assert_eq!(rows.len(), 1 + 26, "a row per step from 0 to 25");
+    assert_eq!((rows[1][0], rows[26][0]), ("0", "25"));
+    assert!(rows.iter().all(|r| r.len() == rows[0].len()));
+    // Replayed in the library, the same run gives the same numbers.
+    let mut sc = Scenario::builtin("extractor").unwrap();
+    sc.model.alpha = 0.3;
+    let mut sim = altruist_sim::Simulation::new(&sc).unwrap();
+    sim.run(25, &mut ());
+    let m = sim.metrics();
+    assert_eq!(rows[26][2].parse::<f64>().unwrap(), m.delivered);
+    assert_eq!(rows[26][5].parse::<f64>().unwrap(), m.mean_personal);
+
+    let toml = &c.exports[1];
+    assert_eq!(toml["file_name"], "extractor.toml");
+    let back = Scenario::from_toml_str(toml["text"].as_str().unwrap()).expect("the TOML loads back");
+    assert_eq!(back, sc, "the live α is in the file");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_description_follows_the_live_parameters() {
+    let addr = start(config()).await;
+    let mut c = Client::connect(addr).await;
+    let s = c.next_state().await;
+    assert!(s["description"].as_str().unwrap().contains("50 robots · α = 0.7"), "{s}");
+    c.send(json!({"cmd": "set", "robots": 150})).await;
+    c.send(json!({"cmd": "reset"})).await;
+    c.send(json!({"cmd": "set", "alpha": 0.3})).await;
+    let s = state_until(&mut c, |s| s["note"]["applied"] == "live").await;
+    let d = s["description"].as_str().unwrap();
+    assert!(d.contains("150 robots") && d.contains("α = 0.3") && !d.contains("α = 0.7"), "{d}");
+    assert!(!s["about"].as_str().unwrap().is_empty());
+    // -0.0 is 0, in the values and in the words.
+    c.send_text(r#"{"cmd":"set","alpha":-0.0}"#.into()).await;
+    let s = c.next_state().await;
+    let alpha = s["params"]["alpha"].as_f64().unwrap();
+    assert!(alpha == 0.0 && alpha.is_sign_positive(), "{s}");
+    let (d, note) = (s["description"].as_str().unwrap(), s["note"]["text"].as_str().unwrap());
+    assert!(d.contains("α = 0 ") && note.contains("α = 0 applied") && !note.contains("-0"), "{d} / {note}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_scenario_switch_clears_the_selection() {
+    let addr = start(config()).await;
+    let mut c = Client::connect(addr).await;
+    c.next_state().await;
+    c.send(json!({"cmd": "inspect", "robot": 3})).await;
+    assert_eq!(c.next_state().await["selected"], 3);
+    c.send(json!({"cmd": "reset"})).await;
+    assert_eq!(state_until(&mut c, |s| s["note"]["applied"] == "reset-done").await["selected"], 3, "a reset keeps it");
+    c.send(json!({"cmd": "scenario", "name": "corridor"})).await;
+    let s = state_until(&mut c, |s| s["scenario"] == "corridor").await;
+    assert_eq!(s["selected"], Value::Null);
 }
