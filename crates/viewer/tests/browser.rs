@@ -553,11 +553,18 @@ async fn press(client: &Client, key: char) -> Result<(), String> {
 
 /// Resizes the window so that the page's viewport is `width × height`.
 async fn viewport(client: &Client, width: u32, height: u32) -> Result<(), String> {
-    client.set_window_size(width, height).await.map_err(|e| e.to_string())?;
-    let inner = js(client, "return [innerWidth, innerHeight];").await;
-    let (iw, ih) = (inner[0].as_u64().unwrap_or(0) as u32, inner[1].as_u64().unwrap_or(0) as u32);
-    if (iw, ih) != (width, height) {
-        client.set_window_size(2 * width - iw, 2 * height - ih).await.map_err(|e| e.to_string())?;
+    // The window's frame, if any, is the difference between its outer and inner sizes.
+    let (mut outer_w, mut outer_h) = (width, height);
+    for _ in 0..3 {
+        client.set_window_size(outer_w, outer_h).await.map_err(|e| e.to_string())?;
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        let inner = js(client, "return [innerWidth, innerHeight];").await;
+        let (iw, ih) = (inner[0].as_i64().unwrap_or(0), inner[1].as_i64().unwrap_or(0));
+        if (iw, ih) == (width as i64, height as i64) {
+            break;
+        }
+        outer_w = (outer_w as i64 + width as i64 - iw).max(1) as u32;
+        outer_h = (outer_h as i64 + height as i64 - ih).max(1) as u32;
     }
     let inner = js(client, "return [innerWidth, innerHeight];").await;
     assert_eq!(inner, json!([width, height]), "the viewport");
@@ -826,7 +833,7 @@ async fn bench(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     click(client, "compare").await?;
     wait_for(client, "one pane", "return document.getElementById('pane-b').hidden;", Duration::from_secs(5)).await;
 
-    // Layouts: no overlapping boxes from 390 px to 1440 px, the controls in a drawer when narrow.
+    // Layouts: no overlapping boxes from 4K to 390 px, the controls in a drawer when narrow.
     js(client, "const s = document.getElementById('scenario'); s.value = 'extractor'; s.dispatchEvent(new Event('change')); return true;")
         .await;
     wait_for(client, "the extractor", "const s = window.altruist.state; return s.server.scenario === 'extractor' && s.frame.epoch === s.server.epoch;", Duration::from_secs(10)).await;
@@ -839,7 +846,7 @@ async fn bench(client: &Client, url: &str, out: &Path) -> Result<(), String> {
         Duration::from_secs(5),
     )
     .await;
-    for (w, h) in [(1440, 900), (900, 600), (390, 844)] {
+    for (w, h) in [(3840, 2160), (1440, 900), (900, 600), (390, 844)] {
         viewport(client, w, h).await?;
         let bad = js(client, &format!("{BOXES} return overlaps();")).await;
         assert_eq!(bad, json!([]), "overlapping boxes at {w} × {h}");
