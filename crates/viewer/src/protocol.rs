@@ -170,45 +170,39 @@ pub fn quote(text: &str) -> String {
 }
 
 /// An error message built from a library's text that may quote the input (serde's
-/// "unknown variant `…`", a TOML line): every run of more than [`MAX_QUOTED_CHARS`] characters
-/// between two quote marks, and every line, is cut to that length, and the text to four lines.
+/// "unknown variant `…`, expected one of …", a TOML key): the input is the part between the first
+/// quote mark and the last "`, expected" (or "\", expected", or the end), and is cut to
+/// [`MAX_QUOTED_CHARS`] characters, whatever quote marks it holds itself; the library's words
+/// around it stay, each line and the whole text bounded.
 pub fn bounded(message: &str) -> String {
-    let mut out = String::new();
-    for (k, line) in message.lines().take(4).enumerate() {
-        if k > 0 {
-            out.push('\n');
-        }
-        let mut quoted = String::new();
-        let mut open: Option<char> = None;
-        for c in line.chars() {
-            match open {
-                Some(q) if c == q => {
-                    out.push_str(&quote(&quoted));
-                    out.push(c);
-                    quoted.clear();
-                    open = None;
-                }
-                Some(_) => quoted.push(c),
-                None => {
-                    out.push(c);
-                    if matches!(c, '`' | '"') {
-                        open = Some(c);
-                    }
-                }
-            }
-        }
-        out.push_str(&quote(&quoted));
-    }
-    let lines: Vec<String> = out.lines().map(quote_line).collect();
+    let lines: Vec<String> = message.lines().take(4).map(bounded_line).collect();
     lines.join("\n")
 }
 
-/// A line cut to twice [`MAX_QUOTED_CHARS`] characters (the words around a quote stay).
-fn quote_line(line: &str) -> String {
-    if line.chars().count() <= 2 * MAX_QUOTED_CHARS {
-        line.to_string()
+fn bounded_line(line: &str) -> String {
+    let (body, position) = match line.rfind(" at line ") {
+        Some(at) if line[at..].len() < 40 => line.split_at(at),
+        _ => (line, ""),
+    };
+    let Some(open) = body.find(['`', '"']) else { return clip(body, 4 * MAX_QUOTED_CHARS) + position };
+    let q = &body[open..=open];
+    let (head, rest) = body.split_at(open + 1);
+    let (input, tail) = match rest.rfind(&format!("{q}, expected")) {
+        Some(end) => rest.split_at(end),
+        None => match rest.rfind(q) {
+            Some(end) => rest.split_at(end),
+            None => (rest, ""),
+        },
+    };
+    format!("{}{}{}{position}", clip(head, 2 * MAX_QUOTED_CHARS), quote(input), clip(tail, 4 * MAX_QUOTED_CHARS))
+}
+
+/// `text` cut to `most` characters, an ellipsis marking the cut.
+fn clip(text: &str, most: usize) -> String {
+    if text.chars().count() <= most {
+        text.to_string()
     } else {
-        let head: String = line.chars().take(2 * MAX_QUOTED_CHARS).collect();
+        let head: String = text.chars().take(most).collect();
         format!("{head}…")
     }
 }
@@ -1024,6 +1018,29 @@ mod tests {
             let e = Command::parse(bad, &c).unwrap_err();
             assert_eq!(e.code(), "malformed", "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn errors_quote_at_most_80_characters_whatever_the_input_holds() {
+        let c = caps();
+        let long = "ab`c\\\"d, expected ".repeat(500);
+        for text in [
+            format!(r#"{{"cmd":"{long}"}}"#),
+            format!(r#"{{"cmd":"play","{long}":1}}"#),
+            format!(r#"{{"cmd":"set","robot_type":"{long}"}}"#),
+            format!(r#"{{"cmd":"set","alpha":"{long}"}}"#),
+            format!(r#"{{"cmd":"scenario","name":"{long}"}}"#),
+        ] {
+            let e = Command::parse(&text, &c).unwrap_err().to_string();
+            // The input's pattern repeats every 20 characters: 100 of them would be 5 copies.
+            let copies = e.matches("d, expected ").count();
+            assert!(copies <= 5, "{copies} copies in {} chars: {e}", e.chars().count());
+            assert!(e.chars().count() <= 700, "{e}");
+        }
+        let e = Command::parse(r#"{"cmd":"fly"}"#, &c).unwrap_err().to_string();
+        assert!(e.contains("unknown variant `fly`, expected one of `play`"), "{e}");
+        assert!(e.ends_with("column 12"), "{e}");
+        assert_eq!(bounded("plain words"), "plain words");
     }
 
     #[test]

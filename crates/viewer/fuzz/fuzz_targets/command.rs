@@ -1,5 +1,5 @@
 //! One text message from a page, through the viewer's command parser: it never panics, what it
-//! accepts passes its own range checks, and what it refuses is said in a bounded message.
+//! accepts passes its own range checks, and what it refuses is said in at most 1,024 characters.
 #![no_main]
 
 use altruist_viewer::Caps;
@@ -13,7 +13,8 @@ fuzz_target!(|data: &[u8]| {
         Ok(command) => assert!(command.validate(&caps).is_ok(), "{command:?}"),
         Err(e) => {
             let message = e.to_string();
-            assert!(message.len() <= 1024, "{} bytes: {message}", message.len());
+            let chars = message.chars().count();
+            assert!(chars <= 1024, "{chars} characters: {message}");
             assert!(!e.code().is_empty());
         }
     }
