@@ -159,14 +159,11 @@ pub enum ExportKind {
 
 /// `text` as quoted in an error message: at most [`MAX_QUOTED_CHARS`] characters, an ellipsis
 /// and the full length when cut.
+/// Control characters (line breaks) become spaces: a quote stays on one line.
 pub fn quote(text: &str) -> String {
     let n = text.chars().count();
-    if n <= MAX_QUOTED_CHARS {
-        text.to_string()
-    } else {
-        let head: String = text.chars().take(MAX_QUOTED_CHARS).collect();
-        format!("{head}… ({n} characters)")
-    }
+    let head: String = text.chars().take(MAX_QUOTED_CHARS).map(|c| if c.is_control() { ' ' } else { c }).collect();
+    if n <= MAX_QUOTED_CHARS { head } else { format!("{head}… ({n} characters)") }
 }
 
 /// An error message built from a library's text that may quote the input (serde's
@@ -175,8 +172,8 @@ pub fn quote(text: &str) -> String {
 /// [`MAX_QUOTED_CHARS`] characters, whatever quote marks it holds itself; the library's words
 /// around it stay, each line and the whole text bounded.
 pub fn bounded(message: &str) -> String {
-    let lines: Vec<String> = message.lines().take(4).map(bounded_line).collect();
-    lines.join("\n")
+    // One pass over the whole text: the input may hold line breaks of its own.
+    bounded_line(message)
 }
 
 fn bounded_line(line: &str) -> String {
@@ -1023,7 +1020,7 @@ mod tests {
     #[test]
     fn errors_quote_at_most_80_characters_whatever_the_input_holds() {
         let c = caps();
-        let long = "ab`c\\\"d, expected ".repeat(500);
+        let long = "ab`c\\\"d\\n, expected ".repeat(500);
         for text in [
             format!(r#"{{"cmd":"{long}"}}"#),
             format!(r#"{{"cmd":"play","{long}":1}}"#),
@@ -1032,7 +1029,7 @@ mod tests {
             format!(r#"{{"cmd":"scenario","name":"{long}"}}"#),
         ] {
             let e = Command::parse(&text, &c).unwrap_err().to_string();
-            // The input's pattern repeats every 20 characters: 100 of them would be 5 copies.
+            // The input's pattern repeats every 21 characters: 100 of them would be 5 copies.
             let copies = e.matches("d, expected ").count();
             assert!(copies <= 5, "{copies} copies in {} chars: {e}", e.chars().count());
             assert!(e.chars().count() <= 700, "{e}");
