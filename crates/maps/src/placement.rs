@@ -658,6 +658,7 @@ pub fn scenario_for_map(
             radius: start_radius,
             positions: positions.iter().map(|p| p.to_array()).collect(),
         },
+        physics: scenario.world.physics,
     };
     scenario.validate().map_err(|err| PlacementError::Invalid(err.to_string()))?;
     Ok(scenario)
