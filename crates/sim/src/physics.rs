@@ -92,6 +92,13 @@ pub trait Physics {
     fn solid(&self) -> bool {
         true
     }
+
+    /// The displacement of a robot that went from `from` to `to` this step (across the wrap, the
+    /// shortest one).
+    #[inline]
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
+        to - from
+    }
 }
 
 /// The outcome of one round of the move resolution for one pending robot.
@@ -381,7 +388,9 @@ impl Physics for PeriodicPoints {
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
             let t = wrap(from + displacement * scale, self.extent);
-            if world.raster.disc_is_free(t, POINT) {
+            // The map's edge is not a wall here: probe the cell just inside it.
+            let probe = t.clamp(Vec2::splat(2.0 * POINT), self.extent - 2.0 * POINT);
+            if world.raster.disc_is_free(probe, POINT) {
                 aim.target = t;
                 break;
             }
@@ -419,6 +428,14 @@ impl Physics for PeriodicPoints {
 
     fn solid(&self) -> bool {
         false
+    }
+
+    #[inline]
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
+        let d = to - from;
+        let e = self.extent;
+        let near = |x: f32, e: f32| if x > 0.5 * e { x - e } else if x < -0.5 * e { x + e } else { x };
+        Vec2::new(near(d.x, e.x), near(d.y, e.y))
     }
 }
 
@@ -513,6 +530,11 @@ impl Physics for PhysicsModel {
     #[inline]
     fn solid(&self) -> bool {
         each_physics!(self, p => p.solid())
+    }
+
+    #[inline]
+    fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
+        each_physics!(self, p => p.displacement(from, to))
     }
 }
 

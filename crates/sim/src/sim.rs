@@ -363,6 +363,7 @@ impl<B: Behaviour> Simulation<B> {
     fn update_all(&mut self) {
         let ctx = UpdateContext {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
+            physics: &self.physics,
             behaviour: &self.behaviour,
             positions: &self.robots.positions,
             plans: &self.plans,

@@ -5,13 +5,14 @@
 use altruist_model::{Activity, ModelParams, Outcome, TaskSet, interactive_update, personal_rule_of, personal_update};
 
 use crate::behaviour::{Behaviour, Env, Moved};
-use crate::physics::{MoveOutcome, MoveRequest};
+use crate::physics::{MoveOutcome, MoveRequest, Physics};
 use crate::robots::{Broadcast, RobotState};
 use crate::sense::Plan;
 
 /// What the update reads.
-pub(crate) struct UpdateContext<'a, B: Behaviour> {
+pub(crate) struct UpdateContext<'a, B: Behaviour, P: Physics> {
     pub env: Env<'a>,
+    pub physics: &'a P,
     pub behaviour: &'a B,
     pub positions: &'a [glam::Vec2],
     pub plans: &'a [Plan<B::Scratch>],
@@ -19,14 +20,14 @@ pub(crate) struct UpdateContext<'a, B: Behaviour> {
     pub outcomes: &'a [MoveOutcome],
 }
 
-impl<B: Behaviour> UpdateContext<'_, B> {
+impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
     /// `P`, `I` and the behaviour's state of the robot in slot `i` after the move (§4.1).
     pub fn update(&self, i: usize, s: &mut RobotState, own: &mut B::State, published: &mut Broadcast) {
         let sc = self.env.scenario;
         let (model, r): (&ModelParams, _) = (&sc.model, &sc.robots);
         let (plan, mv) = (&self.plans[i], &self.outcomes[i]);
         let p = self.positions[i];
-        let displacement = p - plan.origin;
+        let displacement = self.physics.displacement(plan.origin, p);
         let moved = displacement.length() > sc.step.still_fraction * r.speed;
         let after = Moved {
             position: p,
