@@ -16,6 +16,8 @@ pub struct Cli {
     /// What to do (default: the main job).
     #[command(subcommand)]
     pub command: Option<Command>,
+    #[command(flatten)]
+    pub limits: crate::limits::LimitArgs,
 }
 
 /// The commands.

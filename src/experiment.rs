@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use altruist_experiments::{ExperimentOptions, ExperimentReport, Table, Value};
 
 use crate::args::ExperimentArgs;
+use crate::limits::Limits;
 use crate::plan::InputError;
 
 /// A checked `experiment`.
@@ -19,7 +20,7 @@ pub struct ExperimentPlan {
 
 impl ExperimentPlan {
     /// Checks the raw arguments.
-    pub fn from_args(a: &ExperimentArgs) -> anyhow::Result<ExperimentPlan> {
+    pub fn from_args(a: &ExperimentArgs, limits: &Limits) -> anyhow::Result<ExperimentPlan> {
         if !altruist_experiments::experiment::names().contains(&a.name.as_str()) {
             return Err(InputError(format!(
                 "unknown experiment `{}`: expected one of {}",
@@ -34,6 +35,11 @@ impl ExperimentPlan {
         if a.threads == Some(0) {
             return Err(InputError("--threads 0: expected at least 1 thread".into()).into());
         }
+        crate::limits::check_threads(a.threads)?;
+        if let Some(runs) = a.runs {
+            let bytes = runs.saturating_mul(crate::limits::MAX_ARMS * crate::limits::BYTES_PER_EXPERIMENT_RUN);
+            limits.check_memory(&format!("{runs} runs per arm"), bytes)?;
+        }
         let options = ExperimentOptions {
             runs: a.runs,
             seed: a.seed,
@@ -43,26 +49,48 @@ impl ExperimentPlan {
             modifier: None,
         };
         let out = a.out.clone().unwrap_or_else(|| Path::new("altruist-out").join(&a.name));
+        // The temporaries and half-renamed sets that killed runs left here (best effort).
+        let _ = altruist_io::clean_stale(&out);
         Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out })
     }
 }
 
+/// Runs asked for above which the experiment's time is estimated first (without `--max-time`).
+const CALIBRATE_ABOVE_RUNS: u64 = 2_000;
+
+/// Times two runs of every arm, on one thread, and estimates the whole batch from them.
+fn check_time(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
+    let Some(runs) = plan.options.runs else { return Ok(()) };
+    if runs <= CALIBRATE_ABOVE_RUNS && limits.max_time.is_none() {
+        return Ok(());
+    }
+    let trial = ExperimentOptions { runs: Some(2), threads: Some(1), progress: false, ..plan.options.clone() };
+    let started = std::time::Instant::now();
+    altruist_experiments::experiment::run(&plan.name, &trial).map_err(classify)?;
+    let threads = plan.options.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = threads.min(std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let estimate = started.elapsed().as_secs_f64() / 2.0 * runs as f64 / cores as f64;
+    limits.check_time(&format!("{runs} runs per arm"), estimate, &format!("from 2 runs per arm, on {cores} cores"))
+}
+
 /// Runs the plan.
-pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
+pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
+    check_time(plan, limits)?;
     let started = std::time::Instant::now();
     let report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
     let wall = started.elapsed().as_secs_f64();
-    let (csv, json) = altruist_experiments::write_outputs(&report, &plan.out)?;
-    let chart = write_chart(&report, &plan.out)?;
+    // runs.csv, summary.json and the chart appear together, or none does.
+    let set = altruist_io::Transaction::begin()?;
+    altruist_experiments::write_outputs(&report, &plan.out)?;
+    write_chart(&report, &plan.out)?;
+    let written = set.commit()?;
     if plan.json {
         println!("{}", serde_json::to_string(&report.summary)?);
     } else {
         println!("{}", report.text_table);
         println!("  {:.2} s wall time", wall);
-        println!("  wrote {}", csv.display());
-        println!("  wrote {}", json.display());
-        if let Some(c) = chart {
-            println!("  wrote {}", c.display());
+        for file in written {
+            println!("  wrote {}", file.display());
         }
     }
     Ok(())

@@ -3,6 +3,7 @@
 
 mod args;
 mod experiment;
+mod limits;
 mod plan;
 mod run;
 mod serve;
@@ -36,6 +37,7 @@ fn main() -> ExitCode {
     // on some malformed files, too), must not print a backtrace: it is reported once, below, on
     // one line.
     std::panic::set_hook(Box::new(|_| {}));
+    limits::install_interrupt_handler();
     match std::panic::catch_unwind(|| dispatch(cli)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
@@ -60,17 +62,20 @@ fn one_line(s: &str) -> String {
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    let limits = limits::Limits::from_args(&cli.limits)?;
     match cli.command {
-        None => main_job(),
-        Some(Command::Run(args)) => run_command(&args),
-        Some(Command::Serve(args)) => serve::execute(&args),
+        None => main_job(&limits),
+        Some(Command::Run(args)) => run_command(&args, &limits),
+        Some(Command::Serve(args)) => serve::execute(&args, &limits),
         Some(Command::Map(MapCommand::Info { file })) => {
-            let text = altruist_maps::map_info(&file, &altruist_maps::LoadOptions::default())
-                .map_err(|e| InputError(e.to_string()))?;
+            let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+            let text = altruist_maps::map_info(&file, &load).map_err(|e| InputError(e.to_string()))?;
             print!("{text}");
             Ok(())
         }
-        Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args)?),
+        Some(Command::Experiment(args)) => {
+            experiment::execute(&experiment::ExperimentPlan::from_args(&args, &limits)?, &limits)
+        }
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in Scenario::builtin_names() {
                 let s = Scenario::builtin(name).ok_or_else(|| anyhow::anyhow!("built-in `{name}` missing"))?;
@@ -92,25 +97,27 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// `altruist` alone: the default scenario, 2,000 steps, seed 1, results in `altruist-out/`.
-fn main_job() -> anyhow::Result<()> {
+fn main_job(limits: &limits::Limits) -> anyhow::Result<()> {
     let out = PathBuf::from("altruist-out");
     let args = RunArgs { scenario: "extractor".into(), out: Some(out.clone()), ..RunArgs::default() };
-    let mut plan = RunPlan::from_args(&args)?;
+    let mut plan = RunPlan::from_args(&args, limits)?;
     plan.pictures = plan::Pictures::all_into(&out);
-    let (_, summary, written) = run::execute(&plan)?;
+    // Every file of the job appears together, or none does.
+    let set = altruist_io::Transaction::begin()?;
+    let (_, summary, _) = run::execute(&plan)?;
     println!("{}", run::human(&summary));
-    let path = out.join("summary.json");
-    run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    println!("  wrote {}", path.display());
-    for file in written {
+    run::write_whole(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    for file in set.commit()? {
         println!("  wrote {}", file.display());
     }
     Ok(())
 }
 
-fn run_command(args: &RunArgs) -> anyhow::Result<()> {
-    let plan = RunPlan::from_args(args)?;
-    let (_, summary, written) = run::execute(&plan)?;
+fn run_command(args: &RunArgs, limits: &limits::Limits) -> anyhow::Result<()> {
+    let plan = RunPlan::from_args(args, limits)?;
+    // Every file of the run appears together, or none does.
+    let set = altruist_io::Transaction::begin()?;
+    let (_, summary, _) = run::execute(&plan)?;
     let json = serde_json::to_string(&summary)?;
     if plan.json {
         println!("{json}");
@@ -120,10 +127,8 @@ fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     if let Some(out) = &plan.out {
         let path = out.join("summary.json");
         run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-        if !plan.json {
-            println!("  wrote {}", path.display());
-        }
     }
+    let written = set.commit()?;
     if !plan.json {
         for file in written {
             println!("  wrote {}", file.display());

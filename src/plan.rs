@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use altruist_sim::{Raster, Scenario};
 
 use crate::args::{MapArgs, RunArgs};
+use crate::limits::Limits;
 
 /// Bad input: reported on one line, exit code 2.
 #[derive(Debug, thiserror::Error)]
@@ -31,6 +32,8 @@ pub struct RunPlan {
     pub serial: bool,
     /// Pictures to write.
     pub pictures: Pictures,
+    /// Memory and time limits.
+    pub limits: Limits,
 }
 
 /// Checked picture outputs.
@@ -58,6 +61,17 @@ impl Pictures {
             gif: Some((dir.join("run.gif"), 10)),
             charts: Some(dir.to_path_buf()),
         }
+    }
+
+    /// The folders the pictures go into.
+    pub fn folders(&self) -> Vec<PathBuf> {
+        let parent =
+            |p: &PathBuf| p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let mut dirs: Vec<PathBuf> = [&self.snapshot, &self.surface].into_iter().flatten().map(parent).collect();
+        dirs.extend(self.gif.as_ref().map(|(p, _)| parent(p)));
+        dirs.extend(self.snapshot_every.as_ref().map(|(_, d)| d.clone()));
+        dirs.extend(self.charts.clone());
+        dirs
     }
 
     fn from_args(a: &crate::args::PictureArgs) -> anyhow::Result<Pictures> {
@@ -97,7 +111,7 @@ impl Pictures {
 
 /// Reads a built-in scenario by name or a scenario TOML file, with the raster of its map file
 /// when it names one.
-pub fn load_scenario(name_or_file: &str) -> anyhow::Result<(Scenario, Option<Raster>)> {
+pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Scenario, Option<Raster>)> {
     if let Some(s) = Scenario::builtin(name_or_file) {
         return Ok((s, None));
     }
@@ -109,14 +123,16 @@ pub fn load_scenario(name_or_file: &str) -> anyhow::Result<(Scenario, Option<Ras
             Scenario::builtin_names().join(", ")
         )));
     }
-    altruist_maps::load_scenario_file(path).map_err(|e| bad(e.to_string()))
+    let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+    let options = altruist_maps::MapFileOptions::default().with_load(load);
+    altruist_maps::load_scenario_file_with(path, &options).map_err(|e| bad(e.to_string()))
 }
 
 /// `--map FILE`: the scenario's robots and model on that map, with the base and mines placed
 /// automatically (seeded) on free space reachable from the base.
-fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raster)> {
+fn on_map(scenario: &Scenario, map: &MapArgs, limits: &Limits) -> anyhow::Result<(Scenario, Raster)> {
     let Some(file) = &map.map else { return Err(bad("internal: no map")) };
-    let mut load = altruist_maps::LoadOptions::default();
+    let mut load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
     if let Some(image) = &map.map_image {
         load = load.with_ros_image_override(image.clone());
     }
@@ -136,6 +152,43 @@ fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raste
     Ok((placed, raster))
 }
 
+/// The raster of the run, checked against the limits before anything large is built: the memory
+/// of the simulation (and of the charts' log) under `--max-memory`, and the start area's room for
+/// the robots (a count that cannot fit is refused at once, with the number that fits).
+fn within_limits(
+    scenario: &Scenario,
+    raster: Option<Raster>,
+    pictures: &Pictures,
+    limits: &Limits,
+) -> anyhow::Result<Raster> {
+    use altruist_sim::capacity;
+    let (w, h, cell) = match &raster {
+        Some(r) => (u64::from(r.width()), u64::from(r.height()), r.cell_size()),
+        None => capacity::builtin_extent(&scenario.world.map).ok_or_else(|| bad("the scenario's map is a file"))?,
+    };
+    let log = if pictures.charts.is_some() {
+        // One entry per step, in a vector that may double.
+        scenario.steps.saturating_mul(2 * std::mem::size_of::<altruist_sim::Metrics>() as u64)
+    } else {
+        0
+    };
+    let bytes = capacity::simulation_bytes(scenario, w, h, cell).saturating_add(log);
+    let what = format!(
+        "the simulation ({w} × {h} cells, {} robots{})",
+        scenario.robots.count,
+        if log > 0 { ", the charts' log of every step" } else { "" }
+    );
+    limits.check_memory(&what, bytes)?;
+    let raster = match raster {
+        Some(r) => r,
+        None => altruist_sim::builtin_raster(&scenario.world.map)
+            .map_err(|e| bad(e.to_string()))?
+            .ok_or_else(|| bad("the scenario's map is a file"))?,
+    };
+    capacity::check_start_capacity(scenario, &raster).map_err(|e| bad(e.to_string()))?;
+    Ok(raster)
+}
+
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
     altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(e.to_string()))
@@ -143,8 +196,8 @@ pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenar
 
 impl RunPlan {
     /// Checks the raw `run` arguments.
-    pub fn from_args(args: &RunArgs) -> anyhow::Result<RunPlan> {
-        let (mut scenario, mut raster) = load_scenario(&args.scenario)?;
+    pub fn from_args(args: &RunArgs, limits: &Limits) -> anyhow::Result<RunPlan> {
+        let (mut scenario, mut raster) = load_scenario(&args.scenario, limits)?;
         if let Some(seed) = args.seed {
             scenario.seed = seed;
         }
@@ -170,7 +223,7 @@ impl RunPlan {
             scenario = apply_set(&scenario, assignment)?;
         }
         if args.map.map.is_some() {
-            let (placed, map_raster) = on_map(&scenario, &args.map)?;
+            let (placed, map_raster) = on_map(&scenario, &args.map, limits)?;
             scenario = placed;
             raster = Some(map_raster);
         } else if args.map.map_image.is_some() || args.map.unknown_free {
@@ -178,7 +231,21 @@ impl RunPlan {
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
-        Ok(RunPlan { scenario, raster, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
+        let raster = within_limits(&scenario, raster, &pictures, limits)?;
+        for dir in pictures.folders().iter().chain(args.out.as_ref()) {
+            // The temporaries and half-renamed sets that killed runs left here (best effort: an
+            // unreadable folder is reported when it is written).
+            let _ = altruist_io::clean_stale(dir);
+        }
+        Ok(RunPlan {
+            scenario,
+            raster: Some(raster),
+            json: args.json,
+            out: args.out.clone(),
+            serial: args.serial,
+            pictures,
+            limits: *limits,
+        })
     }
 }
 

@@ -48,6 +48,9 @@ pub struct RunSummary {
     pub robot_steps_per_sec: f64,
 }
 
+/// Steps timed at most before the length of the whole run is estimated.
+const CALIBRATION_STEPS: u64 = 1000;
+
 /// Builds and runs the simulation of `plan`, writing the pictures it asks for. Returns the
 /// simulation, its summary and the files written.
 pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<PathBuf>)> {
@@ -75,11 +78,21 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     // Only the steps are timed, not the observers that draw pictures.
     let mut observers = (&mut log, (&mut gif, &mut series));
     let mut stepping = std::time::Duration::ZERO;
-    for _ in 0..plan.scenario.steps {
+    let steps = plan.scenario.steps;
+    let began = Instant::now();
+    let mut calibrated = false;
+    for k in 1..=steps {
         let started = Instant::now();
         sim.step(&mut ());
         stepping += started.elapsed();
         observers.on_step(&sim);
+        if !calibrated && (k == CALIBRATION_STEPS || began.elapsed() >= crate::limits::CALIBRATION) {
+            // The whole run, at the speed of its first steps (pictures included).
+            calibrated = true;
+            let estimate = began.elapsed().as_secs_f64() / k as f64 * steps as f64;
+            let basis = format!("at the speed of its first {k} steps");
+            plan.limits.check_time(&format!("the run of {steps} steps"), estimate, &basis)?;
+        }
     }
     let wall = stepping.as_secs_f64();
     let final_overlaps = sim.overlaps_now();
@@ -163,12 +176,9 @@ pub fn human(summary: &RunSummary) -> String {
     )
 }
 
-/// Writes `bytes` to `path` whole: to a temporary name in the same folder, then renamed, so an
-/// interrupted run never leaves a half-written file that looks complete.
+/// Writes `bytes` to `path` whole (creating its folder): to a temporary name in the same folder,
+/// then renamed, so an interrupted run never leaves a half-written file that looks complete.
 pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)
-        .map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
-    altruist_experiments::write_atomic(path, bytes).map_err(|e| crate::plan::InputError(e.to_string()))?;
+    altruist_io::write_atomic(path, bytes).map_err(|e| crate::plan::InputError(e.to_string()))?;
     Ok(())
 }

@@ -4,8 +4,8 @@ use crate::args::ServeArgs;
 use crate::plan::{InputError, load_scenario};
 
 /// Checks the arguments, binds, prints the address, and serves until Ctrl-C.
-pub fn execute(args: &ServeArgs) -> anyhow::Result<()> {
-    let (scenario, raster) = load_scenario(&args.scenario)?;
+pub fn execute(args: &ServeArgs, limits: &crate::limits::Limits) -> anyhow::Result<()> {
+    let (scenario, raster) = load_scenario(&args.scenario, limits)?;
     let mut config = altruist_viewer::ServeConfig::new(scenario);
     if let Some(raster) = raster {
         config = config.with_raster(raster);

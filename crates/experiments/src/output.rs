@@ -1,12 +1,11 @@
 //! Result files (`runs.csv`, `summary.json`) written whole, and plain-text tables for the terminal.
 //!
 //! Every file is written to a temporary name in its destination folder, flushed to disk, then
-//! renamed over the final name: an interrupted run leaves either the previous file or the complete
-//! new one, never a truncated file under the final name.
+//! renamed over the final name (by `altruist-io`): an interrupted run leaves either the previous
+//! file or the complete new one, never a truncated file under the final name.
 
 use std::fmt::Write as _;
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -249,36 +248,15 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io { path: path.to_path_buf(), source }
 }
 
-/// Writes `contents` to `path` whole: to a temporary file in the same folder, flushed to disk,
-/// then renamed over `path`. On failure the temporary file is removed. Concurrent writes of the
-/// same path from one process are not supported.
+/// Writes `contents` to `path` whole, through the workspace's one atomic writer,
+/// [`altruist_io::write_atomic`]: a temporary file beside it, flushed to disk, renamed over `path`
+/// (at the commit of an open [`altruist_io::Transaction`]). On failure nothing is left.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), OutputError> {
-    let name = path.file_name().ok_or_else(|| OutputError::NoFileName(path.to_path_buf()))?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp.{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let mut file = fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        file.write_all(contents).map_err(io_err(&tmp))?;
-        file.sync_all().map_err(io_err(&tmp))?;
-        drop(file);
-        fs::rename(&tmp, path).map_err(io_err(path))
-    })();
-    if result.is_err() {
-        // Best effort: the original error is the one worth reporting.
-        let _ = fs::remove_file(&tmp);
-    }
-    result?;
-    // Make the rename itself durable where folders can be synced (best effort elsewhere).
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    altruist_io::write_atomic(path, contents).map_err(|e| match e {
+        altruist_io::WriteError::NoFileName(p) => OutputError::NoFileName(p),
+        altruist_io::WriteError::Io { path, source } => OutputError::Io { path, source },
+        other => OutputError::Io { path: path.to_path_buf(), source: std::io::Error::other(other.to_string()) },
+    })
 }
 
 /// Writes `table` as `dir/runs.csv` (creating `dir`), whole; returns the file's path.

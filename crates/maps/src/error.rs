@@ -103,6 +103,23 @@ pub enum MapErrorKind {
     /// The file could not be read.
     #[error("cannot read file: {0}")]
     Io(std::io::Error),
+    /// Loading the map would take more memory than [`crate::LoadOptions::max_memory`] allows
+    /// (estimated from its header, before it is read).
+    #[error(
+        "a {width} × {height} map would take about {} MB of memory, above the limit of {} MB",
+        .needed.div_ceil(1_000_000),
+        .limit / 1_000_000
+    )]
+    OverMemory {
+        /// Columns, from the header.
+        width: u64,
+        /// Rows, from the header.
+        height: u64,
+        /// The estimate, bytes.
+        needed: u64,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// The image named by a ROS YAML file could not be read.
     #[error("cannot read the image named in {}: {source}", yaml.display())]
     RosImageIo {

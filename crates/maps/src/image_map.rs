@@ -88,7 +88,8 @@ pub fn parse_image_map(bytes: &[u8], options: &ImageOptions) -> Result<GridMap, 
 /// Reads a PNG or PGM file as a plain image map.
 pub fn load_image_map(path: impl AsRef<Path>, options: &ImageOptions) -> Result<GridMap, MapError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(path))?;
+    let bytes = altruist_io::read_capped(path, altruist_io::MAX_MAP_FILE_BYTES)
+        .map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(path))?;
     parse_image_map(&bytes, options).map_err(|err| err.in_file(path))
 }
 

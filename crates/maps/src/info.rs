@@ -5,7 +5,7 @@ use std::path::Path;
 
 use crate::placement::{auto_robot_radius, is_metric, number};
 use crate::scenario_file::robot_regions;
-use crate::{GridMap, LoadOptions, MapError, MapFormat, UnknownCells, load_map, to_raster};
+use crate::{GridMap, LoadOptions, MapError, MapFormat, UnknownCells, to_raster};
 
 /// Largest map whose robot regions [`describe_map`] computes (2^24 cells).
 const ROBOT_REGION_LIMIT: u64 = 1 << 24;
@@ -13,7 +13,8 @@ const ROBOT_REGION_LIMIT: u64 = 1 << 24;
 /// Loads the map file and describes it ([`describe_map`]), after a `file:` line.
 pub fn map_info(path: impl AsRef<Path>, options: &LoadOptions) -> Result<String, MapError> {
     let path = path.as_ref();
-    let map = load_map(path, options)?;
+    crate::load::check_memory(path, options, crate::MapExtent::info_bytes)?;
+    let map = crate::load::load_unchecked(path, options)?;
     Ok(format!("{:<14}{}\n{}", "file:", path.display(), describe_map(&map)))
 }
 

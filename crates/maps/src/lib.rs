@@ -65,6 +65,7 @@ mod load;
 mod movingai;
 mod pgm;
 mod placement;
+mod probe;
 mod raster;
 mod ros;
 mod scenario_file;
@@ -83,6 +84,7 @@ pub use placement::{
     AUTO_MINES, MinePlacement, Placement, PlacementError, ROBOT_RADIUS_CELLS, ROBOT_RADIUS_MIN_METRES, RobotScale,
     Spot, auto_robot_radius, is_metric, scenario_for_map,
 };
+pub use probe::{INFO_BYTES_PER_CELL, LOAD_BYTES_PER_CELL, MapExtent, probe_map};
 pub use ros::{RosMapMeta, RosMode, load_ros, parse_ros, parse_ros_yaml, ros_grid_from_image};
 pub use scenario_file::{
     MapFileOptions, ScenarioFileError, ScenarioFileErrorKind, WorldProblem, check_world, load_scenario_file,

@@ -117,7 +117,8 @@ fn read_row(
 /// Reads and parses a MovingAI `.map` file.
 pub fn load_movingai(path: impl AsRef<Path>) -> Result<GridMap, MapError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(path))?;
+    let bytes = altruist_io::read_capped(path, altruist_io::MAX_MAP_FILE_BYTES)
+        .map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(path))?;
     utf8_text(&bytes).and_then(parse_movingai).map_err(|err| err.in_file(path))
 }
 

@@ -273,10 +273,11 @@ pub fn parse_ros(yaml_text: &str, image_bytes: &[u8]) -> Result<GridMap, MapErro
 /// absolute path from the machine that made them.
 pub fn load_ros(yaml_path: impl AsRef<Path>, image_override: Option<&Path>) -> Result<GridMap, MapError> {
     let yaml_path = yaml_path.as_ref();
-    let yaml_bytes = std::fs::read(yaml_path).map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(yaml_path))?;
+    let yaml_bytes = altruist_io::read_capped(yaml_path, altruist_io::MAX_SCENARIO_FILE_BYTES)
+        .map_err(|err| MapError::new(MapErrorKind::Io(err)).in_file(yaml_path))?;
     let meta = utf8_text(&yaml_bytes).and_then(parse_ros_yaml).map_err(|err| err.in_file(yaml_path))?;
     let image_path = image_override.map_or_else(|| meta.image_path(yaml_path), Path::to_path_buf);
-    let image_bytes = std::fs::read(&image_path).map_err(|source| {
+    let image_bytes = altruist_io::read_capped(&image_path, altruist_io::MAX_MAP_FILE_BYTES).map_err(|source| {
         let kind = match image_override {
             Some(_) => MapErrorKind::Io(source),
             None => MapErrorKind::RosImageIo { yaml: yaml_path.to_path_buf(), source },

@@ -6,7 +6,6 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use altruist_sim::model::Vec2;
-use altruist_sim::scenario::EXTRACTOR_TILE;
 use altruist_sim::{BaseSignal, MapSpec, Raster, RasterError, Scenario, SimError, builtin_raster};
 
 use crate::error::Position;
@@ -143,8 +142,8 @@ pub fn load_scenario_file_with(
     path: &Path,
     options: &MapFileOptions,
 ) -> Result<(Scenario, Option<Raster>), ScenarioFileError> {
-    let bytes =
-        std::fs::read(path).map_err(|err| ScenarioFileError::new(path, None, ScenarioFileErrorKind::Io(err)))?;
+    let bytes = altruist_io::read_capped(path, altruist_io::MAX_SCENARIO_FILE_BYTES)
+        .map_err(|err| ScenarioFileError::new(path, None, ScenarioFileErrorKind::Io(err)))?;
     let text = std::str::from_utf8(&bytes).map_err(|err| {
         let position = crate::error::position_of_offset(&bytes, err.valid_up_to());
         ScenarioFileError::new(path, Some(position), ScenarioFileErrorKind::NotUtf8)
@@ -179,7 +178,7 @@ pub fn parse_scenario_file(
             Ok((scenario, Some(raster)))
         }
         map => {
-            if builtin_cells(map) <= 1 << 22 {
+            if altruist_sim::capacity::builtin_cells(map).is_some_and(|cells| cells <= 1 << 22) {
                 match builtin_raster(map) {
                     Ok(Some(raster)) => check_world(&scenario, &raster).map_err(world_error)?,
                     Ok(None) => {}
@@ -209,17 +208,6 @@ pub fn map_path(scenario_file: &Path, file: &str) -> PathBuf {
 }
 
 /// Cells of a built-in map, without building it (`u64::MAX` for a file).
-fn builtin_cells(map: &MapSpec) -> u64 {
-    match map {
-        MapSpec::Extractor { tiles_x, tiles_y } => {
-            u64::from(EXTRACTOR_TILE.0 * EXTRACTOR_TILE.1) * u64::from(*tiles_x) * u64::from(*tiles_y)
-        }
-        MapSpec::Corridor { length, width } => (u64::from(*length) + 2) * (u64::from(*width) + 2),
-        MapSpec::Ascii { rows, .. } => rows.len() as u64 * rows.first().map_or(0, |r| r.chars().count() as u64),
-        MapSpec::File { .. } => u64::MAX,
-    }
-}
-
 /// A scenario's world that does not fit its map: the dotted key at fault and the message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{message}")]
@@ -309,7 +297,7 @@ pub fn check_world(scenario: &Scenario, raster: &Raster) -> Result<(), WorldProb
         }
         return Ok(());
     }
-    let most = start_capacity(raster, Vec2::from(start.position), start.radius, radius);
+    let most = altruist_sim::capacity::disc_capacity(raster, Vec2::from(start.position), start.radius, radius);
     if u64::from(robots.count) > most {
         let message = format!(
             "world.start (centre [{}, {}], radius {}) has room for at most {most} robots of radius {}, but robots.count = {}",
@@ -322,33 +310,6 @@ pub fn check_world(scenario: &Scenario, raster: &Raster) -> Result<(), WorldProb
         return Err(problem("world.start.radius".into(), message));
     }
     Ok(())
-}
-
-/// An upper bound on the robots of `radius` that fit, disjoint, with their centres in the disc
-/// (`centre`, `start_radius`): the free area within `start_radius + radius` of the centre over a
-/// robot's area.
-fn start_capacity(raster: &Raster, centre: Vec2, start_radius: f32, radius: f32) -> u64 {
-    let s = raster.cell_size();
-    let outer = start_radius + radius;
-    if !(centre.is_finite() && outer.is_finite()) {
-        return 0;
-    }
-    let (x0, y0) = raster.cell_of(centre - outer);
-    let (x1, y1) = raster.cell_of(centre + outer);
-    let (x0, y0) = (x0.max(0), y0.max(0));
-    let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
-    let mut cells = 0u64;
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let low = Vec2::new(x as f32, y as f32) * s;
-            let nearest = centre.clamp(low, low + s);
-            if !raster.is_blocked(x, y) && nearest.distance(centre) <= outer {
-                cells += 1;
-            }
-        }
-    }
-    let robot_area = std::f64::consts::PI * f64::from(radius) * f64::from(radius);
-    (cells as f64 * f64::from(s) * f64::from(s) / robot_area).floor() as u64
 }
 
 /// Whether some cell of `goals` is reachable from `start` over free cells, 8-connected with
@@ -466,13 +427,5 @@ mod tests {
         assert_eq!(locate_key(text, "world.mines[1].position"), Some(Position::new(8, 1)));
         assert_eq!(locate_key(text, "world.start.radius"), Some(Position::new(2, 1)));
         assert_eq!(locate_key(text, "robots.count"), None);
-    }
-
-    #[test]
-    fn capacity_bounds_the_start_disc() {
-        let raster = Raster::new(10, 10, 1.0).unwrap();
-        // A disc of radius 1 (+ 0.45) around a cell corner touches 4 x 4 cells: 16 / (π 0.45²) = 25.1.
-        assert_eq!(start_capacity(&raster, Vec2::new(5.0, 5.0), 1.0, 0.45), 25);
-        assert_eq!(start_capacity(&raster, Vec2::new(50.0, 50.0), 1.0, 0.45), 0);
     }
 }

@@ -11,7 +11,6 @@
 //! ramp. The palette never changes from frame to frame, so nothing flickers, and the output is
 //! the same bytes for the same frames.
 
-use std::fs::{self, File};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
@@ -19,7 +18,9 @@ use std::sync::LazyLock;
 use altruist_sim::{Frame, Observer, Raster, Simulation};
 
 use crate::RenderError;
-use crate::io::{commit, ensure_parent, io_error, temp_path};
+use altruist_io::TempFile;
+
+use crate::io::{io_error, write_error};
 use crate::palette::fixed_colours;
 use crate::picture::Picture;
 use crate::snapshot::{SnapshotOptions, SnapshotRenderer};
@@ -79,8 +80,7 @@ pub struct GifSummary {
 
 struct Open {
     renderer: SnapshotRenderer,
-    encoder: gif::Encoder<BufWriter<File>>,
-    tmp: PathBuf,
+    encoder: gif::Encoder<BufWriter<TempFile>>,
 }
 
 /// An observer that writes an animated GIF of the run: one snapshot every
@@ -146,21 +146,11 @@ impl GifRecorder {
         if self.open.is_none() {
             let renderer = SnapshotRenderer::new(raster, &self.options.snapshot_options())?;
             let (w, h) = renderer.size();
-            ensure_parent(&self.path)?;
-            let tmp = temp_path(&self.path);
-            let file = File::create(&tmp).map_err(|e| io_error(&self.path, e))?;
-            let open = (|| {
-                let mut encoder = gif::Encoder::new(BufWriter::new(file), w as u16, h as u16, &PALETTE.rgb)?;
-                encoder.set_repeat(if self.options.repeat { gif::Repeat::Infinite } else { gif::Repeat::Finite(0) })?;
-                Ok::<_, RenderError>(encoder)
-            })();
-            match open {
-                Ok(encoder) => self.open = Some(Open { renderer, encoder, tmp }),
-                Err(e) => {
-                    let _ = fs::remove_file(&tmp);
-                    return Err(e);
-                }
-            }
+            let file = TempFile::create(&self.path).map_err(|e| write_error(&self.path, e))?;
+            // Dropped on failure, the temporary file is removed.
+            let mut encoder = gif::Encoder::new(BufWriter::new(file), w as u16, h as u16, &PALETTE.rgb)?;
+            encoder.set_repeat(if self.options.repeat { gif::Repeat::Infinite } else { gif::Repeat::Finite(0) })?;
+            self.open = Some(Open { renderer, encoder });
         }
         let open = self.open.as_mut().expect("opened above");
         let picture = open.renderer.render(frame);
@@ -195,27 +185,13 @@ impl GifRecorder {
             return Err(RenderError::Empty("the animation has no frame"));
         };
         let (width, height) = open.renderer.size();
-        let tmp = open.tmp.clone();
-        let written = open.encoder.into_inner().map_err(RenderError::from).and_then(|w| {
-            let file = w.into_inner().map_err(|e| io_error(&self.path, e.into_error()))?;
-            file.sync_all().map_err(|e| io_error(&self.path, e))
-        });
-        if let Err(e) = written {
-            let _ = fs::remove_file(&tmp);
-            return Err(e);
-        }
-        commit(&tmp, &self.path)?;
+        let file = open
+            .encoder
+            .into_inner()
+            .map_err(RenderError::from)
+            .and_then(|w| w.into_inner().map_err(|e| io_error(&self.path, e.into_error())))?;
+        file.persist().map_err(|e| write_error(&self.path, e))?;
         Ok(GifSummary { path: self.path.clone(), frames: self.frames, width, height })
-    }
-}
-
-impl Drop for GifRecorder {
-    fn drop(&mut self) {
-        if let Some(open) = self.open.take() {
-            let tmp = open.tmp.clone();
-            drop(open);
-            let _ = fs::remove_file(tmp);
-        }
     }
 }
 

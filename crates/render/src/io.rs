@@ -1,9 +1,7 @@
-//! Whole-file writes: a temporary file in the same folder, then a rename, so that a reader never
-//! sees half a picture.
+//! Whole-file writes, through the workspace's one atomic writer (`altruist-io`): a temporary file
+//! beside the destination, then a rename, so that a reader never sees half a picture.
 
-use std::fs::{self, File};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::RenderError;
 
@@ -11,47 +9,22 @@ pub(crate) fn io_error(path: &Path, source: std::io::Error) -> RenderError {
     RenderError::Io { path: path.to_path_buf(), source }
 }
 
-/// The temporary name beside `path`: `.NAME.PID.tmp`.
-pub(crate) fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "picture".into());
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-/// Creates the folder that will hold `path`, if it is missing.
-pub(crate) fn ensure_parent(path: &Path) -> Result<(), RenderError> {
-    match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => fs::create_dir_all(parent).map_err(|e| io_error(parent, e)),
-        _ => Ok(()),
+pub(crate) fn write_error(path: &Path, e: altruist_io::WriteError) -> RenderError {
+    match e {
+        altruist_io::WriteError::Io { path, source } => RenderError::Io { path, source },
+        other => io_error(path, std::io::Error::other(other.to_string())),
     }
 }
 
-/// Writes `bytes` to `path` whole.
+/// Writes `bytes` to `path` whole (creating its folder).
 pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    ensure_parent(path)?;
-    let tmp = temp_path(path);
-    let result = (|| {
-        let mut file = File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()
-    })();
-    if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
-        return Err(io_error(path, e));
-    }
-    commit(&tmp, path)
-}
-
-/// Renames the finished temporary file onto `path`.
-pub(crate) fn commit(tmp: &Path, path: &Path) -> Result<(), RenderError> {
-    fs::rename(tmp, path).map_err(|e| {
-        let _ = fs::remove_file(tmp);
-        io_error(path, e)
-    })
+    altruist_io::write_atomic(path, bytes).map_err(|e| write_error(path, e))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
 
     #[test]
     fn whole_write_leaves_no_temporary_file() {

@@ -318,12 +318,12 @@ impl Scenario {
         }
         check_range("step.still_fraction", s.still_fraction, 0.0, 1.0, "0 ≤ value ≤ 1")?;
         if let MapSpec::Extractor { tiles_x, tiles_y } = self.world.map
-            && (tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > 1 << 16)
+            && (tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > MAX_EXTRACTOR_TILES)
         {
             return Err(ParamError::out_of_range(
                 "world.map.tiles_x",
                 tiles_x as f64 * tiles_y as f64,
-                "1 ≤ tiles_x·tiles_y ≤ 65536",
+                "1 ≤ tiles_x·tiles_y ≤ 16777 (2^28 cells)",
             ));
         }
         if let MapSpec::Corridor { length, width } = self.world.map
@@ -361,6 +361,10 @@ impl Scenario {
 
 /// Largest number of robots a scenario may ask for.
 pub const MAX_ROBOTS: u32 = 1 << 24;
+
+/// Most tiles of the extractor map: 16,777 tiles of 160 × 100 cells, the 2^28 cells that map
+/// files may have too (a world of that size takes several GB).
+pub const MAX_EXTRACTOR_TILES: u64 = (1 << 28) / (EXTRACTOR_TILE.0 as u64 * EXTRACTOR_TILE.1 as u64);
 
 /// Width of the extractor tile in cells.
 pub const EXTRACTOR_TILE: (u32, u32) = (160, 100);

@@ -1,0 +1,213 @@
+//! What a scenario will cost before it is built: the cells of its map, the memory of its
+//! simulation, and how many robots its start area can hold.
+//!
+//! Pure functions, cheap next to the work they guard: callers refuse a scenario that cannot fit
+//! before allocating a world or placing robots one by one.
+//!
+//! ```
+//! use altruist_sim::{Scenario, builtin_raster, capacity};
+//! let s = Scenario::builtin("extractor").unwrap();
+//! let raster = builtin_raster(&s.world.map).unwrap().unwrap();
+//! let most = capacity::start_capacity(&s, &raster);
+//! assert!(most >= u64::from(s.robots.count) && most < 1_000);
+//! ```
+
+use glam::Vec2;
+
+use crate::scenario::{EXTRACTOR_TILE, MapSpec, Scenario};
+use crate::{Raster, World};
+
+/// Bytes a simulation holds per map cell, at most while it is built: the raster and its dilation
+/// (2 bits), the base distances (4), the Dijkstra heap of the base wave (up to 16: two entries of
+/// 8 bytes per cell) and the mine index (4).
+pub const BYTES_PER_CELL: u64 = 25;
+
+/// Bytes a simulation holds per robot, with margin: its state and grids (112), the step's scratch
+/// (97) and placement's buffers (about 40), as `Simulation::memory_per_robot` measures them.
+pub const BYTES_PER_ROBOT: u64 = 320;
+
+/// Bytes per cell of a neighbour grid's cell table.
+const BYTES_PER_GRID_CELL: u64 = 4;
+
+/// The cells of a built-in or inline map (`None` for a map file, whose size is in the file).
+pub fn builtin_cells(map: &MapSpec) -> Option<u64> {
+    match map {
+        MapSpec::Extractor { tiles_x, tiles_y } => {
+            Some(u64::from(EXTRACTOR_TILE.0 * EXTRACTOR_TILE.1) * u64::from(*tiles_x) * u64::from(*tiles_y))
+        }
+        MapSpec::Corridor { length, width } => Some((u64::from(*length) + 2) * (u64::from(*width) + 2)),
+        MapSpec::Ascii { rows, .. } => Some(rows.len() as u64 * rows.first().map_or(0, |r| r.chars().count() as u64)),
+        MapSpec::File { .. } => None,
+    }
+}
+
+/// The cells of a neighbour grid over a `width × height` map of cells of side `cell_size`, with
+/// grid cells of side `grid_cell` (as `NeighbourGrid::new` sizes it).
+fn grid_cells(width: u64, height: u64, cell_size: f32, grid_cell: f32) -> u64 {
+    let g = f64::from(grid_cell.max(1e-3));
+    let s = f64::from(cell_size);
+    let columns = (width as f64 * s / g).ceil().max(1.0);
+    let rows = (height as f64 * s / g).ceil().max(1.0);
+    // Saturating: a grid this large is refused anyway.
+    (columns * rows).min(u64::MAX as f64 / 8.0) as u64 + 1
+}
+
+/// An estimate, from above, of the memory of a simulation of `scenario` on a map of
+/// `width × height` cells of side `cell_size`: the world, the robots and the neighbour grids.
+pub fn simulation_bytes(scenario: &Scenario, width: u64, height: u64, cell_size: f32) -> u64 {
+    let r = &scenario.robots;
+    let cells = width.saturating_mul(height);
+    let signal_cell = r.signal_range.max(2.0 * r.radius + r.speed);
+    let contact_cell = 2.0 * r.radius + r.speed;
+    let grids = grid_cells(width, height, cell_size, signal_cell)
+        .saturating_add(grid_cells(width, height, cell_size, contact_cell))
+        .saturating_mul(BYTES_PER_GRID_CELL);
+    cells
+        .saturating_mul(BYTES_PER_CELL)
+        .saturating_add(u64::from(r.count).saturating_mul(BYTES_PER_ROBOT))
+        .saturating_add(grids)
+}
+
+/// The map size in cells (`width`, `height`) and cell side of a built-in or inline map, without
+/// building it (`None` for a map file).
+pub fn builtin_extent(map: &MapSpec) -> Option<(u64, u64, f32)> {
+    match map {
+        MapSpec::Extractor { tiles_x, tiles_y } => Some((
+            u64::from(EXTRACTOR_TILE.0) * u64::from(*tiles_x),
+            u64::from(EXTRACTOR_TILE.1) * u64::from(*tiles_y),
+            1.0,
+        )),
+        MapSpec::Corridor { length, width } => Some((u64::from(*length) + 2, u64::from(*width) + 2, 1.0)),
+        MapSpec::Ascii { rows, cell_size } => {
+            Some((rows.first().map_or(0, |r| r.chars().count() as u64), rows.len() as u64, *cell_size))
+        }
+        MapSpec::File { .. } => None,
+    }
+}
+
+/// An upper bound on the robots of `radius` that fit, disjoint and on free space, with their
+/// centres in the disc (`centre`, `start_radius`): the free area within `start_radius + radius` of
+/// the centre over a robot's area. Its cost is one look per map cell under the disc.
+pub fn disc_capacity(raster: &Raster, centre: Vec2, start_radius: f32, radius: f32) -> u64 {
+    let s = raster.cell_size();
+    let outer = start_radius + radius;
+    if !(centre.is_finite() && outer.is_finite()) {
+        return 0;
+    }
+    let (x0, y0) = raster.cell_of(centre - outer);
+    let (x1, y1) = raster.cell_of(centre + outer);
+    let (x0, y0) = (x0.max(0), y0.max(0));
+    let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+    let mut cells = 0u64;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let low = Vec2::new(x as f32, y as f32) * s;
+            let nearest = centre.clamp(low, low + s);
+            if !raster.is_blocked(x, y) && nearest.distance(centre) <= outer {
+                cells += 1;
+            }
+        }
+    }
+    let robot_area = std::f64::consts::PI * f64::from(radius) * f64::from(radius);
+    (cells as f64 * f64::from(s) * f64::from(s) / robot_area).floor() as u64
+}
+
+/// An upper bound on the robots `scenario`'s start area holds on `raster`: more than this cannot
+/// be placed, whatever the tries. With explicit start positions, their number.
+pub fn start_capacity(scenario: &Scenario, raster: &Raster) -> u64 {
+    let start = &scenario.world.start;
+    if !start.positions.is_empty() {
+        return start.positions.len() as u64;
+    }
+    disc_capacity(raster, Vec2::from(start.position), start.radius, scenario.robots.radius)
+}
+
+/// Refuses, with the number that fits, a robot count above [`start_capacity`]; cheap next to
+/// placing the robots, which would try for a long time before giving up.
+pub fn check_start_capacity(scenario: &Scenario, raster: &Raster) -> Result<(), crate::SimError> {
+    let most = start_capacity(scenario, raster);
+    let asked = u64::from(scenario.robots.count);
+    if asked > most {
+        let s = &scenario.world.start;
+        return Err(crate::SimError::Placement(format!(
+            "the start area (world.start centre [{}, {}], radius {}) has room for at most {most} robots of radius {}, \
+             not {asked}",
+            s.position[0], s.position[1], s.radius, scenario.robots.radius
+        )));
+    }
+    Ok(())
+}
+
+/// The memory the world of `raster` holds once built (for comparing the estimate with the real).
+pub fn world_bytes(world: &World) -> u64 {
+    world.map_bytes() as u64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Simulation;
+
+    #[test]
+    fn capacity_counts_free_area_over_robot_area() {
+        // 10 × 10 free cells of side 1: the disc of radius 1 + 0.45 around (5, 5) overlaps the
+        // 4 × 4 cells from (3, 3) to (6, 6), area 16, over π·0.45² = 0.636 a robot: 25 robots.
+        let raster = Raster::new(10, 10, 1.0).unwrap();
+        assert_eq!(disc_capacity(&raster, Vec2::new(5.0, 5.0), 1.0, 0.45), 25);
+        assert_eq!(disc_capacity(&raster, Vec2::new(50.0, 50.0), 1.0, 0.45), 0);
+    }
+
+    #[test]
+    fn too_many_robots_are_refused_with_the_number_that_fits() {
+        let mut s = Scenario::builtin("extractor").unwrap();
+        let raster = crate::builtin_raster(&s.world.map).unwrap().unwrap();
+        let most = start_capacity(&s, &raster);
+        s.robots.count = most as u32;
+        assert!(check_start_capacity(&s, &raster).is_ok());
+        s.robots.count = 5_000_000;
+        let err = check_start_capacity(&s, &raster).unwrap_err().to_string();
+        assert!(err.contains(&format!("room for at most {most} robots")), "{err}");
+        assert!(err.ends_with("not 5000000"), "{err}");
+    }
+
+    #[test]
+    fn the_estimate_is_above_what_a_simulation_holds() {
+        for name in ["extractor", "corridor"] {
+            let s = Scenario::builtin(name).unwrap();
+            let (w, h, size) = builtin_extent(&s.world.map).unwrap();
+            assert_eq!(builtin_cells(&s.world.map), Some(w * h));
+            let sim = Simulation::new(&s).unwrap();
+            let held = world_bytes(sim.world())
+                + s.robots.count as u64 * sim.bytes_per_robot() as u64
+                + sim.grid_cell_table_bytes() as u64;
+            let estimate = simulation_bytes(&s, w, h, size);
+            assert!(estimate >= held, "{name}: estimate {estimate} < held {held}");
+            assert!(estimate < 8 * held + (1 << 20), "{name}: estimate {estimate} far above held {held}");
+        }
+    }
+
+    #[test]
+    fn tiny_grid_cells_are_counted() {
+        let mut s = Scenario::builtin("extractor").unwrap();
+        s.robots.signal_range = 0.001;
+        s.robots.radius = 0.0001;
+        s.robots.speed = 0.0001;
+        // 160 × 100 world units in cells of 0.001: 1.6e10 grid cells of 4 bytes, twice.
+        assert!(simulation_bytes(&s, 160, 100, 1.0) > 100_000_000_000);
+    }
+
+    #[test]
+    fn extractor_tiles_are_limited_to_2_pow_28_cells() {
+        // Regression: tiles_x = tiles_y = 256 (65,536 tiles, 1.05e9 cells) was allowed and took
+        // over 4.2 GB building the world.
+        let mut s = Scenario::builtin("extractor").unwrap();
+        for (x, y) in [(256, 256), (65_536, 1), (16_778, 1)] {
+            s.world.map = MapSpec::Extractor { tiles_x: x, tiles_y: y };
+            let err = s.validate().unwrap_err().to_string();
+            assert!(err.contains("tiles_x·tiles_y ≤ 16777"), "{x}×{y}: {err}");
+        }
+        s.world.map = MapSpec::Extractor { tiles_x: 16_777, tiles_y: 1 };
+        assert!(s.validate().is_ok());
+        assert!(builtin_cells(&s.world.map).unwrap() <= 1 << 28);
+    }
+}

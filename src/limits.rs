@@ -1,0 +1,268 @@
+//! Resource limits, checked before the work: memory (`--max-memory`), time (`--max-time`),
+//! threads; and what happens on SIGINT and SIGTERM. Every limit is listed in `docs/LIMITS.md`.
+
+use std::time::Duration;
+
+use clap::Args;
+
+use crate::plan::InputError;
+
+/// The limits every command takes.
+#[derive(Debug, Args, Default, Clone)]
+pub struct LimitArgs {
+    /// Refuse work whose estimated memory is above SIZE (e.g. 512M, 4G, 1.5G; bytes without a
+    /// unit). Default: half of this machine's memory.
+    #[arg(long, global = true, value_name = "SIZE")]
+    pub max_memory: Option<String>,
+    /// Refuse a run or experiment whose estimated time is above DURATION (e.g. 90s, 10m, 2h, 1d;
+    /// seconds without a unit). Without it, a long estimate is only a warning.
+    #[arg(long, global = true, value_name = "DURATION")]
+    pub max_time: Option<String>,
+}
+
+/// An estimate above this, with no `--max-time`, gets a warning (10 minutes).
+pub const WARN_AFTER_SECONDS: f64 = 600.0;
+
+/// `--threads` may be at most this many times the cores.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// Bytes an experiment holds per run of one arm, with margin: the run's result, its row of the
+/// table and of the CSV text.
+pub const BYTES_PER_EXPERIMENT_RUN: u64 = 1024;
+
+/// Most arms of an experiment (α from 0 to 1 by 0.1).
+pub const MAX_ARMS: u64 = 11;
+
+/// The checked limits.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    /// Bytes of memory the work may take.
+    pub max_memory: u64,
+    /// Whether `max_memory` is the default (for the message).
+    pub default_memory: bool,
+    /// Seconds the work may take.
+    pub max_time: Option<f64>,
+}
+
+fn bad(message: String) -> anyhow::Error {
+    InputError(message).into()
+}
+
+/// The machine's physical memory, in bytes (4 GiB where it cannot be read).
+pub fn machine_memory() -> u64 {
+    #[cfg(unix)]
+    {
+        // SAFETY: sysconf only reads system configuration.
+        let (pages, page) = unsafe { (libc::sysconf(libc::_SC_PHYS_PAGES), libc::sysconf(libc::_SC_PAGESIZE)) };
+        if pages > 0 && page > 0 {
+            return (pages as u64).saturating_mul(page as u64);
+        }
+    }
+    4 << 30
+}
+
+/// `512M`, `4G`, `1.5GB`, `100000`: bytes (K, M, G, T are powers of 1024).
+pub fn parse_size(text: &str) -> Option<u64> {
+    let t = text.trim();
+    let t = t.strip_suffix(['B', 'b']).unwrap_or(t);
+    let (number, scale) = match t.char_indices().last()? {
+        (i, c) if c.is_ascii_alphabetic() => {
+            let scale: u64 = match c.to_ascii_uppercase() {
+                'K' => 1 << 10,
+                'M' => 1 << 20,
+                'G' => 1 << 30,
+                'T' => 1 << 40,
+                _ => return None,
+            };
+            (&t[..i], scale)
+        }
+        _ => (t, 1),
+    };
+    let value: f64 = number.trim().parse().ok()?;
+    let bytes = value * scale as f64;
+    (value.is_finite() && value > 0.0 && bytes >= 1.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
+}
+
+/// `90s`, `10m`, `2h`, `1d`, `3600`: seconds.
+pub fn parse_duration(text: &str) -> Option<f64> {
+    let t = text.trim();
+    let (number, scale) = match t.char_indices().last()? {
+        (i, c) if c.is_ascii_alphabetic() => {
+            let scale = match c {
+                's' => 1.0,
+                'm' => 60.0,
+                'h' => 3600.0,
+                'd' => 86400.0,
+                _ => return None,
+            };
+            (&t[..i], scale)
+        }
+        _ => (t, 1.0),
+    };
+    let value: f64 = number.trim().parse().ok()?;
+    (value.is_finite() && value > 0.0).then_some(value * scale)
+}
+
+/// Bytes for people: `3.6 GB`, `512 MB`, `900 KB`, `12 bytes`.
+pub fn human_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    match bytes {
+        0..1_000 => format!("{bytes} bytes"),
+        1_000..1_000_000 => format!("{:.0} KB", b / 1e3),
+        1_000_000..1_000_000_000 => format!("{:.0} MB", b / 1e6),
+        1_000_000_000..1_000_000_000_000 => format!("{:.1} GB", b / 1e9),
+        _ => format!("{:.1} TB", b / 1e12),
+    }
+}
+
+/// Seconds for people: `40 s`, `12 minutes`, `3.5 hours`, `145 days`, `3e6 years`.
+pub fn human_seconds(s: f64) -> String {
+    match s {
+        s if s < 120.0 => format!("{s:.0} s"),
+        s if s < 7200.0 => format!("{:.0} minutes", s / 60.0),
+        s if s < 2.0 * 86400.0 => format!("{:.1} hours", s / 3600.0),
+        s if s < 3.0 * 365.0 * 86400.0 => format!("{:.0} days", s / 86400.0),
+        s => format!("{:.3} years", s / (365.25 * 86400.0)),
+    }
+}
+
+impl Limits {
+    /// Checks the raw arguments.
+    pub fn from_args(a: &LimitArgs) -> anyhow::Result<Limits> {
+        let (max_memory, default_memory) = match &a.max_memory {
+            Some(text) => match parse_size(text) {
+                Some(bytes) => (bytes, false),
+                None => return Err(bad(format!("--max-memory {text}: expected a size such as 512M or 4G"))),
+            },
+            None => (machine_memory() / 2, true),
+        };
+        let max_time = match &a.max_time {
+            Some(text) => match parse_duration(text) {
+                Some(s) => Some(s),
+                None => return Err(bad(format!("--max-time {text}: expected a duration such as 90s, 10m or 2h"))),
+            },
+            None => None,
+        };
+        Ok(Limits { max_memory, default_memory, max_time })
+    }
+
+    /// Refuses `what`, estimated at `bytes`, above the memory limit.
+    pub fn check_memory(&self, what: &str, bytes: u64) -> anyhow::Result<()> {
+        if bytes > self.max_memory {
+            let limit = if self.default_memory {
+                format!("the limit of {} (half of this machine's memory)", human_bytes(self.max_memory))
+            } else {
+                format!("--max-memory {}", human_bytes(self.max_memory))
+            };
+            return Err(bad(format!(
+                "{what} would take about {} of memory, above {limit}; raise --max-memory to try",
+                human_bytes(bytes)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses `what`, estimated at `seconds` from `basis`, above `--max-time`; warns on stderr
+    /// above [`WARN_AFTER_SECONDS`] without it.
+    pub fn check_time(&self, what: &str, seconds: f64, basis: &str) -> anyhow::Result<()> {
+        match self.max_time {
+            Some(max) if seconds > max => Err(bad(format!(
+                "{what} would take about {} ({basis}), above --max-time {}",
+                human_seconds(seconds),
+                human_seconds(max)
+            ))),
+            None if seconds > WARN_AFTER_SECONDS => {
+                eprintln!(
+                    "warning: {what} will take about {} ({basis}); --max-time refuses work longer than a limit",
+                    human_seconds(seconds)
+                );
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The most `--threads` accepted: [`THREADS_PER_CORE`] × the cores.
+pub fn max_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()) * THREADS_PER_CORE
+}
+
+/// Refuses a thread count above [`max_threads`].
+pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    let most = max_threads();
+    match threads {
+        Some(n) if n > most => Err(bad(format!(
+            "--threads {n}: at most {most} ({THREADS_PER_CORE} × the {} cores of this machine)",
+            most / THREADS_PER_CORE
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// How long the first steps of a run are timed before the whole is estimated.
+pub const CALIBRATION: Duration = Duration::from_millis(300);
+
+/// On SIGINT or SIGTERM: remove this process's temporary files, say so on one line, and exit
+/// with 128 + the signal number (130, 143), as shells do.
+pub fn install_interrupt_handler() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+        std::thread::spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                altruist_io::interrupt();
+                let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
+                eprintln!("error: interrupted by {name}; temporary files removed");
+                std::process::exit(128 + signal);
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_durations_parse() {
+        assert_eq!(parse_size("512M"), Some(512 << 20));
+        assert_eq!(parse_size("1.5G"), Some(3 << 29));
+        assert_eq!(parse_size("4gb"), Some(4 << 30));
+        assert_eq!(parse_size("100000"), Some(100_000));
+        assert_eq!(parse_size("0"), None);
+        assert_eq!(parse_size("-1G"), None);
+        assert_eq!(parse_size("lots"), None);
+        assert_eq!(parse_duration("90s"), Some(90.0));
+        assert_eq!(parse_duration("10m"), Some(600.0));
+        assert_eq!(parse_duration("2h"), Some(7200.0));
+        assert_eq!(parse_duration("1d"), Some(86400.0));
+        assert_eq!(parse_duration("0"), None);
+        assert_eq!(parse_duration("soon"), None);
+    }
+
+    #[test]
+    fn amounts_read_well() {
+        assert_eq!(human_bytes(88_000_000_000_000), "88.0 TB");
+        assert_eq!(human_bytes(3_600_000_000), "3.6 GB");
+        assert_eq!(human_seconds(145.0 * 86400.0), "145 days");
+        assert_eq!(human_seconds(30.0), "30 s");
+    }
+
+    #[test]
+    fn limits_refuse_above_and_pass_below() {
+        let l = Limits { max_memory: 1 << 30, default_memory: false, max_time: Some(60.0) };
+        assert!(l.check_memory("x", 1 << 30).is_ok());
+        let e = l.check_memory("the run", 2 << 30).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "the run would take about 2.1 GB of memory, above --max-memory 1.1 GB; raise --max-memory to try"
+        );
+        assert!(l.check_time("x", 59.0, "b").is_ok());
+        let e = l.check_time("the run", 3600.0, "from 20 steps").unwrap_err().to_string();
+        assert_eq!(e, "the run would take about 60 minutes (from 20 steps), above --max-time 60 s");
+        assert!(check_threads(Some(max_threads())).is_ok());
+        assert!(check_threads(Some(max_threads() + 1)).is_err());
+    }
+}
