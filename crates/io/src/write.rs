@@ -60,10 +60,18 @@ struct Registry {
     deferred: Option<Vec<(PathBuf, PathBuf)>>,
     /// Counter that makes temporary names unique within the process.
     next: u64,
+    /// Folders created for the open transaction's files, removed again (when empty) if it fails.
+    created: Vec<PathBuf>,
 }
 
-static REGISTRY: Mutex<Registry> =
-    Mutex::new(Registry { live: Vec::new(), cleaned: Vec::new(), interrupted: false, deferred: None, next: 0 });
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
+    live: Vec::new(),
+    cleaned: Vec::new(),
+    interrupted: false,
+    deferred: None,
+    next: 0,
+    created: Vec::new(),
+});
 
 fn registry() -> MutexGuard<'static, Registry> {
     REGISTRY.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
@@ -98,7 +106,19 @@ impl TempFile {
     pub fn create(dest: &Path) -> Result<TempFile, WriteError> {
         let name = dest.file_name().ok_or_else(|| WriteError::NoFileName(dest.to_path_buf()))?;
         let dir = folder_of(dest);
-        fs::create_dir_all(dir).map_err(io_err(dir))?;
+        if !dir.is_dir() {
+            // The missing folders, outermost first, so that a failed transaction can remove them.
+            let missing: Vec<PathBuf> = dir
+                .ancestors()
+                .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+                .map(Path::to_path_buf)
+                .collect();
+            fs::create_dir_all(dir).map_err(io_err(dir))?;
+            let mut reg = registry();
+            if reg.deferred.is_some() {
+                reg.created.extend(missing.into_iter().rev());
+            }
+        }
         let first_time = {
             let mut reg = registry();
             let seen = reg.cleaned.iter().any(|d| d == dir);
@@ -233,6 +253,7 @@ impl Transaction {
         }
         let tmps: HashSet<&PathBuf> = pairs.iter().map(|(t, _)| t).collect();
         reg.live.retain(|p| !tmps.contains(p));
+        reg.created.clear();
         result.map(|()| pairs.into_iter().map(|(_, d)| d).collect())
     }
 }
@@ -251,6 +272,14 @@ fn remove_temporaries(reg: &mut Registry, pairs: &[(PathBuf, PathBuf)]) {
     for (tmp, _) in pairs {
         let _ = fs::remove_file(tmp);
         reg.live.retain(|p| p != tmp);
+    }
+    remove_created(reg);
+}
+
+/// Removes the folders the transaction created, innermost first, if they are empty.
+fn remove_created(reg: &mut Registry) {
+    for dir in std::mem::take(&mut reg.created).iter().rev() {
+        let _ = fs::remove_dir(dir);
     }
 }
 
@@ -336,6 +365,7 @@ pub fn interrupt() -> usize {
     for tmp in &live {
         let _ = fs::remove_file(tmp);
     }
+    remove_created(&mut reg);
     live.len()
 }
 
@@ -546,8 +576,9 @@ mod tests {
         write_atomic(&d.join("x.csv"), b"1").unwrap();
         write_atomic(&d.join("y.json"), b"2").unwrap();
         assert!(!d.join("x.csv").exists(), "nothing is visible before the commit");
+        write_atomic(&d.join("new").join("deeper").join("z.png"), b"3").unwrap();
         drop(tx);
-        assert_eq!(entries(&d), ["sub"], "a dropped transaction leaves nothing");
+        assert_eq!(entries(&d), ["sub"], "a dropped transaction leaves nothing, not even its folders");
 
         let tx = Transaction::begin().unwrap();
         write_atomic(&d.join("x.csv"), b"1").unwrap();

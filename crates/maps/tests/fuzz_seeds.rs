@@ -69,3 +69,19 @@ fn scenario_toml_seeds_parse() {
         assert_eq!(result.is_ok(), !name.starts_with("bad"), "{name}: {result:?}");
     }
 }
+
+#[test]
+fn scenario_with_map_seeds_parse() {
+    // Layout: 2 bytes little-endian TOML length, the TOML, a format byte, the map file.
+    for (name, bytes) in seeds("scenario_with_map") {
+        let len = usize::from(u16::from_le_bytes([bytes[0], bytes[1]]));
+        let toml = std::str::from_utf8(&bytes[2..2 + len]).unwrap();
+        altruist_sim::Scenario::from_toml_str(toml).unwrap_or_else(|err| panic!("{name}: {err}"));
+        let (kind, map) = (bytes[2 + len], &bytes[3 + len..]);
+        let parsed = match kind % 4 {
+            0 | 1 | 3 => parse_image_map(map, &ImageOptions::default()).map(|_| ()),
+            _ => parse_movingai(std::str::from_utf8(map).unwrap()).map(|_| ()),
+        };
+        parsed.unwrap_or_else(|err| panic!("{name}: {err}"));
+    }
+}
