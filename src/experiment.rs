@@ -83,7 +83,7 @@ pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
     let set = altruist_io::Transaction::begin()?;
     altruist_experiments::write_outputs(&report, &plan.out)?;
     write_chart(&report, &plan.out)?;
-    let written = set.commit()?;
+    let written = crate::run::commit(set)?;
     if plan.json {
         println!("{}", serde_json::to_string(&report.summary)?);
     } else {

@@ -107,7 +107,7 @@ fn main_job(limits: &limits::Limits) -> anyhow::Result<()> {
     let (_, summary, _) = run::execute(&plan)?;
     println!("{}", run::human(&summary));
     run::write_whole(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    for file in set.commit()? {
+    for file in run::commit(set)? {
         println!("  wrote {}", file.display());
     }
     Ok(())
@@ -128,7 +128,7 @@ fn run_command(args: &RunArgs, limits: &limits::Limits) -> anyhow::Result<()> {
         let path = out.join("summary.json");
         run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
     }
-    let written = set.commit()?;
+    let written = run::commit(set)?;
     if !plan.json {
         for file in written {
             println!("  wrote {}", file.display());

@@ -182,3 +182,11 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     altruist_io::write_atomic(path, bytes).map_err(|e| crate::plan::InputError(e.to_string()))?;
     Ok(())
 }
+
+/// Makes the files of `set` appear together; a destination that is a folder is the user's input.
+pub fn commit(set: altruist_io::Transaction) -> anyhow::Result<Vec<PathBuf>> {
+    set.commit().map_err(|e| match e {
+        altruist_io::WriteError::DestinationIsFolder(_) => crate::plan::InputError(e.to_string()).into(),
+        other => other.into(),
+    })
+}

@@ -254,7 +254,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), OutputError> {
     altruist_io::write_atomic(path, contents).map_err(|e| match e {
         altruist_io::WriteError::NoFileName(p) => OutputError::NoFileName(p),
-        altruist_io::WriteError::Io { path, source } => OutputError::Io { path, source },
+        altruist_io::WriteError::Io { path, error } => OutputError::Io { path, source: error },
         other => OutputError::Io { path: path.to_path_buf(), source: std::io::Error::other(other.to_string()) },
     })
 }

@@ -28,14 +28,18 @@ pub enum WriteError {
     /// A destination without a file name.
     #[error("{0}: not a file name")]
     NoFileName(PathBuf),
-    /// An I/O failure, with the path concerned.
-    #[error("{path}: {source}")]
+    /// An I/O failure, with the path concerned (the error is in the message, not a `source`, so
+    /// that chains of causes do not repeat it).
+    #[error("{path}: {error}")]
     Io {
         /// File or folder.
         path: PathBuf,
         /// The underlying error.
-        source: io::Error,
+        error: io::Error,
     },
+    /// A destination of the set is a folder: nothing of the set was renamed.
+    #[error("{0}: is a folder, cannot be replaced by a file")]
+    DestinationIsFolder(PathBuf),
     /// The process is being interrupted: nothing more is written.
     #[error("interrupted")]
     Interrupted,
@@ -45,7 +49,7 @@ pub enum WriteError {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> WriteError + '_ {
-    move |source| WriteError::Io { path: path.to_path_buf(), source }
+    move |error| WriteError::Io { path: path.to_path_buf(), error }
 }
 
 /// This process's temporaries and its open transaction.
@@ -294,6 +298,11 @@ fn fault_after() -> Option<usize> {
 }
 
 fn commit_pairs(pairs: &[(PathBuf, PathBuf)]) -> Result<(), WriteError> {
+    // A rename over a folder is the one failure the renames can meet one by one: refuse it before
+    // any file of the set moves.
+    if let Some((_, dest)) = pairs.iter().find(|(_, d)| fs::symlink_metadata(d).is_ok_and(|m| m.is_dir())) {
+        return Err(WriteError::DestinationIsFolder(dest.clone()));
+    }
     if let [(tmp, dest)] = pairs {
         fs::rename(tmp, dest).map_err(io_err(dest))?;
         sync_folder(folder_of(dest));
@@ -332,7 +341,7 @@ fn commit_pairs(pairs: &[(PathBuf, PathBuf)]) -> Result<(), WriteError> {
             for j in &journals {
                 let _ = fs::remove_file(j);
             }
-            return Err(WriteError::Io { path: journal, source: e });
+            return Err(WriteError::Io { path: journal, error: e });
         }
         sync_folder(dir);
         journals.push(journal);
@@ -579,6 +588,12 @@ mod tests {
         write_atomic(&d.join("new").join("deeper").join("z.png"), b"3").unwrap();
         drop(tx);
         assert_eq!(entries(&d), ["sub"], "a dropped transaction leaves nothing, not even its folders");
+
+        let tx = Transaction::begin().unwrap();
+        write_atomic(&d.join("x.csv"), b"1").unwrap();
+        write_atomic(&d.join("sub"), b"2").unwrap();
+        assert!(matches!(tx.commit(), Err(WriteError::DestinationIsFolder(p)) if p == d.join("sub")));
+        assert_eq!(entries(&d), ["sub"], "a set with a folder in the way renames nothing");
 
         let tx = Transaction::begin().unwrap();
         write_atomic(&d.join("x.csv"), b"1").unwrap();

@@ -11,7 +11,7 @@ pub(crate) fn io_error(path: &Path, source: std::io::Error) -> RenderError {
 
 pub(crate) fn write_error(path: &Path, e: altruist_io::WriteError) -> RenderError {
     match e {
-        altruist_io::WriteError::Io { path, source } => RenderError::Io { path, source },
+        altruist_io::WriteError::Io { path, error } => RenderError::Io { path, source: error },
         other => io_error(path, std::io::Error::other(other.to_string())),
     }
 }
