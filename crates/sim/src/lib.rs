@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod behaviour;
+pub mod capacity;
 pub mod exact;
 pub mod extractor;
 pub mod frame;

@@ -126,6 +126,8 @@ impl<B: Behaviour> Simulation<B> {
     /// A simulation of `scenario` with robots of `behaviour`, on `raster`.
     pub fn with_behaviour_on(scenario: &Scenario, raster: Raster, behaviour: B) -> Result<Simulation<B>, SimError> {
         scenario.validate().map_err(SimError::Param)?;
+        // Fail fast, before O(robots) work, when the start area cannot hold the robots.
+        crate::capacity::check_start_capacity(scenario, &raster)?;
         let world = World::new(scenario, raster)?;
         let r = &scenario.robots;
         let n = r.count as usize;
