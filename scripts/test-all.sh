@@ -15,3 +15,9 @@ fi
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
+
+# Each library crate packages as crates.io would take it (the registry is not asked to build them).
+for crate in altruist-model altruist-sim altruist-maps altruist-render altruist-experiments altruist-viewer; do
+  cargo package -p "$crate" --no-verify --allow-dirty --locked --quiet
+done
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet

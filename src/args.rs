@@ -3,19 +3,31 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{ArgAction, Args, Parser, Subcommand};
+
+/// What `--help` adds under the commands: the bare command and the exit codes.
+const AFTER_HELP: &str = "\
+With no command, altruist runs the main job: the `extractor` scenario (50 robots) for 2,000 steps
+with seed 1, and writes summary.json, snapshot.png, surface.png, run.gif and four charts (about
+3.5 MB) into ./altruist-out/, replacing what is there.
+
+Exit codes: 0 success; 2 bad input or an unusable output path (nothing was run); 1 a failure
+during the work (an I/O error mid-run, an internal error).";
 
 /// Reactive cooperation of mobile robots by satisfaction and altruism
 /// (Simonin, Liégeois & Rongier, DARS 2000).
-///
-/// With no command, runs the main job: the default `extractor` scenario for 2,000 steps with
-/// seed 1, writing its results into `altruist-out/`.
 #[derive(Debug, Parser)]
-#[command(name = "altruist", version, about, long_about = None)]
+#[command(name = "altruist", version, about, long_about = None, after_help = AFTER_HELP)]
 pub struct Cli {
-    /// What to do (default: the main job).
+    /// What to do (default: the main job, see below).
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Print only errors and the JSON asked for: no progress bar, summary or list of files.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Also say on stderr what is about to run and where it will be written.
+    #[arg(short, long, global = true, action = ArgAction::Count)]
+    pub verbose: u8,
 }
 
 /// The commands.
@@ -33,6 +45,20 @@ pub enum Command {
     /// Inspect map files.
     #[command(subcommand)]
     Map(MapCommand),
+    /// Print a completion script for a shell, e.g. `altruist completions bash > altruist.bash`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `altruist man > altruist.1`, or write one page per
+    /// command into DIR.
+    Man {
+        /// A folder for altruist.1, altruist-run.1, … (created if missing).
+        dir: Option<PathBuf>,
+    },
+    /// Panics on purpose: tests the report of an internal error.
+    #[command(hide = true)]
+    InternalPanic,
 }
 
 /// `altruist map …`.
@@ -75,13 +101,14 @@ pub struct ExperimentArgs {
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Worker threads (the results are the same to the bit whatever the number).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(short = 'j', long, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Folder for runs.csv, summary.json and the chart (default: altruist-out/NAME).
-    #[arg(long)]
+    /// Folder for runs.csv, summary.json and the chart (default: altruist-out/NAME), created if
+    /// missing.
+    #[arg(short, long)]
     pub out: Option<PathBuf>,
     /// Change a scenario parameter for every arm, e.g. robots.wall_reaction=reflect (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -92,19 +119,19 @@ pub struct ExperimentArgs {
 #[derive(Debug, Args, Default)]
 pub struct RunArgs {
     /// A built-in scenario name or a scenario TOML file.
-    #[arg(long, default_value = "extractor")]
+    #[arg(short, long, default_value = "extractor")]
     pub scenario: String,
     /// Seed of the run.
     #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Number of steps.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(short = 'n', long, allow_negative_numbers = true)]
     pub steps: Option<u64>,
     /// Number of robots.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(short, long, allow_negative_numbers = true)]
     pub robots: Option<u32>,
     /// The altruistic factor α in [0, 1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(short, long, allow_negative_numbers = true)]
     pub alpha: Option<f64>,
     /// Set any scenario parameter by its dotted key, e.g. `model.k_altruism=1.5`
     /// (repeatable; `altruist scenario show NAME` lists every key).
@@ -113,12 +140,16 @@ pub struct RunArgs {
     /// Print one JSON object on stdout instead of the human summary.
     #[arg(long)]
     pub json: bool,
-    /// Folder for `summary.json` (nothing is written without it, except by the main job).
-    #[arg(long)]
+    /// Folder for `summary.json`, created if missing (nothing is written without it, except by
+    /// the main job).
+    #[arg(short, long)]
     pub out: Option<PathBuf>,
     /// Run the step on one thread (the results are the same to the bit).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "threads")]
     pub serial: bool,
+    /// Worker threads of the step (default: one per core; the results are the same to the bit).
+    #[arg(short = 'j', long, allow_negative_numbers = true)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub map: MapArgs,
     #[command(flatten)]

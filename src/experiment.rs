@@ -15,11 +15,12 @@ pub struct ExperimentPlan {
     options: ExperimentOptions,
     json: bool,
     out: PathBuf,
+    ui: crate::Ui,
 }
 
 impl ExperimentPlan {
     /// Checks the raw arguments.
-    pub fn from_args(a: &ExperimentArgs) -> anyhow::Result<ExperimentPlan> {
+    pub fn from_args(a: &ExperimentArgs, ui: crate::Ui) -> anyhow::Result<ExperimentPlan> {
         if !altruist_experiments::experiment::names().contains(&a.name.as_str()) {
             return Err(InputError(format!(
                 "unknown experiment `{}`: expected one of {}",
@@ -38,17 +39,27 @@ impl ExperimentPlan {
             runs: a.runs,
             seed: a.seed,
             threads: a.threads,
-            progress: true,
+            progress: !ui.quiet,
             overrides: a.set.clone(),
             modifier: None,
         };
         let out = a.out.clone().unwrap_or_else(|| Path::new("altruist-out").join(&a.name));
-        Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out })
+        crate::outputs::check("--out", &out, crate::outputs::Kind::Folder)?;
+        Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out, ui })
     }
 }
 
 /// Runs the plan.
 pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
+    if plan.ui.verbose {
+        let threads = plan.options.threads.unwrap_or_else(rayon::current_num_threads);
+        eprintln!(
+            "altruist: experiment `{}`, seed {}, on {threads} threads; results into {}",
+            plan.name,
+            plan.options.seed,
+            plan.out.display()
+        );
+    }
     let started = std::time::Instant::now();
     let report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
     let wall = started.elapsed().as_secs_f64();
@@ -56,7 +67,7 @@ pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
     let chart = write_chart(&report, &plan.out)?;
     if plan.json {
         println!("{}", serde_json::to_string(&report.summary)?);
-    } else {
+    } else if !plan.ui.quiet {
         println!("{}", report.text_table);
         println!("  {:.2} s wall time", wall);
         println!("  wrote {}", csv.display());
@@ -72,7 +83,8 @@ pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
 fn classify(e: altruist_experiments::ExperimentError) -> anyhow::Error {
     use altruist_experiments::ExperimentError as E;
     match e {
-        E::Unknown(_) | E::TooFewRuns | E::Override(_) | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
+        E::Override(o) => InputError(crate::suggest::override_error(&o)).into(),
+        E::Unknown(_) | E::TooFewRuns | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
             InputError(e.to_string()).into()
         }
         other => other.into(),

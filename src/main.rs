@@ -1,11 +1,17 @@
 //! `altruist`: the command line. Thin glue: clap arguments → a validated plan → library calls.
-//! Every error is handled once, here: one line on stderr; exit code 2 for bad input, 1 otherwise.
+//! Every error is handled once, here and in [`report`]: one line on stderr; exit code 2 for bad
+//! input or an unusable output path, 1 for a failure during the work.
 
 mod args;
 mod experiment;
+mod manual;
+mod outputs;
 mod plan;
+mod progress;
+mod report;
 mod run;
 mod serve;
+mod suggest;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,49 +26,37 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                print!("{e}");
-                return ExitCode::SUCCESS;
-            }
-            // clap's message, on one line.
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
-            eprintln!("error: {first}");
-            return ExitCode::from(2);
+            // clap's own text, tips and usage line; its exit code is 2 for bad arguments, 0 for
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { report::BAD_INPUT } else { report::OK });
         }
     };
-    // A panic, in this program or a library (one contained by a library, such as the png crate's
-    // on some malformed files, too), must not print a backtrace: it is reported once, below, on
-    // one line.
-    std::panic::set_hook(Box::new(|_| {}));
+    report::install_panic_hook();
     match std::panic::catch_unwind(|| dispatch(cli)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
-        Ok(Err(e)) => {
-            let bad_input = e.downcast_ref::<InputError>().is_some();
-            eprintln!("error: {}", one_line(&format!("{e:#}")));
-            ExitCode::from(if bad_input { 2 } else { 1 })
-        }
-        Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".into());
-            eprintln!("error: internal error (please report): {}", one_line(&what));
-            ExitCode::from(1)
-        }
+        Ok(Err(e)) => report::failed(&e),
+        Err(_) => report::panicked(),
     }
 }
 
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+/// How much the program says besides its results: `-q` and `-v`.
+#[derive(Debug, Clone, Copy)]
+pub struct Ui {
+    /// Errors and the JSON asked for only.
+    pub quiet: bool,
+    /// Say what is about to run.
+    pub verbose: bool,
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    let ui = Ui { quiet: cli.quiet, verbose: cli.verbose > 0 };
     match cli.command {
-        None => main_job(),
-        Some(Command::Run(args)) => run_command(&args),
+        None => main_job(ui),
+        Some(Command::Run(args)) => run_command(&args, ui),
+        Some(Command::Completions { shell }) => manual::completions(shell),
+        Some(Command::Man { dir }) => manual::man_pages(dir.as_deref()),
+        Some(Command::InternalPanic) => panic!("a panic asked for by `altruist internal-panic`"),
         Some(Command::Serve(args)) => serve::execute(&args),
         Some(Command::Map(MapCommand::Info { file })) => {
             let text = altruist_maps::map_info(&file, &altruist_maps::LoadOptions::default())
@@ -70,7 +64,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             print!("{text}");
             Ok(())
         }
-        Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args)?),
+        Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args, ui)?),
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in Scenario::builtin_names() {
                 let s = Scenario::builtin(name).ok_or_else(|| anyhow::anyhow!("built-in `{name}` missing"))?;
@@ -92,39 +86,36 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// `altruist` alone: the default scenario, 2,000 steps, seed 1, results in `altruist-out/`.
-fn main_job() -> anyhow::Result<()> {
+fn main_job(ui: Ui) -> anyhow::Result<()> {
     let out = PathBuf::from("altruist-out");
     let args = RunArgs { scenario: "extractor".into(), out: Some(out.clone()), ..RunArgs::default() };
     let mut plan = RunPlan::from_args(&args)?;
     plan.pictures = plan::Pictures::all_into(&out);
-    let (_, summary, written) = run::execute(&plan)?;
-    println!("{}", run::human(&summary));
-    let path = out.join("summary.json");
-    run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    println!("  wrote {}", path.display());
-    for file in written {
-        println!("  wrote {}", file.display());
-    }
-    Ok(())
+    report_run(plan, ui)
 }
 
-fn run_command(args: &RunArgs) -> anyhow::Result<()> {
-    let plan = RunPlan::from_args(args)?;
-    let (_, summary, written) = run::execute(&plan)?;
-    let json = serde_json::to_string(&summary)?;
+fn run_command(args: &RunArgs, ui: Ui) -> anyhow::Result<()> {
+    report_run(RunPlan::from_args(args)?, ui)
+}
+
+/// Runs a checked plan, prints its summary (human or JSON) and writes `summary.json`.
+fn report_run(mut plan: RunPlan, ui: Ui) -> anyhow::Result<()> {
+    plan.progress = !ui.quiet;
+    if ui.verbose {
+        eprintln!("{}", run::describe(&plan));
+    }
+    let (_, summary, mut written) = run::with_threads(plan.threads, || run::execute(&plan))?;
     if plan.json {
-        println!("{json}");
-    } else {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else if !ui.quiet {
         println!("{}", run::human(&summary));
     }
     if let Some(out) = &plan.out {
         let path = out.join("summary.json");
-        run::write_whole(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-        if !plan.json {
-            println!("  wrote {}", path.display());
-        }
+        run::write_whole(&path, run::summary_json(&summary)?.as_bytes())?;
+        written.insert(0, path);
     }
-    if !plan.json {
+    if !plan.json && !ui.quiet {
         for file in written {
             println!("  wrote {}", file.display());
         }

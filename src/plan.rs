@@ -29,6 +29,10 @@ pub struct RunPlan {
     pub out: Option<PathBuf>,
     /// Step on one thread.
     pub serial: bool,
+    /// Worker threads of the step (`None`: one per core).
+    pub threads: Option<usize>,
+    /// A progress bar on a terminal (off with `--quiet`).
+    pub progress: bool,
     /// Pictures to write.
     pub pictures: Pictures,
 }
@@ -138,7 +142,7 @@ fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raste
 
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
-    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(e.to_string()))
+    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(crate::suggest::override_error(&e)))
 }
 
 impl RunPlan {
@@ -178,7 +182,21 @@ impl RunPlan {
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
-        Ok(RunPlan { scenario, raster, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
+        if args.threads == Some(0) {
+            return Err(bad("--threads 0: expected at least 1 thread"));
+        }
+        let plan = RunPlan {
+            scenario,
+            raster,
+            json: args.json,
+            out: args.out.clone(),
+            serial: args.serial,
+            threads: args.threads,
+            progress: true,
+            pictures,
+        };
+        crate::outputs::check_run(&plan)?;
+        Ok(plan)
     }
 }
 

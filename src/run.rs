@@ -55,7 +55,7 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
         Some(raster) => Simulation::with_raster(&plan.scenario, raster.clone()),
         None => Simulation::new(&plan.scenario),
     };
-    let mut sim = built.map_err(|e| crate::plan::InputError(e.to_string()))?;
+    let mut sim = built.map_err(|e| crate::plan::InputError(crate::suggest::sim_error(&e, &plan.scenario)))?;
     if plan.serial {
         sim.set_parallel(false);
     }
@@ -75,12 +75,15 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     // Only the steps are timed, not the observers that draw pictures.
     let mut observers = (&mut log, (&mut gif, &mut series));
     let mut stepping = std::time::Duration::ZERO;
+    let mut bar = crate::progress::Steps::new(plan.scenario.steps, &plan.scenario.name, plan.progress);
     for _ in 0..plan.scenario.steps {
         let started = Instant::now();
         sim.step(&mut ());
         stepping += started.elapsed();
         observers.on_step(&sim);
+        bar.inc();
     }
+    bar.finish();
     let wall = stepping.as_secs_f64();
     let final_overlaps = sim.overlaps_now();
     let m = *sim.metrics();
@@ -163,12 +166,47 @@ pub fn human(summary: &RunSummary) -> String {
     )
 }
 
+/// `summary.json`: the summary, pretty-printed, ending with a newline.
+pub fn summary_json(summary: &RunSummary) -> anyhow::Result<String> {
+    Ok(serde_json::to_string_pretty(summary)? + "\n")
+}
+
+/// What `-v` says before the run starts.
+pub fn describe(plan: &RunPlan) -> String {
+    let s = &plan.scenario;
+    let threads = match (plan.serial, plan.threads) {
+        (true, _) => "1 thread".to_string(),
+        (false, Some(n)) => format!("{n} threads"),
+        (false, None) => format!("{} threads", rayon::current_num_threads()),
+    };
+    let out = plan.out.as_ref().map_or_else(String::new, |o| format!("; results into {}", o.display()));
+    format!(
+        "altruist: running `{}`: {} robots, {} steps, seed {}, α = {}, on {threads}{out}",
+        s.name, s.robots.count, s.steps, s.seed, s.model.alpha
+    )
+}
+
+/// Runs `work` on a pool of `threads` threads (`None`: the global pool, one thread per core).
+pub fn with_threads<T: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> anyhow::Result<T> + Send,
+) -> anyhow::Result<T> {
+    match threads {
+        None => work(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| anyhow::anyhow!("cannot start {n} threads: {e}"))?
+            .install(work),
+    }
+}
+
 /// Writes `bytes` to `path` whole: to a temporary name in the same folder, then renamed, so an
-/// interrupted run never leaves a half-written file that looks complete.
+/// interrupted run never leaves a half-written file that looks complete. The path was checked
+/// before the run: a failure here is one during the work (exit code 1).
 pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)
-        .map_err(|e| crate::plan::InputError(format!("{}: cannot create: {e}", dir.display())))?;
-    altruist_experiments::write_atomic(path, bytes).map_err(|e| crate::plan::InputError(e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", dir.display()))?;
+    altruist_experiments::write_atomic(path, bytes)?;
     Ok(())
 }

@@ -33,12 +33,9 @@ pub fn execute(args: &ServeArgs) -> anyhow::Result<()> {
     })
 }
 
-/// Best effort: the desktop's opener, if there is one.
+/// Best effort: the desktop's default browser, on any platform (`webbrowser` knows each one's way).
 fn open_browser(url: &str) {
-    for opener in ["xdg-open", "open"] {
-        if std::process::Command::new(opener).arg(url).spawn().is_ok() {
-            return;
-        }
+    if let Err(e) = webbrowser::open(url) {
+        eprintln!("warning: could not open a browser ({e}); visit {url}");
     }
-    eprintln!("warning: could not open a browser; visit {url}");
 }

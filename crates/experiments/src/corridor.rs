@@ -416,17 +416,30 @@ fn render(types: &[TypeSummary], base: &Scenario, readings: &Readings) -> String
         _ => "custom map".into(),
     };
     let mut out = format!(
-        "corridor (§4.2): {} robots, {geometry}, horizon {}, wall reaction {:?}, signal range {}, radius {}{}\n",
+        "corridor (§4.2): {} robots, {geometry}, horizon {}, wall reaction {}, signal range {}, radius {}{}\n",
         base.robots.count,
         base.steps,
-        base.robots.wall_reaction,
+        spelled(&base.robots.wall_reaction),
         base.robots.signal_range,
         base.robots.radius,
-        if *readings == Readings::default() { String::new() } else { format!(", readings {readings:?}") },
+        if *readings == Readings::default() {
+            String::new()
+        } else {
+            format!(", readings emit_relaxing={} trap_rule={}", readings.emit_relaxing, readings.trap_rule)
+        },
     );
     out.push_str(&t.render_text(1));
     out.push_str("paper: random 226 iterations; 5.9 %, 13.6 %, 17.5 % better\n");
     out
+}
+
+/// A value as TOML and JSON spell it (`new-heading`), for the text a user reads beside them.
+fn spelled<T: Serialize>(value: &T) -> String {
+    match serde_json::to_value(value) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(other) => other.to_string(),
+        Err(_) => String::new(),
+    }
 }
 
 /// Calibration: the mean time of `random` on corridors of each of `lengths` (width
