@@ -38,6 +38,10 @@
 //! AVX2, else the build's baseline; `--path` chooses), all giving the same flock to the bit; the
 //! library's [`NeighbourGrid::for_each_within_periodic`] is the bird-by-bird reference they are
 //! checked against (`--check`).
+// The one place of the workspace with `unsafe`: the SIMD intrinsics of the scans and the
+// prefetch, each behind a run-time check of the instruction set (`[workspace.lints]` denies it
+// everywhere else).
+#![allow(unsafe_code)]
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};

@@ -16,8 +16,8 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
 
-# Each library crate packages as crates.io would take it (the registry is not asked to build them).
-for crate in altruist-model altruist-sim altruist-maps altruist-render altruist-experiments altruist-viewer; do
-  cargo package -p "$crate" --no-verify --allow-dirty --locked --quiet
-done
+# Each library crate packages as crates.io would take it. Named together, so that cargo resolves
+# each one's altruist dependencies from the ones packaged before it (they are not on the registry).
+cargo package --no-verify --allow-dirty --locked --quiet \
+  -p altruist-model -p altruist-sim -p altruist-maps -p altruist-render -p altruist-experiments -p altruist-viewer
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet

@@ -2,6 +2,8 @@
 //! Every error is handled once, here and in [`report`]: one line on stderr; exit code 2 for bad
 //! input or an unusable output path, 1 for a failure during the work.
 
+#![forbid(unsafe_code)]
+
 mod args;
 mod experiment;
 mod manual;

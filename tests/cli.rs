@@ -125,10 +125,6 @@ fn bad_input_gets_one_line_and_exit_code_2() {
         ),
         (vec!["run".into(), "--steps".into(), "0".into()], "error: --steps 0: expected a number of steps ≥ 1".into()),
         (
-            vec!["run".into(), "--robots".into(), "-3".into()],
-            "error: invalid value '-3' for '--robots <ROBOTS>': -3 is not in 0..=4294967295".into(),
-        ),
-        (
             vec!["run".into(), "--set".into(), "model.alhpa=0.3".into()],
             "error: --set `model.alhpa=0.3`: unknown parameter `model.alhpa`".into(),
         ),

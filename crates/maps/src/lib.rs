@@ -54,6 +54,7 @@
 
 // Malformed input must give errors, never panics: keep the panicking shortcuts out of library code.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![forbid(unsafe_code)]
 
 mod ascii;
 mod convert;
