@@ -56,9 +56,6 @@ pub enum Command {
         /// A folder for altruist.1, altruist-run.1, … (created if missing).
         dir: Option<PathBuf>,
     },
-    /// Panics on purpose: tests the report of an internal error.
-    #[command(hide = true)]
-    InternalPanic,
 }
 
 /// `altruist map …`.

@@ -53,12 +53,15 @@ pub struct Ui {
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     let ui = Ui { quiet: cli.quiet, verbose: cli.verbose > 0 };
+    // How the tests reach the panic report: no input of a user's does.
+    if std::env::var_os("ALTRUIST_TEST_PANIC").is_some() {
+        panic!("a panic asked for by ALTRUIST_TEST_PANIC");
+    }
     match cli.command {
         None => main_job(ui),
         Some(Command::Run(args)) => run_command(&args, ui),
         Some(Command::Completions { shell }) => manual::completions(shell),
         Some(Command::Man { dir }) => manual::man_pages(dir.as_deref()),
-        Some(Command::InternalPanic) => panic!("a panic asked for by `altruist internal-panic`"),
         Some(Command::Serve(args)) => serve::execute(&args),
         Some(Command::Map(MapCommand::Info { file })) => {
             let text = altruist_maps::map_info(&file, &altruist_maps::LoadOptions::default())

@@ -74,10 +74,10 @@ fn a_failure_during_the_work_exits_1_not_2() {
 #[test]
 fn clap_errors_keep_their_tips_and_usage() {
     let dir = tempfile::tempdir().unwrap();
-    let (code, _, stderr) = run(dir.path(), &["rnu"]);
+    let (code, _, stderr) = run(dir.path(), &["serv"]);
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("unrecognized subcommand 'rnu'"), "{stderr}");
-    assert!(stderr.contains("tip: a similar subcommand exists: 'run'"), "{stderr}");
+    assert!(stderr.contains("unrecognized subcommand 'serv'"), "{stderr}");
+    assert!(stderr.contains("tip: some similar subcommands exist: 'scenario', 'serve'"), "{stderr}");
     assert!(stderr.contains("Usage: altruist"), "{stderr}");
     let (code, _, stderr) = run(dir.path(), &["run", "--stpes", "10"]);
     assert_eq!(code, Some(2));
@@ -186,15 +186,29 @@ fn summary_json_ends_with_a_newline() {
 #[test]
 fn a_panic_reports_its_location_and_asks_for_a_bug_report() {
     let dir = tempfile::tempdir().unwrap();
-    let o = altruist().current_dir(dir.path()).env_remove("RUST_BACKTRACE").arg("internal-panic").output().unwrap();
+    let o = altruist()
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .env("ALTRUIST_TEST_PANIC", "1")
+        .arg("scenario")
+        .arg("list")
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     assert!(stderr.starts_with("error: internal error at src/main.rs:"), "{stderr}");
-    assert!(stderr.contains("a panic asked for by `altruist internal-panic`"), "{stderr}");
+    assert!(stderr.contains("a panic asked for by ALTRUIST_TEST_PANIC"), "{stderr}");
     assert!(stderr.contains("This is a bug in altruist: please report it at https://"), "{stderr}");
     assert!(stderr.contains("RUST_BACKTRACE=1"), "{stderr}");
     assert!(!stderr.contains("backtrace:"), "{stderr}");
-    let o = altruist().current_dir(dir.path()).env("RUST_BACKTRACE", "1").arg("internal-panic").output().unwrap();
+    let o = altruist()
+        .current_dir(dir.path())
+        .env("RUST_BACKTRACE", "1")
+        .env("ALTRUIST_TEST_PANIC", "1")
+        .arg("scenario")
+        .arg("list")
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("\nbacktrace:\n"), "{stderr}");
@@ -214,7 +228,6 @@ fn completions_for_every_shell_and_a_man_page() {
         assert_eq!(code, Some(0), "{shell}: {stderr}");
         assert!(stdout.contains(marker), "{shell}: {stdout}");
         assert!(stdout.contains("experiment") && stdout.contains("--scenario"), "{shell}");
-        assert!(!stdout.contains("internal-panic"), "{shell}: hidden commands stay hidden");
     }
     let (code, stdout, _) = run(dir.path(), &["man"]);
     assert_eq!(code, Some(0));
