@@ -32,6 +32,7 @@ pub struct Cli {
 
 /// The commands.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant, reason = "parsed once per process; boxing would only add noise")]
 pub enum Command {
     /// Run one scenario and report what it did.
     Run(RunArgs),

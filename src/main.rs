@@ -3,6 +3,7 @@
 //! input or an unusable output path, 1 for a failure during the work.
 
 #![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod args;
 mod experiment;

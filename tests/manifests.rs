@@ -80,7 +80,13 @@ fn every_crate_has_its_metadata_a_readme_and_the_workspace_lints() {
     let root = read(&manifests()[0]);
     let lints = &root["workspace"]["lints"];
     assert_eq!(lints["rust"]["unsafe_code"].as_str(), Some("deny"));
-    assert_eq!(lints["clippy"]["unwrap_used"].as_str(), Some("deny"));
+    for lib in ["experiments", "maps", "render", "viewer"] {
+        let text =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
+                .unwrap();
+        assert!(text.contains("#![forbid(unsafe_code)]"), "{lib}");
+        assert!(text.contains("#![cfg_attr(not(test), deny(clippy::unwrap_used"), "{lib}");
+    }
 }
 
 #[test]

@@ -108,7 +108,10 @@ fn outputs_md_names_every_column_and_field_written() {
         let documented = named(section(&doc, heading));
         let missing: Vec<&String> = written
             .iter()
-            .filter(|w| !documented.contains(*w) && !(matches!(format, Format::Json) && shared.contains(*w)))
+            .filter(|w| {
+                let in_preamble = matches!(format, Format::Json) && shared.contains(*w);
+                !(documented.contains(*w) || in_preamble)
+            })
             .collect();
         assert!(missing.is_empty(), "docs/OUTPUTS.md, {heading}: undocumented {missing:?}");
     }

@@ -33,6 +33,8 @@
 //! The protocol is described in [`protocol`] and in `docs/VIEWER.md`.
 
 #![forbid(unsafe_code)]
+// Library code reports errors; it never unwraps (tests may).
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
 pub mod protocol;
