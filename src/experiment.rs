@@ -16,11 +16,12 @@ pub struct ExperimentPlan {
     options: ExperimentOptions,
     json: bool,
     out: PathBuf,
+    ui: crate::Ui,
 }
 
 impl ExperimentPlan {
     /// Checks the raw arguments.
-    pub fn from_args(a: &ExperimentArgs, limits: &Limits) -> anyhow::Result<ExperimentPlan> {
+    pub fn from_args(a: &ExperimentArgs, ui: crate::Ui, limits: &Limits) -> anyhow::Result<ExperimentPlan> {
         if !altruist_experiments::experiment::names().contains(&a.name.as_str()) {
             return Err(InputError(format!(
                 "unknown experiment `{}`: expected one of {}",
@@ -44,14 +45,15 @@ impl ExperimentPlan {
             runs: a.runs,
             seed: a.seed,
             threads: a.threads,
-            progress: true,
+            progress: !ui.quiet,
             overrides: a.set.clone(),
             modifier: None,
         };
         let out = a.out.clone().unwrap_or_else(|| Path::new("altruist-out").join(&a.name));
+        crate::outputs::check("--out", &out, crate::outputs::Kind::Folder)?;
         // The temporaries and half-renamed sets that killed runs left here (best effort).
         let _ = altruist_io::clean_stale(&out);
-        Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out })
+        Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out, ui })
     }
 }
 
@@ -76,6 +78,15 @@ fn check_time(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
 /// Runs the plan.
 pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
     check_time(plan, limits)?;
+    if plan.ui.verbose {
+        let threads = plan.options.threads.unwrap_or_else(rayon::current_num_threads);
+        eprintln!(
+            "altruist: experiment `{}`, seed {}, on {threads} threads; results into {}",
+            plan.name,
+            plan.options.seed,
+            plan.out.display()
+        );
+    }
     let started = std::time::Instant::now();
     let report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
     let wall = started.elapsed().as_secs_f64();
@@ -86,7 +97,7 @@ pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
     let written = crate::run::commit(set)?;
     if plan.json {
         println!("{}", serde_json::to_string(&report.summary)?);
-    } else {
+    } else if !plan.ui.quiet {
         println!("{}", report.text_table);
         println!("  {:.2} s wall time", wall);
         for file in written {
@@ -100,7 +111,8 @@ pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
 fn classify(e: altruist_experiments::ExperimentError) -> anyhow::Error {
     use altruist_experiments::ExperimentError as E;
     match e {
-        E::Unknown(_) | E::TooFewRuns | E::Override(_) | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
+        E::Override(o) => InputError(crate::suggest::override_error(&o)).into(),
+        E::Unknown(_) | E::TooFewRuns | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
             InputError(e.to_string()).into()
         }
         other => other.into(),

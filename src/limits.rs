@@ -53,6 +53,7 @@ pub fn machine_memory() -> u64 {
     #[cfg(unix)]
     {
         // SAFETY: sysconf only reads system configuration.
+        #[allow(unsafe_code)]
         let (pages, page) = unsafe { (libc::sysconf(libc::_SC_PHYS_PAGES), libc::sysconf(libc::_SC_PAGESIZE)) };
         if pages > 0 && page > 0 {
             return (pages as u64).saturating_mul(page as u64);

@@ -30,6 +30,10 @@ pub struct RunPlan {
     pub out: Option<PathBuf>,
     /// Step on one thread.
     pub serial: bool,
+    /// Worker threads of the step (`None`: one per core).
+    pub threads: Option<usize>,
+    /// A progress bar on a terminal (off with `--quiet`).
+    pub progress: bool,
     /// Pictures to write.
     pub pictures: Pictures,
     /// Memory and time limits.
@@ -191,7 +195,7 @@ fn within_limits(
 
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
-    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(e.to_string()))
+    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(crate::suggest::override_error(&e)))
 }
 
 impl RunPlan {
@@ -231,21 +235,28 @@ impl RunPlan {
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
-        let raster = within_limits(&scenario, raster, &pictures, limits)?;
-        for dir in pictures.folders().iter().chain(args.out.as_ref()) {
-            // The temporaries and half-renamed sets that killed runs left here (best effort: an
-            // unreadable folder is reported when it is written).
-            let _ = altruist_io::clean_stale(dir);
+        if args.threads == Some(0) {
+            return Err(bad("--threads 0: expected at least 1 thread"));
         }
-        Ok(RunPlan {
+        let raster = within_limits(&scenario, raster, &pictures, limits)?;
+        let plan = RunPlan {
             scenario,
             raster: Some(raster),
             json: args.json,
             out: args.out.clone(),
             serial: args.serial,
+            threads: args.threads,
+            progress: true,
             pictures,
             limits: *limits,
-        })
+        };
+        crate::outputs::check_run(&plan)?;
+        for dir in plan.pictures.folders().iter().chain(plan.out.as_ref()) {
+            // The temporaries and half-renamed sets that killed runs left here (best effort: an
+            // unreadable folder is reported when it is written).
+            let _ = altruist_io::clean_stale(dir);
+        }
+        Ok(plan)
     }
 }
 

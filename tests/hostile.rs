@@ -2,6 +2,7 @@
 //! stderr, writes nothing, and runs under a 100 MB address-space limit (so its peak memory stays
 //! below 100 MB: past it, an allocation fails and the child aborts with another exit code).
 //! Each case says what it did on the main branch before these limits.
+#![allow(unsafe_code)] // FFI to libc for FIFOs, signals and rusage in the test harness
 #![cfg(unix)]
 
 mod common;

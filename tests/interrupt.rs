@@ -1,6 +1,7 @@
 //! Interrupted commands never leave a lie on disk (issue 18): SIGINT and SIGTERM remove the
 //! temporaries at once; after SIGKILL, at any moment, the next run into the same folder leaves
 //! neither a stale temporary nor a mismatched set of results.
+#![allow(unsafe_code)] // FFI to libc for FIFOs, signals and rusage in the test harness
 #![cfg(unix)]
 
 mod common;

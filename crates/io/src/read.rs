@@ -141,7 +141,9 @@ mod tests {
         let fifo = d.join("pipe.toml");
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         // SAFETY: a valid NUL-terminated path.
-        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        #[allow(unsafe_code)]
+        let made = unsafe { libc::mkfifo(c.as_ptr(), 0o600) };
+        assert_eq!(made, 0);
         assert_eq!(read_capped(&fifo, 10).unwrap_err().to_string(), "is a FIFO (named pipe), not a regular file");
         std::fs::remove_dir_all(&d).unwrap();
     }

@@ -400,6 +400,7 @@ fn alive(pid: u32) -> bool {
             return true;
         }
         // SAFETY: signal 0 only checks that the process exists.
+        #[allow(unsafe_code)]
         let r = unsafe { libc::kill(pid, 0) };
         r == 0 || io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
     }

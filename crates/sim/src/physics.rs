@@ -434,7 +434,15 @@ impl Physics for PeriodicPoints {
     fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
         let d = to - from;
         let e = self.extent;
-        let near = |x: f32, e: f32| if x > 0.5 * e { x - e } else if x < -0.5 * e { x + e } else { x };
+        let near = |x: f32, e: f32| {
+            if x > 0.5 * e {
+                x - e
+            } else if x < -0.5 * e {
+                x + e
+            } else {
+                x
+            }
+        };
         Vec2::new(near(d.x, e.x), near(d.y, e.y))
     }
 }
