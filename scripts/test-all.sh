@@ -15,3 +15,20 @@ fi
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
+
+# Python: `import altruist` (crates/python). A virtual environment of its own under target/, the
+# wheel built by maturin and installed into it, then pytest (its "no tests collected" exit fails).
+echo "test-all: python package"
+PY_VENV=target/python-venv
+PYTHON=${PYTHON:-python3}
+[ -x "$PY_VENV/bin/python" ] || "$PYTHON" -m venv "$PY_VENV"
+"$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check \
+  "maturin>=1.9.4,<2" numpy pandas pytest matplotlib nbclient nbformat ipykernel
+cargo build --release --locked -p altruist --bin altruist
+cargo build --release --locked -p altruist-python --example reference
+rm -rf target/wheels
+"$PY_VENV/bin/maturin" build --release --locked --manifest-path crates/python/Cargo.toml --out target/wheels \
+  --interpreter "$PY_VENV/bin/python"
+"$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/altruist-*.whl
+ALTRUIST_BIN="$PWD/target/release/altruist" ALTRUIST_REFERENCE="$PWD/target/release/examples/reference" \
+  "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests

@@ -1,0 +1,95 @@
+"""Experiments from Python give the command line's numbers, value for value."""
+
+import csv
+import json
+import math
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import altruist
+
+RUNS = 12
+
+
+@pytest.fixture(scope="module")
+def corridor_cli(altruist_cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("corridor")
+    subprocess.run(
+        [str(altruist_cli), "experiment", "corridor", "--runs", str(RUNS), "--seed", "3", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    with open(out / "runs.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:], json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def corridor_py():
+    return altruist.experiment("corridor", runs=RUNS, seed=3, threads=2)
+
+
+def same(field: str, value) -> bool:
+    """Whether a CSV field (as the command line writes it) holds exactly `value`."""
+    if value is None or value is pd.NA or (isinstance(value, float) and math.isnan(value)):
+        return field in ("", "NaN")
+    if isinstance(value, (bool, np.bool_)):
+        return field == ("true" if value else "false")
+    if isinstance(value, (int, np.integer)):
+        return field == str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return float(field) == float(value) and field != ""
+    return field == str(value)
+
+
+def test_runs_dataframe_equals_runs_csv_value_for_value(corridor_cli, corridor_py):
+    header, rows, _ = corridor_cli
+    df = corridor_py.runs
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == header
+    assert len(df) == len(rows) == 4 * RUNS  # four robot types
+    for i, row in enumerate(rows):
+        for j, field in enumerate(row):
+            value = df.iat[i, j]
+            assert same(field, value), (i, header[j], field, value)
+
+
+def test_summary_equals_summary_json(corridor_cli, corridor_py):
+    _, _, summary = corridor_cli
+    assert corridor_py.summary == summary
+    assert corridor_py.name == "corridor"
+    assert "random" in corridor_py.table.lower() or "type" in corridor_py.table.lower()
+
+
+def test_numeric_columns_have_numeric_dtypes(corridor_py):
+    df = corridor_py.runs
+    assert df["time"].dtype == np.float64
+    assert df["seed"].dtype == np.uint64
+    assert df.groupby("type")["time"].mean().size == 4
+
+
+def test_the_thread_count_does_not_change_the_numbers(corridor_py):
+    one = altruist.experiment("corridor", runs=RUNS, seed=3, threads=1)
+    pd.testing.assert_frame_equal(one.runs, corridor_py.runs)
+
+
+def test_overrides_as_keyword_arguments():
+    a = altruist.experiment("corridor", runs=2, seed=1, robots__perception_range=3.0)
+    b = altruist.experiment("corridor", runs=2, seed=1, **{"robots.perception_range": 3.0})
+    pd.testing.assert_frame_equal(a.runs, b.runs)
+    assert "robots.perception_range=3.0" in json.dumps(a.summary)
+
+
+def test_experiment_errors_are_value_errors():
+    with pytest.raises(ValueError, match="unknown experiment `nope`: expected one of corridor"):
+        altruist.experiment("nope")
+    with pytest.raises(ValueError, match="at least 2 runs"):
+        altruist.experiment("corridor", runs=1)
+    with pytest.raises(ValueError, match="at least 1 thread"):
+        altruist.experiment("corridor", runs=2, threads=0)
+    with pytest.raises(ValueError, match=r"unknown parameter `model\.alhpa`"):
+        altruist.experiment("corridor", runs=2, model__alhpa=0.3)
+    assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha"]
