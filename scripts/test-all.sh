@@ -24,11 +24,11 @@ PYTHON=${PYTHON:-python3}
 [ -x "$PY_VENV/bin/python" ] || "$PYTHON" -m venv "$PY_VENV"
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check \
   "maturin>=1.9.4,<2" numpy pandas pytest matplotlib nbclient nbformat ipykernel
-cargo build --release --locked -p altruist --bin altruist
-cargo build --release --locked -p altruist-python --example reference
+# The command line and the Rust reference stepper the tests compare with (`cargo test` built both).
+cargo build --locked -p altruist --bin altruist -p altruist-python --example reference
 rm -rf target/wheels
 "$PY_VENV/bin/maturin" build --release --locked --manifest-path crates/python/Cargo.toml --out target/wheels \
   --interpreter "$PY_VENV/bin/python"
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/altruist-*.whl
-ALTRUIST_BIN="$PWD/target/release/altruist" ALTRUIST_REFERENCE="$PWD/target/release/examples/reference" \
+ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_REFERENCE="$PWD/target/debug/examples/reference" \
   "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests

@@ -64,8 +64,11 @@ impl PyScenario {
     fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let literal = to_toml(value)?.to_string();
         let assignment = format!("{key}={literal}");
-        let changed = apply_set(&self.inner, &assignment)
-            .map_err(|e| PyValueError::new_err(format!("{key} = {literal}: {}", e.message)))?;
+        let changed = apply_set(&self.inner, &assignment).map_err(|e| {
+            // The message names the key already when the value is out of range or the key unknown.
+            let message = if e.message.contains(key) { e.message } else { format!("{key}: {}", e.message) };
+            PyValueError::new_err(message)
+        })?;
         self.inner = changed;
         Ok(())
     }

@@ -1,6 +1,6 @@
 """Shared fixtures: the command line and the Rust reference stepper the Python results are checked
-against. ``scripts/test-all.sh`` builds both and passes them as ``ALTRUIST_BIN`` and
-``ALTRUIST_REFERENCE``; run alone, pytest builds them with cargo (release)."""
+against. ``scripts/test-all.sh`` passes them as ``ALTRUIST_BIN`` and ``ALTRUIST_REFERENCE``; run
+alone, pytest builds them with cargo (dev profile, as ``cargo test`` does)."""
 
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ def _cargo_built(env_var: str, args: list[str], relative: str) -> Path:
         path = Path(given)
         assert path.is_file(), f"{env_var}={given} is not a file"
         return path
-    subprocess.run(["cargo", "build", "--release", "--quiet", *args], cwd=REPO, check=True)
+    subprocess.run(["cargo", "build", "--quiet", *args], cwd=REPO, check=True)
     target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    path = target / "release" / relative
+    path = target / "debug" / relative
     assert path.is_file(), f"cargo built no {path}"
     return path
 

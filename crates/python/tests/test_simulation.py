@@ -1,9 +1,11 @@
 """Stepping from Python: the same positions as Rust to the bit, arrays without per-robot objects,
 the GIL released, pictures, maps and errors."""
 
+import math
 import subprocess
 import sys
 import threading
+import time
 import tracemalloc
 
 import numpy as np
@@ -118,30 +120,35 @@ def test_seed_changes_the_run():
 
 
 def test_the_gil_is_released_while_stepping():
-    scenario = altruist.Scenario.builtin("extractor-large")
-    sim = altruist.Simulation(scenario, seed=1)
-    ticks = [0]
+    sim = altruist.Simulation(altruist.Scenario.builtin("extractor-large"), seed=1)
+    started = time.perf_counter()
+    sim.step(1)
+    steps = max(1, math.ceil(0.3 / (time.perf_counter() - started)))
+    stamps = []
     done = threading.Event()
 
     def count():
+        i = 0
         while not done.is_set():
-            ticks[0] += 1
+            i += 1
+            if i % 100 == 0:
+                stamps.append(time.perf_counter())
 
-    old = sys.getswitchinterval()
-    # The main thread never hands the GIL over by itself now: the counter can only move while
-    # native code has released it.
-    sys.setswitchinterval(100.0)
     worker = threading.Thread(target=count)
+    worker.start()
     try:
-        worker.start()
-        before = ticks[0]
-        sim.step(20)
-        during = ticks[0] - before
+        t0 = time.perf_counter()
+        sim.step(steps)
+        t1 = time.perf_counter()
     finally:
         done.set()
-        sys.setswitchinterval(old)
         worker.join()
-    assert during > 0
+    # Holding the GIL, the step would let no Python code run between t0 and t1 (the margins
+    # leave room for the interpreter's switch interval on the way in and out).
+    margin = 2 * sys.getswitchinterval()
+    inside = [t for t in stamps if t0 + margin < t < t1 - margin]
+    assert t1 - t0 > 4 * margin
+    assert len(inside) > 0
 
 
 MOVINGAI = """type octile
@@ -193,7 +200,7 @@ def test_missing_map_file_is_file_not_found(tmp_path):
 def test_malformed_map_is_a_value_error_with_position(tmp_path):
     path = tmp_path / "bad.map"
     path.write_text("type octile\nheight 1\nwidth 3\nmap\n.?.\n")
-    with pytest.raises(ValueError, match=r"line 5, column 2: unknown map character '\?'"):
+    with pytest.raises(ValueError, match=r"bad\.map:5:2: unknown map character '\?'"):
         altruist.load_map(path)
     with pytest.raises(ValueError, match="unsupported|extension"):
         altruist.load_map(tmp_path / "map.txt")
