@@ -20,12 +20,13 @@ cargo test --workspace --locked
 # wheel built by maturin and installed into it, then pytest (its "no tests collected" exit fails).
 echo "test-all: python package"
 PY_VENV=target/python-venv
-PYTHON=${PYTHON:-python3}
-[ -x "$PY_VENV/bin/python" ] || "$PYTHON" -m venv "$PY_VENV"
+PY_BASE=${ALTRUIST_PYTHON:-python3}
+[ -x "$PY_VENV/bin/python" ] || "$PY_BASE" -m venv "$PY_VENV"
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check \
   "maturin>=1.9.4,<2" numpy pandas pytest matplotlib nbclient nbformat ipykernel
 # The command line and the Rust reference stepper the tests compare with (`cargo test` built both).
-cargo build --locked -p altruist --bin altruist -p altruist-python --example reference
+cargo build --locked -p altruist --bin altruist
+cargo build --locked -p altruist-python --example reference
 rm -rf target/wheels
 "$PY_VENV/bin/maturin" build --release --locked --manifest-path crates/python/Cargo.toml --out target/wheels \
   --interpreter "$PY_VENV/bin/python"

@@ -2,13 +2,13 @@
 //!
 //! ```text
 //! cargo run --release -p altruist-python --example reference -- positions SCENARIO STEPS SEED
-//! cargo run --release -p altruist-python --example reference -- time SCENARIO ROBOTS STEPS
+//! cargo run --release -p altruist-python --example reference -- time SCENARIO ROBOTS STEPS [serial]
 //! ```
 //!
 //! `positions` prints `id x y` per robot after `STEPS` steps, `x` and `y` as the hexadecimal bits
 //! of their `f32`, so that a test compares them to the bit. `time` prints the wall time of one
 //! step, nanoseconds, the best of five runs of `STEPS` steps each (one `sim.step` call per step,
-//! as a Python loop of `sim.step()` makes).
+//! as a Python loop of `sim.step()` makes), on all cores or, with `serial`, on one.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -45,9 +45,15 @@ fn run(args: &[String]) -> Result<String, String> {
             let mut s = scenario(args)?;
             s.set_robot_count(number(args, 2, "ROBOTS")?);
             let steps: u32 = number(args, 3, "STEPS")?;
+            let serial = match args.get(4).map(String::as_str) {
+                None => false,
+                Some("serial") => true,
+                Some(other) => return Err(format!("`{other}`: expected `serial` or nothing")),
+            };
             let mut best = f64::INFINITY;
             for _ in 0..5 {
                 let mut sim = Simulation::new(&s).map_err(|e| e.to_string())?;
+                sim.set_parallel(!serial);
                 let started = Instant::now();
                 for _ in 0..steps {
                     sim.step(&mut ());
@@ -56,7 +62,9 @@ fn run(args: &[String]) -> Result<String, String> {
             }
             Ok(format!("{best:.0}\n"))
         }
-        _ => Err("usage: reference positions SCENARIO STEPS SEED | reference time SCENARIO ROBOTS STEPS".into()),
+        _ => {
+            Err("usage: reference positions SCENARIO STEPS SEED | reference time SCENARIO ROBOTS STEPS [serial]".into())
+        }
     }
 }
 

@@ -23,6 +23,9 @@ pub fn steps_per_check(robots: usize) -> u64 {
     (ROBOT_STEPS_PER_CHECK / (robots.max(1) as u64)).max(1)
 }
 
+/// One `float32` per robot.
+type Floats<'py> = Bound<'py, PyArray1<f32>>;
+
 /// A running simulation of a scenario.
 ///
 /// ``step(n)`` runs ``n`` synchronous steps with the GIL released (other Python threads run
@@ -216,7 +219,7 @@ impl PySimulation {
 
     /// ``(P, I)``: personal satisfaction and interactive signal of each robot, two ``float32``
     /// arrays of shape ``(n,)``, both in ``[-1, 1]``.
-    fn satisfaction<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    fn satisfaction<'py>(&self, py: Python<'py>) -> PyResult<(Floats<'py>, Floats<'py>)> {
         let personal = self.per_robot(|_, s| s.personal)?.into_pyarray(py);
         let interactive = self.per_robot(|_, s| s.signal.intensity)?.into_pyarray(py);
         Ok((personal, interactive))
