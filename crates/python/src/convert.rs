@@ -76,7 +76,10 @@ pub fn to_toml(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         }
         return Ok(toml::Value::Table(table));
     }
-    // NumPy scalars and other numbers: through `float`, or `int` when they are integral.
+    // NumPy scalars: `numpy.bool_`, then integers, then other numbers through `float`.
+    if let Ok(b) = value.extract::<bool>() {
+        return Ok(toml::Value::Boolean(b));
+    }
     if let Ok(i) = value.extract::<i64>() {
         return Ok(toml::Value::Integer(i));
     }

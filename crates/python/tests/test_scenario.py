@@ -1,5 +1,6 @@
 """Scenarios from Python: built-ins, TOML, dotted keys, and the refusals of ``--set``."""
 
+import numpy as np
 import pytest
 
 import altruist
@@ -28,6 +29,10 @@ def test_set_changes_values_like_the_command_line():
     assert s["robots.wall_reaction"] == "reflect"
     assert s["world.mines[0].radius"] == 2.0
     assert s["features.sliding"] is False
+    s.set("model.alpha", np.float32(0.5))
+    s.set("robots.count", np.int64(12))
+    s.set("features.sliding", np.bool_(True))
+    assert (s["model.alpha"], s["robots.count"], s["features.sliding"]) == (0.5, 12, True)
 
 
 def test_toml_round_trip_and_copies():

@@ -175,6 +175,7 @@ def test_on_map_places_base_and_mines(tmp_path):
     path.write_text(MOVINGAI)
     m = altruist.load_map(path)
     assert (m.width, m.height) == (20, 12)
+    assert m.path == path and m.resolution == 1.0 and m.origin == (0.0, 0.0)
     cells = m.cells()
     assert cells.shape == (12, 20) and cells.dtype == np.uint8
     assert cells[2, 2] == 1 and cells[0, 0] == 0

@@ -1,6 +1,7 @@
 """Type stubs of the native module (the Rust half of ``altruist``)."""
 
 from os import PathLike
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -68,7 +69,7 @@ class Map:
     @property
     def origin(self) -> Tuple[float, float]: ...
     @property
-    def path(self) -> str: ...
+    def path(self) -> Path: ...
     def cells(self) -> npt.NDArray[np.uint8]:
         """``(height, width)``: 0 free, 1 occupied, 2 unknown; row 0 at the top."""
     def stats(self) -> Dict[str, Union[int, float]]: ...
