@@ -21,8 +21,10 @@ pub struct PyScenario {
     pub inner: Scenario,
 }
 
+/// The scenario as a TOML tree, read back from its text so that `f32` values come out as written
+/// (`0.7`, not `0.699999988079071`).
 fn tree(s: &Scenario) -> PyResult<toml::Value> {
-    toml::Value::try_from(s).map_err(|e| PyValueError::new_err(e.to_string()))
+    toml::from_str(&s.to_toml_string()).map_err(|e: toml::de::Error| PyValueError::new_err(e.to_string()))
 }
 
 #[pymethods]

@@ -11,7 +11,7 @@ def test_builtin_values_read_by_dotted_key():
     assert s.name == "extractor"
     assert s.robots == 50
     assert s["robots.count"] == 50
-    assert s["model.alpha"] == pytest.approx(0.7)
+    assert s["model.alpha"] == 0.7  # as the TOML writes it, not the f32 widened
     assert s["features.sliding"] is True
     assert isinstance(s["world.mines"], list) and len(s["world.mines"]) == 3
     assert "world.mines[0].radius" in s.keys()
@@ -25,7 +25,7 @@ def test_set_changes_values_like_the_command_line():
     s["robots.wall_reaction"] = "reflect"
     s.set("world.mines[0].radius", 2)  # an int where a float is expected, as --set accepts
     s.set("features.sliding", False)
-    assert s["model.alpha"] == pytest.approx(0.4)
+    assert s["model.alpha"] == 0.4
     assert s["robots.wall_reaction"] == "reflect"
     assert s["world.mines[0].radius"] == 2.0
     assert s["features.sliding"] is False
@@ -59,7 +59,7 @@ def test_out_of_range_value_says_what_is_allowed():
     with pytest.raises(ValueError) as e:
         s.set("model.alpha", 2)
     assert "model.alpha" in str(e.value) and "allowed 0 ≤ alpha ≤ 1" in str(e.value)
-    assert s["model.alpha"] == pytest.approx(0.7), "a refused value leaves the scenario unchanged"
+    assert s["model.alpha"] == 0.7, "a refused value leaves the scenario unchanged"
 
 
 def test_wrong_type_and_bad_index():
