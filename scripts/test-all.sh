@@ -21,3 +21,20 @@ cargo test --workspace --locked
 cargo package --no-verify --allow-dirty --locked --quiet \
   -p altruist-model -p altruist-sim -p altruist-maps -p altruist-render -p altruist-experiments -p altruist-viewer
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
+# Python: `import altruist` (crates/python). A virtual environment of its own under target/, the
+# wheel built by maturin and installed into it, then pytest (its "no tests collected" exit fails).
+echo "test-all: python package"
+PY_VENV=target/python-venv
+PY_BASE=${ALTRUIST_PYTHON:-python3}
+[ -x "$PY_VENV/bin/python" ] || "$PY_BASE" -m venv "$PY_VENV"
+"$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check \
+  "maturin>=1.9.4,<2" numpy pandas pytest matplotlib nbclient nbformat ipykernel
+# The command line and the Rust reference stepper the tests compare with (`cargo test` built both).
+cargo build --locked -p altruist --bin altruist
+cargo build --locked -p altruist-python --example reference
+rm -rf target/wheels
+"$PY_VENV/bin/maturin" build --release --locked --manifest-path crates/python/Cargo.toml --out target/wheels \
+  --interpreter "$PY_VENV/bin/python"
+"$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/altruist-*.whl
+ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_REFERENCE="$PWD/target/debug/examples/reference" \
+  "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests
