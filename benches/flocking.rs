@@ -1,11 +1,10 @@
-//! The cross-framework "Flocking" workload (see `examples/flocking.rs`, whose model this bench
+//! The cross-framework "Flocking" workload (see `examples/flocking/`, whose models this bench
 //! runs): ABMFrameworksComparison's `small` (200 birds, 100×100, vision 5) and `large` (400 birds,
-//! 150×150, vision 15), 100 steps each, and krABMaga's flockers sizes (0.1 birds per unit², vision
-//! 10, 200 steps) at 1,000, 10,000 and 100,000 birds, with the Agents.jl rules (`krabmaga/N`)
-//! and with krABMaga's own flockers rules (`krabmaga-rules/N`, `Flock::krabmaga`). One thread, on
-//! the fastest scan path the CPU has (AVX-512F, AVX2 or the baseline; printed first); each
-//! iteration is one whole seeded run, the flock built outside the clock. Throughput is in
-//! bird-steps.
+//! 150×150, vision 15), 100 steps each, with the Agents.jl rules on the sequential reference loop
+//! (`small`, `large`, `krabmaga/N`), and krABMaga's flockers sizes (0.1 birds per unit², vision
+//! 10, 200 steps) at 1,000, 10,000 and 100,000 birds with krABMaga's own rules on `Simulation`
+//! (`krabmaga-rules/N`). One thread; each iteration is one whole seeded run, the flock built
+//! outside the clock. Throughput is in bird-steps.
 //!
 //! `cargo bench --bench flocking`.
 
@@ -13,14 +12,17 @@ use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 
-#[path = "../examples/flocking.rs"]
+#[path = "../examples/flocking/flock.rs"]
 #[allow(dead_code)]
-mod flocking;
+mod flock;
+#[path = "../examples/flocking/sequential.rs"]
+#[allow(dead_code)]
+mod sequential;
 
-use flocking::{Config, Flock, Path, Rules};
+use flock::{Config, FlockRules};
+use sequential::{Rules, SequentialFlock};
 
 fn bench(c: &mut Criterion) {
-    println!("flocking: scan path {:?}", Path::fastest());
     let mut group = c.benchmark_group("flocking");
     group.sampling_mode(SamplingMode::Flat);
     group.warm_up_time(Duration::from_secs(1));
@@ -35,21 +37,34 @@ fn bench(c: &mut Criterion) {
         group.throughput(Throughput::Elements(config.bird_steps()));
         let mut seed = 0u64;
         group.bench_with_input(BenchmarkId::new(name, config.birds), &config, |b, &config| {
-            b.iter_batched(
-                || {
-                    seed += 1;
-                    if krabmaga_rules {
-                        Flock::krabmaga(config, seed)
-                    } else {
-                        Flock::new(config, Rules::default(), seed)
-                    }
-                },
-                |mut flock| {
-                    flock.run();
-                    flock
-                },
-                BatchSize::LargeInput,
-            )
+            if krabmaga_rules {
+                b.iter_batched(
+                    || {
+                        seed += 1;
+                        let mut sim = flock::simulation(&config, FlockRules::default(), seed)
+                            .expect("the flock's scenario is valid");
+                        sim.set_parallel(false);
+                        sim
+                    },
+                    |mut sim| {
+                        sim.run(config.steps as u64, &mut ());
+                        sim
+                    },
+                    BatchSize::LargeInput,
+                )
+            } else {
+                b.iter_batched(
+                    || {
+                        seed += 1;
+                        SequentialFlock::new(config, Rules::default(), seed)
+                    },
+                    |mut flock| {
+                        flock.run();
+                        flock
+                    },
+                    BatchSize::LargeInput,
+                )
+            }
         });
     }
     group.finish();

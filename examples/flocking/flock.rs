@@ -1,0 +1,325 @@
+//! Flocking as a [`Behaviour`] of the library: krABMaga's flockers (krABMaga/examples,
+//! `flockers/src/model/bird.rs`), run by `altruist_sim::Simulation`. The square is bounded by the
+//! continuous-disc physics until the library's periodic physics (`world.physics = "periodic"`)
+//! lands; krABMaga's square wraps.
+//!
+//! Every bird senses the birds within the vision as they were at the end of the last step (the
+//! step is synchronous, like krABMaga's double-buffered field). With `o` the offset from the bird
+//! to a neighbour and `N` their number:
+//!
+//! - cohesion `Σo/N/10` (toward the neighbours), avoidance `−400·Σ o/(|o|⁴+1)/N` (away from the
+//!   close ones), consistency `Σ last_j/N²` (their last moves);
+//! - the three are combined as Algorithm 1's line 9, `altruist_model::combine`
+//!   (`γ1·V_goal + γ2·V_obs + γ3·V_alt`, the weights as the gains), and with `randomness` (0.05 × a
+//!   random unit vector) and `momentum` (its own last move) give the flock task's goal vector,
+//!   normalised;
+//! - the step runs Algorithm 1 with that single task: `V = γ1·V_goal` (no obstacles, no signals,
+//!   `γ1 = 1`), and the bird moves `speed = 0.7` along it, across the wrap.
+
+use altruist_sim::model::{
+    Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine,
+};
+use altruist_sim::{
+    Behaviour, Effects, Env, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotsView, Scenario, Sensing,
+    SimError, Simulation, StartSpec, SwarmMetrics, World,
+};
+use glam::Vec2;
+use rand::RngExt;
+use rand_pcg::Pcg32;
+
+/// The workload: how many birds, where, how far they see, how long.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Number of birds.
+    pub birds: u32,
+    /// Side of the periodic square.
+    pub side: f32,
+    /// Vision radius.
+    pub vision: f32,
+    /// Steps per run.
+    pub steps: u32,
+}
+
+impl Config {
+    /// ABMFrameworksComparison's `small`: 200 birds, 100×100, vision 5, 100 steps.
+    pub const SMALL: Config = Config { birds: 200, side: 100.0, vision: 5.0, steps: 100 };
+    /// ABMFrameworksComparison's `large`: 400 birds, 150×150, vision 15, 100 steps.
+    pub const LARGE: Config = Config { birds: 400, side: 150.0, vision: 15.0, steps: 100 };
+
+    /// krABMaga's flockers workload: `birds` at 0.1 birds per unit², vision 10, 200 steps.
+    pub fn krabmaga(birds: u32) -> Config {
+        Config { birds, side: (birds as f32 / 0.1).sqrt(), vision: 10.0, steps: 200 }
+    }
+
+    /// Bird-steps of one run.
+    pub fn bird_steps(&self) -> u64 {
+        self.birds as u64 * self.steps as u64
+    }
+}
+
+/// The weights of krABMaga's flockers (all 1 there) and its jump.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlockRules {
+    /// Distance moved per step. (default: 0.7)
+    pub jump: f32,
+    /// Weight of cohesion, `γ1` of the combination. (default: 1.0)
+    pub cohesion: f32,
+    /// Weight of avoidance, `γ2`. (default: 1.0)
+    pub avoidance: f32,
+    /// Weight of consistency (alignment), `γ3`. (default: 1.0)
+    pub consistency: f32,
+    /// Weight of the random unit vector (times 0.05). (default: 1.0)
+    pub randomness: f32,
+    /// Weight of the bird's own last move. (default: 1.0)
+    pub momentum: f32,
+}
+
+impl Default for FlockRules {
+    fn default() -> Self {
+        FlockRules { jump: 0.7, cohesion: 1.0, avoidance: 1.0, consistency: 1.0, randomness: 1.0, momentum: 1.0 }
+    }
+}
+
+/// The radius of a bird (the periodic physics treats robots as points; a scenario needs a positive
+/// radius).
+const BIRD_RADIUS: f32 = 1e-3;
+
+/// What a bird perceives: its neighbours' sums and its own last move.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlockSums {
+    /// Neighbours within the vision (itself excluded).
+    pub count: u32,
+    /// `Σ o`.
+    pub cohere: Vec2,
+    /// `Σ o/(|o|⁴+1)`.
+    pub avoid: Vec2,
+    /// `Σ last_j`.
+    pub consistency: Vec2,
+    /// Its own last move.
+    pub last: Vec2,
+    /// A random unit vector (or zero).
+    pub random: Vec2,
+}
+
+/// The flock's one primitive behaviour: fly with the neighbours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlockTasks {
+    /// The weights.
+    pub rules: FlockRules,
+}
+
+/// The flock task set's tasks.
+const FLOCK_TASKS: [TaskInfo; 1] =
+    [TaskInfo { name: "flock", survival: false, motion: true, personal: PersonalRule::Progress }];
+
+impl FlockTasks {
+    /// The goal vector of the flock task: cohesion, avoidance and consistency through line 9's
+    /// combination, plus randomness and momentum, normalised (zero when they cancel).
+    pub fn goal(&self, s: &FlockSums) -> Vec2 {
+        let r = &self.rules;
+        let gains = ModelParams {
+            gamma_goal: r.cohesion,
+            gamma_obstacle: r.avoidance,
+            gamma_altruism: r.consistency,
+            ..ModelParams::default()
+        };
+        let (cohesion, avoidance, consistency) = if s.count > 0 {
+            let n = s.count as f32;
+            (s.cohere / n / 10.0, -400.0 * s.avoid / n, s.consistency / (n * n))
+        } else {
+            (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
+        };
+        let d =
+            combine(&gains, cohesion, avoidance, consistency) + r.randomness * 0.05 * s.random + r.momentum * s.last;
+        d.normalize_or_zero()
+    }
+}
+
+impl TaskSet for FlockTasks {
+    type Perception = FlockSums;
+
+    fn tasks(&self) -> &[TaskInfo] {
+        &FLOCK_TASKS
+    }
+
+    fn evaluate(&self, perception: &FlockSums, out: &mut [Candidate]) {
+        out[0] = Candidate {
+            task: 0,
+            survival: false,
+            motion: true,
+            triggered: true,
+            intensity: 1.0,
+            goal: self.goal(perception),
+        };
+    }
+}
+
+/// The flock's totals at the end of a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlockMetrics {
+    /// Steps done.
+    pub step: u64,
+    /// Length of the mean heading: 0 for random headings, 1 for a flock flying one way.
+    pub polarisation: f32,
+}
+
+/// krABMaga's birds as a behaviour.
+#[derive(Clone, Debug)]
+pub struct Flocking {
+    /// The task set (and the weights).
+    pub tasks: FlockTasks,
+    /// Vision radius.
+    pub vision: f32,
+}
+
+impl Flocking {
+    /// krABMaga's birds seeing `vision` around them.
+    pub fn new(rules: FlockRules, vision: f32) -> Flocking {
+        Flocking { tasks: FlockTasks { rules }, vision }
+    }
+}
+
+impl Behaviour for Flocking {
+    type Tasks = FlockTasks;
+    type Candidates = [Candidate; 1];
+    type State = ();
+    type Scratch = ();
+    type Metrics = FlockMetrics;
+
+    const SENSES_NEIGHBOURS: bool = true;
+
+    fn tasks(&self) -> &FlockTasks {
+        &self.tasks
+    }
+
+    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut Pcg32) -> (Activity, ()) {
+        (Activity::Task(0), ())
+    }
+
+    fn perceive(&self, _env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
+        let mut s = FlockSums { last: robot.state.velocity, ..FlockSums::default() };
+        robot.neighbours.for_each_within(self.vision, |n| {
+            s.count += 1;
+            s.cohere += n.offset;
+            s.avoid += n.offset / (n.distance_squared * n.distance_squared + 1.0);
+            s.consistency += n.state.velocity;
+        });
+        let r = Vec2::new(rng.random::<f32>() * 2.0 - 1.0, rng.random::<f32>() * 2.0 - 1.0);
+        s.random = r.normalize_or_zero();
+        s
+    }
+
+    fn update(&self, _env: &Env<'_>, _robot: &Moved, _own: &mut (), _scratch: &()) -> Effects {
+        Effects::interaction(Interaction::None)
+    }
+
+    fn metrics(&self, _world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
+        // In id order, so that the sum does not depend on the memory order.
+        let (sum, n) = robots
+            .by_id()
+            .fold((Vec2::ZERO, 0u32), |(sum, n), (_, s, _)| (sum + s.velocity.normalize_or_zero(), n + 1));
+        m.step = swarm.step;
+        m.polarisation = sum.length() / n.max(1) as f32;
+    }
+}
+
+/// The scenario of a flock: `config.birds` points in an open periodic square of side
+/// `config.side`, uniform at random (the start disc covers the square), no signals, no obstacles,
+/// no mines, one task whose goal vector Algorithm 1 follows with `γ1 = 1`.
+pub fn scenario(config: &Config, rules: &FlockRules, seed: u64) -> Scenario {
+    let l = config.side;
+    let base = altruist_sim::scenario::extractor();
+    let mut s = Scenario {
+        name: "flocking".into(),
+        description: "krABMaga's flockers: birds in a periodic square".into(),
+        seed,
+        steps: config.steps.max(1) as u64,
+        model: ModelParams { gamma_goal: 1.0, gamma_obstacle: 1.0, gamma_altruism: 1.0, ..ModelParams::default() },
+        features: Features { sliding: false, signals: false, altruism_goal: false, repulsion: false },
+        robots: RobotParams {
+            count: config.birds,
+            radius: BIRD_RADIUS,
+            speed: rules.jump,
+            perception_range: config.vision,
+            signal_range: config.vision,
+            energy_per_step: 0.0,
+            energy_per_distance: 0.0,
+            ..RobotParams::default()
+        },
+        ..base
+    };
+    s.world.map = MapSpec::Ascii { rows: vec![".".into()], cell_size: l };
+    s.world.mines.clear();
+    s.world.base.position = [0.5 * l, 0.5 * l];
+    s.world.base.radius = BIRD_RADIUS;
+    s.world.start = StartSpec { position: [0.5 * l, 0.5 * l], radius: l, positions: Vec::new() };
+    s
+}
+
+/// A flock of `config` under `rules` on [`Simulation`], seeded.
+pub fn simulation(config: &Config, rules: FlockRules, seed: u64) -> Result<Simulation<Flocking>, SimError> {
+    Simulation::with_behaviour(&scenario(config, &rules, seed), Flocking::new(rules, config.vision))
+}
+
+/// The birds' positions and last moves, in id order.
+pub fn birds(sim: &Simulation<Flocking>) -> (Vec<Vec2>, Vec<Vec2>) {
+    sim.robots().by_id().map(|(p, s, _)| (p, s.velocity)).unzip()
+}
+
+/// A flock's shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape {
+    /// Length of the mean heading of all birds.
+    pub polarisation: f32,
+    /// Mean over the birds of the length of the mean heading of the birds within their vision
+    /// (themselves included): 1 when every bird flies like its neighbours.
+    pub local_order: f32,
+    /// Mean number of other birds within the vision.
+    pub neighbours: f32,
+    /// Mean number of other birds closer than `separation`.
+    pub too_close: f32,
+}
+
+impl Shape {
+    /// The shape of birds at `positions` (in `[0, side)²`) heading along `velocities`, seeing
+    /// `vision` around them across the wrap.
+    pub fn of(side: f32, vision: f32, separation: f32, positions: &[Vec2], velocities: &[Vec2]) -> Shape {
+        let mut grid = NeighbourGrid::new(Vec2::splat(side), vision);
+        grid.rebuild(positions);
+        let s2 = separation * separation;
+        let (mut neighbours, mut close_pairs, mut order) = (0u64, 0u64, 0.0f64);
+        let mut sum = Vec2::ZERO;
+        for (i, &p) in positions.iter().enumerate() {
+            sum += velocities[i].normalize_or_zero();
+            let mut heading = Vec2::ZERO;
+            let mut count = 0u32;
+            grid.for_each_within_periodic(p, vision, |j, _, d2| {
+                heading += velocities[j as usize].normalize_or_zero();
+                count += 1;
+                if j as usize != i {
+                    neighbours += 1;
+                    close_pairs += (d2 < s2) as u64;
+                }
+            });
+            order += (heading.length() / count.max(1) as f32) as f64;
+        }
+        let n = positions.len().max(1) as f64;
+        Shape {
+            polarisation: sum.length() / n as f32,
+            local_order: (order / n) as f32,
+            neighbours: (neighbours as f64 / n) as f32,
+            too_close: (close_pairs as f64 / n) as f32,
+        }
+    }
+
+    /// The mean of several shapes.
+    pub fn mean(shapes: &[Shape]) -> Shape {
+        let k = shapes.len().max(1) as f32;
+        Shape {
+            polarisation: shapes.iter().map(|s| s.polarisation).sum::<f32>() / k,
+            local_order: shapes.iter().map(|s| s.local_order).sum::<f32>() / k,
+            neighbours: shapes.iter().map(|s| s.neighbours).sum::<f32>() / k,
+            too_close: shapes.iter().map(|s| s.too_close).sum::<f32>() / k,
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! "Flocking", the cross-framework agent-based-modelling workload (JuliaDynamics'
+//! ABMFrameworksComparison and krABMaga's flockers), on the library's public API alone.
+//!
+//! krABMaga's rules run on `altruist_sim::Simulation` with flocking as a `Behaviour`
+//! ([`flock::Flocking`], its one task's goal vector through Algorithm 1); the Agents.jl / Mesa
+//! rules, whose birds move one by one within a step, run on a sequential reference loop outside
+//! `Simulation` ([`sequential::SequentialFlock`]). Their behaviour is checked by
+//! `cargo test --test flocking`.
+//!
+//! ```text
+//! cargo run --release --example flocking -- small          # 200 birds, 100×100, vision 5, 100 steps (Agents.jl rules)
+//! cargo run --release --example flocking -- large          # 400 birds, 150×150, vision 15, 100 steps (Agents.jl rules)
+//! cargo run --release --example flocking -- krabmaga       # 1k/10k/100k birds, 0.1 per unit², vision 10, 200 steps
+//! cargo run --release --example flocking -- --birds N --side L --vision V --steps S [--runs 20] [--seed S]
+//!     [--rules agents|krabmaga]
+//! ```
+//!
+//! Timing is the one of the comparison's Mesa script: the model is built outside the clock, the
+//! clock runs over the steps, and the median over the seeded runs is reported; one thread.
+
+mod flock;
+mod sequential;
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use flock::{Config, FlockRules, Shape};
+use sequential::{Rules, SequentialFlock};
+
+/// Which rules a run follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RuleSet {
+    /// Agents.jl / Mesa, sequential ([`SequentialFlock`]).
+    Agents,
+    /// krABMaga's flockers on `Simulation` ([`flock::Flocking`]).
+    Krabmaga,
+}
+
+impl RuleSet {
+    fn label(self) -> &'static str {
+        match self {
+            RuleSet::Agents => "Agents.jl rules, sequential",
+            RuleSet::Krabmaga => "krABMaga rules, Simulation",
+        }
+    }
+}
+
+/// Runs one seeded flock for `config.steps` steps; returns the wall time of the steps and the
+/// mean neighbours per bird at the start and the end (untimed).
+fn run_once(config: Config, rules: RuleSet, seed: u64, measure: bool) -> Result<(Duration, f32, f32), String> {
+    match rules {
+        RuleSet::Agents => {
+            let mut flock = SequentialFlock::new(config, Rules::default(), seed);
+            let start = if measure { flock.shape().neighbours } else { 0.0 };
+            let t = Instant::now();
+            flock.run();
+            let elapsed = t.elapsed();
+            std::hint::black_box(flock.positions());
+            Ok((elapsed, start, if measure { flock.shape().neighbours } else { 0.0 }))
+        }
+        RuleSet::Krabmaga => {
+            let rules = FlockRules::default();
+            let mut sim = flock::simulation(&config, rules, seed).map_err(|e| e.to_string())?;
+            sim.set_parallel(false);
+            let shape = |sim: &altruist_sim::Simulation<flock::Flocking>| {
+                let (p, v) = flock::birds(sim);
+                Shape::of(config.side, config.vision, 1.0, &p, &v).neighbours
+            };
+            let start = if measure { shape(&sim) } else { 0.0 };
+            let t = Instant::now();
+            sim.run(config.steps as u64, &mut ());
+            let elapsed = t.elapsed();
+            std::hint::black_box(sim.metrics());
+            Ok((elapsed, start, if measure { shape(&sim) } else { 0.0 }))
+        }
+    }
+}
+
+/// A reference figure: a framework's wall time for one run or its throughput.
+#[derive(Clone, Copy)]
+enum Reference {
+    Millis(&'static str, f64),
+    BirdStepsPerSec(&'static str, f64),
+}
+
+fn report(
+    label: &str,
+    config: Config,
+    rules: RuleSet,
+    runs: u32,
+    seed: u64,
+    reference: Option<Reference>,
+) -> Result<(), String> {
+    let mut times = Vec::with_capacity(runs as usize);
+    for r in 0..runs as u64 {
+        times.push(run_once(config, rules, seed.wrapping_add(r), false)?.0);
+    }
+    times.sort();
+    let median = times[times.len() / 2];
+    let rate = config.bird_steps() as f64 / median.as_secs_f64();
+    let ms = median.as_secs_f64() * 1e3;
+    // The flock's crowding at the start and the end of a run (untimed): the work per bird-step.
+    let (_, start, end) = run_once(config, rules, seed, true)?;
+    print!(
+        "{label:>9} ({}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
+         max {:.3}), {:.2} M bird-steps/s, neighbours per bird {start:.1} → {end:.1}",
+        rules.label(),
+        config.birds,
+        config.side,
+        config.vision,
+        config.steps,
+        times[0].as_secs_f64() * 1e3,
+        times[times.len() - 1].as_secs_f64() * 1e3,
+        rate / 1e6,
+    );
+    match reference {
+        Some(Reference::Millis(who, theirs)) => println!("; {who} {theirs} ms: {:.0}× faster", theirs / ms),
+        Some(Reference::BirdStepsPerSec(who, theirs)) => {
+            println!("; {who} {:.1} M/s: {:.1}× faster", theirs / 1e6, rate / theirs)
+        }
+        None => println!(),
+    }
+    Ok(())
+}
+
+fn usage(why: &str) -> ExitCode {
+    eprintln!(
+        "flocking: {why}\nusage: flocking small | large | krabmaga\n       flocking --birds N --side L --vision V \
+         --steps S [--runs 20] [--seed S] [--rules agents|krabmaga]"
+    );
+    ExitCode::from(2)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut runs = 20u32;
+    let mut seed = 42u64;
+    let mut custom = Config { birds: 0, side: 0.0, vision: 0.0, steps: 0 };
+    let mut presets: Vec<&str> = Vec::new();
+    let mut rules = RuleSet::Agents;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().and_then(|v| v.parse::<f64>().ok()).filter(|v| v.is_finite() && *v >= 0.0);
+        match a.as_str() {
+            "small" | "large" | "krabmaga" | "all" => presets.push(a.as_str()),
+            "--rules" => match it.next().map(String::as_str) {
+                Some("agents") => rules = RuleSet::Agents,
+                Some("krabmaga") => rules = RuleSet::Krabmaga,
+                _ => return usage("--rules: agents or krabmaga"),
+            },
+            "--birds" | "--side" | "--vision" | "--steps" | "--runs" | "--seed" => {
+                let Some(v) = value() else {
+                    return usage(&format!("{a} needs a number ≥ 0"));
+                };
+                match a.as_str() {
+                    "--birds" => custom.birds = v as u32,
+                    "--side" => custom.side = v as f32,
+                    "--vision" => custom.vision = v as f32,
+                    "--steps" => custom.steps = v as u32,
+                    "--runs" if v >= 1.0 => runs = v as u32,
+                    "--runs" => return usage("--runs needs a number ≥ 1"),
+                    _ => seed = v as u64,
+                }
+            }
+            _ => return usage(&format!("unknown argument {a}")),
+        }
+    }
+    let custom_given = custom.birds > 0 || custom.side > 0.0 || custom.vision > 0.0 || custom.steps > 0;
+    if custom_given && !(custom.birds > 0 && custom.side > 0.0 && custom.vision > 0.0 && custom.steps > 0) {
+        return usage("--birds, --side, --vision and --steps go together, each > 0");
+    }
+    if presets.is_empty() && !custom_given {
+        presets.push("all");
+    }
+    println!("one thread; wall time of the steps, model built outside the clock");
+    let mut jobs: Vec<(String, Config, RuleSet, Option<Reference>)> = Vec::new();
+    if custom_given {
+        jobs.push(("custom".into(), custom, rules, None));
+    }
+    for preset in presets {
+        if matches!(preset, "small" | "all") {
+            jobs.push(("small".into(), Config::SMALL, RuleSet::Agents, Some(Reference::Millis("Mesa 3.3", 774.0))));
+        }
+        if matches!(preset, "large" | "all") {
+            jobs.push(("large".into(), Config::LARGE, RuleSet::Agents, Some(Reference::Millis("Mesa 3.3", 2334.0))));
+        }
+        if matches!(preset, "krabmaga" | "all") {
+            for rules in [RuleSet::Agents, RuleSet::Krabmaga] {
+                for (n, theirs) in [(1_000, 2.3e6), (10_000, 2.3e6), (100_000, 1.2e6)] {
+                    let reference = Some(Reference::BirdStepsPerSec("krABMaga", theirs));
+                    jobs.push((format!("krab-{}k", n / 1000), Config::krabmaga(n), rules, reference));
+                }
+            }
+        }
+    }
+    for (label, config, rules, reference) in jobs {
+        if let Err(e) = report(&label, config, rules, runs, seed, reference) {
+            eprintln!("flocking: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,145 @@
+//! The flocking example's behaviour checks (`examples/flocking/`): krABMaga's flockers as a
+//! `Behaviour` on `Simulation`, against a brute-force synchronous reference, and the Agents.jl
+//! rules' sequential reference loop.
+
+#[path = "../examples/flocking/flock.rs"]
+#[allow(dead_code)]
+mod flock;
+#[path = "../examples/flocking/sequential.rs"]
+#[allow(dead_code)]
+mod sequential;
+
+use altruist_sim::{RobotState, Simulation};
+use flock::{Config, FlockRules, Flocking, Shape};
+use glam::Vec2;
+use sequential::{Rules, SequentialFlock};
+
+/// The `Simulation` flock after `steps` steps.
+fn krabmaga_run(config: &Config, rules: FlockRules, seed: u64, steps: u64) -> Simulation<Flocking> {
+    let mut sim = flock::simulation(config, rules, seed).expect("the flock's scenario is valid");
+    sim.run(steps, &mut ());
+    sim
+}
+
+fn inside(p: Vec2, l: f32) -> bool {
+    p.x >= 0.0 && p.x < l && p.y >= 0.0 && p.y < l
+}
+
+#[test]
+fn krabmaga_same_seed_same_flock() {
+    let config = Config::krabmaga(1000);
+    let (a, b) =
+        (krabmaga_run(&config, FlockRules::default(), 5, 30), krabmaga_run(&config, FlockRules::default(), 5, 30));
+    assert_eq!(flock::birds(&a), flock::birds(&b));
+    let other = krabmaga_run(&config, FlockRules::default(), 6, 30);
+    assert_ne!(flock::birds(&a).0, flock::birds(&other).0);
+}
+
+#[test]
+fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
+    let config = Config::krabmaga(1000);
+    let mut serial = flock::simulation(&config, FlockRules::default(), 8).expect("valid");
+    let mut parallel = serial.clone();
+    serial.set_parallel(false);
+    serial.set_sort_every(0);
+    parallel.set_parallel(true);
+    parallel.set_sort_every(1);
+    serial.run(30, &mut ());
+    parallel.run(30, &mut ());
+    assert_eq!(flock::birds(&serial), flock::birds(&parallel));
+    assert_eq!(serial.metrics(), parallel.metrics());
+}
+
+/// Two birds on the flock's scenario at `positions` with last moves `velocities`.
+fn pair(rules: FlockRules, positions: [Vec2; 2], velocities: [Vec2; 2]) -> Simulation<Flocking> {
+    let config = Config { birds: 2, side: 10.0, vision: 2.0, steps: 1 };
+    let mut scenario = flock::scenario(&config, &rules, 1);
+    scenario.world.start.positions = positions.iter().map(|p| [p.x, p.y]).collect();
+    let mut sim = Simulation::with_behaviour(&scenario, Flocking::new(rules, config.vision)).expect("valid");
+    for (id, v) in velocities.into_iter().enumerate() {
+        let state = RobotState { velocity: v, ..*sim.robots().state(id as u32) };
+        sim.set_robot_state(id as u32, state);
+    }
+    sim
+}
+
+#[test]
+fn avoidance_keeps_close_birds_apart() {
+    let apart = |rules: FlockRules| {
+        let mut sim = pair(rules, [Vec2::new(5.0, 5.0), Vec2::new(5.5, 5.0)], [Vec2::Y * 0.7, Vec2::Y * 0.7]);
+        sim.step(&mut ());
+        let (pos, _) = flock::birds(&sim);
+        pos[0].distance(pos[1])
+    };
+    let rules = FlockRules { randomness: 0.0, ..FlockRules::default() };
+    let (with, without) = (apart(rules), apart(FlockRules { avoidance: 0.0, ..rules }));
+    assert!(with > 1.5, "with avoidance {with}");
+    assert!(without < 0.5, "without avoidance {without}");
+}
+
+/// The mean shape at the start and over the last `last` steps of `seeds` sequential runs.
+fn sequential_shape(config: Config, rules: Rules, seeds: u64, last: u32) -> (Shape, Shape) {
+    let (mut first, mut end) = (Vec::new(), Vec::new());
+    for seed in 0..seeds {
+        let mut flock = SequentialFlock::new(config, rules, 1000 + seed);
+        first.push(flock.shape());
+        for step in 0..config.steps {
+            flock.step();
+            if step + last >= config.steps {
+                end.push(flock.shape());
+            }
+        }
+    }
+    (Shape::mean(&first), Shape::mean(&end))
+}
+
+#[test]
+fn the_agents_rules_align_and_gather_the_flock() {
+    for config in [Config::SMALL, Config::LARGE] {
+        let (s0, s1) = sequential_shape(config, Rules::default(), 2, 10);
+        assert!(s1.polarisation > s0.polarisation, "polarisation {} → {}", s0.polarisation, s1.polarisation);
+        assert!(s1.local_order > s0.local_order + 0.1, "local order {} → {}", s0.local_order, s1.local_order);
+        assert!(s1.neighbours > 1.5 * s0.neighbours, "neighbours {} → {}", s0.neighbours, s1.neighbours);
+        let aligning = Rules { cohere_factor: 0.0, separate_factor: 0.0, ..Rules::default() };
+        let (a0, a1) = sequential_shape(config, aligning, 2, 10);
+        assert!(a1.local_order > a0.local_order + 0.05, "alignment alone: {} → {}", a0.local_order, a1.local_order);
+        assert!(a1.polarisation > 2.0 * a0.polarisation, "alignment alone: {} → {}", a0.polarisation, a1.polarisation);
+    }
+}
+
+#[test]
+fn the_agents_rules_keep_unit_headings_in_the_square_and_reproduce() {
+    let config = Config::SMALL;
+    let (mut a, mut b) =
+        (SequentialFlock::new(config, Rules::default(), 7), SequentialFlock::new(config, Rules::default(), 7));
+    a.run();
+    b.run();
+    assert!(a.positions().iter().all(|&p| inside(p, config.side)));
+    assert!(a.velocities().iter().all(|v| (v.length() - 1.0).abs() < 1e-4));
+    assert_eq!(a.positions(), b.positions());
+}
+
+#[test]
+fn under_the_agents_rules_two_birds_across_the_wrap_align() {
+    let config = Config { birds: 2, side: 10.0, vision: 2.0, steps: 1 };
+    let mut pair = SequentialFlock::new(config, Rules::default(), 1);
+    pair.set_bird(0, Vec2::new(0.2, 5.0), Vec2::Y);
+    pair.set_bird(1, Vec2::new(9.5, 5.0), Vec2::X);
+    pair.step();
+    assert!(pair.velocities().iter().all(|v| v.x > 0.0 && v.y > 0.0), "{:?}", pair.velocities());
+}
+
+#[test]
+fn under_the_agents_rules_separation_slows_close_birds_coming_together() {
+    let config = Config { birds: 2, side: 10.0, vision: 2.0, steps: 1 };
+    let side_by_side = |rules: Rules| {
+        let mut f = SequentialFlock::new(config, rules, 1);
+        f.set_bird(0, Vec2::new(5.0, 5.0), Vec2::Y);
+        f.set_bird(1, Vec2::new(5.5, 5.0), Vec2::Y);
+        f.step();
+        f.positions()[0].distance(f.positions()[1])
+    };
+    let (with, without) =
+        (side_by_side(Rules::default()), side_by_side(Rules { separate_factor: 0.0, ..Rules::default() }));
+    assert!(with > without, "{with} apart with the separation rule, {without} without");
+}
