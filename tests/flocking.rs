@@ -10,7 +10,7 @@ mod flock;
 mod sequential;
 
 use altruist_sim::{RobotState, Simulation};
-use flock::{Config, FlockRules, Flocking, Shape};
+use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Shape};
 use glam::Vec2;
 use sequential::{Rules, SequentialFlock};
 
@@ -23,6 +23,71 @@ fn krabmaga_run(config: &Config, rules: FlockRules, seed: u64, steps: u64) -> Si
 
 fn inside(p: Vec2, l: f32) -> bool {
     p.x >= 0.0 && p.x < l && p.y >= 0.0 && p.y < l
+}
+
+/// One synchronous step of krABMaga's rules over every pair of birds (nearest periodic image),
+/// without the library's grid or step: the positions and moves after it.
+fn brute_force_step(config: &Config, tasks: &FlockTasks, pos: &[Vec2], vel: &[Vec2]) -> (Vec<Vec2>, Vec<Vec2>) {
+    let l = config.side;
+    let image = |d: f32| d - l * (d / l).round();
+    let v2 = config.vision * config.vision;
+    let mut next = (Vec::new(), Vec::new());
+    for (i, &p) in pos.iter().enumerate() {
+        let mut s = FlockSums { last: vel[i], ..FlockSums::default() };
+        for (j, &q) in pos.iter().enumerate() {
+            let o = Vec2::new(image(q.x - p.x), image(q.y - p.y));
+            let d2 = o.length_squared();
+            if j != i && d2 <= v2 {
+                s.count += 1;
+                s.cohere += o;
+                s.avoid += o / (d2 * d2 + 1.0);
+                s.consistency += vel[j];
+            }
+        }
+        let d = tasks.goal(&s) * tasks.rules.jump;
+        let q = p + d;
+        next.0.push(Vec2::new(q.x.rem_euclid(l), q.y.rem_euclid(l)));
+        next.1.push(d);
+    }
+    next
+}
+
+#[test]
+fn a_simulation_step_is_krabmagas_synchronous_step() {
+    // Without the random term both sides are deterministic functions of the state.
+    let config = Config::krabmaga(1000);
+    let rules = FlockRules { randomness: 0.0, ..FlockRules::default() };
+    let tasks = FlockTasks { rules };
+    let mut sim = krabmaga_run(&config, rules, 11, 20);
+    for _ in 0..3 {
+        let (pos, vel) = flock::birds(&sim);
+        let (want_pos, want_vel) = brute_force_step(&config, &tasks, &pos, &vel);
+        sim.step(&mut ());
+        let (got_pos, got_vel) = flock::birds(&sim);
+        let l = config.side;
+        let worst_pos = got_pos
+            .iter()
+            .zip(&want_pos)
+            .map(|(a, b)| {
+                let d = *a - *b;
+                Vec2::new(d.x - l * (d.x / l).round(), d.y - l * (d.y / l).round()).length()
+            })
+            .fold(0.0f32, f32::max);
+        let worst_vel = got_vel.iter().zip(&want_vel).map(|(a, b)| (*a - *b).length()).fold(0.0f32, f32::max);
+        // The sums are added in another order: a few ulps.
+        assert!(worst_pos < 1e-3 && worst_vel < 1e-3, "|Δp| ≤ {worst_pos:e}, |Δv| ≤ {worst_vel:e}");
+    }
+}
+
+#[test]
+fn krabmaga_birds_move_the_jump_and_stay_in_the_square() {
+    let config = Config::krabmaga(1000);
+    let sim = krabmaga_run(&config, FlockRules::default(), 3, 40);
+    let (pos, vel) = flock::birds(&sim);
+    assert_eq!(pos.len(), 1000);
+    assert!(pos.iter().all(|&p| inside(p, config.side)));
+    assert!(vel.iter().all(|v| (v.length() - 0.7).abs() < 1e-4), "every bird moves 0.7 per step");
+    assert_eq!(sim.metrics().step, 40);
 }
 
 #[test]
@@ -61,6 +126,18 @@ fn pair(rules: FlockRules, positions: [Vec2; 2], velocities: [Vec2; 2]) -> Simul
         sim.set_robot_state(id as u32, state);
     }
     sim
+}
+
+#[test]
+fn two_birds_across_the_wrap_avoid_each_other() {
+    // Bird 0 at x = 0.2 sees bird 1 at x = 9.5 as 0.7 to its left: avoidance, 400·0.7/(0.7⁴+1) ≈
+    // 226, outweighs everything else and sends them apart along x.
+    let rules = FlockRules { randomness: 0.0, ..FlockRules::default() };
+    let mut sim = pair(rules, [Vec2::new(0.2, 5.0), Vec2::new(9.5, 5.0)], [Vec2::Y * 0.7, Vec2::X * 0.7]);
+    sim.step(&mut ());
+    let (pos, _) = flock::birds(&sim);
+    assert!((pos[0].x - 0.9).abs() < 1e-2, "bird 0 at {}", pos[0]);
+    assert!((pos[1].x - 8.8).abs() < 1e-2, "bird 1 at {}", pos[1]);
 }
 
 #[test]

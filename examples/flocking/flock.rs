@@ -1,7 +1,6 @@
 //! Flocking as a [`Behaviour`] of the library: krABMaga's flockers (krABMaga/examples,
-//! `flockers/src/model/bird.rs`), run by `altruist_sim::Simulation`. The square is bounded by the
-//! continuous-disc physics until the library's periodic physics (`world.physics = "periodic"`)
-//! lands; krABMaga's square wraps.
+//! `flockers/src/model/bird.rs`), run by `altruist_sim::Simulation` in a periodic world
+//! (`world.physics = "periodic"`: birds are points, moves and neighbour queries wrap).
 //!
 //! Every bird senses the birds within the vision as they were at the end of the last step (the
 //! step is synchronous, like krABMaga's double-buffered field). With `o` the offset from the bird
@@ -19,6 +18,7 @@
 use altruist_sim::model::{
     Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine,
 };
+use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
     Behaviour, Effects, Env, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotsView, Scenario, Sensing,
     SimError, Simulation, StartSpec, SwarmMetrics, World,
@@ -196,13 +196,14 @@ impl Behaviour for Flocking {
         (Activity::Task(0), ())
     }
 
-    fn perceive(&self, _env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
-        let mut s = FlockSums { last: robot.state.velocity, ..FlockSums::default() };
+    fn perceive(&self, env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
+        let side = env.world.raster.world_size();
+        let mut s = FlockSums { last: last_move(robot.state.velocity, side), ..FlockSums::default() };
         robot.neighbours.for_each_within(self.vision, |n| {
             s.count += 1;
             s.cohere += n.offset;
             s.avoid += n.offset / (n.distance_squared * n.distance_squared + 1.0);
-            s.consistency += n.state.velocity;
+            s.consistency += last_move(n.state.velocity, side);
         });
         let r = Vec2::new(rng.random::<f32>() * 2.0 - 1.0, rng.random::<f32>() * 2.0 - 1.0);
         s.random = r.normalize_or_zero();
@@ -213,14 +214,21 @@ impl Behaviour for Flocking {
         Effects::interaction(Interaction::None)
     }
 
-    fn metrics(&self, _world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
+    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
+        let side = world.raster.world_size();
         // In id order, so that the sum does not depend on the memory order.
-        let (sum, n) = robots
-            .by_id()
-            .fold((Vec2::ZERO, 0u32), |(sum, n), (_, s, _)| (sum + s.velocity.normalize_or_zero(), n + 1));
+        let (sum, n) = robots.by_id().fold((Vec2::ZERO, 0u32), |(sum, n), (_, s, _)| {
+            (sum + last_move(s.velocity, side).normalize_or_zero(), n + 1)
+        });
         m.step = swarm.step;
         m.polarisation = sum.length() / n.max(1) as f32;
     }
+}
+
+/// A bird's last move from the step's last displacement, which is measured on the wrapped
+/// positions (a bird that crossed the wrap moved by it minus a period): its nearest image.
+pub fn last_move(displacement: Vec2, period: Vec2) -> Vec2 {
+    displacement - period * (displacement / period).round()
 }
 
 /// The scenario of a flock: `config.birds` points in an open periodic square of side
@@ -249,6 +257,7 @@ pub fn scenario(config: &Config, rules: &FlockRules, seed: u64) -> Scenario {
         ..base
     };
     s.world.map = MapSpec::Ascii { rows: vec![".".into()], cell_size: l };
+    s.world.physics = PhysicsKind::Periodic;
     s.world.mines.clear();
     s.world.base.position = [0.5 * l, 0.5 * l];
     s.world.base.radius = BIRD_RADIUS;
@@ -261,9 +270,10 @@ pub fn simulation(config: &Config, rules: FlockRules, seed: u64) -> Result<Simul
     Simulation::with_behaviour(&scenario(config, &rules, seed), Flocking::new(rules, config.vision))
 }
 
-/// The birds' positions and last moves, in id order.
+/// The birds' positions and last moves (across the wrap), in id order.
 pub fn birds(sim: &Simulation<Flocking>) -> (Vec<Vec2>, Vec<Vec2>) {
-    sim.robots().by_id().map(|(p, s, _)| (p, s.velocity)).unzip()
+    let period = sim.world().raster.world_size();
+    sim.robots().by_id().map(|(p, s, _)| (p, last_move(s.velocity, period))).unzip()
 }
 
 /// A flock's shape.
