@@ -18,7 +18,10 @@
 //! Timing is the one of the comparison's Mesa script: the model is built outside the clock, the
 //! clock runs over the steps, and the median over the seeded runs is reported; one thread.
 
+// Shared with `tests/flocking.rs` and `benches/flocking.rs`, which use parts this binary does not.
+#[allow(dead_code)]
 mod flock;
+#[allow(dead_code)]
 mod sequential;
 
 use std::process::ExitCode;

@@ -94,11 +94,6 @@ impl SequentialFlock {
         }
     }
 
-    /// The workload.
-    pub fn config(&self) -> Config {
-        self.config
-    }
-
     /// Positions, in `[0, side)²`.
     pub fn positions(&self) -> &[Vec2] {
         &self.pos
