@@ -30,6 +30,8 @@ pub enum Command {
     Experiment(ExperimentArgs),
     /// The live viewer in the browser.
     Serve(ServeArgs),
+    /// Write the viewer as a static site (page, worker, WebAssembly simulator): no server needed.
+    Web(WebArgs),
     /// Inspect map files.
     #[command(subcommand)]
     Map(MapCommand),
@@ -61,6 +63,16 @@ pub struct ServeArgs {
     /// Open the page in the desktop's browser.
     #[arg(long)]
     pub open: bool,
+}
+
+/// `altruist web`.
+#[derive(Debug, Args)]
+pub struct WebArgs {
+    /// The folder to write the site into (created if missing; its files are overwritten).
+    pub dir: PathBuf,
+    /// The simulator's module (default: `ALTRUIST_WEB_WASM`, else the one scripts/build-web.sh built).
+    #[arg(long)]
+    pub wasm: Option<PathBuf>,
 }
 
 /// `altruist experiment`.

@@ -6,6 +6,7 @@ mod experiment;
 mod plan;
 mod run;
 mod serve;
+mod web;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -64,6 +65,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         None => main_job(),
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::Serve(args)) => serve::execute(&args),
+        Some(Command::Web(args)) => web::execute(&args),
         Some(Command::Map(MapCommand::Info { file })) => {
             let text = altruist_maps::map_info(&file, &altruist_maps::LoadOptions::default())
                 .map_err(|e| InputError(e.to_string()))?;
