@@ -161,12 +161,23 @@ async fn wait_for(client: &Client, what: &str, script: &str, timeout: Duration) 
 
 /// The latest frame the page received, as bytes.
 async fn last_frame(client: &Client) -> Vec<u8> {
-    let v = js(client, "const f = AltruistWorkerSocket.current.lastFrame; return f ? Array.from(new Uint8Array(f)) : null;").await;
+    let v = js(
+        client,
+        "const f = AltruistWorkerSocket.current.lastFrame; return f ? Array.from(new Uint8Array(f)) : null;",
+    )
+    .await;
     serde_json::from_value(v).expect("frame bytes")
 }
 
 async fn send(client: &Client, command: Value) {
-    js(client, &format!("AltruistWorkerSocket.current.send({}); return true;", serde_json::to_string(&command.to_string()).unwrap())).await;
+    js(
+        client,
+        &format!(
+            "AltruistWorkerSocket.current.send({}); return true;",
+            serde_json::to_string(&command.to_string()).unwrap()
+        ),
+    )
+    .await;
 }
 
 fn module() -> PathBuf {
@@ -200,7 +211,8 @@ async fn the_static_site_runs_the_simulator_in_chromium() {
         .status()
         .expect("run altruist web");
     assert!(status.success(), "altruist web failed: {status}");
-    for name in ["index.html", "viewer.js", "viewer.css", "altruist-web.js", "altruist-worker.js", "altruist_web.wasm"] {
+    for name in ["index.html", "viewer.js", "viewer.css", "altruist-web.js", "altruist-worker.js", "altruist_web.wasm"]
+    {
         assert!(site.join(name).is_file(), "{name} missing from the site");
     }
     let toml_file = out.join("my-corridor.toml");
@@ -317,6 +329,7 @@ async fn run(client: &Client, url: &str, toml_file: &Path) {
 
     // Every built-in scenario, picked in the page's own menu.
     for name in Scenario::builtin_names() {
+        let before = js(client, "return AltruistWorkerSocket.current.lastState.epoch;").await;
         js(
             client,
             &format!("const s = document.getElementById('scenario'); s.value = '{name}'; s.dispatchEvent(new Event('change')); return true;"),
@@ -326,7 +339,7 @@ async fn run(client: &Client, url: &str, toml_file: &Path) {
             client,
             &format!("scenario {name}"),
             &format!(
-                "const s = AltruistWorkerSocket.current; const f = s.lastFrame; return s.lastState.scenario === '{name}' && !!f && new DataView(f).getUint32(4, true) === s.lastState.epoch;"
+                "const s = AltruistWorkerSocket.current; const f = s.lastFrame; return s.lastState.epoch > {before} && s.lastState.scenario === '{name}' && !!f && new DataView(f).getUint32(4, true) === s.lastState.epoch;"
             ),
             Duration::from_secs(60),
         )

@@ -27,9 +27,10 @@ fn frames(binaries: &[Vec<u8>]) -> Vec<&Vec<u8>> {
 fn it_greets_like_the_server() {
     let mut bench = Bench::new(Scenario::builtin("extractor").unwrap(), Caps::default(), 0.0).unwrap();
     let (texts, binaries) = drain(&mut bench);
-    let server_hello: Value =
-        serde_json::from_str(&altruist_viewer::protocol::ServerMessage::hello(&altruist_viewer::Caps::default()).to_json())
-            .unwrap();
+    let server_hello: Value = serde_json::from_str(
+        &altruist_viewer::protocol::ServerMessage::hello(&altruist_viewer::Caps::default()).to_json(),
+    )
+    .unwrap();
     let mut hello = texts[0].clone();
     // One simulation: the page's own.
     assert_eq!(hello["caps"]["max_simulations"], 1);
@@ -153,10 +154,8 @@ fn it_plays_at_the_rate_and_waits_for_acknowledgements() {
 #[test]
 fn the_site_holds_every_page_asset_and_the_module() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../viewer/assets");
-    let mut on_disk: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut on_disk: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     on_disk.sort();
     let mut listed: Vec<String> = VIEWER_ASSETS.iter().map(|(n, _)| n.to_string()).collect();
     listed.sort();
