@@ -27,7 +27,7 @@ fi
 start=$(date +%s)
 RUSTC="$RUSTC_WEB" RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR=target/wasm CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_LINKER="$WASM_LD" \
   "$CARGO_WEB" build -p altruist-web --lib --profile web --target wasm32-unknown-unknown \
-  -Zbuild-std=std,panic_abort "$@"
+  -Zbuild-std=std,panic_abort --features libm/unstable-intrinsics "$@"
 mkdir -p target/web
 cp target/wasm/wasm32-unknown-unknown/web/altruist_web.wasm target/web/altruist_web.wasm
 raw=$(stat -c %s target/web/altruist_web.wasm)
