@@ -359,3 +359,28 @@ async fn run(client: &Client, url: &str, toml_file: &Path) {
     )
     .await;
 }
+
+/// Bad input ends with one line and exit code 2, and writes nothing.
+#[test]
+fn a_missing_or_wrong_module_is_refused_in_one_line() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("web-bad-input-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).expect("test folder");
+    let not_wasm = out.join("page.html");
+    std::fs::write(&not_wasm, "<html></html>").expect("write");
+    for (module, says) in [(out.join("missing.wasm"), "scripts/build-web.sh"), (not_wasm, "not a WebAssembly module")] {
+        let site = out.join("site");
+        let run = Command::new(env!("CARGO_BIN_EXE_altruist"))
+            .arg("web")
+            .arg(&site)
+            .arg("--wasm")
+            .arg(&module)
+            .output()
+            .expect("run altruist web");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{}: {stderr}", module.display());
+        assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+        assert!(stderr.contains(says) && stderr.contains(&*module.display().to_string()), "{stderr}");
+        assert!(!site.exists(), "nothing written for {}", module.display());
+    }
+}
