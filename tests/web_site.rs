@@ -245,7 +245,8 @@ async fn the_static_site_runs_the_simulator_in_chromium() {
         .await
         .unwrap_or_else(|e| panic!("the browser could not start through chromedriver: {e}"));
 
-    let result = tokio::time::timeout(Duration::from_secs(240), run(&client, &url, &toml_file)).await;
+    let shot = out.join("web-site.png");
+    let result = tokio::time::timeout(Duration::from_secs(240), run(&client, &url, &toml_file, &shot)).await;
     let _ = client.close().await;
     drop(driver);
     let requests = server.requests.lock().expect("request log").clone();
@@ -258,7 +259,7 @@ async fn the_static_site_runs_the_simulator_in_chromium() {
     eprintln!("web site test took {:.1} s; requests: {requests:?}", t0.elapsed().as_secs_f64());
 }
 
-async fn run(client: &Client, url: &str, toml_file: &Path) {
+async fn run(client: &Client, url: &str, toml_file: &Path, shot: &Path) {
     client.goto(url).await.unwrap_or_else(|e| panic!("cannot load {url}: {e}"));
     wait_for(
         client,
@@ -358,6 +359,11 @@ async fn run(client: &Client, url: &str, toml_file: &Path) {
         Duration::from_secs(30),
     )
     .await;
+    // A picture of the page as the reader sees it, to look at (target/tmp/web-site-test-*/).
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let png = client.screenshot().await.expect("screenshot");
+    assert!(png.starts_with(b"\x89PNG"), "a PNG screenshot");
+    std::fs::write(shot, png).expect("write the screenshot");
 }
 
 /// Bad input ends with one line and exit code 2, and writes nothing.
