@@ -15,6 +15,7 @@ mod report;
 mod run;
 mod serve;
 mod suggest;
+mod web;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -66,6 +67,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Completions { shell }) => manual::completions(shell),
         Some(Command::Man { dir }) => manual::man_pages(dir.as_deref()),
         Some(Command::Serve(args)) => serve::execute(&args, &limits),
+        Some(Command::Web(args)) => web::execute(&args),
         Some(Command::Map(MapCommand::Info { file })) => {
             let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
             let text = altruist_maps::map_info(&file, &load).map_err(|e| InputError(e.to_string()))?;
