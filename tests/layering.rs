@@ -11,8 +11,8 @@ use serde_json::Value;
 /// Each workspace crate's layer: a crate may depend only on crates of a lower layer.
 const LAYERS: &[(&str, u32)] = &[
     ("altruist-model", 0),
+    ("altruist-io", 0),
     ("altruist-sim", 1),
-    ("altruist-palette", 2),
     ("altruist-maps", 2),
     ("altruist-render", 3),
     ("altruist-experiments", 3),
