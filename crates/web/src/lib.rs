@@ -28,6 +28,7 @@ mod bench;
 pub mod site;
 
 #[cfg(target_arch = "wasm32")]
+#[allow(unsafe_code)] // the module's C ABI: exported symbols and one imported clock
 mod abi;
 
 /// The viewer's protocol, compiled from the viewer's own source file so that the two can never
