@@ -189,7 +189,7 @@ fn within_limits(
             .map_err(|e| bad(e.to_string()))?
             .ok_or_else(|| bad("the scenario's map is a file"))?,
     };
-    capacity::check_start_capacity(scenario, &raster).map_err(|e| bad(e.to_string()))?;
+    capacity::check_start_capacity(scenario, &raster).map_err(|e| bad(crate::suggest::sim_error(&e, scenario)))?;
     Ok(raster)
 }
 

@@ -224,8 +224,6 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// Makes the files of `set` appear together; a destination that is a folder is the user's input.
 pub fn commit(set: altruist_io::Transaction) -> anyhow::Result<Vec<PathBuf>> {
-    set.commit().map_err(|e| match e {
-        altruist_io::WriteError::DestinationIsFolder(_) => crate::plan::InputError(e.to_string()).into(),
-        other => other.into(),
-    })
+    // The paths were checked before the work: what fails now fails during the work (exit 1).
+    set.commit().map_err(Into::into)
 }

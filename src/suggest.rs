@@ -32,7 +32,7 @@ pub fn override_error(e: &OverrideError) -> String {
 /// A simulator error, with the ways out when the robots do not fit their start area.
 pub fn sim_error(e: &altruist_sim::SimError, scenario: &Scenario) -> String {
     let text = e.to_string();
-    if !text.contains("room for only") || !text.contains("robots") {
+    if !(text.contains("room for only") || text.contains("room for at most")) || !text.contains("robots") {
         return text;
     }
     let radius = scenario.world.start.radius;
@@ -46,8 +46,14 @@ pub fn sim_error(e: &altruist_sim::SimError, scenario: &Scenario) -> String {
     )
 }
 
-/// `(placed, wanted)` from "... room for only P of N robots ...".
+/// `(placed, wanted)` from "... room for only P of N robots ..." (placement ran out of room) or
+/// "... room for at most P robots of radius R, not N" (the start area's bound, checked first).
 fn placed_of(text: &str) -> Option<(u64, u64)> {
+    if let Some((_, rest)) = text.split_once("room for at most ") {
+        let placed = rest.split_whitespace().next()?.parse().ok()?;
+        let wanted = rest.rsplit_once("not ")?.1.trim().trim_end_matches(|c: char| !c.is_ascii_digit()).parse().ok()?;
+        return Some((placed, wanted));
+    }
     let rest = text.split_once("room for only ")?.1;
     let mut words = rest.split_whitespace();
     let placed = words.next()?.parse().ok()?;
@@ -186,6 +192,10 @@ mod tests {
     #[test]
     fn counts_are_read_from_the_placement_message() {
         assert_eq!(placed_of("the start area has room for only 188 of 10000 robots (x)"), Some((188, 10000)));
+        assert_eq!(
+            placed_of("the start area (x) has room for at most 402 robots of radius 0.45, not 10000"),
+            Some((402, 10000))
+        );
         assert_eq!(placed_of("no numbers here"), None);
     }
 }

@@ -108,7 +108,7 @@ fn robots_that_do_not_fit_are_told_what_to_do() {
     let (code, _, stderr) = run(dir.path(), &["run", "--robots", "10000"]);
     assert_eq!(code, Some(2), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("room for only"), "{stderr}");
+    assert!(stderr.contains("room for at most 402 robots"), "{stderr}");
     assert!(stderr.contains("--set world.start.radius=R (about "), "{stderr}");
     assert!(stderr.contains("--scenario extractor-large"), "{stderr}");
 }

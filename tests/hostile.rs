@@ -167,7 +167,7 @@ fn robots_that_cannot_fit_are_refused_before_placement() {
     let d = Scratch::new("hostile-robots");
     for count in ["5000000", "1000000", "16777216"] {
         let out = refused(&d.0, &["run", "--robots", count], "has room for at most");
-        assert!(out.stderr.trim_end().ends_with(&format!("not {count}")), "{}", out.stderr);
+        assert!(out.stderr.contains(&format!("not {count};")), "{}", out.stderr);
     }
     refused(&d.0, &["run", "--robots", "16777217"], "robots.count = 16777217 is out of range");
 }
