@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, on a fresh machine too: installs what the tests need (Debian's Chromium and
-# ChromeDriver for the browser test), then formatting, lints and every test of the workspace.
+# ChromeDriver for the browser test), then formatting, lints and every test of the workspace, then
+# the sweep on a real one-node Slurm cluster (scripts/slurm-test.sh installs and starts it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,3 +16,4 @@ fi
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
+bash scripts/slurm-test.sh target/debug/altruist

@@ -33,6 +33,85 @@ pub enum Command {
     /// Inspect map files.
     #[command(subcommand)]
     Map(MapCommand),
+    /// A parameter sweep: a grid over any scenario keys × seeded runs; shards; Slurm scripts.
+    Sweep(SweepArgs),
+}
+
+/// `altruist sweep`.
+#[derive(Debug, Args, Default)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    /// `merge`: shard folders into one sweep.
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+    /// A sweep file (TOML) with the same settings; options given as well override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub file: Option<PathBuf>,
+    /// A built-in scenario name or a scenario TOML file (default: extractor).
+    #[arg(long)]
+    pub scenario: Option<String>,
+    #[command(flatten)]
+    pub map: MapArgs,
+    /// Change a parameter of the base scenario, e.g. model.k_altruism=1.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// A varied key: a list `robots.count=50,100,200` or an inclusive range `model.alpha=0:1:0.1`
+    /// (repeatable: the grid is the product, the first key varying slowest).
+    #[arg(long = "vary", value_name = "KEY=LIST|RANGE")]
+    pub vary: Vec<String>,
+    /// Runs per point (default: 10).
+    #[arg(long, allow_negative_numbers = true)]
+    pub runs: Option<u64>,
+    /// Base seed S: run i of every point is seeded from (S, i) alone (default: 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub seed: Option<u64>,
+    /// Horizon of every run in steps (default: the scenario's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub steps: Option<u64>,
+    /// Stop a run early: first_arrival, delivered:VOLUME or mines_empty.
+    #[arg(long, value_name = "CONDITION")]
+    pub until: Option<String>,
+    /// What each run reports, comma-separated or repeated (default: delivered, first_arrival,
+    /// mean_personal, mean_interactive); also time_to_deliver:VOLUME.
+    #[arg(long = "measure", value_delimiter = ',')]
+    pub measure: Vec<String>,
+    /// Worker threads (the results are the same to the bit whatever the number).
+    #[arg(long, allow_negative_numbers = true)]
+    pub threads: Option<usize>,
+    /// Run only shard I of N (from 0) and write its rows into --out, for `sweep merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Output folder (default: altruist-out/sweep).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write a Slurm job array (one task per shard, the merge as a dependent job) into
+    /// OUT/slurm instead of running.
+    #[arg(long)]
+    pub slurm: bool,
+    /// Shards of the Slurm job array (default: 8, at most the number of runs).
+    #[arg(long, allow_negative_numbers = true)]
+    pub shards: Option<u64>,
+    /// An extra `#SBATCH` option for the job scripts, e.g. --sbatch=--partition=short (repeatable).
+    #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
+    pub sbatch: Vec<String>,
+    /// Print summary.json on stdout too.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `altruist sweep merge`.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Check that shard folders hold one complete sweep and write its runs.csv and summary.json,
+    /// the same bytes as the unsharded sweep.
+    Merge {
+        /// Folders with shard files (`shard-*-of-*.json` and `.csv`).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// `altruist map …`.
@@ -86,6 +165,12 @@ pub struct ExperimentArgs {
     /// Change a scenario parameter for every arm, e.g. robots.wall_reaction=reflect (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Base scenario (a built-in name or a TOML file) for the experiments built on the
+    /// extractor (alpha, recruitment).
+    #[arg(long)]
+    pub scenario: Option<String>,
+    #[command(flatten)]
+    pub map: MapArgs,
 }
 
 /// `altruist run`.
@@ -119,6 +204,16 @@ pub struct RunArgs {
     /// Run the step on one thread (the results are the same to the bit).
     #[arg(long)]
     pub serial: bool,
+    /// Write the metrics of every recorded step (step 0 and every --every-th) as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub series: Option<PathBuf>,
+    /// Write every robot's position, task, P and I at every recorded step: Arrow IPC
+    /// (.arrow/.feather/.ipc, read by pandas and polars) or CSV (.csv).
+    #[arg(long, value_name = "FILE")]
+    pub trajectories: Option<PathBuf>,
+    /// Record one step in N for --series and --trajectories (default: 1).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub every: Option<i64>,
     #[command(flatten)]
     pub map: MapArgs,
     #[command(flatten)]

@@ -3,6 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use altruist_experiments::experiment::BaseScenario;
+use altruist_experiments::provenance::Provenance;
 use altruist_experiments::{ExperimentOptions, ExperimentReport, Table, Value};
 
 use crate::args::ExperimentArgs;
@@ -34,6 +36,31 @@ impl ExperimentPlan {
         if a.threads == Some(0) {
             return Err(InputError("--threads 0: expected at least 1 thread".into()).into());
         }
+        let base = if a.scenario.is_some() || a.map.map.is_some() {
+            if !altruist_experiments::experiment::takes_base(&a.name) {
+                return Err(InputError(format!(
+                    "the {} experiment builds its own scenario (change it with --set); --scenario and --map go with alpha",
+                    a.name
+                ))
+                .into());
+            }
+            let name = a.scenario.clone().unwrap_or_else(|| "extractor".into());
+            let (mut scenario, mut raster) = crate::plan::load_scenario(&name)?;
+            let mut source = name.clone();
+            if let Some(m) = &a.map.map {
+                scenario.seed = a.seed;
+                let (placed, r) = crate::plan::on_map(&scenario, &a.map)?;
+                scenario = placed;
+                raster = Some(r);
+                source = format!("{name} --map {}", m.display());
+            }
+            Some(BaseScenario { source, scenario, raster })
+        } else {
+            if a.map.map_image.is_some() || a.map.unknown_free {
+                return Err(InputError("--map-image and --unknown-free go with --map FILE".into()).into());
+            }
+            None
+        };
         let options = ExperimentOptions {
             runs: a.runs,
             seed: a.seed,
@@ -41,6 +68,7 @@ impl ExperimentPlan {
             progress: true,
             overrides: a.set.clone(),
             modifier: None,
+            base,
         };
         let out = a.out.clone().unwrap_or_else(|| Path::new("altruist-out").join(&a.name));
         Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out })
@@ -50,8 +78,13 @@ impl ExperimentPlan {
 /// Runs the plan.
 pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
-    let report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
+    let mut report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
     let wall = started.elapsed().as_secs_f64();
+    let source = plan.options.base.as_ref().map_or_else(|| format!("the {} experiment's own", plan.name), |b| b.source.clone());
+    let provenance = Provenance::new(&source, &report.scenario, &plan.options.overrides, plan.options.seed);
+    if let Some(o) = report.summary.as_object_mut() {
+        o.insert("provenance".into(), serde_json::to_value(&provenance)?);
+    }
     let (csv, json) = altruist_experiments::write_outputs(&report, &plan.out)?;
     let chart = write_chart(&report, &plan.out)?;
     if plan.json {
@@ -72,7 +105,13 @@ pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
 fn classify(e: altruist_experiments::ExperimentError) -> anyhow::Error {
     use altruist_experiments::ExperimentError as E;
     match e {
-        E::Unknown(_) | E::TooFewRuns | E::Override(_) | E::Controlled { .. } | E::Modifier(_) | E::Sim { .. } => {
+        E::Unknown(_)
+        | E::TooFewRuns
+        | E::Override(_)
+        | E::Controlled { .. }
+        | E::Modifier(_)
+        | E::Sim { .. }
+        | E::BaseNotTaken(_) => {
             InputError(e.to_string()).into()
         }
         other => other.into(),

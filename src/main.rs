@@ -6,6 +6,8 @@ mod experiment;
 mod plan;
 mod run;
 mod serve;
+mod slurm;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -70,6 +72,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             print!("{text}");
             Ok(())
         }
+        Some(Command::Sweep(args)) => sweep::execute(&args),
         Some(Command::Experiment(args)) => experiment::execute(&experiment::ExperimentPlan::from_args(&args)?),
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in Scenario::builtin_names() {

@@ -31,6 +31,17 @@ pub struct RunPlan {
     pub serial: bool,
     /// Pictures to write.
     pub pictures: Pictures,
+    /// What the scenario was given as (name or file, and `--map FILE`).
+    pub source: String,
+    /// Every override applied, as `KEY=VALUE`: `--seed`, `--steps`, `--robots`, `--alpha`, then
+    /// `--set`, in that order.
+    pub overrides: Vec<String>,
+    /// Metrics time series (CSV).
+    pub series: Option<PathBuf>,
+    /// Trajectories (Arrow IPC or CSV).
+    pub trajectories: Option<PathBuf>,
+    /// Record one step in this many for the series and trajectories.
+    pub every: u64,
 }
 
 /// Checked picture outputs.
@@ -114,7 +125,7 @@ pub fn load_scenario(name_or_file: &str) -> anyhow::Result<(Scenario, Option<Ras
 
 /// `--map FILE`: the scenario's robots and model on that map, with the base and mines placed
 /// automatically (seeded) on free space reachable from the base.
-fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raster)> {
+pub(crate) fn on_map(scenario: &Scenario, map: &MapArgs) -> anyhow::Result<(Scenario, Raster)> {
     let Some(file) = &map.map else { return Err(bad("internal: no map")) };
     let mut load = altruist_maps::LoadOptions::default();
     if let Some(image) = &map.map_image {
@@ -145,29 +156,39 @@ impl RunPlan {
     /// Checks the raw `run` arguments.
     pub fn from_args(args: &RunArgs) -> anyhow::Result<RunPlan> {
         let (mut scenario, mut raster) = load_scenario(&args.scenario)?;
+        let mut overrides = Vec::new();
         if let Some(seed) = args.seed {
             scenario.seed = seed;
+            overrides.push(format!("seed={seed}"));
         }
         if let Some(steps) = args.steps {
             if steps == 0 {
                 return Err(bad("--steps 0: expected a number of steps ≥ 1"));
             }
             scenario.steps = steps;
+            overrides.push(format!("steps={steps}"));
         }
         if let Some(robots) = args.robots {
             if robots == 0 {
                 return Err(bad("--robots 0: expected a number of robots ≥ 1"));
             }
             scenario.set_robot_count(robots);
+            overrides.push(format!("robots.count={robots}"));
         }
         if let Some(alpha) = args.alpha {
             if !(alpha.is_finite() && (0.0..=1.0).contains(&alpha)) {
                 return Err(bad(format!("--alpha {alpha}: expected 0 ≤ α ≤ 1")));
             }
             scenario.model.alpha = alpha as f32;
+            overrides.push(format!("model.alpha={alpha}"));
         }
         for assignment in &args.set {
             scenario = apply_set(&scenario, assignment)?;
+            overrides.push(assignment.clone());
+        }
+        let mut source = args.scenario.clone();
+        if let Some(m) = &args.map.map {
+            source = format!("{source} --map {}", m.display());
         }
         if args.map.map.is_some() {
             let (placed, map_raster) = on_map(&scenario, &args.map)?;
@@ -178,7 +199,37 @@ impl RunPlan {
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
-        Ok(RunPlan { scenario, raster, json: args.json, out: args.out.clone(), serial: args.serial, pictures })
+        let every = match args.every {
+            None => 1,
+            Some(n) if n >= 1 => n as u64,
+            Some(n) => return Err(bad(format!("--every {n}: expected a number of steps ≥ 1"))),
+        };
+        if args.every.is_some() && args.series.is_none() && args.trajectories.is_none() {
+            return Err(bad("--every goes with --series or --trajectories"));
+        }
+        if let Some(p) = &args.series
+            && p.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("csv")) != Some(true)
+        {
+            return Err(bad(format!("--series {}: expected a .csv file", p.display())));
+        }
+        if let Some(p) = &args.trajectories
+            && altruist_experiments::series::TrajectoryFormat::of(p).is_none()
+        {
+            return Err(bad(format!("--trajectories {}: expected a .arrow, .feather, .ipc or .csv file", p.display())));
+        }
+        Ok(RunPlan {
+            scenario,
+            raster,
+            json: args.json,
+            out: args.out.clone(),
+            serial: args.serial,
+            pictures,
+            source,
+            overrides,
+            series: args.series.clone(),
+            trajectories: args.trajectories.clone(),
+            every,
+        })
     }
 }
 

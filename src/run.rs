@@ -7,7 +7,10 @@ use altruist_render::{GifOptions, GifRecorder, SnapshotOptions, SnapshotSeries, 
 use altruist_sim::{ACTIVITY_NAMES, Metrics, MetricsLog, Observer, Simulation};
 use serde::Serialize;
 
-use crate::plan::RunPlan;
+use altruist_experiments::provenance::Provenance;
+use altruist_experiments::series::{SeriesRecorder, TrajectoryWriter};
+
+use crate::plan::{InputError, RunPlan};
 
 /// What `altruist run --json` prints and `summary.json` holds.
 #[derive(Debug, Clone, Serialize)]
@@ -42,6 +45,15 @@ pub struct RunSummary {
     pub activities: std::collections::BTreeMap<String, u32>,
     /// Robots with no energy left at the end.
     pub exhausted: u32,
+    /// Version, commit, the resolved scenario, the overrides and the seed.
+    pub provenance: Provenance,
+    /// What the machine did: the only part that differs between two identical runs.
+    pub timing: RunTiming,
+}
+
+/// The timing group of a run's summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunTiming {
     /// Wall time of the steps, seconds.
     pub wall_seconds: f64,
     /// Robot-steps per second of wall time.
@@ -72,8 +84,19 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     if let Some(g) = &mut gif {
         g.capture(&sim)?;
     }
-    // Only the steps are timed, not the observers that draw pictures.
-    let mut observers = (&mut log, (&mut gif, &mut series));
+    let mut metrics_series = plan.series.as_ref().map(|_| SeriesRecorder::every(plan.every));
+    let mut trajectories = match &plan.trajectories {
+        Some(path) => Some(TrajectoryWriter::create(path, plan.every).map_err(|e| InputError(e.to_string()))?),
+        None => None,
+    };
+    if let Some(s) = &mut metrics_series {
+        s.record(&sim);
+    }
+    if let Some(t) = &mut trajectories {
+        t.record(&sim);
+    }
+    // Only the steps are timed, not the observers that draw pictures or write files.
+    let mut observers = ((&mut log, (&mut gif, &mut series)), (&mut metrics_series, &mut trajectories));
     let mut stepping = std::time::Duration::ZERO;
     for _ in 0..plan.scenario.steps {
         let started = Instant::now();
@@ -84,9 +107,17 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     let wall = stepping.as_secs_f64();
     let final_overlaps = sim.overlaps_now();
     let m = *sim.metrics();
-    let summary = summarise(&plan.scenario, &m, final_overlaps, wall);
+    let provenance = Provenance::new(&plan.source, &plan.scenario, &plan.overrides, plan.scenario.seed);
+    let summary = summarise(&plan.scenario, &m, final_overlaps, wall, provenance);
 
     let mut written = Vec::new();
+    if let (Some(path), Some(s)) = (&plan.series, &metrics_series) {
+        s.write(path)?;
+        written.push(path.clone());
+    }
+    if let Some(t) = trajectories {
+        written.push(t.finish()?);
+    }
     let frame = sim.frame();
     let raster = &sim.world().raster;
     if let Some(path) = &pictures.snapshot {
@@ -111,7 +142,13 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     Ok((sim, summary, written))
 }
 
-fn summarise(s: &altruist_sim::Scenario, m: &Metrics, final_overlaps: u64, wall: f64) -> RunSummary {
+fn summarise(
+    s: &altruist_sim::Scenario,
+    m: &Metrics,
+    final_overlaps: u64,
+    wall: f64,
+    provenance: Provenance,
+) -> RunSummary {
     let robot_steps = s.robots.count as f64 * s.steps as f64;
     RunSummary {
         scenario: s.name.clone(),
@@ -129,8 +166,8 @@ fn summarise(s: &altruist_sim::Scenario, m: &Metrics, final_overlaps: u64, wall:
         mean_interactive: m.mean_interactive,
         activities: ACTIVITY_NAMES.iter().zip(m.activities).map(|(n, c)| (n.to_string(), c)).collect(),
         exhausted: m.exhausted,
-        wall_seconds: wall,
-        robot_steps_per_sec: if wall > 0.0 { robot_steps / wall } else { 0.0 },
+        provenance,
+        timing: RunTiming { wall_seconds: wall, robot_steps_per_sec: if wall > 0.0 { robot_steps / wall } else { 0.0 } },
     }
 }
 
@@ -158,8 +195,8 @@ pub fn human(summary: &RunSummary) -> String {
         summary.mean_personal,
         summary.mean_interactive,
         busy.join(", "),
-        summary.robot_steps_per_sec,
-        summary.wall_seconds,
+        summary.timing.robot_steps_per_sec,
+        summary.timing.wall_seconds,
     )
 }
 

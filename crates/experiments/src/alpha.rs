@@ -14,7 +14,7 @@
 use altruist_sim::Scenario;
 use serde::Serialize;
 
-use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, to_json, unknown_knob};
+use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build_on, to_json, unknown_knob};
 use crate::measures::{Stats, clean};
 use crate::output::Table;
 use crate::stats::{improvement, welch_t_test};
@@ -82,7 +82,11 @@ const PAPER: &str = "§5: the group performance is not very sensitive to variati
                      numbers given)";
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
-    let base = Scenario::builtin("extractor").unwrap_or_else(altruist_sim::scenario::extractor);
+    let base = match &ctx.opts.base {
+        Some(b) => b.scenario.clone(),
+        None => Scenario::builtin("extractor").unwrap_or_else(altruist_sim::scenario::extractor),
+    };
+    let raster = ctx.opts.base.as_ref().and_then(|b| b.raster.as_ref());
     let prepared = ctx.prepare("alpha", base, &[("model.alpha", "the sweep sets α")])?;
     if let Some((k, v)) = prepared.knobs.first() {
         return Err(unknown_knob("alpha", k, v, "none"));
@@ -95,7 +99,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
             s.seed = seed;
             s.model.alpha = alpha;
             let label = format!("alpha {alpha:.1}");
-            let mut sim = build(&s, &label, run, seed)?;
+            let mut sim = build_on(&s, raster, &label, run, seed)?;
             sim.run(s.steps, &mut ());
             let m = sim.metrics();
             Ok((
@@ -207,7 +211,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         claim_holds_for,
         claim_broken_at,
     };
-    Ok(ExperimentReport { name: "alpha".into(), text_table, summary: to_json(&summary)?, runs })
+    Ok(ExperimentReport { name: "alpha".into(), text_table, summary: to_json(&summary)?, runs, scenario: base })
 }
 
 fn ci(low: Option<f64>, high: Option<f64>, digits: usize) -> String {

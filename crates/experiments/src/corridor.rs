@@ -367,7 +367,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         order_as_paper,
         random_within_10pct_of_226: random_ok,
     };
-    Ok(ExperimentReport { name: "corridor".into(), text_table, summary: to_json(&summary)?, runs })
+    Ok(ExperimentReport { name: "corridor".into(), text_table, summary: to_json(&summary)?, runs, scenario: base })
 }
 
 fn mean(v: &[f64]) -> f64 {

@@ -399,8 +399,10 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         "overlaps",
     ])?;
     let mut horizon = HORIZON;
+    let mut first_base = None;
     for situation in [Situation::HeadOn, Situation::Chain] {
         let base = ctx.prepare("deadlock", passage.scenario(situation), &controlled)?.scenario;
+        first_base.get_or_insert_with(|| base.clone());
         horizon = base.steps;
         let goals: Vec<Goal> = passage.robots(situation).iter().map(|(_, g)| *g).collect();
         for (arm, features) in ARMS {
@@ -513,7 +515,8 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         },
         arms,
     };
-    Ok(ExperimentReport { name: "deadlock".into(), text_table, summary: to_json(&summary)?, runs })
+    let scenario = first_base.unwrap_or_else(|| passage.scenario(Situation::HeadOn));
+    Ok(ExperimentReport { name: "deadlock".into(), text_table, summary: to_json(&summary)?, runs, scenario })
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use altruist_sim::{Scenario, SimError};
+use altruist_sim::{Raster, Scenario, SimError};
 use serde::Serialize;
 
 use crate::output::{OutputError, Table, write_runs_csv, write_summary_json};
@@ -34,6 +34,25 @@ use crate::{alpha, corridor, deadlock, recruitment};
 
 /// A caller's own scenario modifier, applied after the `KEY=VALUE` overrides.
 pub type Modifier = Arc<dyn Fn(Scenario) -> Result<Scenario, String> + Send + Sync>;
+
+/// A caller's own base scenario (`altruist experiment alpha --scenario … --map …`), for the
+/// experiments that run on any extractor world (see [`takes_base`]).
+#[derive(Clone, Debug)]
+pub struct BaseScenario {
+    /// What it was given as (a built-in name or a file, and the map file).
+    pub source: String,
+    /// The scenario (its map placed when it runs on a map file).
+    pub scenario: Scenario,
+    /// The raster of its map file, if any.
+    pub raster: Option<Raster>,
+}
+
+/// Whether experiment `name` accepts a caller's base scenario: `alpha` does (any world with a
+/// base and mines); the corridor, deadlock and recruitment experiments build their own geometry,
+/// which `--set` changes.
+pub fn takes_base(name: &str) -> bool {
+    name == "alpha"
+}
 
 /// How to run an experiment.
 #[derive(Clone)]
@@ -51,11 +70,21 @@ pub struct ExperimentOptions {
     pub overrides: Vec<String>,
     /// Applied to the base scenario after `overrides`, for callers with their own `--set`.
     pub modifier: Option<Modifier>,
+    /// The caller's base scenario instead of the experiment's own (only where [`takes_base`]).
+    pub base: Option<BaseScenario>,
 }
 
 impl Default for ExperimentOptions {
     fn default() -> Self {
-        ExperimentOptions { runs: None, seed: 1, threads: None, progress: false, overrides: Vec::new(), modifier: None }
+        ExperimentOptions {
+            runs: None,
+            seed: 1,
+            threads: None,
+            progress: false,
+            overrides: Vec::new(),
+            modifier: None,
+            base: None,
+        }
     }
 }
 
@@ -68,6 +97,7 @@ impl std::fmt::Debug for ExperimentOptions {
             .field("progress", &self.progress)
             .field("overrides", &self.overrides)
             .field("modifier", &self.modifier.as_ref().map(|_| "<fn>"))
+            .field("base", &self.base.as_ref().map(|b| &b.source))
             .finish()
     }
 }
@@ -83,6 +113,9 @@ pub struct ExperimentReport {
     pub summary: serde_json::Value,
     /// `runs.csv`: one row per run of every arm, every measured quantity.
     pub runs: Table,
+    /// The base scenario after the overrides (of the first situation, for `deadlock`), before
+    /// each arm's own settings.
+    pub scenario: Scenario,
 }
 
 /// Why an experiment could not run.
@@ -108,6 +141,9 @@ pub enum ExperimentError {
         /// What the experiment does with it.
         why: &'static str,
     },
+    /// A base scenario given to an experiment that builds its own.
+    #[error("the {0} experiment builds its own scenario (change it with --set); --scenario and --map go with alpha")]
+    BaseNotTaken(String),
     /// The caller's modifier refused the scenario.
     #[error("{0}")]
     Modifier(String),
@@ -177,6 +213,9 @@ pub fn names() -> Vec<&'static str> {
 /// Runs experiment `name`.
 pub fn run(name: &str, opts: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let info = EXPERIMENTS.iter().find(|e| e.name == name).ok_or_else(|| ExperimentError::Unknown(name.into()))?;
+    if opts.base.is_some() && !takes_base(info.name) {
+        return Err(ExperimentError::BaseNotTaken(info.name.into()));
+    }
     let runs = opts.runs.unwrap_or(info.default_runs);
     if runs < 2 {
         return Err(ExperimentError::TooFewRuns);
@@ -309,7 +348,22 @@ pub(crate) fn build(
     run: u64,
     seed: u64,
 ) -> Result<altruist_sim::Simulation, ExperimentError> {
-    altruist_sim::Simulation::new(scenario).map_err(|source| ExperimentError::Sim {
+    build_on(scenario, None, arm, run, seed)
+}
+
+/// [`build`] on the raster of a map file, when there is one.
+pub(crate) fn build_on(
+    scenario: &Scenario,
+    raster: Option<&Raster>,
+    arm: &str,
+    run: u64,
+    seed: u64,
+) -> Result<altruist_sim::Simulation, ExperimentError> {
+    let built = match raster {
+        Some(r) => altruist_sim::Simulation::with_raster(scenario, r.clone()),
+        None => altruist_sim::Simulation::new(scenario),
+    };
+    built.map_err(|source| ExperimentError::Sim {
         arm: arm.into(),
         run,
         seed,

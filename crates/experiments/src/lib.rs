@@ -8,7 +8,11 @@
 //! - [`output`]: `runs.csv` and `summary.json`, each written whole, and text tables;
 //! - [`experiment`]: the paper's experiments behind one entry point, [`experiment::run`]
 //!   (`altruist experiment NAME`): [`corridor`] (§4.2, Fig. 6), [`deadlock`] (§2.3, Fig. 2b),
-//!   [`recruitment`] (§2.3, Fig. 2a) and [`alpha`] (§5); [`overrides`] applies `--set KEY=VALUE`.
+//!   [`recruitment`] (§2.3, Fig. 2a) and [`alpha`] (§5); [`overrides`] applies `--set KEY=VALUE`;
+//! - [`sweep`]: grids over any scenario keys × seeded runs (`altruist sweep`), in shards that merge
+//!   byte for byte;
+//! - [`series`]: a run's metrics per step and every robot's trajectory, as observers;
+//! - [`provenance`]: the version, commit, resolved scenario, overrides and seed of a result.
 //!
 //! Everything is deterministic: the same batch seed gives the same files on any number of threads.
 //!
@@ -36,16 +40,20 @@
 #![warn(missing_docs)]
 
 pub mod alpha;
+mod arrow_ipc;
 pub mod corridor;
 pub mod deadlock;
 pub mod experiment;
 pub mod measures;
 pub mod output;
 pub mod overrides;
+pub mod provenance;
 pub mod recruitment;
 pub mod runner;
 pub mod seeding;
+pub mod series;
 pub mod stats;
+pub mod sweep;
 
 pub use experiment::{EXPERIMENTS, ExperimentError, ExperimentOptions, ExperimentReport, write_outputs};
 pub use output::{OutputError, RUNS_CSV, SUMMARY_JSON, Table, Value, write_atomic, write_runs_csv, write_summary_json};

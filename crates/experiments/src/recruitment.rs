@@ -284,5 +284,5 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         relay_switch: "`no-relay` sets model.relay_calls = false: followers of a rising call do not emit",
         arms,
     };
-    Ok(ExperimentReport { name: "recruitment".into(), text_table, summary: to_json(&summary)?, runs })
+    Ok(ExperimentReport { name: "recruitment".into(), text_table, summary: to_json(&summary)?, runs, scenario: base })
 }

@@ -65,7 +65,7 @@ fn window_means(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 }
 
 /// Tick labels: whole numbers on a wide axis, two decimals on a narrow one.
-fn tick_label(span: f64) -> impl Fn(&f64) -> String {
+pub(crate) fn tick_label(span: f64) -> impl Fn(&f64) -> String {
     let decimals = if span >= 20.0 {
         0
     } else if span >= 2.0 {
@@ -87,7 +87,7 @@ struct Line {
     points: Vec<(f64, f64)>,
 }
 
-fn padded(lo: f64, hi: f64) -> (f64, f64) {
+pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
     let (lo, hi) = if lo.is_finite() && hi.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     if hi - lo < 1e-9 {
         return (lo - 0.5, hi + 0.5);
@@ -96,7 +96,7 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn write_chart(path: &Path, what: &'static str, draw: impl FnOnce(&Area<'_>) -> PlotResult) -> Result<(), RenderError> {
+pub(crate) fn write_chart(path: &Path, what: &'static str, draw: impl FnOnce(&Area<'_>) -> PlotResult) -> Result<(), RenderError> {
     plot(CHART_SIZE.0, CHART_SIZE.1, what, draw)?.write_png(path)
 }
 

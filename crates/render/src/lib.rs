@@ -60,6 +60,7 @@ mod plot;
 mod series;
 mod snapshot;
 mod surface;
+mod sweep_chart;
 
 pub use animation::{GIF_MAX_WIDTH, GifOptions, GifRecorder, GifSummary, write_gif};
 pub use charts::{
@@ -75,6 +76,7 @@ pub use palette::{
 pub use picture::{Picture, Viewport};
 pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};
 pub use snapshot::{SnapshotOptions, SnapshotRenderer, snapshot, write_snapshot};
+pub use sweep_chart::measure_chart;
 pub use surface::{SurfaceGrid, SurfaceOptions, surface_heatmap, surface_picture, surface_view_3d, write_surface};
 
 use std::path::PathBuf;
