@@ -14,11 +14,10 @@ fn run_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// The JSON without the two wall-clock fields, which measure the machine, not the run.
+/// The JSON without its timing group, which measures the machine, not the run.
 fn without_timing(mut v: Value) -> Value {
     let o = v.as_object_mut().unwrap();
-    o.remove("robot_steps_per_sec");
-    o.remove("wall_seconds");
+    o.remove("timing");
     v
 }
 
@@ -36,7 +35,8 @@ fn run_json_has_the_promised_fields_and_delivers_without_overlaps() {
         "carried",
         "mine_volume_left",
         "overlaps",
-        "robot_steps_per_sec",
+        "provenance",
+        "timing",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
@@ -89,9 +89,16 @@ fn scenario_show_round_trips_through_run() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join(format!("{name}.toml"));
         std::fs::write(&file, &shown.stdout).unwrap();
-        let a = without_timing(run_json(&["--scenario", file.to_str().unwrap(), "--steps", "30", "--robots", "20"]));
-        let b = without_timing(run_json(&["--scenario", name, "--steps", "30", "--robots", "20"]));
+        // Everything but what the scenario was given as: the resolved scenarios are the same too.
+        let source = |mut v: Value| {
+            let given = v["provenance"].as_object_mut().unwrap().remove("scenario_source").unwrap();
+            (v, given)
+        };
+        let (a, given_a) =
+            source(without_timing(run_json(&["--scenario", file.to_str().unwrap(), "--steps", "30", "--robots", "20"])));
+        let (b, given_b) = source(without_timing(run_json(&["--scenario", name, "--steps", "30", "--robots", "20"])));
         assert_eq!(a.to_string(), b.to_string(), "{name}: the shown TOML is the scenario");
+        assert_eq!((given_a.as_str(), given_b.as_str()), (file.to_str(), Some(name)));
     }
     let list = altruist().args(["scenario", "list"]).output().unwrap();
     let text = String::from_utf8_lossy(&list.stdout);
