@@ -80,7 +80,8 @@ pub fn execute(plan: &ExperimentPlan) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let mut report = altruist_experiments::experiment::run(&plan.name, &plan.options).map_err(classify)?;
     let wall = started.elapsed().as_secs_f64();
-    let source = plan.options.base.as_ref().map_or_else(|| format!("the {} experiment's own", plan.name), |b| b.source.clone());
+    let source =
+        plan.options.base.as_ref().map_or_else(|| format!("the {} experiment's own", plan.name), |b| b.source.clone());
     let provenance = Provenance::new(&source, &report.scenario, &plan.options.overrides, plan.options.seed);
     if let Some(o) = report.summary.as_object_mut() {
         o.insert("provenance".into(), serde_json::to_value(&provenance)?);
@@ -111,9 +112,7 @@ fn classify(e: altruist_experiments::ExperimentError) -> anyhow::Error {
         | E::Controlled { .. }
         | E::Modifier(_)
         | E::Sim { .. }
-        | E::BaseNotTaken(_) => {
-            InputError(e.to_string()).into()
-        }
+        | E::BaseNotTaken(_) => InputError(e.to_string()).into(),
         other => other.into(),
     }
 }

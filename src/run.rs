@@ -167,7 +167,10 @@ fn summarise(
         activities: ACTIVITY_NAMES.iter().zip(m.activities).map(|(n, c)| (n.to_string(), c)).collect(),
         exhausted: m.exhausted,
         provenance,
-        timing: RunTiming { wall_seconds: wall, robot_steps_per_sec: if wall > 0.0 { robot_steps / wall } else { 0.0 } },
+        timing: RunTiming {
+            wall_seconds: wall,
+            robot_steps_per_sec: if wall > 0.0 { robot_steps / wall } else { 0.0 },
+        },
     }
 }
 

@@ -10,8 +10,14 @@ use std::path::{Path, PathBuf};
 use crate::plan::InputError;
 
 /// Options dropped from the forwarded command line, with whether they take a value.
-const DROPPED: [(&str, bool); 6] =
-    [("--slurm", false), ("--json", false), ("--shards", true), ("--sbatch", true), ("--out", true), ("--threads", true)];
+const DROPPED: [(&str, bool); 6] = [
+    ("--slurm", false),
+    ("--json", false),
+    ("--shards", true),
+    ("--sbatch", true),
+    ("--out", true),
+    ("--threads", true),
+];
 
 /// Single-quoted for the shell.
 fn quote(s: &str) -> String {
@@ -46,7 +52,10 @@ fn absolute(p: &Path) -> anyhow::Result<PathBuf> {
 pub fn write_scripts(out: &Path, shards: u64, sbatch: &[String]) -> anyhow::Result<Vec<PathBuf>> {
     for option in sbatch {
         if !option.starts_with('-') || option.contains('\n') {
-            return Err(InputError(format!("--sbatch `{option}`: expected an sbatch option such as --partition=short")).into());
+            return Err(InputError(format!(
+                "--sbatch `{option}`: expected an sbatch option such as --partition=short"
+            ))
+            .into());
         }
     }
     let exe = std::env::current_exe()?;

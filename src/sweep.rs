@@ -3,7 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use altruist_experiments::sweep::{self, Axis, DEFAULT_MEASURES, Shard, SweepError, SweepOptions, SweepPlan, SweepSpec};
+use altruist_experiments::sweep::{
+    self, Axis, DEFAULT_MEASURES, Shard, SweepError, SweepOptions, SweepPlan, SweepSpec,
+};
 use serde::Deserialize;
 
 use crate::args::{MapArgs, SweepArgs, SweepCommand};
@@ -50,8 +52,8 @@ impl SweepJob {
         let file = match &a.file {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
-                let f: SweepFile = toml::from_str(&text)
-                    .map_err(|e| bad(format!("{}: {}", path.display(), e.message())))?;
+                let f: SweepFile =
+                    toml::from_str(&text).map_err(|e| bad(format!("{}: {}", path.display(), e.message())))?;
                 let near = |p: &str| -> String {
                     let dir = path.parent().unwrap_or(Path::new(""));
                     if altruist_sim::Scenario::builtin(p).is_some() || Path::new(p).is_absolute() {
@@ -99,13 +101,8 @@ impl SweepJob {
         }
         // The base's own seed is not used: every run has its own.
         scenario.seed = seed;
-        let vary = file
-            .vary
-            .iter()
-            .chain(&a.vary)
-            .map(|v| Axis::parse(v))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(classify)?;
+        let vary =
+            file.vary.iter().chain(&a.vary).map(|v| Axis::parse(v)).collect::<Result<Vec<_>, _>>().map_err(classify)?;
         let measures: Vec<String> = if !a.measure.is_empty() {
             a.measure.iter().map(|m| m.trim().to_owned()).collect()
         } else if !file.measures.is_empty() {
@@ -166,7 +163,13 @@ pub fn execute(a: &SweepArgs) -> anyhow::Result<()> {
     if let Some(s) = job.shard
         && sweep::shard_done(&job.plan, s, &job.out)
     {
-        println!("shard {}/{} of sweep {} is already complete in {}", s.index, s.count, job.plan.hash(), job.out.display());
+        println!(
+            "shard {}/{} of sweep {} is already complete in {}",
+            s.index,
+            s.count,
+            job.plan.hash(),
+            job.out.display()
+        );
         return Ok(());
     }
     let result = sweep::run(&job.plan, &opts).map_err(classify)?;

@@ -94,8 +94,14 @@ fn scenario_show_round_trips_through_run() {
             let given = v["provenance"].as_object_mut().unwrap().remove("scenario_source").unwrap();
             (v, given)
         };
-        let (a, given_a) =
-            source(without_timing(run_json(&["--scenario", file.to_str().unwrap(), "--steps", "30", "--robots", "20"])));
+        let (a, given_a) = source(without_timing(run_json(&[
+            "--scenario",
+            file.to_str().unwrap(),
+            "--steps",
+            "30",
+            "--robots",
+            "20",
+        ])));
         let (b, given_b) = source(without_timing(run_json(&["--scenario", name, "--steps", "30", "--robots", "20"])));
         assert_eq!(a.to_string(), b.to_string(), "{name}: the shown TOML is the scenario");
         assert_eq!((given_a.as_str(), given_b.as_str()), (file.to_str(), Some(name)));

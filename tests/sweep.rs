@@ -91,17 +91,37 @@ fn sweep_writes_one_row_per_run_and_shards_merge_to_the_same_bytes() {
     args.push(refused.to_str().unwrap());
     let out = altruist().args(&args).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("missing shard 1/3"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("missing shard 1/3"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let other = tmp.path().join("other");
     let other_s = other.to_str().unwrap();
-    ok(&["sweep", "--vary", "model.alpha=0:1:0.25", "--runs", "8", "--steps", "499", "--out", other_s, "--shard", "1/3"]);
+    ok(&[
+        "sweep",
+        "--vary",
+        "model.alpha=0:1:0.25",
+        "--runs",
+        "8",
+        "--steps",
+        "499",
+        "--out",
+        other_s,
+        "--shard",
+        "1/3",
+    ]);
     let out = altruist()
         .args(["sweep", "merge", dirs[0].to_str().unwrap(), other_s, dirs[2].to_str().unwrap(), "--out"])
         .arg(&refused)
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("of another sweep"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("of another sweep"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(!refused.exists(), "nothing written");
 }
 
@@ -137,7 +157,20 @@ fn bad_sweeps_end_with_one_line_and_write_nothing() {
 fn slurm_scripts_run_this_sweep_as_a_job_array_and_merge_after_it() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("S");
-    ok(&["sweep", "--vary", "robots.count=5,10", "--runs", "3", "--steps", "20", "--slurm", "--shards", "4", "--out", out.to_str().unwrap()]);
+    ok(&[
+        "sweep",
+        "--vary",
+        "robots.count=5,10",
+        "--runs",
+        "3",
+        "--steps",
+        "20",
+        "--slurm",
+        "--shards",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let array = read(&out.join("slurm/array.sbatch"));
     assert!(array.contains("#SBATCH --array=0-3"), "{array}");
     assert!(array.contains("'--vary' 'robots.count=5,10' '--runs' '3' '--steps' '20'"), "{array}");
@@ -163,7 +196,16 @@ fn a_sweep_file_names_the_same_sweep_as_the_options() {
     let b = tmp.path().join("b");
     ok(&["sweep", "--file", file.to_str().unwrap(), "--out", a.to_str().unwrap()]);
     ok(&[
-        "sweep", "--vary", "robots.count=5,10", "--runs", "2", "--steps", "30", "--measure", "delivered,steps_run", "--out",
+        "sweep",
+        "--vary",
+        "robots.count=5,10",
+        "--runs",
+        "2",
+        "--steps",
+        "30",
+        "--measure",
+        "delivered,steps_run",
+        "--out",
         b.to_str().unwrap(),
     ]);
     assert_eq!(read(&a.join("runs.csv")), read(&b.join("runs.csv")));
@@ -224,14 +266,29 @@ fn experiments_take_a_scenario_where_it_makes_sense_and_record_provenance() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("alpha");
     ok(&[
-        "experiment", "alpha", "--runs", "2", "--scenario", "extractor", "--set", "steps=20", "--set",
-        "robots.count=6", "--out", out.to_str().unwrap(), "--json",
+        "experiment",
+        "alpha",
+        "--runs",
+        "2",
+        "--scenario",
+        "extractor",
+        "--set",
+        "steps=20",
+        "--set",
+        "robots.count=6",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
     ]);
     let v: Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
     assert_eq!(v["provenance"]["scenario_source"], "extractor");
     assert_eq!(v["provenance"]["scenario"]["robots"]["count"], 6);
     assert_eq!(v["provenance"]["overrides"], serde_json::json!(["steps=20", "robots.count=6"]));
-    let o = altruist().args(["experiment", "corridor", "--scenario", "extractor", "--out"]).arg(tmp.path().join("c")).output().unwrap();
+    let o = altruist()
+        .args(["experiment", "corridor", "--scenario", "extractor", "--out"])
+        .arg(tmp.path().join("c"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("builds its own scenario"));
 }

@@ -19,7 +19,8 @@ fn main() {
         println!("cargo:rustc-env=ALTRUIST_SOURCE_COMMIT={commit}");
     }
     // Rebuild when HEAD moves: a new commit, a checkout, a reset.
-    let dirs = [git(&["rev-parse", "--absolute-git-dir"]), git(&["rev-parse", "--path-format=absolute", "--git-common-dir"])];
+    let dirs =
+        [git(&["rev-parse", "--absolute-git-dir"]), git(&["rev-parse", "--path-format=absolute", "--git-common-dir"])];
     for dir in dirs.into_iter().flatten() {
         for name in ["HEAD", "packed-refs", "refs/heads"] {
             let path = Path::new(&dir).join(name);

@@ -9,7 +9,9 @@ use std::sync::Arc;
 
 use altruist_sim::ACTIVITY_NAMES;
 use arrow_array::types::UInt8Type;
-use arrow_array::{ArrayRef, DictionaryArray, Float32Array, RecordBatch, StringArray, UInt8Array, UInt32Array, UInt64Array};
+use arrow_array::{
+    ArrayRef, DictionaryArray, Float32Array, RecordBatch, StringArray, UInt8Array, UInt32Array, UInt64Array,
+};
 use arrow_ipc::writer::FileWriter;
 use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
 
@@ -70,7 +72,8 @@ impl ArrowWriter {
     pub(crate) fn finish(mut self) -> Result<(), OutputError> {
         self.writer.finish().map_err(|e| err(&self.path, e))?;
         let file = self.writer.into_inner().map_err(|e| err(&self.path, e))?;
-        let file = file.into_inner().map_err(|e| OutputError::Io { path: self.path.clone(), source: e.into_error() })?;
+        let file =
+            file.into_inner().map_err(|e| OutputError::Io { path: self.path.clone(), source: e.into_error() })?;
         file.sync_all().map_err(|source| OutputError::Io { path: self.path.clone(), source })
     }
 }

@@ -363,10 +363,5 @@ pub(crate) fn build_on(
         Some(r) => altruist_sim::Simulation::with_raster(scenario, r.clone()),
         None => altruist_sim::Simulation::new(scenario),
     };
-    built.map_err(|source| ExperimentError::Sim {
-        arm: arm.into(),
-        run,
-        seed,
-        source,
-    })
+    built.map_err(|source| ExperimentError::Sim { arm: arm.into(), run, seed, source })
 }

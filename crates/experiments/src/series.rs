@@ -212,7 +212,10 @@ impl TrajectoryWriter {
     pub fn create(path: &Path, every: u64) -> Result<TrajectoryWriter, OutputError> {
         let format = TrajectoryFormat::of(path).ok_or_else(|| OutputError::Io {
             path: path.to_path_buf(),
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "expected a .arrow, .feather, .ipc or .csv file"),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "expected a .arrow, .feather, .ipc or .csv file",
+            ),
         })?;
         let name = path.file_name().ok_or_else(|| OutputError::NoFileName(path.to_path_buf()))?;
         let mut tmp_name = std::ffi::OsString::from(".");
@@ -292,13 +295,7 @@ fn write_csv(w: &mut impl std::io::Write, b: &TrajectoryBatch) -> std::io::Resul
         writeln!(
             w,
             "{},{},{:?},{:?},{},{:?},{:?}",
-            b.step,
-            b.robot_id[i],
-            b.x[i],
-            b.y[i],
-            ACTIVITY_NAMES[b.task[i] as usize],
-            b.personal[i],
-            b.interactive[i]
+            b.step, b.robot_id[i], b.x[i], b.y[i], ACTIVITY_NAMES[b.task[i] as usize], b.personal[i], b.interactive[i]
         )?;
     }
     Ok(())

@@ -194,8 +194,9 @@ fn progress_bar(show: bool, len: u64) -> ProgressBar {
         return ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::hidden());
     }
     let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    let style = ProgressStyle::with_template("sweep [{elapsed_precise}] {wide_bar} {pos}/{len} runs, {per_sec}, eta {eta}")
-        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    let style =
+        ProgressStyle::with_template("sweep [{elapsed_precise}] {wide_bar} {pos}/{len} runs, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
     bar
 }
@@ -487,7 +488,11 @@ pub fn write_timing(result: &SweepResult, threads: Option<usize>, dir: &Path) ->
     let t = Timing {
         runs: result.records.len(),
         wall_seconds: result.wall_seconds,
-        runs_per_second: if result.wall_seconds > 0.0 { result.records.len() as f64 / result.wall_seconds } else { 0.0 },
+        runs_per_second: if result.wall_seconds > 0.0 {
+            result.records.len() as f64 / result.wall_seconds
+        } else {
+            0.0
+        },
         threads,
     };
     let mut text = serde_json::to_string_pretty(&t).map_err(OutputError::Json)?;
@@ -632,10 +637,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(SweepPlan, Vec<RunRecord>), SweepError
         )));
     }
     if let Some((_, other)) = found.iter().find(|(_, m)| m.shard.count != count) {
-        return Err(SweepError::Merge(format!(
-            "shards split {count} ways and {} ways are mixed",
-            other.shard.count
-        )));
+        return Err(SweepError::Merge(format!("shards split {count} ways and {} ways are mixed", other.shard.count)));
     }
     let mut by_index: Vec<Option<&(PathBuf, ShardManifest)>> = vec![None; count as usize];
     for f in &found {

@@ -96,7 +96,11 @@ pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-pub(crate) fn write_chart(path: &Path, what: &'static str, draw: impl FnOnce(&Area<'_>) -> PlotResult) -> Result<(), RenderError> {
+pub(crate) fn write_chart(
+    path: &Path,
+    what: &'static str,
+    draw: impl FnOnce(&Area<'_>) -> PlotResult,
+) -> Result<(), RenderError> {
     plot(CHART_SIZE.0, CHART_SIZE.1, what, draw)?.write_png(path)
 }
 

@@ -42,8 +42,10 @@ pub fn measure_chart(
     let lo_of = |p: &(f64, f64, f64, f64)| if p.2.is_finite() { p.2.min(p.1) } else { p.1 };
     let hi_of = |p: &(f64, f64, f64, f64)| if p.3.is_finite() { p.3.max(p.1) } else { p.1 };
     let all = || lines.iter().flat_map(|(_, pts)| pts.iter());
-    let (x_lo, x_hi) = padded(all().map(|p| p.0).fold(f64::INFINITY, f64::min), all().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max));
-    let (y_lo, y_hi) = padded(all().map(lo_of).fold(f64::INFINITY, f64::min), all().map(hi_of).fold(f64::NEG_INFINITY, f64::max));
+    let (x_lo, x_hi) =
+        padded(all().map(|p| p.0).fold(f64::INFINITY, f64::min), all().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max));
+    let (y_lo, y_hi) =
+        padded(all().map(lo_of).fold(f64::INFINITY, f64::min), all().map(hi_of).fold(f64::NEG_INFINITY, f64::max));
     lines.truncate(COLOURS.len() * 3);
     let caption = format!("{measure} against {key}");
     write_chart(path.as_ref(), "the sweep chart", |root| {

@@ -279,7 +279,8 @@ impl SweepPlan {
                 return Err(SweepError::Vary { text: a.key.clone(), why: "no values".into() });
             }
         }
-        let count = spec.vary.iter().try_fold(1usize, |n, a| n.checked_mul(a.values.len()).filter(|n| *n <= MAX_POINTS));
+        let count =
+            spec.vary.iter().try_fold(1usize, |n, a| n.checked_mul(a.values.len()).filter(|n| *n <= MAX_POINTS));
         let count = count.ok_or(SweepError::TooBig(format!("more than {MAX_POINTS} points")))?;
         if (count as u64).checked_mul(spec.runs).is_none_or(|t| t > MAX_RUNS) {
             return Err(SweepError::TooBig(format!("more than {MAX_RUNS} runs")));
