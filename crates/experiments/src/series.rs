@@ -199,7 +199,7 @@ pub struct TrajectoryWriter {
 
 enum Sink {
     Csv(BufWriter<File>),
-    Arrow(crate::arrow_ipc::ArrowWriter),
+    Arrow(Box<crate::arrow_ipc::ArrowWriter>),
     Closed,
 }
 
@@ -229,7 +229,7 @@ impl TrajectoryWriter {
                 writeln!(w, "{}", TRAJECTORY_COLUMNS.join(",")).map_err(io_err(&tmp))?;
                 Sink::Csv(w)
             }
-            TrajectoryFormat::Arrow => Sink::Arrow(crate::arrow_ipc::ArrowWriter::new(file, &tmp)?),
+            TrajectoryFormat::Arrow => Sink::Arrow(Box::new(crate::arrow_ipc::ArrowWriter::new(file, &tmp)?)),
         };
         Ok(TrajectoryWriter { every: every.max(1), path: path.to_path_buf(), tmp, sink, error: None, rows: 0 })
     }

@@ -77,7 +77,7 @@ pub use picture::{Picture, Viewport};
 pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};
 pub use snapshot::{SnapshotOptions, SnapshotRenderer, snapshot, write_snapshot};
 pub use surface::{SurfaceGrid, SurfaceOptions, surface_heatmap, surface_picture, surface_view_3d, write_surface};
-pub use sweep_chart::measure_chart;
+pub use sweep_chart::{ChartLine, ChartPoint, measure_chart};
 
 use std::path::PathBuf;
 

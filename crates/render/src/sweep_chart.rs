@@ -20,14 +20,15 @@ const COLOURS: [RGBColor; 7] = [
     RGBColor(0, 0, 0),
 ];
 
+/// A point of a sweep chart: `(x, mean, low, high)`.
+pub type ChartPoint = (f64, f64, f64, f64);
+
+/// One line of a sweep chart: its label and points.
+pub type ChartLine = (String, Vec<ChartPoint>);
+
 /// `measure` against `key`: each line is `(label, points)` with points `(x, mean, low, high)`.
-pub fn measure_chart(
-    key: &str,
-    measure: &str,
-    lines: &[(String, Vec<(f64, f64, f64, f64)>)],
-    path: impl AsRef<Path>,
-) -> Result<(), RenderError> {
-    let mut lines: Vec<(String, Vec<(f64, f64, f64, f64)>)> = lines
+pub fn measure_chart(key: &str, measure: &str, lines: &[ChartLine], path: impl AsRef<Path>) -> Result<(), RenderError> {
+    let mut lines: Vec<ChartLine> = lines
         .iter()
         .map(|(l, pts)| {
             let mut pts: Vec<_> = pts.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
@@ -39,8 +40,8 @@ pub fn measure_chart(
     if lines.is_empty() {
         return Err(RenderError::Empty("no points to chart"));
     }
-    let lo_of = |p: &(f64, f64, f64, f64)| if p.2.is_finite() { p.2.min(p.1) } else { p.1 };
-    let hi_of = |p: &(f64, f64, f64, f64)| if p.3.is_finite() { p.3.max(p.1) } else { p.1 };
+    let lo_of = |p: &ChartPoint| if p.2.is_finite() { p.2.min(p.1) } else { p.1 };
+    let hi_of = |p: &ChartPoint| if p.3.is_finite() { p.3.max(p.1) } else { p.1 };
     let all = || lines.iter().flat_map(|(_, pts)| pts.iter());
     let (x_lo, x_hi) =
         padded(all().map(|p| p.0).fold(f64::INFINITY, f64::min), all().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max));
