@@ -175,7 +175,8 @@ fn slurm_scripts_run_this_sweep_as_a_job_array_and_merge_after_it() {
     assert!(array.contains("#SBATCH --array=0-3"), "{array}");
     assert!(array.contains("'--vary' 'robots.count=5,10' '--runs' '3' '--steps' '20'"), "{array}");
     assert!(array.contains("--shard \"${SLURM_ARRAY_TASK_ID}/4\""), "{array}");
-    assert!(!array.contains("--slurm"), "{array}");
+    let exec = array.lines().find(|l| l.starts_with("exec ")).unwrap();
+    assert!(!exec.contains("--slurm") && !exec.contains("--shards"), "{exec}");
     let merge = read(&out.join("slurm/merge.sbatch"));
     assert!(merge.contains("sweep merge"), "{merge}");
     let submit = read(&out.join("slurm/submit.sh"));
