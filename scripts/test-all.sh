@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, on a fresh machine too: installs what the tests need (Debian's Chromium and
 # ChromeDriver for the browser tests; Debian's rustc-web and its std sources for the WebAssembly
-# module, through scripts/build-web.sh), then formatting, lints and every test of the workspace.
+# module, through scripts/build-web.sh), then formatting, lints and every test of the workspace, then
+# the sweep on a real one-node Slurm cluster (scripts/slurm-test.sh installs and starts it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -43,3 +44,4 @@ rm -rf target/wheels
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/altruist-*.whl
 ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_REFERENCE="$PWD/target/debug/examples/reference" \
   "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests
+bash scripts/slurm-test.sh target/debug/altruist
