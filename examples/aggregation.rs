@@ -12,6 +12,7 @@ use altruist_sim::{
 };
 use rand::RngExt;
 use rand_pcg::Pcg32;
+use std::f32::consts::PI;
 
 const WANDER: u8 = 0;
 const REST: u8 = 1;
@@ -71,14 +72,13 @@ impl Behaviour for Aggregation {
         &Tasks
     }
     fn start(&self, _: &Scenario, _: altruist_sim::RobotId, rng: &mut Pcg32) -> (Activity, Vec2) {
-        (Activity::Task(WANDER), Vec2::from_angle(rng.random_range(-3.1416f32..3.1416)))
+        (Activity::Task(WANDER), Vec2::from_angle(rng.random_range(-PI..PI)))
     }
     fn perceive(&self, _: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, heading: &mut Vec2) -> Seen {
         let mut crowd = 0;
         robot.neighbours.for_each_within(self.reach, |_| crowd += 1);
         // A correlated random walk; a new direction after bumping into a wall.
-        let turn =
-            if robot.state.wall_cut { rng.random_range(-3.1416f32..3.1416) } else { rng.random_range(-0.2f32..0.2) };
+        let turn = if robot.state.wall_cut { rng.random_range(-PI..PI) } else { rng.random_range(-0.2f32..0.2) };
         *heading = Vec2::from_angle(turn).rotate(*robot.own);
         Seen { heading: *heading, crowd }
     }
