@@ -16,6 +16,8 @@ mod run;
 mod serve;
 mod suggest;
 mod web;
+mod slurm;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -74,6 +76,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             print!("{text}");
             Ok(())
         }
+        Some(Command::Sweep(args)) => sweep::execute(&args, &limits),
         Some(Command::Experiment(args)) => {
             experiment::execute(&experiment::ExperimentPlan::from_args(&args, ui, &limits)?, &limits)
         }

@@ -38,6 +38,17 @@ pub struct RunPlan {
     pub pictures: Pictures,
     /// Memory and time limits.
     pub limits: Limits,
+    /// What the scenario was given as (name or file, and `--map FILE`).
+    pub source: String,
+    /// Every override applied, as `KEY=VALUE`: `--seed`, `--steps`, `--robots`, `--alpha`, then
+    /// `--set`, in that order.
+    pub overrides: Vec<String>,
+    /// Metrics time series (CSV).
+    pub series: Option<PathBuf>,
+    /// Trajectories (Arrow IPC or CSV).
+    pub trajectories: Option<PathBuf>,
+    /// Record one step in this many for the series and trajectories.
+    pub every: u64,
 }
 
 /// Checked picture outputs.
@@ -134,7 +145,7 @@ pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Sce
 
 /// `--map FILE`: the scenario's robots and model on that map, with the base and mines placed
 /// automatically (seeded) on free space reachable from the base.
-fn on_map(scenario: &Scenario, map: &MapArgs, limits: &Limits) -> anyhow::Result<(Scenario, Raster)> {
+pub(crate) fn on_map(scenario: &Scenario, map: &MapArgs, limits: &Limits) -> anyhow::Result<(Scenario, Raster)> {
     let Some(file) = &map.map else { return Err(bad("internal: no map")) };
     let mut load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
     if let Some(image) = &map.map_image {
@@ -202,29 +213,39 @@ impl RunPlan {
     /// Checks the raw `run` arguments.
     pub fn from_args(args: &RunArgs, limits: &Limits) -> anyhow::Result<RunPlan> {
         let (mut scenario, mut raster) = load_scenario(&args.scenario, limits)?;
+        let mut overrides = Vec::new();
         if let Some(seed) = args.seed {
             scenario.seed = seed;
+            overrides.push(format!("seed={seed}"));
         }
         if let Some(steps) = args.steps {
             if steps == 0 {
                 return Err(bad("--steps 0: expected a number of steps ≥ 1"));
             }
             scenario.steps = steps;
+            overrides.push(format!("steps={steps}"));
         }
         if let Some(robots) = args.robots {
             if robots == 0 {
                 return Err(bad("--robots 0: expected a number of robots ≥ 1"));
             }
             scenario.set_robot_count(robots);
+            overrides.push(format!("robots.count={robots}"));
         }
         if let Some(alpha) = args.alpha {
             if !(alpha.is_finite() && (0.0..=1.0).contains(&alpha)) {
                 return Err(bad(format!("--alpha {alpha}: expected 0 ≤ α ≤ 1")));
             }
             scenario.model.alpha = alpha as f32;
+            overrides.push(format!("model.alpha={alpha}"));
         }
         for assignment in &args.set {
             scenario = apply_set(&scenario, assignment)?;
+            overrides.push(assignment.clone());
+        }
+        let mut source = args.scenario.clone();
+        if let Some(m) = &args.map.map {
+            source = format!("{source} --map {}", m.display());
         }
         if args.map.map.is_some() {
             let (placed, map_raster) = on_map(&scenario, &args.map, limits)?;
@@ -235,6 +256,24 @@ impl RunPlan {
         }
         scenario.validate().map_err(|e| bad(e.to_string()))?;
         let pictures = Pictures::from_args(&args.pictures)?;
+        let every = match args.every {
+            None => 1,
+            Some(n) if n >= 1 => n as u64,
+            Some(n) => return Err(bad(format!("--every {n}: expected a number of steps ≥ 1"))),
+        };
+        if args.every.is_some() && args.series.is_none() && args.trajectories.is_none() {
+            return Err(bad("--every goes with --series or --trajectories"));
+        }
+        if let Some(p) = &args.series
+            && p.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("csv")) != Some(true)
+        {
+            return Err(bad(format!("--series {}: expected a .csv file", p.display())));
+        }
+        if let Some(p) = &args.trajectories
+            && altruist_experiments::series::TrajectoryFormat::of(p).is_none()
+        {
+            return Err(bad(format!("--trajectories {}: expected a .arrow, .feather, .ipc or .csv file", p.display())));
+        }
         if args.threads == Some(0) {
             return Err(bad("--threads 0: expected at least 1 thread"));
         }
@@ -249,6 +288,11 @@ impl RunPlan {
             progress: true,
             pictures,
             limits: *limits,
+            source,
+            overrides,
+            series: args.series.clone(),
+            trajectories: args.trajectories.clone(),
+            every,
         };
         crate::outputs::check_run(&plan)?;
         for dir in plan.pictures.folders().iter().chain(plan.out.as_ref()) {

@@ -62,6 +62,7 @@ mod plot;
 mod series;
 mod snapshot;
 mod surface;
+mod sweep_chart;
 
 pub use animation::{GIF_MAX_WIDTH, GifOptions, GifRecorder, GifSummary, write_gif};
 pub use charts::{
@@ -78,6 +79,7 @@ pub use picture::{Picture, Viewport};
 pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};
 pub use snapshot::{SnapshotOptions, SnapshotRenderer, snapshot, write_snapshot};
 pub use surface::{SurfaceGrid, SurfaceOptions, surface_heatmap, surface_picture, surface_view_3d, write_surface};
+pub use sweep_chart::{ChartLine, ChartPoint, measure_chart};
 
 use std::path::PathBuf;
 
