@@ -252,6 +252,10 @@ pub struct RunArgs {
     /// Run the step on one thread (the results are the same to the bit).
     #[arg(long, conflicts_with = "threads")]
     pub serial: bool,
+    /// Re-sort the robots in memory into grid-cell order every N steps, 0 = never (speed only:
+    /// the results are the same to the bit for every N) (default: 16).
+    #[arg(long, value_name = "N")]
+    pub sort_every: Option<u32>,
     /// Worker threads of the step (default: one per core; the results are the same to the bit).
     #[arg(short = 'j', long, allow_negative_numbers = true)]
     pub threads: Option<usize>,

@@ -14,10 +14,10 @@ mod progress;
 mod report;
 mod run;
 mod serve;
-mod suggest;
-mod web;
 mod slurm;
+mod suggest;
 mod sweep;
+mod web;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -30,6 +30,8 @@ pub struct RunPlan {
     pub out: Option<PathBuf>,
     /// Step on one thread.
     pub serial: bool,
+    /// Re-sort the robots in memory every this many steps (0: never).
+    pub sort_every: u32,
     /// Worker threads of the step (`None`: one per core).
     pub threads: Option<usize>,
     /// A progress bar on a terminal (off with `--quiet`).
@@ -284,6 +286,7 @@ impl RunPlan {
             json: args.json,
             out: args.out.clone(),
             serial: args.serial,
+            sort_every: args.sort_every.unwrap_or(altruist_sim::DEFAULT_SORT_EVERY),
             threads: args.threads,
             progress: true,
             pictures,

@@ -71,6 +71,7 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
         None => Simulation::new(&plan.scenario),
     };
     let mut sim = built.map_err(|e| crate::plan::InputError(crate::suggest::sim_error(&e, &plan.scenario)))?;
+    sim.set_sort_every(plan.sort_every);
     if plan.serial {
         sim.set_parallel(false);
     }

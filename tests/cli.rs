@@ -221,3 +221,23 @@ fn experiment_bad_input_is_refused() {
         assert_eq!(stderr.trim_end(), expected);
     }
 }
+
+#[test]
+fn sort_every_changes_no_result_with_repulsion_on() {
+    // The re-sort of the robots in memory is speed only: 0 (never), 1 and 16 give the same run.
+    let run = |every: &str| {
+        let out = Command::cargo_bin("altruist")
+            .unwrap()
+            .args(["run", "--steps", "400", "--json", "--set", "features.repulsion=true", "--sort-every", every])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v.as_object_mut().unwrap().remove("timing");
+        v
+    };
+    let never = run("0");
+    assert!(never["delivered"].is_number() || never.get("metrics").is_some(), "{never}");
+    assert_eq!(run("1"), never);
+    assert_eq!(run("16"), never);
+}

@@ -133,7 +133,8 @@ pub fn run_experiment<'py>(
         .iter()
         .map(|(key, value)| Ok(format!("{key}={}", to_toml(value)?)))
         .collect::<PyResult<Vec<String>>>()?;
-    let options = ExperimentOptions { runs, seed, threads, progress: false, overrides: assignments, modifier: None };
+    let options =
+        ExperimentOptions { runs, seed, threads, progress: false, overrides: assignments, modifier: None, base: None };
     let name = name.to_owned();
     let report = py
         .detach(|| catch(|| experiment::run(&name, &options)))
