@@ -153,8 +153,7 @@ fn run_threads_gives_the_serial_results_and_zero_is_refused() {
         assert_eq!(code, Some(0), "{stderr}");
         let mut v: Value = serde_json::from_str(&stdout).unwrap();
         let o = v.as_object_mut().unwrap();
-        o.remove("wall_seconds");
-        o.remove("robot_steps_per_sec");
+        o.remove("timing");
         v
     };
     let serial = json(&["run", "--json", "--steps", "300", "--serial"]);

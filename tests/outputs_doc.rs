@@ -74,13 +74,16 @@ fn section<'a>(doc: &'a str, heading: &str) -> &'a str {
     &body[..end]
 }
 
-/// Every field name of a JSON value, each part of its path.
+/// Every field name of a JSON value, each part of its path. The fields inside `provenance` are
+/// checked against its own section (its `scenario` is every scenario key, in SCENARIOS.md).
 fn json_names(v: &serde_json::Value, out: &mut BTreeSet<String>) {
     match v {
         serde_json::Value::Object(map) => {
             for (k, x) in map {
                 out.insert(k.clone());
-                json_names(x, out);
+                if k != "provenance" {
+                    json_names(x, out);
+                }
             }
         }
         serde_json::Value::Array(items) => items.iter().for_each(|x| json_names(x, out)),
@@ -114,5 +117,12 @@ fn outputs_md_names_every_column_and_field_written() {
             })
             .collect();
         assert!(missing.is_empty(), "docs/OUTPUTS.md, {heading}: undocumented {missing:?}");
+        if let (Format::Json, Ok(v)) = (format, serde_json::from_str::<serde_json::Value>(&text))
+            && let Some(serde_json::Value::Object(p)) = v.get("provenance")
+        {
+            let provenance = named(section(&doc, "## Provenance (every `summary.json`)"));
+            let missing: Vec<&String> = p.keys().filter(|k| !provenance.contains(*k)).collect();
+            assert!(missing.is_empty(), "docs/OUTPUTS.md, provenance: undocumented {missing:?}");
+        }
     }
 }
