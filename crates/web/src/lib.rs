@@ -23,6 +23,8 @@
 //! ```
 
 #![warn(missing_docs)]
+// The viewer's protocol source is compiled in (`#[path]`); its doc links name the viewer's items.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::private_intra_doc_links)]
 
 mod bench;
 pub mod site;
