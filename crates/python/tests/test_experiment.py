@@ -59,7 +59,11 @@ def test_runs_dataframe_equals_runs_csv_value_for_value(corridor_cli, corridor_p
 
 def test_summary_equals_summary_json(corridor_cli, corridor_py):
     _, _, summary = corridor_cli
-    assert corridor_py.summary == summary
+    # The command line adds what produced its file (version, commit, resolved scenario); the
+    # results themselves must be equal, field for field.
+    assert "provenance" in summary
+    results = {k: v for k, v in summary.items() if k != "provenance"}
+    assert corridor_py.summary == results
     assert corridor_py.name == "corridor"
     assert "random" in corridor_py.table.lower() or "type" in corridor_py.table.lower()
 
