@@ -157,19 +157,10 @@ fn column(table: &Table, name: &str) -> Option<usize> {
     table.columns().iter().position(|c| c == name)
 }
 
-fn number(v: &Value) -> Option<f64> {
-    match v {
-        Value::Float(x) => Some(*x),
-        Value::Int(i) => Some(*i as f64),
-        Value::UInt(u) => Some(*u as f64),
-        _ => None,
-    }
-}
-
 fn label(v: &Value) -> String {
     match v {
         Value::Text(s) => s.clone(),
-        other => number(other).map_or_else(String::new, |x| format!("{x}")),
+        other => other.as_f64().map_or_else(String::new, |x| format!("{x}")),
     }
 }
 
@@ -178,7 +169,7 @@ fn grouped(table: &Table, key: &str, value: &str) -> Vec<(String, Vec<f64>)> {
     let (Some(k), Some(v)) = (column(table, key), column(table, value)) else { return Vec::new() };
     let mut groups: Vec<(String, Vec<f64>)> = Vec::new();
     for row in table.rows() {
-        let (Some(kv), Some(x)) = (row.get(k), row.get(v).and_then(number)) else { continue };
+        let (Some(kv), Some(x)) = (row.get(k), row.get(v).and_then(Value::as_f64)) else { continue };
         let name = label(kv);
         match groups.iter_mut().find(|(n, _)| *n == name) {
             Some((_, xs)) => xs.push(x),

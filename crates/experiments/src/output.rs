@@ -68,6 +68,16 @@ pub enum Value {
 }
 
 impl Value {
+    /// The number it holds (integers as `f64`), if any.
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Self::Float(x) => Some(*x),
+            Self::Int(i) => Some(*i as f64),
+            Self::UInt(u) => Some(*u as f64),
+            _ => None,
+        }
+    }
+
     /// The CSV field, unquoted: integers in decimal, floats as the shortest text that parses back
     /// to the same `f64` (`NaN`, `inf`, `-inf` for the non-finite), booleans `true`/`false`.
     fn raw(&self) -> String {

@@ -357,15 +357,6 @@ pub struct SweepSummary {
     pub points: Vec<PointSummary>,
 }
 
-fn number(v: &Value) -> Option<f64> {
-    match v {
-        Value::Float(x) => Some(*x),
-        Value::Int(i) => Some(*i as f64),
-        Value::UInt(u) => Some(*u as f64),
-        _ => None,
-    }
-}
-
 /// The summary of `records` (all of the plan's runs).
 pub fn summary(plan: &SweepPlan, records: &[RunRecord]) -> SweepSummary {
     let spec = plan.spec();
@@ -382,7 +373,7 @@ pub fn summary(plan: &SweepPlan, records: &[RunRecord]) -> SweepSummary {
     for r in records {
         points[r.point].runs += 1;
         for (k, v) in r.values.iter().enumerate() {
-            match number(v) {
+            match v.as_f64() {
                 Some(x) => samples[r.point][k].push(x),
                 None => missing[r.point][k] += 1,
             }
@@ -434,7 +425,7 @@ pub fn chart_points(summary: &SweepSummary) -> Vec<(String, ChartLines)> {
                     .collect::<Vec<_>>()
                     .join(", ");
                 let point = (|| {
-                    let x = p.values.get(&first.key).and_then(number)?;
+                    let x = p.values.get(&first.key).and_then(Value::as_f64)?;
                     let s = p.measures.get(name)?.stats;
                     let m = s.mean?;
                     Some((x, m, s.ci95_low.unwrap_or(m), s.ci95_high.unwrap_or(m)))
