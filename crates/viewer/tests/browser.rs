@@ -770,11 +770,14 @@ async fn bench(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     dry.robots.recharge_rate = 0.5;
     load_toml(client, out, &dry).await?;
     click(client, "play").await?;
+    // The HUD is drawn on the next animation frame after the stop frame arrives: wait until it
+    // shows the stop's step, so the end-of-life line read beside it belongs to the same frame.
     let life = wait_for(
         client,
         "out of energy",
         "const s = window.altruist.state.server; return s.stop && s.stop.reason === 'out_of_energy'
            && window.altruist.state.frame.step === s.stop.step
+           && document.getElementById('step').textContent === String(s.stop.step)
            ? [document.getElementById('stop-text').textContent, document.getElementById('life').textContent] : null;",
         Duration::from_secs(30),
     )
