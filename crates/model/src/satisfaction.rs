@@ -83,6 +83,7 @@ pub enum Interaction {
 
 /// §4.1: the new `I` and whether it is emitted this step. `emit_relaxing` is the reading that a
 /// relaxing `I` is still emitted while it is not 0 (`ModelParams::emit_relaxing`).
+#[inline]
 pub fn interactive_update(
     previous: f32,
     interaction: Interaction,

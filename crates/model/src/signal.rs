@@ -28,6 +28,7 @@ pub struct Signal {
 
 impl Signal {
     /// The signal one period later, when `I` has become `intensity`.
+    #[inline]
     pub fn advance(self, intensity: f32) -> Signal {
         let variation = intensity - self.intensity;
         Signal { intensity, variation, sign: sign_of_variation(variation, self.sign) }

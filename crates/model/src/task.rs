@@ -61,6 +61,7 @@ pub struct Outcome {
 
 /// §4.1: the new `P` under `rule`. The altruistic behaviour and idleness follow the relaxation rule
 /// ("other tasks involving moves").
+#[inline]
 pub fn personal_update(rule: PersonalRule, previous: f32, outcome: &Outcome, k: f32) -> f32 {
     let p = match rule {
         PersonalRule::Progress => personal_progress(outcome.moved, outcome.motion, outcome.goal),
@@ -72,6 +73,7 @@ pub fn personal_update(rule: PersonalRule, previous: f32, outcome: &Outcome, k: 
 }
 
 /// The rule that gives `P` for `activity` in a task set.
+#[inline]
 pub fn personal_rule_of(tasks: &[TaskInfo], activity: Activity) -> PersonalRule {
     match activity {
         Activity::Task(id) => tasks.get(id as usize).map_or(PersonalRule::Relaxation, |t| t.personal),
