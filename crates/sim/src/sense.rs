@@ -8,8 +8,9 @@ use glam::Vec2;
 
 use crate::behaviour::{Behaviour, Env, Neighbours, Sensing};
 use crate::grid::NeighbourGrid;
+use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
-use crate::robots::Columns;
+use crate::robots::{Broadcast, Columns};
 use crate::seeding::{priority, robot_rng};
 
 /// A robot's decision for this step, handed from sensing to the update (scratch, reused).
@@ -59,8 +60,10 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
 }
 
 impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
-    /// Sense and decide for the robot in slot `i`.
-    pub fn plan(&self, i: usize) -> (Plan<B::Scratch>, MoveRequest) {
+    /// Sense and decide for the robot in slot `i`, into its plan and move request (written in
+    /// place: a returned pair would be copied twice).
+    #[inline]
+    pub fn plan(&self, i: usize, out_plan: &mut Plan<B::Scratch>, out_request: &mut MoveRequest) {
         let sc = self.env.scenario;
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
         let robots = self.robots;
@@ -73,38 +76,33 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         // touch an obstacle, since every start position and accepted target is checked free).
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let followed_source = s.followed.map(|f| f.source);
-        let mut summary = SignalSummary::default();
-        let mut overlaps = 0u32;
         let sense_signals = features.signals;
         let (broadcast, ids) = (&robots.broadcast, &robots.ids);
         let me = i as u32;
         // Without signals only the contact check needs the neighbours: ask for those in contact.
         let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
         let solid = self.physics.solid();
-        let mut visit = |j: u32, offset: Vec2, d2: f32| {
-            if j == me {
-                return;
-            }
-            if solid && j > me && d2 < contact2 {
-                overlaps += 1;
-            }
-            let b = broadcast[j as usize];
-            if sense_signals && b.emitting {
-                summary.add(
-                    PerceivedSignal { source: ids[j as usize].0, offset, signal: b.signal },
-                    followed_source,
-                    model.k_altruism,
-                    model.min_signal_distance,
-                );
-            }
+        let mut visit = NeighbourVisit {
+            me,
+            solid,
+            contact2,
+            sense_signals,
+            followed_source,
+            k_altruism: model.k_altruism,
+            min_signal_distance: model.min_signal_distance,
+            broadcast,
+            ids,
+            overlaps: 0,
+            summary: SignalSummary::default(),
         };
         if self.periodic {
             if sense_signals {
-                grid.for_each_within_periodic(p, range, &mut visit);
+                grid.for_each_within_periodic(p, range, |j, offset, d2| visit.visit(j, offset, d2));
             }
         } else {
-            grid.for_each_within(p, range, |j, q, d2| visit(j, q - p, d2));
+            grid.for_each_within(p, range, |j, q, d2| visit.visit(j, q - p, d2));
         }
+        let NeighbourVisit { summary, overlaps, .. } = visit;
 
         // What the behaviour perceives, and Algorithm 1, lines 1–6.
         let neighbours = Neighbours { grid: self.grid, robots, me, origin: p, periodic: self.periodic };
@@ -153,6 +151,44 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 }
             }
         }
-        (plan, request)
+        *out_plan = plan;
+        *out_request = request;
+    }
+}
+
+/// What a robot reads of one neighbour: the overlap check and the neighbour's published signal.
+/// A method, not a closure shared by the two query paths, so that each inlines it.
+struct NeighbourVisit<'a> {
+    me: u32,
+    solid: bool,
+    contact2: f32,
+    sense_signals: bool,
+    followed_source: Option<u32>,
+    k_altruism: f32,
+    min_signal_distance: f32,
+    broadcast: &'a [Broadcast],
+    ids: &'a [RobotId],
+    overlaps: u32,
+    summary: SignalSummary,
+}
+
+impl NeighbourVisit<'_> {
+    #[inline(always)]
+    fn visit(&mut self, j: u32, offset: Vec2, d2: f32) {
+        if j == self.me {
+            return;
+        }
+        if self.solid && j > self.me && d2 < self.contact2 {
+            self.overlaps += 1;
+        }
+        let b = self.broadcast[j as usize];
+        if self.sense_signals && b.emitting {
+            self.summary.add(
+                PerceivedSignal { source: self.ids[j as usize].0, offset, signal: b.signal },
+                self.followed_source,
+                self.k_altruism,
+                self.min_signal_distance,
+            );
+        }
     }
 }

@@ -347,7 +347,7 @@ impl<B: Behaviour> Simulation<B> {
             periodic: self.physics.periodic(),
         };
         let f = |(i, (plan, request)): (usize, (&mut Plan<B::Scratch>, &mut MoveRequest))| {
-            (*plan, *request) = ctx.plan(i);
+            ctx.plan(i, plan, request);
         };
         if self.parallel {
             self.plans.par_iter_mut().zip(self.requests.par_iter_mut()).with_min_len(512).enumerate().for_each(f);
