@@ -47,6 +47,9 @@ pub struct World {
     /// Path length from each cell to the base (gradient signal), `f32::INFINITY` where the base
     /// cannot be reached; empty for a beacon.
     base_distance: Vec<f32>,
+    /// For each cell, the index in [`NEIGHBOURS_8`] of the neighbour with the smallest path length
+    /// below the cell's own (the first in that order on a tie), or 8 for none.
+    base_descent: Vec<u8>,
     /// Mines near each coarse cell, for the mine scan (CSR layout).
     mine_cells: MineIndex,
 }
@@ -179,7 +182,8 @@ impl World {
         }
         let reach = scenario.robots.perception_range.max(scenario.robots.radius);
         let mine_cells = MineIndex::new(size, &mines, reach);
-        Ok(World { raster, base, mines, base_signal: spec.base_signal, base_distance, mine_cells })
+        let base_descent = descent(&raster, &base_distance);
+        Ok(World { raster, base, mines, base_signal: spec.base_signal, base_distance, base_descent, mine_cells })
     }
 
     /// The base signal at `p`: the unit direction in which the base lies and the distance to it
@@ -199,19 +203,13 @@ impl World {
         if !here.is_finite() || here < 1.5 * self.raster.cell_size() {
             return (straight.normalize_or_zero(), if here.is_finite() { here } else { straight.length() });
         }
-        // Steepest descent over the 8 neighbours, toward the neighbour cell's centre.
-        let mut best = (here, Vec2::ZERO);
-        for (dx, dy) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)] {
-            let (nx, ny) = (x + dx, y + dy);
-            if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                continue;
+        // Steepest descent, toward the centre of the neighbour cell found when the map was built.
+        match NEIGHBOURS_8.get(self.base_descent[(y * w + x) as usize] as usize) {
+            Some(&(dx, dy)) => {
+                ((self.raster.cell_centre((x + dx) as u32, (y + dy) as u32) - p).normalize_or_zero(), here)
             }
-            let d = self.base_distance[(ny * w + nx) as usize];
-            if d < best.0 {
-                best = (d, self.raster.cell_centre(nx as u32, ny as u32) - p);
-            }
+            None => (Vec2::ZERO, here),
         }
-        (best.1.normalize_or_zero(), here)
     }
 
     /// The mines that may lie within perception range of `p`.
@@ -228,9 +226,40 @@ impl World {
     pub fn map_bytes(&self) -> usize {
         self.raster.memory_bytes()
             + self.base_distance.len() * 4
+            + self.base_descent.len()
             + self.mine_cells.starts.len() * 4
             + self.mine_cells.mines.len() * 4
     }
+}
+
+/// The 8 neighbour offsets, in the order a steepest descent tries them.
+const NEIGHBOURS_8: [(i64, i64); 8] = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)];
+
+/// For each cell of the path-length field, which neighbour a steepest descent steps to (see
+/// `World::base_descent`); empty when the field is.
+fn descent(raster: &Raster, distance: &[f32]) -> Vec<u8> {
+    if distance.is_empty() {
+        return Vec::new();
+    }
+    let (w, h) = (raster.width() as i64, raster.height() as i64);
+    let mut out = vec![8u8; distance.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let mut best = distance[(y * w + x) as usize];
+            for (k, &(dx, dy)) in NEIGHBOURS_8.iter().enumerate() {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    continue;
+                }
+                let d = distance[(ny * w + nx) as usize];
+                if d < best {
+                    best = d;
+                    out[(y * w + x) as usize] = k as u8;
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Path lengths from every free cell to the base cell over 8-connected free cells (a diagonal
