@@ -26,6 +26,12 @@ cargo test --workspace --locked
 cargo package --no-verify --allow-dirty --locked --quiet \
   -p altruist-model -p altruist-io -p altruist-sim -p altruist-maps -p altruist-render -p altruist-experiments \
   -p altruist-viewer -p altruist-web
+# And each one on its own, as `cargo package -p NAME` would: its lock file cannot be resolved while
+# its altruist dependencies are not on crates.io, so it is left out (cargo's flag for exactly this).
+for crate in altruist-model altruist-io altruist-sim altruist-maps altruist-render altruist-experiments \
+  altruist-viewer altruist-web; do
+  cargo package --no-verify --allow-dirty --exclude-lockfile --quiet -p "$crate"
+done
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 # Python: `import altruist` (crates/python). A virtual environment of its own under target/, the
 # wheel built by maturin and installed into it, then pytest (its "no tests collected" exit fails).

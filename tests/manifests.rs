@@ -85,6 +85,12 @@ fn every_crate_has_its_metadata_a_readme_and_the_workspace_lints() {
             std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
                 .unwrap();
         assert!(text.contains("#![forbid(unsafe_code)]"), "{lib}");
+    }
+    // Every library crate denies `unwrap` outside its tests.
+    for lib in ["io", "model", "sim", "maps", "render", "experiments", "viewer", "web", "python"] {
+        let text =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
+                .unwrap();
         assert!(text.contains("#![cfg_attr(not(test), deny(clippy::unwrap_used"), "{lib}");
     }
 }

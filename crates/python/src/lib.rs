@@ -12,6 +12,8 @@
 //! - long work (stepping, experiments) runs with the GIL released, and stepping checks for
 //!   signals every [`ROBOT_STEPS_PER_CHECK`] robot-steps so that Ctrl-C stops it.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
 mod convert;
 mod experiment;
 mod maps;

@@ -22,6 +22,7 @@
 //! assert_eq!(bench.step_count(), 20);
 //! ```
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 // The viewer's protocol source is compiled in (`#[path]`); its doc links name the viewer's items.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::private_intra_doc_links)]
