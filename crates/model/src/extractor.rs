@@ -164,6 +164,7 @@ impl TaskSet for ExtractorTasks {
         &INFO
     }
 
+    #[inline]
     fn evaluate(&self, p: &ExtractorPerception, out: &mut [Candidate]) {
         let q = &self.params;
         let has_load = p.load > 0.0;
@@ -243,6 +244,7 @@ pub fn extractor_interaction(e: &ExtractorEvents) -> Interaction {
 
 /// Explore: the next heading of a correlated random walk, the last one turned by a random angle of
 /// standard deviation about `turn` (a sum of two uniforms, so no distribution crate is needed).
+#[inline]
 pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -> Vec2 {
     let h = if heading.length_squared() > 0.0 { heading.normalize() } else { Vec2::X };
     // The sum of two uniforms on [−a, a] has standard deviation a·√(2/3).

@@ -162,6 +162,7 @@ impl Behaviour for Extractor {
         (Activity::Task(ExtractorTask::Explore.id()), own)
     }
 
+    #[inline]
     fn perceive(
         &self,
         env: &Env<'_>,
@@ -295,6 +296,7 @@ impl Behaviour for Extractor {
         }
     }
 
+    #[inline]
     fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut ExtractorState, scratch: &ExtractorScratch) -> Effects {
         let r = &env.scenario.robots;
         // Energy: a running cost and a cost per distance; recharge at the base.

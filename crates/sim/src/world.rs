@@ -188,6 +188,7 @@ impl World {
 
     /// The base signal at `p`: the unit direction in which the base lies and the distance to it
     /// (path length for the gradient, straight line for the beacon).
+    #[inline]
     pub fn base_signal_at(&self, p: Vec2) -> (Vec2, f32) {
         let straight = self.base.position - p;
         if self.base_distance.is_empty() {
@@ -213,6 +214,7 @@ impl World {
     }
 
     /// The mines that may lie within perception range of `p`.
+    #[inline]
     pub fn mines_near(&self, p: Vec2) -> &[u32] {
         self.mine_cells.near(p)
     }
