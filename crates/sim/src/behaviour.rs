@@ -222,6 +222,22 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// After lines 7–9, for a moving action. (default: nothing)
     fn steered(&self, _decision: &Decision, _motion: &Motion, _scratch: &mut Self::Scratch) {}
 
+    /// After lines 7–9: the displacement the robot asks the physics for, given the architecture's
+    /// (`displacement`, at most `robots.speed` long and not zero) for `decision`. A
+    /// collision-avoidance layer — ORCA for the `orca` robot type — replaces it here, and may note
+    /// it in `scratch`. (default: as it is)
+    #[inline]
+    fn avoid(
+        &self,
+        _env: &Env<'_>,
+        _robot: &Sensing<'_, Self>,
+        _decision: &Decision,
+        displacement: Vec2,
+        _scratch: &mut Self::Scratch,
+    ) -> Vec2 {
+        displacement
+    }
+
     /// After the moves, before the updates: a serial phase for what robots share (the mines),
     /// which must visit robots in id order for results not to depend on memory order. (default:
     /// nothing)

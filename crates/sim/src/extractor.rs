@@ -15,7 +15,7 @@ use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
 use crate::exact::ExactSum;
 use crate::ids::Slot;
 use crate::metrics::SwarmMetrics;
-use crate::robots::RobotsView;
+use crate::robots::{RobotState, RobotsView};
 use crate::scenario::{Scenario, WallReaction};
 use crate::world::World;
 
@@ -141,37 +141,21 @@ impl Extractor {
     }
 }
 
-impl Behaviour for Extractor {
-    type Tasks = ExtractorTasks;
-    type Candidates = [Candidate; 7];
-    type State = ExtractorState;
-    type Scratch = ExtractorScratch;
-    type Metrics = Metrics;
-
-    fn tasks(&self) -> &ExtractorTasks {
-        &self.tasks
-    }
-
-    fn start(&self, scenario: &Scenario, _robot_id: crate::RobotId, rng: &mut Pcg32) -> (Activity, ExtractorState) {
-        let own = ExtractorState {
-            heading: random_heading(rng),
-            energy: scenario.robots.energy_max,
-            load: 0.0,
-            mine: NO_MINE,
-        };
-        (Activity::Task(ExtractorTask::Explore.id()), own)
-    }
-
-    fn perceive(
+impl Extractor {
+    /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`] without the
+    /// neighbour queries, which the extractor does not make; wrappers such as `orca::Orca` call it).
+    #[inline]
+    pub(crate) fn perceive_at(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        p: Vec2,
+        s: &RobotState,
+        own: &ExtractorState,
         rng: &mut Pcg32,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
         let (sc, world) = (env.scenario, env.world);
         let r = &sc.robots;
-        let (p, s, own) = (robot.position, robot.state, robot.own);
 
         // The mines and the base.
         let mut sighting: Option<(f32, Vec2)> = None;
@@ -235,11 +219,54 @@ impl Behaviour for Extractor {
         }
     }
 
-    fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
+    /// [`Behaviour::decided`] for a robot whose own state is `own`.
+    #[inline]
+    pub(crate) fn decided_with(
+        &self,
+        own: &ExtractorState,
+        decision: &Decision,
+        scratch: &mut ExtractorScratch,
+    ) -> bool {
         if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
             scratch.load_mine = scratch.at_mine;
         }
-        robot.own.energy > 0.0
+        own.energy > 0.0
+    }
+}
+
+impl Behaviour for Extractor {
+    type Tasks = ExtractorTasks;
+    type Candidates = [Candidate; 7];
+    type State = ExtractorState;
+    type Scratch = ExtractorScratch;
+    type Metrics = Metrics;
+
+    fn tasks(&self) -> &ExtractorTasks {
+        &self.tasks
+    }
+
+    fn start(&self, scenario: &Scenario, _robot_id: crate::RobotId, rng: &mut Pcg32) -> (Activity, ExtractorState) {
+        let own = ExtractorState {
+            heading: random_heading(rng),
+            energy: scenario.robots.energy_max,
+            load: 0.0,
+            mine: NO_MINE,
+        };
+        (Activity::Task(ExtractorTask::Explore.id()), own)
+    }
+
+    fn perceive(
+        &self,
+        env: &Env<'_>,
+        robot: &Sensing<'_, Self>,
+        rng: &mut Pcg32,
+        scratch: &mut ExtractorScratch,
+    ) -> ExtractorPerception {
+        self.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch)
+    }
+
+    fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
+        self.decided_with(robot.own, decision, scratch)
     }
 
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {

@@ -28,6 +28,7 @@ pub mod grid;
 mod ids;
 mod map_size;
 pub mod metrics;
+pub mod orca;
 pub mod overrides;
 pub mod palette;
 pub mod physics;
@@ -49,6 +50,9 @@ pub use frame::{Frame, MetricsLog, MineFrame, Observer, Recorder, RobotFrame};
 pub use grid::NeighbourGrid;
 pub use ids::{RobotId, Slot};
 pub use metrics::SwarmMetrics;
+#[cfg(feature = "orca")]
+pub use orca::Orca;
+pub use orca::OrcaParams;
 pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};
 pub use robots::{RobotState, RobotsView};

@@ -140,6 +140,15 @@ pub struct RobotsView<'a, B: Behaviour> {
     slots: &'a [Slot],
 }
 
+impl<'a, B: Behaviour> RobotsView<'a, B> {
+    /// The same robots as seen by another behaviour with the same per-robot state (a behaviour
+    /// that wraps another, such as `orca::Orca`).
+    #[cfg_attr(not(feature = "orca"), allow(dead_code))]
+    pub(crate) fn cast<C: Behaviour<State = B::State>>(self) -> RobotsView<'a, C> {
+        RobotsView { positions: self.positions, states: self.states, own: self.own, ids: self.ids, slots: self.slots }
+    }
+}
+
 impl<B: Behaviour> Clone for RobotsView<'_, B> {
     fn clone(&self) -> Self {
         *self

@@ -254,6 +254,9 @@ pub struct Scenario {
     /// Step resolution.
     #[serde(default)]
     pub step: StepParams,
+    /// The `orca` robot type's collision avoidance (not in the paper; RVO2's defaults).
+    #[serde(default)]
+    pub orca: crate::orca::OrcaParams,
 }
 
 fn one_u64() -> u64 {
@@ -329,6 +332,7 @@ impl Scenario {
             return Err(ParamError::out_of_range("step.move_rounds", s.move_rounds as f64, "1 ≤ value ≤ 16"));
         }
         check_range("step.still_fraction", s.still_fraction, 0.0, 1.0, "0 ≤ value ≤ 1")?;
+        self.orca.validate()?;
         if let MapSpec::Extractor { tiles_x, tiles_y } = self.world.map
             && (tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > MAX_EXTRACTOR_TILES)
         {
@@ -407,6 +411,7 @@ pub fn extractor() -> Scenario {
             physics: PhysicsKind::Continuous,
         },
         step: StepParams::default(),
+        orca: crate::orca::OrcaParams::default(),
     }
 }
 
@@ -444,6 +449,7 @@ pub fn corridor() -> Scenario {
             physics: PhysicsKind::Continuous,
         },
         step: StepParams::default(),
+        orca: crate::orca::OrcaParams::default(),
     }
 }
 

@@ -142,7 +142,10 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
             plan.side = m.side;
             self.behaviour.steered(&decision, &m, &mut plan.scratch);
-            let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
+            let mut displacement = m.velocity.clamp_length_max(1.0) * r.speed;
+            if displacement.length_squared() > 0.0 {
+                displacement = self.behaviour.avoid(&self.env, &sensing, &decision, displacement, &mut plan.scratch);
+            }
             if displacement.length_squared() > 0.0 {
                 let aim = self.physics.aim(self.env.world, r, p, displacement);
                 plan.wall_cut = aim.wall_cut;
