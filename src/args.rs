@@ -41,7 +41,7 @@ pub enum Command {
     /// List or show the built-in scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
-    /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha.
+    /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha; or orca (ORCA beside them).
     Experiment(ExperimentArgs),
     /// The live viewer in the browser.
     Serve(ServeArgs),

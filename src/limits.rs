@@ -30,8 +30,9 @@ pub const THREADS_PER_CORE: usize = 4;
 /// table and of the CSV text.
 pub const BYTES_PER_EXPERIMENT_RUN: u64 = 1024;
 
-/// Most arms of an experiment (α from 0 to 1 by 0.1).
-pub const MAX_ARMS: u64 = 11;
+/// Most arms of an experiment (`orca`: the paper's robots, pure ORCA, and the hybrid for α from 0
+/// to 1 by 0.1).
+pub const MAX_ARMS: u64 = 13;
 
 /// The checked limits.
 #[derive(Debug, Clone, Copy)]

@@ -198,9 +198,9 @@ fn experiment_writes_runs_summary_and_chart_and_ignores_thread_count() {
     assert_eq!(one, two, "summary.json does not depend on --threads");
     let summary: Value = serde_json::from_str(&one).unwrap();
     let types: Vec<&str> = summary["types"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
-    assert_eq!(types, ["random", "sliding", "altruism-goal", "repulsion"]);
+    assert_eq!(types, ["random", "sliding", "altruism-goal", "repulsion", "orca"]);
     let csv = std::fs::read_to_string(dir.path().join("one/runs.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 4 * 6, "a header and one row per run");
+    assert_eq!(csv.lines().count(), 1 + 5 * 6, "a header and one row per run");
     let png = image::open(dir.path().join("one/corridor.png")).unwrap();
     assert!(png.width() > 100 && png.height() > 100);
 }
@@ -210,7 +210,7 @@ fn experiment_bad_input_is_refused() {
     for (args, expected) in [
         (
             vec!["experiment", "nope"],
-            "error: unknown experiment `nope`: expected one of corridor, deadlock, recruitment, alpha",
+            "error: unknown experiment `nope`: expected one of corridor, deadlock, recruitment, alpha, orca",
         ),
         (vec!["experiment", "corridor", "--runs", "0"], "error: --runs 0: expected at least 2 runs"),
         (vec!["experiment", "corridor", "--threads", "0"], "error: --threads 0: expected at least 1 thread"),

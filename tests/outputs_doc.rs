@@ -45,6 +45,8 @@ const CASES: &[(&str, &[&str], &str, Format)] = &[
     ),
     ("### alpha: runs.csv", &["experiment", "alpha", "--runs", "2", "--out", "out"], "runs.csv", Format::Csv),
     ("### alpha: summary.json", &["experiment", "alpha", "--runs", "2", "--out", "out"], "summary.json", Format::Json),
+    ("### orca: runs.csv", &["experiment", "orca", "--runs", "2", "--out", "out"], "runs.csv", Format::Csv),
+    ("### orca: summary.json", &["experiment", "orca", "--runs", "2", "--out", "out"], "summary.json", Format::Json),
 ];
 
 /// Fields every experiment's summary has, documented once above the sections, and the parts of

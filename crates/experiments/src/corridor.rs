@@ -29,7 +29,7 @@
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
 
 use altruist_model::Features;
-use altruist_sim::{MapSpec, Scenario, Simulation, StartSpec};
+use altruist_sim::{Behaviour, MapSpec, Metrics, Scenario, Simulation, StartSpec};
 use serde::Serialize;
 
 use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, knob_bool, to_json, unknown_knob};
@@ -138,8 +138,9 @@ pub struct Arrival {
     pub overlaps: u64,
 }
 
-/// Runs `scenario` until a robot reaches the mine or the horizon.
-pub fn first_arrival(sim: &mut Simulation) -> Arrival {
+/// Runs `scenario` until a robot reaches the mine or the horizon (the paper's robots, or any
+/// behaviour with the extractor's totals, such as ORCA's).
+pub fn first_arrival<B: Behaviour<Metrics = Metrics>>(sim: &mut Simulation<B>) -> Arrival {
     let horizon = sim.scenario().steps;
     while sim.step_count() < horizon && sim.metrics().first_arrival.is_none() {
         sim.step(&mut ());
@@ -265,11 +266,14 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
     let (base, readings) = prepare(ctx)?;
-    let outcomes = run_types(ctx, &base)?;
+    let mut outcomes = run_types(ctx, &base)?;
+    // Not in the paper: ORCA as a fifth type, on the same seeds (`orca.rs`).
+    outcomes.push(crate::orca::corridor_runs(ctx, &base)?);
+    let all_types = crate::orca::corridor_types(&ROBOT_TYPES);
 
     let times: Vec<Vec<f64>> = outcomes.iter().map(|o| o.iter().map(|(_, a)| a.time).collect()).collect();
     let mut types = Vec::new();
-    for (k, ((name, features), t)) in ROBOT_TYPES.iter().zip(&times).enumerate() {
+    for (k, ((name, features), t)) in all_types.iter().zip(&times).enumerate() {
         let s = Summary::of(t)?;
         let (imp, boot) = if k == 0 {
             (None, None)
@@ -292,17 +296,17 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
             improvement_ci95_low: imp.map(|i| i.ci95.low),
             improvement_ci95_high: imp.map(|i| i.ci95.high),
             improvement_bootstrap_ci95: boot.map(|b| b.ci95),
-            paper_improvement_pct: k.checked_sub(1).map(|j| PAPER_IMPROVEMENT[j]),
+            paper_improvement_pct: k.checked_sub(1).and_then(|j| PAPER_IMPROVEMENT.get(j).copied()),
             timeouts: outcomes[k].iter().filter(|(_, a)| a.first_arrival.is_none()).count(),
             welch_p_vs_previous: if k == 0 { None } else { welch_t_test(&times[k - 1], t).ok().map(|w| w.p_value) },
             overlaps: outcomes[k].iter().map(|(_, a)| a.overlaps).sum(),
         });
     }
-    let order_as_paper = types.windows(2).all(|w| w[0].mean > w[1].mean);
+    let order_as_paper = types[..ROBOT_TYPES.len()].windows(2).all(|w| w[0].mean > w[1].mean);
     let random_ok = (types[0].mean - PAPER_RANDOM_MEAN).abs() <= 0.1 * PAPER_RANDOM_MEAN;
 
     let mut runs = Table::new(["type", "run", "seed", "first_arrival", "time", "timeout", "overlaps"])?;
-    for ((name, _), o) in ROBOT_TYPES.iter().zip(&outcomes) {
+    for ((name, _), o) in all_types.iter().zip(&outcomes) {
         for (i, (seed, a)) in o.iter().enumerate() {
             runs.push_row(vec![
                 (*name).into(),

@@ -38,7 +38,9 @@
 //! chain).
 
 use altruist_model::{Activity, ExtractorTask, Features};
-use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, Scenario, Simulation, StartSpec};
+use altruist_sim::{
+    BaseSignal, BaseSpec, Behaviour, ExtractorState, MapSpec, Metrics, MineSpec, Scenario, Simulation, StartSpec,
+};
 use serde::Serialize;
 
 use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, to_json, unknown_knob};
@@ -190,7 +192,7 @@ impl Passage {
 
 /// Sets the goal robots' tasks: loaded and returning for [`Goal::Left`], going to the mine for
 /// [`Goal::Right`].
-pub fn set_tasks(sim: &mut Simulation, goals: &[Goal]) {
+pub fn set_tasks<B: Behaviour<State = ExtractorState>>(sim: &mut Simulation<B>, goals: &[Goal]) {
     let load_max = sim.scenario().robots.load_max;
     for (i, g) in goals.iter().enumerate() {
         let mut s = *sim.robots().state(i as u32);
@@ -240,7 +242,11 @@ impl Release {
 }
 
 /// Runs until every goal robot crossed, or the horizon.
-pub fn run_release(sim: &mut Simulation, goals: &[Goal], passage: &Passage) -> Release {
+pub fn run_release<B: Behaviour<Metrics = Metrics>>(
+    sim: &mut Simulation<B>,
+    goals: &[Goal],
+    passage: &Passage,
+) -> Release {
     let horizon = sim.scenario().steps;
     let mut crossed = vec![false; goals.len()];
     let goal_robots = goals.iter().filter(|g| **g != Goal::Idle).count() as u32;
@@ -407,15 +413,24 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         first_base.get_or_insert_with(|| base.clone());
         horizon = base.steps;
         let goals: Vec<Goal> = passage.robots(situation).iter().map(|(_, g)| *g).collect();
-        for (arm, features) in ARMS {
+        // The paper's two arms, then ORCA's (not in the paper, `orca.rs`).
+        let all_arms = ARMS.iter().map(|a| (*a, false)).chain(crate::orca::DEADLOCK_ARMS.iter().map(|a| (*a, true)));
+        for ((arm, features), orca) in all_arms {
             let label = format!("{} {arm}", situation.name());
             let results = ctx.batch(&format!("deadlock {label}"), |run, seed| {
                 let mut s = base.clone();
                 s.seed = seed;
                 s.features = features;
-                let mut sim = build(&s, &label, run, seed)?;
-                set_tasks(&mut sim, &goals);
-                Ok((seed, run_release(&mut sim, &goals, &passage)))
+                let release = if orca {
+                    let mut sim = crate::orca::build_orca(&s, &label, run, seed)?;
+                    set_tasks(&mut sim, &goals);
+                    run_release(&mut sim, &goals, &passage)
+                } else {
+                    let mut sim = build(&s, &label, run, seed)?;
+                    set_tasks(&mut sim, &goals);
+                    run_release(&mut sim, &goals, &passage)
+                };
+                Ok((seed, release))
             })?;
             for (i, (seed, r)) in results.iter().enumerate() {
                 runs.push_row(vec![

@@ -30,7 +30,7 @@ use crate::output::{OutputError, Table, write_runs_csv, write_summary_json};
 use crate::overrides::{OverrideError, apply_set, split_assignment};
 use crate::runner::{Progress, RunError, run_batch};
 use crate::stats::StatsError;
-use crate::{alpha, corridor, deadlock, recruitment};
+use crate::{alpha, corridor, deadlock, orca, recruitment};
 
 /// A caller's own scenario modifier, applied after the `KEY=VALUE` overrides.
 pub type Modifier = Arc<dyn Fn(Scenario) -> Result<Scenario, String> + Send + Sync>;
@@ -182,7 +182,7 @@ pub struct ExperimentInfo {
 }
 
 /// The experiments, in the paper's order of appearance in the issue.
-pub const EXPERIMENTS: [ExperimentInfo; 4] = [
+pub const EXPERIMENTS: [ExperimentInfo; 5] = [
     ExperimentInfo {
         name: "corridor",
         default_runs: 500,
@@ -202,6 +202,11 @@ pub const EXPERIMENTS: [ExperimentInfo; 4] = [
         name: "alpha",
         default_runs: 40,
         description: "§5: delivered volume of the extractor at 2000 steps for α = 0, 0.1, …, 1",
+    },
+    ExperimentInfo {
+        name: "orca",
+        default_runs: 40,
+        description: "not in the paper: the extractor's delivered volume at 2000 steps, paper's robots against ORCA and ORCA with signals (α = 0, 0.1, …, 1)",
     },
 ];
 
@@ -226,6 +231,7 @@ pub fn run(name: &str, opts: &ExperimentOptions) -> Result<ExperimentReport, Exp
         "deadlock" => deadlock::run(&ctx),
         "recruitment" => recruitment::run(&ctx),
         "alpha" => alpha::run(&ctx),
+        "orca" => orca::run(&ctx),
         _ => Err(ExperimentError::Unknown(name.into())),
     }
 }

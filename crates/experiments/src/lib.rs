@@ -47,6 +47,7 @@ pub mod corridor;
 pub mod deadlock;
 pub mod experiment;
 pub mod measures;
+pub mod orca;
 pub mod output;
 pub mod overrides;
 pub mod provenance;

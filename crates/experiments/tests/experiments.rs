@@ -66,11 +66,11 @@ fn run_i_depends_on_the_seed_and_its_index_alone() {
 }
 
 #[test]
-fn corridor_reports_four_types_with_sane_values() {
+fn corridor_reports_four_types_and_orca_with_sane_values() {
     let r = experiment::run("corridor", &opts(8, None, &[])).unwrap();
     let types = r.summary["types"].as_array().unwrap();
     let names: Vec<&str> = types.iter().map(|t| t["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["random", "sliding", "altruism-goal", "repulsion"]);
+    assert_eq!(names, ["random", "sliding", "altruism-goal", "repulsion", "orca"]);
     for t in types {
         let mean = t["mean"].as_f64().unwrap();
         assert!(mean > 0.0 && mean <= 3000.0, "{t}");
@@ -85,7 +85,7 @@ fn corridor_reports_four_types_with_sane_values() {
     assert!(types[0]["improvement_ci95_low"].is_null());
     // The corridor itself: robots start at the left end, the mine at the right end.
     assert_eq!(r.summary["geometry"]["map"]["kind"], "corridor");
-    assert_eq!(r.runs.rows().len(), 32);
+    assert_eq!(r.runs.rows().len(), 40);
     assert!(r.text_table.contains("altruism-goal"));
 }
 
@@ -114,7 +114,7 @@ fn corridor_overrides_and_knobs() {
 #[test]
 fn bad_names_and_run_counts_are_refused() {
     let e = experiment::run("nope", &opts(5, None, &[])).unwrap_err();
-    assert!(e.to_string().contains("corridor, deadlock, recruitment, alpha"), "{e}");
+    assert!(e.to_string().contains("corridor, deadlock, recruitment, alpha, orca"), "{e}");
     assert!(matches!(experiment::run("corridor", &opts(1, None, &[])), Err(ExperimentError::TooFewRuns)));
 }
 
@@ -135,7 +135,7 @@ fn a_modifier_changes_the_base_scenario() {
 fn deadlock_head_on_without_signals_never_moves() {
     let r = experiment::run("deadlock", &opts(3, None, &["steps=300"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
-    assert_eq!(arms.len(), 4);
+    assert_eq!(arms.len(), 8, "the paper's two arms and ORCA's two, in both situations");
     let arm = |situation: &str, name: &str| {
         arms.iter().find(|a| a["situation"] == situation && a["arm"] == name).unwrap().clone()
     };
@@ -198,7 +198,7 @@ fn outputs_are_written_whole() {
     let (csv, json) = experiment::write_outputs(&r, &dir).unwrap();
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("type,run,seed,first_arrival,time,timeout,overlaps\n"), "{text}");
-    assert_eq!(text.lines().count(), 1 + 8);
+    assert_eq!(text.lines().count(), 1 + 10);
     // Compared as text: serde_json's default float parser is not always correctly rounded.
     assert_eq!(std::fs::read_to_string(&json).unwrap(), format!("{}\n", json_text(&r)));
     let _ = std::fs::remove_dir_all(&dir);

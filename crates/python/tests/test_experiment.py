@@ -50,7 +50,7 @@ def test_runs_dataframe_equals_runs_csv_value_for_value(corridor_cli, corridor_p
     df = corridor_py.runs
     assert isinstance(df, pd.DataFrame)
     assert list(df.columns) == header
-    assert len(df) == len(rows) == 4 * RUNS  # four robot types
+    assert len(df) == len(rows) == 5 * RUNS  # the four robot types of §4.2 and ORCA
     for i, row in enumerate(rows):
         for j, field in enumerate(row):
             value = df.iat[i, j]
@@ -72,7 +72,7 @@ def test_numeric_columns_have_numeric_dtypes(corridor_py):
     df = corridor_py.runs
     assert df["time"].dtype == np.float64
     assert df["seed"].dtype == np.uint64
-    assert df.groupby("type")["time"].mean().size == 4
+    assert df.groupby("type")["time"].mean().size == 5
 
 
 def test_the_thread_count_does_not_change_the_numbers(corridor_py):
@@ -96,4 +96,4 @@ def test_experiment_errors_are_value_errors():
         altruist.experiment("corridor", runs=2, threads=0)
     with pytest.raises(ValueError, match=r"unknown parameter `model\.alhpa`"):
         altruist.experiment("corridor", runs=2, model__alhpa=0.3)
-    assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha"]
+    assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha", "orca"]
