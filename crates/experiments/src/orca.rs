@@ -5,7 +5,7 @@
 //!   as preferred velocity, no signals).
 //! - In `deadlock` it gives two more arms per situation ([`DEADLOCK_ARMS`]): pure ORCA, and the
 //!   hybrid — ORCA with the paper's signals (altruism and repulsion) in its preferred velocity.
-//! - `altruist experiment orca` (this module's [`run`]): the extractor scenario of §4.1 (Fig. 5),
+//! - `altruist experiment orca` (this module): the extractor scenario of §4.1 (Fig. 5),
 //!   volume delivered at the horizon (2000 steps) by the paper's robots (`α = 0.7`), by pure ORCA,
 //!   and by the hybrid for `α = 0, 0.1, …, 1` (α weighs the hybrid's altruism; pure ORCA has none).
 

@@ -3,7 +3,7 @@
 //! robots (every mechanism on) and pure ORCA robots (`altruist_sim::Orca`, the goal as preferred
 //! velocity) on the same placements and seeds.
 //!
-//! `cargo bench -p altruist-sim --bench orca`; `ALTRUIST_BENCH_ROBOTS=10000` measures only that count. Instruction
+//! `cargo bench -p altruist-sim --features orca --bench orca`; `ALTRUIST_BENCH_ROBOTS=10000` measures only that count. Instruction
 //! counts: `crates/sim/examples/orca_steps.rs` under callgrind (docs/REPRODUCTION.md, "Against ORCA").
 
 use std::hint::black_box;

@@ -3,7 +3,7 @@
 //! runs that differ only in `STEPS` give the instructions of the steps between them.
 //!
 //! ```text
-//! cargo build --release -p altruist-sim --example orca_steps
+//! cargo build --release -p altruist-sim --features orca --example orca_steps
 //! valgrind --tool=callgrind target/release/examples/orca_steps orca 20 10000
 //! valgrind --tool=callgrind target/release/examples/orca_steps orca 40 10000
 //! ```
