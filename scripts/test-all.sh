@@ -24,7 +24,7 @@ cargo test --workspace --locked
 # Each library crate packages as crates.io would take it. Named together, so that cargo resolves
 # each one's altruist dependencies from the ones packaged before it (they are not on the registry).
 cargo package --no-verify --allow-dirty --locked --quiet \
-  -p altruist-model -p altruist-io -p altruist-sim -p altruist-maps -p altruist-render -p altruist-experiments \
+  -p altruist-model -p altruist-io -p altruist-sim -p altruist-maps -p altruist-orca -p altruist-render -p altruist-experiments \
   -p altruist-viewer -p altruist-web
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 # Python: `import altruist` (crates/python). A virtual environment of its own under target/, the

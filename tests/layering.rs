@@ -14,6 +14,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("altruist-io", 0),
     ("altruist-sim", 1),
     ("altruist-maps", 2),
+    ("altruist-orca", 2),
     ("altruist-render", 3),
     ("altruist-experiments", 3),
     ("altruist-viewer", 4),

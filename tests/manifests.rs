@@ -80,7 +80,7 @@ fn every_crate_has_its_metadata_a_readme_and_the_workspace_lints() {
     let root = read(&manifests()[0]);
     let lints = &root["workspace"]["lints"];
     assert_eq!(lints["rust"]["unsafe_code"].as_str(), Some("deny"));
-    for lib in ["experiments", "maps", "render", "viewer"] {
+    for lib in ["experiments", "maps", "orca", "render", "viewer"] {
         let text =
             std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
                 .unwrap();

@@ -1,4 +1,4 @@
-//! ORCA side by side (not in the paper): the `orca` robot type ([`altruist_sim::Orca`]) in the
+//! ORCA side by side (not in the paper): the `orca` robot type ([`altruist_orca::Orca`]) in the
 //! paper's worlds, with the same seeds and start placements as the paper's robots.
 //!
 //! - In `corridor` it is a fifth type beside the four of §4.2 ([`ORCA_TYPE`]: pure ORCA, the goal
@@ -10,7 +10,8 @@
 //!   and by the hybrid for `α = 0, 0.1, …, 1` (α weighs the hybrid's altruism; pure ORCA has none).
 
 use altruist_model::Features;
-use altruist_sim::{Orca, Scenario, Simulation};
+use altruist_orca::Orca;
+use altruist_sim::{Scenario, Simulation};
 use serde::Serialize;
 
 use crate::alpha::{REFERENCE_ALPHA, alphas};

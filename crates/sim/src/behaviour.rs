@@ -143,6 +143,13 @@ pub struct ExchangeRobots<'a, B: Behaviour> {
 }
 
 impl<B: Behaviour> ExchangeRobots<'_, B> {
+    /// The same robots as seen by another behaviour with the same per-robot state and scratch,
+    /// borrowed for the call (a behaviour that wraps another, such as `altruist_orca::Orca` around
+    /// the [`Extractor`](crate::Extractor), hands its exchange on).
+    pub fn cast<C: Behaviour<State = B::State, Scratch = B::Scratch>>(&mut self) -> ExchangeRobots<'_, C> {
+        ExchangeRobots { ids: self.ids, plans: &mut *self.plans, own: &mut *self.own }
+    }
+
     /// Number of robots.
     pub fn len(&self) -> usize {
         self.ids.len()

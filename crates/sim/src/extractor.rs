@@ -143,9 +143,9 @@ impl Extractor {
 
 impl Extractor {
     /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`] without the
-    /// neighbour queries, which the extractor does not make; wrappers such as `orca::Orca` call it).
+    /// neighbour queries, which the extractor does not make; wrappers such as `altruist_orca::Orca` call it).
     #[inline]
-    pub(crate) fn perceive_at(
+    pub fn perceive_at(
         &self,
         env: &Env<'_>,
         p: Vec2,
@@ -219,14 +219,10 @@ impl Extractor {
         }
     }
 
-    /// [`Behaviour::decided`] for a robot whose own state is `own`.
+    /// [`Behaviour::decided`] for a robot whose own state is `own` (for wrappers, as
+    /// [`Extractor::perceive_at`]).
     #[inline]
-    pub(crate) fn decided_with(
-        &self,
-        own: &ExtractorState,
-        decision: &Decision,
-        scratch: &mut ExtractorScratch,
-    ) -> bool {
+    pub fn decided_with(&self, own: &ExtractorState, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
             scratch.load_mine = scratch.at_mine;
         }

@@ -50,8 +50,6 @@ pub use frame::{Frame, MetricsLog, MineFrame, Observer, Recorder, RobotFrame};
 pub use grid::NeighbourGrid;
 pub use ids::{RobotId, Slot};
 pub use metrics::SwarmMetrics;
-#[cfg(feature = "orca")]
-pub use orca::Orca;
 pub use orca::OrcaParams;
 pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};

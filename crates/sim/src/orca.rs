@@ -1,25 +1,10 @@
-//! ORCA (not in the paper): optimal reciprocal collision avoidance (van den Berg, Guy, Lin &
-//! Manocha 2011, as in RVO2), the collision avoidance a roboticist would use today, as the `orca`
-//! robot type beside the paper's four.
+//! The parameters of the `orca` robot type (ORCA collision avoidance, not in the paper): the
+//! scenario's `[orca]` table, plain data, always present in a [`Scenario`](crate::Scenario) so that
+//! a scenario file reads and validates the same whichever crates are linked. The behaviour itself,
+//! `Orca`, is in the crate `altruist-orca` (it needs `dodgy_2d`, which does not build for the
+//! WebAssembly module); this crate gives it only the generic [`Behaviour::avoid`] hook.
 //!
-//! An [`Orca`] robot is an extractor robot of §4.1 (the same tasks, perception, mines, energy and
-//! totals) whose displacement is not the paper's `V_obs` sliding but ORCA's: the architecture's
-//! displacement (Algorithm 1 lines 7–9) is ORCA's *preferred velocity*, and `dodgy_2d` (the Rust
-//! port of RVO2) returns the velocity closest to it that avoids, for [`OrcaParams::time_horizon`]
-//! steps, the nearest [`OrcaParams::neighbour_count`] robots within
-//! [`OrcaParams::neighbour_distance`] (from the step's neighbour grid, with their last
-//! displacement as velocity), and, for [`OrcaParams::obstacle_time_horizon`] steps, the map's walls
-//! (the raster's obstacle cells merged into rectangles, plus the world's edges). The continuous
-//! physics then executes it like any other move.
-//!
-//! With `features` all off, the preferred velocity is the task's goal alone: pure ORCA. With the
-//! signals on (`sliding` off: ORCA takes care of the walls), the paper's altruism (the goal towards
-//! a call) and repulsion (`V_alt`) are in the preferred velocity: the hybrid. For the signals of the
-//! hybrid an ORCA robot that chose a moving task and did not move (§4.1's "cannot move") counts as
-//! hindered, since ORCA, not the physics, holds it back.
-//!
-//! [`OrcaParams`] (the scenario's `[orca]` table) is plain data and always present; the behaviour
-//! needs the crate's `orca` feature.
+//! [`Behaviour::avoid`]: crate::Behaviour::avoid
 
 use altruist_model::ParamError;
 use altruist_model::params::{check_positive, check_range};
@@ -73,8 +58,3 @@ impl OrcaParams {
         check_range("orca.max_speed", self.max_speed, 0.0, 1.0, "0 < value ≤ 1")
     }
 }
-
-#[cfg(feature = "orca")]
-mod avoid;
-#[cfg(feature = "orca")]
-pub use avoid::{Orca, WallRects, wall_rectangles};

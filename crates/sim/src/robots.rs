@@ -142,9 +142,8 @@ pub struct RobotsView<'a, B: Behaviour> {
 
 impl<'a, B: Behaviour> RobotsView<'a, B> {
     /// The same robots as seen by another behaviour with the same per-robot state (a behaviour
-    /// that wraps another, such as `orca::Orca`).
-    #[cfg_attr(not(feature = "orca"), allow(dead_code))]
-    pub(crate) fn cast<C: Behaviour<State = B::State>>(self) -> RobotsView<'a, C> {
+    /// that wraps another, such as `altruist_orca::Orca` around the [`Extractor`](crate::Extractor)).
+    pub fn cast<C: Behaviour<State = B::State>>(self) -> RobotsView<'a, C> {
         RobotsView { positions: self.positions, states: self.states, own: self.own, ids: self.ids, slots: self.slots }
     }
 }

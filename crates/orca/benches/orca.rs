@@ -1,16 +1,17 @@
 //! The paper's step against the ORCA step (not in the paper), per robot-step: `extractor-large` at
 //! 1,000 and 10,000 robots, serial, step 21 of a warmed-up run (as `benches/step.rs`), the paper's
-//! robots (every mechanism on) and pure ORCA robots (`altruist_sim::Orca`, the goal as preferred
+//! robots (every mechanism on) and pure ORCA robots (`altruist_orca::Orca`, the goal as preferred
 //! velocity) on the same placements and seeds.
 //!
-//! `cargo bench -p altruist-sim --features orca --bench orca`; `ALTRUIST_BENCH_ROBOTS=10000` measures only that count. Instruction
-//! counts: `crates/sim/examples/orca_steps.rs` under callgrind (docs/REPRODUCTION.md, "Against ORCA").
+//! `cargo bench -p altruist-orca --bench orca`; `ALTRUIST_BENCH_ROBOTS=10000` measures only that count. Instruction
+//! counts: `crates/orca/examples/orca_steps.rs` under callgrind (docs/REPRODUCTION.md, "Against ORCA").
 
 use std::hint::black_box;
 use std::time::Duration;
 
+use altruist_orca::Orca;
 use altruist_sim::model::Features;
-use altruist_sim::{Orca, Scenario, Simulation};
+use altruist_sim::{Scenario, Simulation};
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn counts() -> Vec<u32> {

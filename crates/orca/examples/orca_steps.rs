@@ -3,15 +3,16 @@
 //! runs that differ only in `STEPS` give the instructions of the steps between them.
 //!
 //! ```text
-//! cargo build --release -p altruist-sim --features orca --example orca_steps
+//! cargo build --release -p altruist-orca --example orca_steps
 //! valgrind --tool=callgrind target/release/examples/orca_steps orca 20 10000
 //! valgrind --tool=callgrind target/release/examples/orca_steps orca 40 10000
 //! ```
 
 use std::process::ExitCode;
 
+use altruist_orca::Orca;
 use altruist_sim::model::Features;
-use altruist_sim::{Orca, Scenario, Simulation};
+use altruist_sim::{Scenario, Simulation};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

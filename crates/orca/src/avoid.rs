@@ -1,4 +1,4 @@
-//! The `orca` robot type: the extractor robots with ORCA's velocity (see the parent module).
+//! The `orca` robot type: the extractor robots with ORCA's velocity (see the crate documentation).
 
 use std::borrow::Cow;
 
@@ -7,17 +7,12 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
-use super::OrcaParams;
-use crate::SimError;
-use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
-use crate::extractor::{Extractor, ExtractorScratch, ExtractorState, Metrics};
-use crate::ids::RobotId;
-use crate::metrics::SwarmMetrics;
-use crate::raster::Raster;
-use crate::robots::RobotsView;
-use crate::scenario::Scenario;
-use crate::sim::Simulation;
-use crate::world::{World, builtin_raster};
+use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, Metrics};
+use altruist_sim::raster::Raster;
+use altruist_sim::scenario::Scenario;
+use altruist_sim::world::{World, builtin_raster};
+use altruist_sim::{OrcaParams, RobotId, RobotsView, SimError, Simulation, SwarmMetrics};
 
 /// dodgy_2d's vectors are glam 0.29's (ours are 0.34's): the one conversion each way.
 #[inline]
@@ -358,8 +353,7 @@ impl Behaviour for Orca {
         robots: &mut ExchangeRobots<'_, Self>,
         metrics: &mut Metrics,
     ) {
-        let mut inner =
-            ExchangeRobots::<Extractor> { ids: robots.ids, plans: &mut *robots.plans, own: &mut *robots.own };
+        let mut inner = robots.cast::<Extractor>();
         self.extractor.exchange(scenario, world, &mut inner, metrics);
     }
 
@@ -416,8 +410,8 @@ mod tests {
 
     #[test]
     fn a_robot_alone_goes_at_its_preferred_velocity_and_slows_for_one_in_its_way() {
-        let mut s = crate::scenario::corridor();
-        s.world.map = crate::MapSpec::Corridor { length: 40, width: 9 };
+        let mut s = altruist_sim::scenario::corridor();
+        s.world.map = altruist_sim::MapSpec::Corridor { length: 40, width: 9 };
         let raster = builtin_raster(&s.world.map).unwrap().unwrap();
         let orca = Orca::new(&s, &raster);
         let env = Env { scenario: &s, world: &World::new(&s, raster.clone()).unwrap(), step: 0 };

@@ -2,8 +2,9 @@
 //! a wall in the corridor and the extractor world, two robots meeting head-on in open space pass
 //! each other, and runs repeat to the bit.
 
+use altruist_orca::Orca;
 use altruist_sim::model::{Activity, ExtractorTask, Features, Vec2};
-use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, Orca, Scenario, Simulation, StartSpec};
+use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, Scenario, Simulation, StartSpec};
 use proptest::prelude::*;
 
 const PURE: Features = Features { sliding: false, signals: false, altruism_goal: false, repulsion: false };
