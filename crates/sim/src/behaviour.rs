@@ -143,6 +143,13 @@ pub struct ExchangeRobots<'a, B: Behaviour> {
 }
 
 impl<B: Behaviour> ExchangeRobots<'_, B> {
+    /// The same robots as seen by another behaviour with the same per-robot state and scratch,
+    /// borrowed for the call (a behaviour that wraps another, such as `altruist_orca::Orca` around
+    /// the [`Extractor`](crate::Extractor), hands its exchange on).
+    pub fn cast<C: Behaviour<State = B::State, Scratch = B::Scratch>>(&mut self) -> ExchangeRobots<'_, C> {
+        ExchangeRobots { ids: self.ids, plans: &mut *self.plans, own: &mut *self.own }
+    }
+
     /// Number of robots.
     pub fn len(&self) -> usize {
         self.ids.len()
@@ -221,6 +228,22 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
 
     /// After lines 7–9, for a moving action. (default: nothing)
     fn steered(&self, _decision: &Decision, _motion: &Motion, _scratch: &mut Self::Scratch) {}
+
+    /// After lines 7–9: the displacement the robot asks the physics for, given the architecture's
+    /// (`displacement`, at most `robots.speed` long and not zero) for `decision`. A
+    /// collision-avoidance layer — ORCA for the `orca` robot type — replaces it here, and may note
+    /// it in `scratch`. (default: as it is)
+    #[inline]
+    fn avoid(
+        &self,
+        _env: &Env<'_>,
+        _robot: &Sensing<'_, Self>,
+        _decision: &Decision,
+        displacement: Vec2,
+        _scratch: &mut Self::Scratch,
+    ) -> Vec2 {
+        displacement
+    }
 
     /// After the moves, before the updates: a serial phase for what robots share (the mines),
     /// which must visit robots in id order for results not to depend on memory order. (default:
