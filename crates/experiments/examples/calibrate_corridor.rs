@@ -7,7 +7,7 @@
 //!     [--runs N] [--seed S] [--set KEY=VALUE]... LENGTH...
 //! ```
 
-use altruist_experiments::corridor::calibrate;
+use altruist_experiments::corridor::{Calibration, calibrate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -24,10 +24,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         lengths = (26..=36).step_by(2).collect();
     }
     println!("random type, {runs} runs per length, seed {seed}, overrides {sets:?}");
-    println!("length    mean  95% CI of mean     median  timeouts");
-    for (length, s, timeouts) in calibrate(&lengths, runs, seed, None, &sets)? {
+    println!("length    mean  95% CI of mean     median  >300 share  timeouts");
+    for Calibration { length, summary: s, timeouts, share_over_300 } in calibrate(&lengths, runs, seed, None, &sets)? {
         let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
-        println!("{length:>6}  {:>6.1}  {ci:<16}  {:>6.1}  {timeouts:>8}", s.mean, s.median);
+        let share = 100.0 * share_over_300;
+        println!("{length:>6}  {:>6.1}  {ci:<16}  {:>6.1}  {share:>8.1} %  {timeouts:>8}", s.mean, s.median);
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use altruist_experiments::corridor::{CORRIDOR_LENGTH, calibrate};
+use altruist_experiments::corridor::{CORRIDOR_LENGTH, Calibration, calibrate};
 use altruist_experiments::experiment::{self, ExperimentOptions, ExperimentReport};
 
 type Error = Box<dyn std::error::Error>;
@@ -106,7 +106,9 @@ fn main() -> Result<(), Error> {
         "`cargo run --release -p altruist-experiments --example calibrate_corridor -- --runs 2000 --seed 2000 30 31 32 33 34`\n"
     )?;
     writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
-    for (length, s, timeouts) in calibrate(&[30, 31, 32, 33, 34], scale(2000), 2000, None, &[])? {
+    for Calibration { length, summary: s, timeouts, .. } in
+        calibrate(&[30, 31, 32, 33, 34], scale(2000), 2000, None, &[])?
+    {
         let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
         let mark = if length == CORRIDOR_LENGTH { " **(chosen)**" } else { "" };
         writeln!(md, "| {length}{mark} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
@@ -114,7 +116,7 @@ fn main() -> Result<(), Error> {
     let sets = ["robots.wall_reaction=reflect".to_string()];
     writeln!(md, "\nThe same for `--set robots.wall_reaction=reflect` (for the sensitivity table only):\n")?;
     writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
-    for (length, s, timeouts) in calibrate(&[52, 54, 56], scale(2000), 2000, None, &sets)? {
+    for Calibration { length, summary: s, timeouts, .. } in calibrate(&[52, 54, 56], scale(2000), 2000, None, &sets)? {
         let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
         writeln!(md, "| {length} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
     }

@@ -104,28 +104,73 @@ impl Knobs {
     }
 }
 
-/// The two readings the corridor study reports beside its table: the model switches of the same
-/// names, as the run used them (see the module documentation).
+/// The readings the corridor study reports beside its table: the model and robot switches of the
+/// same names, as the run used them (see `docs/MODEL.md`; the knobs above set two of them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Readings {
     /// A robot whose `I` relaxes keeps emitting it. (default: false, the model's reading)
     pub emit_relaxing: bool,
-    /// An altruistic task ends when its move is blocked. (default: true, the model's reading)
+    /// Line 4's comparison, `model.line4`. (default: "sign", as printed)
+    pub line4: altruist_model::Line4,
+    /// An altruistic task ends when its move is blocked, `model.trap_rule`. (default: false)
     pub trap_rule: bool,
+    /// Eq. 1 as a velocity or a direction, `model.eq1`. (default: "velocity")
+    pub eq1: altruist_model::Eq1,
+    /// Sliding at full speed on the kept side, `model.slide_boost`. (default: false)
+    pub slide_boost: bool,
+    /// Explorers take the sliding direction as heading, `extractor.slide_heading`. (default: false)
+    pub slide_heading: bool,
+    /// Ties between equal signals, `model.ties`. (default: "random")
+    pub ties: altruist_model::Ties,
+    /// An explorer blocked by a robot, `robots.robot_reaction`. (default: "keep")
+    pub robot_reaction: altruist_sim::RobotReaction,
 }
 
 impl Default for Readings {
     fn default() -> Self {
-        Readings { emit_relaxing: false, trap_rule: true }
+        Readings::of(&altruist_sim::scenario::corridor())
     }
 }
 
 impl Readings {
-    /// The readings of `model`.
-    pub fn of(model: &altruist_model::ModelParams) -> Readings {
-        Readings { emit_relaxing: model.emit_relaxing, trap_rule: model.trap_rule }
+    /// The readings of `scenario`.
+    pub fn of(s: &Scenario) -> Readings {
+        let m = &s.model;
+        Readings {
+            emit_relaxing: m.emit_relaxing,
+            line4: m.line4,
+            trap_rule: m.trap_rule,
+            eq1: m.eq1,
+            slide_boost: m.slide_boost,
+            slide_heading: s.extractor.slide_heading,
+            ties: m.ties,
+            robot_reaction: s.robots.robot_reaction,
+        }
+    }
+
+    /// The readings that differ from the defaults, as `key=value` (empty for the defaults).
+    pub fn changed(&self) -> Vec<String> {
+        let (a, b) = (serde_json::to_value(self).ok(), serde_json::to_value(Readings::default()).ok());
+        match (a, b) {
+            (Some(serde_json::Value::Object(a)), Some(serde_json::Value::Object(b))) => a
+                .iter()
+                .filter(|(k, v)| b.get(*k) != Some(*v))
+                .map(|(k, v)| format!("{k}={}", v.as_str().map_or_else(|| v.to_string(), str::to_owned)))
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 }
+
+/// The part of the mean that runs longer than `cut` steps supply: `Σ_{t > cut} t / Σ t` (0 for no
+/// runs or a zero sum).
+pub fn share_of_mean_over(times: &[f64], cut: f64) -> f64 {
+    let total: f64 = times.iter().sum();
+    if total > 0.0 { times.iter().filter(|&&t| t > cut).sum::<f64>() / total } else { 0.0 }
+}
+
+/// The step count beyond which a run counts as "long" in the summaries (the jam tail, issue #12).
+pub const LONG_RUN: f64 = 300.0;
 
 /// One corridor run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -163,6 +208,10 @@ pub struct TypeSummary {
     pub sd: Option<f64>,
     /// Median.
     pub median: f64,
+    /// Share of the mean supplied by runs longer than [`LONG_RUN`] (300) steps, in `[0, 1]`.
+    pub share_of_mean_over_300: f64,
+    /// Share of the runs longer than [`LONG_RUN`] steps, in `[0, 1]`.
+    pub runs_over_300: f64,
     /// Shortest time.
     pub min: f64,
     /// Longest time.
@@ -260,7 +309,7 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
     if let Some(v) = knobs.trap_rule {
         base.model.trap_rule = v;
     }
-    Ok((base.clone(), Readings::of(&base.model)))
+    Ok((base.clone(), Readings::of(&base)))
 }
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
@@ -283,6 +332,8 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
             mean: s.mean,
             sd: s.sd,
             median: s.median,
+            share_of_mean_over_300: share_of_mean_over(t, LONG_RUN),
+            runs_over_300: t.iter().filter(|&&x| x > LONG_RUN).count() as f64 / t.len().max(1) as f64,
             min: s.min,
             max: s.max,
             ci95_low: s.ci95.map(|c| c.low),
@@ -366,6 +417,7 @@ fn render(types: &[TypeSummary], base: &Scenario, readings: &Readings) -> String
         "mean",
         "sd",
         "median",
+        ">300 share of mean",
         "95% CI of mean",
         "improvement %",
         "95% CI",
@@ -381,6 +433,7 @@ fn render(types: &[TypeSummary], base: &Scenario, readings: &Readings) -> String
             s.mean.into(),
             s.sd.into(),
             s.median.into(),
+            format!("{:.1} %", 100.0 * s.share_of_mean_over_300).into(),
             interval(s.ci95_low, s.ci95_high, 1),
             s.improvement_pct.into(),
             interval(s.improvement_ci95_low, s.improvement_ci95_high, 1),
@@ -403,7 +456,7 @@ fn render(types: &[TypeSummary], base: &Scenario, readings: &Readings) -> String
         if *readings == Readings::default() {
             String::new()
         } else {
-            format!(", readings emit_relaxing={} trap_rule={}", readings.emit_relaxing, readings.trap_rule)
+            format!(", readings {}", readings.changed().join(" "))
         },
     );
     out.push_str(&t.render_text(1));
@@ -420,6 +473,19 @@ fn spelled<T: Serialize>(value: &T) -> String {
     }
 }
 
+/// One length of a calibration: `random` alone on a corridor of that length.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// Free length of the corridor, cells.
+    pub length: u32,
+    /// Mean, median, interval… of `random`'s time.
+    pub summary: Summary,
+    /// Runs with no arrival by the horizon.
+    pub timeouts: usize,
+    /// Share of the mean supplied by runs longer than 300 steps.
+    pub share_over_300: f64,
+}
+
 /// Calibration: the mean time of `random` on corridors of each of `lengths` (width
 /// [`CORRIDOR_WIDTH`] unless an override changes it), `runs` runs each, seeded from `seed`.
 /// `overrides` are the corridor experiment's `--set KEY=VALUE` (the map's length is then set to
@@ -430,7 +496,7 @@ pub fn calibrate(
     seed: u64,
     threads: Option<usize>,
     overrides: &[String],
-) -> Result<Vec<(u32, Summary, usize)>, ExperimentError> {
+) -> Result<Vec<Calibration>, ExperimentError> {
     let opts = crate::experiment::ExperimentOptions {
         runs: Some(runs),
         seed,
@@ -461,7 +527,12 @@ pub fn calibrate(
             })?;
             let t: Vec<f64> = arrivals.iter().map(|a| a.time).collect();
             let timeouts = arrivals.iter().filter(|a| a.first_arrival.is_none()).count();
-            Ok((length, Summary::of(&t)?, timeouts))
+            Ok(Calibration {
+                length,
+                summary: Summary::of(&t)?,
+                timeouts,
+                share_over_300: share_of_mean_over(&t, LONG_RUN),
+            })
         })
         .collect()
 }
@@ -487,11 +558,25 @@ mod tests {
 
     #[test]
     fn the_reading_knobs_set_the_model_switches() {
-        let knobs = [("trap_rule".to_string(), "false".to_string()), ("emit_relaxing".into(), "true".into())];
+        let knobs = [("trap_rule".to_string(), "true".to_string()), ("emit_relaxing".into(), "true".into())];
         let k = Knobs::parse(&knobs).unwrap();
-        assert_eq!((k.trap_rule, k.emit_relaxing), (Some(false), Some(true)));
+        assert_eq!((k.trap_rule, k.emit_relaxing), (Some(true), Some(true)));
         assert_eq!(Knobs::parse(&[]).unwrap().trap_rule, None, "an absent knob leaves --set model.* alone");
-        let model = altruist_model::ModelParams { trap_rule: false, ..Default::default() };
-        assert_eq!(Readings::of(&model), Readings { emit_relaxing: false, trap_rule: false });
+        let mut s = altruist_sim::scenario::corridor();
+        s.model.trap_rule = true;
+        s.robots.robot_reaction = altruist_sim::RobotReaction::NewHeading;
+        let r = Readings::of(&s);
+        assert!(r.trap_rule && !r.emit_relaxing);
+        assert_eq!(r.changed(), ["robot_reaction=new-heading", "trap_rule=true"]);
+        assert!(Readings::default().changed().is_empty());
+    }
+
+    #[test]
+    fn the_share_of_the_mean_from_long_runs_by_hand() {
+        // Times 100, 200, 400, 500: sum 1200, runs over 300 supply 900, 75 %.
+        assert_eq!(share_of_mean_over(&[100.0, 200.0, 400.0, 500.0], 300.0), 0.75);
+        // Exactly 300 is not over 300.
+        assert_eq!(share_of_mean_over(&[300.0, 100.0], 300.0), 0.0);
+        assert_eq!(share_of_mean_over(&[], 300.0), 0.0);
     }
 }

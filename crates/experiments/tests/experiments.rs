@@ -98,8 +98,10 @@ fn corridor_overrides_and_knobs() {
     assert_eq!(r.summary["geometry"]["mine_position"][1], 3.0);
     assert_eq!(r.summary["geometry"]["wall_reaction"], "reflect");
     assert_eq!(r.summary["overrides"][0], "world.map.width=4");
-    let r = experiment::run("corridor", &opts(2, None, &["experiment.trap_rule=false"])).unwrap();
-    assert_eq!(r.summary["readings"]["trap_rule"], false);
+    let r = experiment::run("corridor", &opts(2, None, &["experiment.trap_rule=true"])).unwrap();
+    assert_eq!(r.summary["readings"]["trap_rule"], true);
+    assert_eq!(r.summary["readings"]["line4"], "sign");
+    assert!(r.text_table.contains("readings trap_rule=true"), "{}", r.text_table);
     // The features are the types' own; a bad knob or key says so.
     let e = experiment::run("corridor", &opts(2, None, &["features.sliding=false"])).unwrap_err();
     assert!(matches!(e, ExperimentError::Controlled { .. }), "{e}");

@@ -38,8 +38,9 @@ pub struct PerceivedSignal {
 /// The perceived signals, read in one pass without storing them: what Algorithm 1 needs of them.
 ///
 /// Fold every perceived signal in with [`SignalSummary::add`]; the result does not depend on the
-/// order of the signals (ties for the strongest go to the lowest `source`; the repulsion sum is
-/// order-dependent only in its last bits, so callers that need bit-identical results feed the
+/// order of the signals (ties for the strongest go to the lowest `source`, or, in a summary made
+/// with [`SignalSummary::with_random_ties`], to the emitter of lowest seeded key; the repulsion sum
+/// is order-dependent only in its last bits, so callers that need bit-identical results feed the
 /// signals in a fixed order).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SignalSummary {
@@ -53,17 +54,35 @@ pub struct SignalSummary {
     pub repulsion: Vec2,
     /// How many signals were perceived.
     pub count: u32,
+    /// Ties between equally strong signals: `None`, the lowest `source`; `Some(salt)`, the lowest
+    /// [`tie_key`]`(salt, source)`, a seeded random order of the emitters.
+    pub tie_salt: Option<u64>,
+}
+
+/// The key that orders emitters for a random tie break: a fixed bijective mix (SplitMix64's
+/// finaliser) of `salt` and `source`, so that every salt gives a different pseudo-random order.
+pub fn tie_key(salt: u64, source: u32) -> u64 {
+    let mut z = salt ^ (source as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 impl SignalSummary {
+    /// An empty summary that breaks ties between equally strong signals at random: `salt` is drawn
+    /// by the perceiver from the generator it is given (line 5's reading, `model.ties = "random"`).
+    pub fn with_random_ties(salt: u64) -> SignalSummary {
+        SignalSummary { tie_salt: Some(salt), ..SignalSummary::default() }
+    }
+
     /// Folds in one perceived signal. `followed_source` is the robot whose signal the perceiver
     /// follows (line 4), if any.
     pub fn add(&mut self, s: PerceivedSignal, followed_source: Option<u32>, k: f32, min_distance: f32) {
         self.count += 1;
-        if stronger(&s, self.strongest.as_ref()) {
+        if stronger(&s, self.strongest.as_ref(), self.tie_salt) {
             self.strongest = Some(s);
         }
-        if s.signal.is_repulsive() && stronger(&s, self.strongest_repulsive.as_ref()) {
+        if s.signal.is_repulsive() && stronger(&s, self.strongest_repulsive.as_ref(), self.tie_salt) {
             self.strongest_repulsive = Some(s);
         }
         if followed_source == Some(s.source) {
@@ -75,13 +94,18 @@ impl SignalSummary {
     }
 }
 
-/// Whether `s` beats `best` for line 5: larger `|I|`, ties to the lower source.
-fn stronger(s: &PerceivedSignal, best: Option<&PerceivedSignal>) -> bool {
+/// Whether `s` beats `best` for line 5: larger `|I|`; ties to the lower source, or to the lower
+/// [`tie_key`] when a salt is given.
+fn stronger(s: &PerceivedSignal, best: Option<&PerceivedSignal>, salt: Option<u64>) -> bool {
     match best {
         None => true,
         Some(best) => {
             let (a, b) = (s.signal.intensity.abs(), best.signal.intensity.abs());
-            a > b || (a == b && s.source < best.source)
+            let first = match salt {
+                None => s.source < best.source,
+                Some(salt) => (tie_key(salt, s.source), s.source) < (tie_key(salt, best.source), best.source),
+            };
+            a > b || (a == b && first)
         }
     }
 }
@@ -151,5 +175,44 @@ mod tests {
         s2.add(a, None, 1.0, 0.5);
         assert_eq!(s1.strongest.map(|x| x.source), Some(2));
         assert_eq!(s2.strongest.map(|x| x.source), Some(2));
+    }
+
+    #[test]
+    fn random_ties_follow_the_seeded_key_whatever_the_order() {
+        // Three signals of equal |I| = 0.5: the winner is the emitter of lowest tie_key(salt, ·),
+        // whatever the order they come in, and different salts pick different emitters.
+        let sigs = [sig(5, Vec2::X, 0.5, 1.0), sig(2, Vec2::Y, -0.5, -1.0), sig(9, -Vec2::X, 0.5, 1.0)];
+        let mut winners = Vec::new();
+        for salt in 0..64u64 {
+            let expected = [5u32, 2, 9].into_iter().min_by_key(|&id| tie_key(salt, id)).unwrap();
+            for order in [[0, 1, 2], [2, 1, 0], [1, 2, 0]] {
+                let mut s = SignalSummary::with_random_ties(salt);
+                for i in order {
+                    s.add(sigs[i], None, 1.0, 0.5);
+                }
+                assert_eq!(s.strongest.map(|x| x.source), Some(expected), "salt {salt}");
+                // The only repulsive one is the strongest repulsive, tie or not.
+                assert_eq!(s.strongest_repulsive.map(|x| x.source), Some(2));
+            }
+            winners.push(expected);
+        }
+        // Each of the three wins for some salt (a tie is not always settled the same way), and a
+        // stronger signal still beats every tie.
+        for id in [5, 2, 9] {
+            assert!(winners.contains(&id), "{id} never wins: {winners:?}");
+        }
+        let mut s = SignalSummary::with_random_ties(7);
+        for x in sigs.iter().chain([&sig(11, Vec2::Y, 0.51, 1.0)]) {
+            s.add(*x, None, 1.0, 0.5);
+        }
+        assert_eq!(s.strongest.map(|x| x.source), Some(11));
+    }
+
+    #[test]
+    fn tie_key_is_splitmix64_of_salt_and_source() {
+        // SplitMix64's finaliser of 0 is 0; of salt ^ source·golden for salt = 0, source = 1 it is
+        // the first output of SplitMix64 seeded with 0, 0xE220A8397B1DCDAF.
+        assert_eq!(tie_key(0, 0), 0);
+        assert_eq!(tie_key(0, 1), 0xE220_A839_7B1D_CDAF);
     }
 }

@@ -53,7 +53,7 @@ pub use extractor::{
     ExtractorEvents, ExtractorParams, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
 };
 pub use motion::{Motion, cap_altruism, combine, motion};
-pub use params::{Features, ModelParams, ParamError};
+pub use params::{Eq1, Features, Line4, ModelParams, ParamError, Ties};
 pub use presets::{ROBOT_TYPES, RobotType};
 pub use satisfaction::{Interaction, empathy, interactive_update, satisfaction};
 pub use selection::{Activity, Candidate, Decision, Followed, Line, SelectionState, TaskId, altruism_wins, select};

@@ -59,6 +59,7 @@ pub fn motion(
             params.obstacle_push,
             params.gamma_obstacle,
             side,
+            params.slide_boost,
         )
     } else {
         (Vec2::ZERO, 0)

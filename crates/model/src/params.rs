@@ -71,13 +71,58 @@ pub struct ModelParams {
     /// §2.3: a robot that follows a rising call relays it, emitting `I = I_p/2`; `false` makes
     /// followers silent (for the recruitment study). (default: true)
     pub relay_calls: bool,
-    /// Reading of line 4: an altruistic task whose move was blocked last step ends and is selected
-    /// anew, so that two blocked altruists cannot hold each other for ever; `false` is line 4 as
-    /// printed. (default: true)
+    /// Line 4's test: [`Line4::Sign`], as printed, compares the signs of the followed signal's
+    /// variation `ΔI_c` at `t` and `t − T` (a zero variation has sign 0 and matches nothing);
+    /// [`Line4::Continuity`] compares `S`, the sign with eq. 1's continuity rule. (default: "sign")
+    pub line4: Line4,
+    /// Option for line 4: an altruistic task whose move was blocked last step ends and is selected
+    /// anew (lines 5–6 may choose it again); `false` is line 4 as printed. (default: false)
     pub trap_rule: bool,
+    /// Eq. 1 as the goal of an altruistic robot: [`Eq1::Velocity`], the vector itself with its gain
+    /// `k` ("defines a force field", "generates a component of its velocity vector"), or
+    /// [`Eq1::Direction`], its direction at the task's full speed. (default: "velocity")
+    pub eq1: Eq1,
+    /// Option for line 8: when the tangential part of the goal is below half its length, slide on
+    /// the kept side at the full requested speed; `false` is the plain projection of Zeghal & Ferber
+    /// (the normal component cancelled, nothing added). (default: false)
+    pub slide_boost: bool,
+    /// Line 5's `Max(|I_1|, |I_2|, …)` when several signals are equally strong:
+    /// [`Ties::Random`] picks one at random (from the generator passed to the caller),
+    /// [`Ties::LowestId`] the lowest emitter id. (default: "random")
+    pub ties: Ties,
     /// Reading of §4.1 "no interaction": `false`, a robot whose `I` relaxes toward 0 is silent;
     /// `true`, it keeps emitting the relaxing `I` while it is not 0. (default: false)
     pub emit_relaxing: bool,
+}
+
+/// Line 4's comparison (see [`ModelParams::line4`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Line4 {
+    /// `sign(ΔI_c(t)) = sign(ΔI_c(t − T))`, as printed: a zero variation matches nothing.
+    Sign,
+    /// `S(ΔI_c(t)) = S(ΔI_c(t − T))`, with `S`'s continuity rule: a zero variation keeps the last sign.
+    Continuity,
+}
+
+/// What eq. 1 gives an altruistic robot as `V_goal` (see [`ModelParams::eq1`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Eq1 {
+    /// The vector `k·S·|I|/‖AB‖²·BA` itself: a velocity of magnitude `k|I|/‖AB‖`.
+    Velocity,
+    /// Its direction, at the task's full speed (a unit goal vector).
+    Direction,
+}
+
+/// How line 5 chooses among equally strong signals (see [`ModelParams::ties`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ties {
+    /// At random: a seeded key per emitter, drawn by the perceiver from its generator.
+    Random,
+    /// The lowest emitter id.
+    LowestId,
 }
 
 impl Default for ModelParams {
@@ -96,7 +141,11 @@ impl Default for ModelParams {
             obstacle_safety_distance: 1.0,
             obstacle_push: 0.3,
             relay_calls: true,
-            trap_rule: true,
+            line4: Line4::Sign,
+            trap_rule: false,
+            eq1: Eq1::Velocity,
+            slide_boost: false,
+            ties: Ties::Random,
             emit_relaxing: false,
         }
     }

@@ -8,7 +8,7 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::altruism::{PerceivedSignal, SignalSummary, altruism_vector};
-use crate::params::ModelParams;
+use crate::params::{Eq1, Line4, ModelParams};
 
 /// Index of a primitive behaviour in the caller's task set (see [`crate::TaskSet`]).
 pub type TaskId = u8;
@@ -50,6 +50,33 @@ pub struct Followed {
     pub source: u32,
     /// `S(ΔI_c)` as perceived at the previous step.
     pub sign: f32,
+    /// `sign(ΔI_c)` as perceived at the previous step, without `S`'s continuity rule: −1, 0 or +1
+    /// (line 4 as printed).
+    #[serde(default)]
+    pub trend: f32,
+}
+
+/// `sign(x)` as line 4 prints it: −1, 0 or +1 (0 for a zero variation).
+pub fn plain_sign(x: f32) -> f32 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Line 4's test: whether the followed signal, remembered as `followed` and perceived now as
+/// `seen`, "keeps the same sign of variation" under the reading `line4`.
+pub fn keeps_sign(line4: Line4, followed: &Followed, seen: &PerceivedSignal) -> bool {
+    match line4 {
+        Line4::Sign => {
+            let now = plain_sign(seen.signal.variation);
+            now != 0.0 && now == followed.trend
+        }
+        Line4::Continuity => seen.signal.sign != 0.0 && seen.signal.sign == followed.sign,
+    }
 }
 
 /// What the robot knows of itself when it selects (the algorithm's `Data`).
@@ -61,9 +88,8 @@ pub struct SelectionState {
     pub followed: Option<Followed>,
     /// `P`, the personal satisfaction.
     pub personal: f32,
-    /// Reading for line 4: the altruistic move was blocked last step. An altruistic task then ends
-    /// and is selected anew, so that two robots cannot hold each other in it for ever (the
-    /// continuity of `S` would otherwise keep a blocked robot's falling sign alive).
+    /// The altruistic move was blocked last step. With the trap rule (`model.trap_rule`, an
+    /// option) an altruistic task then ends and is selected anew.
     pub altruism_blocked: bool,
     /// Reading for line 5: the robot's own emitted signal is an attractive call (it loads at a
     /// mine, or relays a call). Such a robot is itself the attraction; answering another call would
@@ -176,8 +202,7 @@ pub fn select(
         if state.current == Activity::Altruism
             && !(params.trap_rule && state.altruism_blocked)
             && let (Some(followed), Some(seen)) = (state.followed, signals.followed)
-            && seen.signal.sign != 0.0
-            && seen.signal.sign == followed.sign
+            && keeps_sign(params.line4, &followed, &seen)
         {
             return altruism_decision(seen, f, params, Line::Continue);
         }
@@ -217,19 +242,18 @@ fn task_decision(c: &Candidate, intensity: f32, line: Line) -> Decision {
     }
 }
 
-/// Line 6: `V_goal = ϑ_{I_max}`, eq. 1 toward (or away from) the emitter of the followed signal.
+/// Line 6: `V_goal = ϑ_{I_max}`, eq. 1 toward (or away from) the emitter of the followed signal;
+/// under [`Eq1::Direction`] its direction only, as a unit vector (the task's full speed).
 fn altruism_decision(s: PerceivedSignal, intensity: f32, params: &ModelParams, line: Line) -> Decision {
+    let v = altruism_vector(params.k_altruism, s.signal.sign, s.signal.intensity, s.offset, params.min_signal_distance);
     Decision {
         activity: Activity::Altruism,
-        goal: altruism_vector(
-            params.k_altruism,
-            s.signal.sign,
-            s.signal.intensity,
-            s.offset,
-            params.min_signal_distance,
-        ),
+        goal: match params.eq1 {
+            Eq1::Velocity => v,
+            Eq1::Direction => v.normalize_or_zero(),
+        },
         motion: true,
-        followed: Some(Followed { source: s.source, sign: s.signal.sign }),
+        followed: Some(Followed { source: s.source, sign: s.signal.sign, trend: plain_sign(s.signal.variation) }),
         call: Some(s),
         intensity,
         line,
@@ -311,7 +335,7 @@ mod tests {
         assert_eq!((above.activity, above.line), (Activity::Altruism, Line::Altruism));
         // V_goal = eq. 1: k=2 (default), S=+1, |I|=0.61, BA=(2,0): 2·0.61/4·(2,0) = (0.61, 0).
         assert!((above.goal - Vec2::new(0.61, 0.0)).length() < 1e-6);
-        assert_eq!(above.followed, Some(Followed { source: 4, sign: 1.0 }));
+        assert_eq!(above.followed, Some(Followed { source: 4, sign: 1.0, trend: 1.0 }));
         let below = select(&state(Activity::Task(GO), 0.0), &cs, &signal(4, 0.59, 1.0), &params(0.5), true);
         assert_eq!(below.activity, Activity::Task(GO));
         // Equality is not enough: α|I| = (1−α)F gives the task.
@@ -322,32 +346,113 @@ mod tests {
         assert_eq!(off.activity, Activity::Task(GO));
     }
 
-    #[test]
-    fn line_4_continues_while_the_sign_holds_and_not_when_blocked() {
-        // F = Int(GO) = 1.0 and α = 0.2 make line 6 impossible: only line 4 can keep altruism.
-        let cs = [cand(GO, false, true, true, 1.0)];
+    /// A robot in the altruistic task following emitter 4, which it saw last step with
+    /// `S = sign` and `sign(ΔI) = trend`; the only candidate is GO with `Int = 1`, so `F = 1`.
+    fn following(sign: f32, trend: f32) -> SelectionState {
         let mut st = state(Activity::Altruism, 0.0);
-        st.followed = Some(Followed { source: 4, sign: 1.0 });
-        let mut seen = SignalSummary::default();
-        let sig = PerceivedSignal {
-            source: 4,
-            offset: Vec2::new(0.0, 2.0),
-            signal: Signal { intensity: 0.3, variation: 0.0, sign: 1.0 },
-        };
-        seen.add(sig, Some(4), 1.0, 0.5);
-        let d = select(&st, &cs, &seen, &params(0.2), true);
+        st.followed = Some(Followed { source: 4, sign, trend });
+        st
+    }
+
+    /// Emitter 4 perceived at (0, 2) with `I`, `ΔI` and `S`, as the followed signal.
+    fn seen(intensity: f32, variation: f32, sign: f32) -> SignalSummary {
+        let mut s = SignalSummary::default();
+        let signal = Signal { intensity, variation, sign };
+        s.add(PerceivedSignal { source: 4, offset: Vec2::new(0.0, 2.0), signal }, Some(4), 2.0, 0.5);
+        s
+    }
+
+    const GO_ONLY: [Candidate; 1] =
+        [Candidate { task: GO, survival: false, motion: true, triggered: true, intensity: 1.0, goal: Vec2::X }];
+
+    #[test]
+    fn line_4_as_printed_at_alpha_0_7_continues_while_sign_of_delta_i_holds() {
+        // α = 0.7, F = 1: line 6 needs 0.7·|I| > 0.3, i.e. |I| > 3/7 ≈ 0.4286. With |I| = 0.3 only
+        // line 4 can keep the altruistic task.
+        let p = params(0.7);
+        assert_eq!(p.line4, Line4::Sign, "line 4 as printed is the default");
+        assert!(!p.trap_rule, "the trap rule is an option, off by default");
+        // Falling at t−T (trend −1) and falling now (ΔI = −0.08): sign(−0.08) = sign(ΔI(t−T)) = −1,
+        // continue; eq. 1 with k = 2, S = −1, |I| = 0.3, BA = (0, 2): 2·(−1)·0.3/4·(0, 2) = (0, −0.3).
+        let d = select(&following(-1.0, -1.0), &GO_ONLY, &seen(-0.3, -0.08, -1.0), &p, true);
         assert_eq!((d.activity, d.line), (Activity::Altruism, Line::Continue));
-        assert!(d.goal.y > 0.0, "toward the rising emitter");
-        // The sign flipped: line 4 fails and line 6 does not pass, so the task comes back.
-        let mut flipped = SignalSummary::default();
-        flipped.add(PerceivedSignal { signal: Signal { sign: -1.0, ..sig.signal }, ..sig }, Some(4), 1.0, 0.5);
-        assert_eq!(select(&st, &cs, &flipped, &params(0.2), true).activity, Activity::Task(GO));
-        // Blocked last step: re-selected even though the sign holds.
+        assert!((d.goal - Vec2::new(0.0, -0.3)).length() < 1e-6, "{}", d.goal);
+        assert_eq!(d.followed, Some(Followed { source: 4, sign: -1.0, trend: -1.0 }));
+        // Rising then rising: continue toward the emitter, (0, +0.3).
+        let d = select(&following(1.0, 1.0), &GO_ONLY, &seen(0.3, 0.05, 1.0), &p, true);
+        assert_eq!(d.line, Line::Continue);
+        assert!((d.goal - Vec2::new(0.0, 0.3)).length() < 1e-6);
+        // The variation changed sign: line 4 fails, line 6 fails (0.21 < 0.3), the task GO returns.
+        let d = select(&following(1.0, 1.0), &GO_ONLY, &seen(0.3, -0.05, -1.0), &p, true);
+        assert_eq!((d.activity, d.line), (Activity::Task(GO), Line::Task));
+    }
+
+    #[test]
+    fn line_4_as_printed_stops_on_a_zero_variation_that_s_would_carry_on() {
+        let p = params(0.7);
+        // A relay whose I stays at 0.3 (ΔI = 0): S keeps +1 by continuity, but sign(0) = 0 matches
+        // nothing, so line 4 fails; line 6 fails too (0.7·0.3 = 0.21 ≤ 0.3·1): back to GO.
+        let flat = seen(0.3, 0.0, 1.0);
+        let d = select(&following(1.0, 1.0), &GO_ONLY, &flat, &p, true);
+        assert_eq!((d.activity, d.line), (Activity::Task(GO), Line::Task));
+        // The same robot under the continuity reading carries on, for as long as I stays flat.
+        let continuity = ModelParams { line4: Line4::Continuity, ..p };
+        let d = select(&following(1.0, 1.0), &GO_ONLY, &flat, &continuity, true);
+        assert_eq!(d.line, Line::Continue);
+        // A zero variation remembered from t−T matches nothing either: trend 0, rising now.
+        let d = select(&following(1.0, 0.0), &GO_ONLY, &seen(0.3, 0.05, 1.0), &p, true);
+        assert_eq!(d.activity, Activity::Task(GO));
+        // A signal saturated at I = −1 (ΔI = 0 in f32): line 4 fails, and line 6 chooses the
+        // strongest signal afresh (0.7·1 > 0.3·1), now remembered with trend 0 — so next step line 4
+        // fails again and the choice is made by line 6 at every step, not carried on by line 4.
+        let d = select(&following(-1.0, -1.0), &GO_ONLY, &seen(-1.0, 0.0, -1.0), &p, true);
+        assert_eq!((d.activity, d.line), (Activity::Altruism, Line::Altruism));
+        assert_eq!(d.followed, Some(Followed { source: 4, sign: -1.0, trend: 0.0 }));
+        // The followed robot no longer emits (not perceived): line 4 fails, no signal, GO.
+        let d = select(&following(-1.0, -1.0), &GO_ONLY, &SignalSummary::default(), &p, true);
+        assert_eq!(d.activity, Activity::Task(GO));
+    }
+
+    #[test]
+    fn the_trap_rule_at_alpha_0_7_gives_back_the_same_altruism_at_line_6() {
+        // The case: a blocked altruist whose followed neighbour has I = −1 (saturated,
+        // S = −1). With the trap rule line 4 is skipped, but line 6 passes (0.7·1 > 0.3·1) and picks
+        // the same signal again: same activity, same source, same vector. The rule cannot end the
+        // task at the default α.
+        let trap = ModelParams { trap_rule: true, line4: Line4::Continuity, ..params(0.7) };
+        let mut st = following(-1.0, -1.0);
         st.altruism_blocked = true;
-        assert_eq!(select(&st, &cs, &seen, &params(0.2), true).activity, Activity::Task(GO));
-        // Without the trap rule (line 4 as printed) the blocked altruist continues.
-        let printed = ModelParams { trap_rule: false, ..params(0.2) };
-        assert_eq!(select(&st, &cs, &seen, &printed, true).line, Line::Continue);
+        let saturated = seen(-1.0, 0.0, -1.0);
+        let d = select(&st, &GO_ONLY, &saturated, &trap, true);
+        assert_eq!((d.activity, d.line), (Activity::Altruism, Line::Altruism));
+        // Eq. 1: 2·(−1)·1/4·(0, 2) = (0, −1), the same as line 4 gives without the rule.
+        assert!((d.goal - Vec2::new(0.0, -1.0)).length() < 1e-6, "{}", d.goal);
+        let no_rule = ModelParams { trap_rule: false, ..trap };
+        let kept = select(&st, &GO_ONLY, &saturated, &no_rule, true);
+        assert_eq!(kept.line, Line::Continue);
+        assert_eq!((kept.goal, kept.followed.map(|f| f.source)), (d.goal, d.followed.map(|f| f.source)));
+        // Only where line 6 cannot pass does the rule end the task: α = 0.2, 0.2·1 ≤ 0.8·1.
+        let low = ModelParams { alpha: 0.2, ..trap };
+        assert_eq!(select(&st, &GO_ONLY, &saturated, &low, true).activity, Activity::Task(GO));
+        // And not blocked: the rule does not act, line 4 (continuity) keeps the task.
+        st.altruism_blocked = false;
+        assert_eq!(select(&st, &GO_ONLY, &saturated, &low, true).line, Line::Continue);
+    }
+
+    #[test]
+    fn eq1_as_a_direction_is_a_unit_goal() {
+        // Line 6 at α = 0.5, F = 0.6 with |I| = 0.8 at BA = (0, 2): as a velocity, k = 2:
+        // 2·0.8/4·(0, 2) = (0, 0.8); as a direction, (0, 1).
+        let cs = [cand(GO, false, true, true, 0.6)];
+        let st = state(Activity::Task(GO), 0.0);
+        let v = select(&st, &cs, &seen(0.8, 0.1, 1.0), &params(0.5), true);
+        assert!((v.goal - Vec2::new(0.0, 0.8)).length() < 1e-6);
+        let dir = ModelParams { eq1: Eq1::Direction, ..params(0.5) };
+        let d = select(&st, &cs, &seen(0.8, 0.1, 1.0), &dir, true);
+        assert!((d.goal - Vec2::new(0.0, 1.0)).length() < 1e-6, "{}", d.goal);
+        // A repulsion: away, still unit.
+        let d = select(&st, &cs, &seen(-0.8, -0.1, -1.0), &dir, true);
+        assert!((d.goal - Vec2::new(0.0, -1.0)).length() < 1e-6);
     }
 
     #[test]

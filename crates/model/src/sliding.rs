@@ -2,9 +2,11 @@
 //!
 //! The paper cites the technique without giving it. Reading: when `V_goal` points into an obstacle
 //! closer than the safety distance, `V_obs` cancels the component of `γ1·V_goal` along the
-//! obstacle's normal, so that the robot slides along the tangent; it adds a small push away from the
-//! obstacle that grows as the robot gets closer; and it keeps the side it chose until the obstacle is
-//! passed, so that a robot heading straight at a wall does not dither.
+//! obstacle's normal, so that the robot slides along the tangent (the plain projection of the
+//! sliding field in Zeghal 1998); it adds a small push away from the obstacle that grows as the
+//! robot gets closer. An option (`model.slide_boost`, off by default) goes beyond the projection:
+//! when the tangential part is below half the requested speed, it slides on the side it chose
+//! (kept until the obstacle is passed) at the full requested speed.
 
 use glam::Vec2;
 
@@ -16,6 +18,9 @@ pub type SlideSide = i8;
 /// `to_obstacle` from the robot to the nearest obstacle point (if any is within `safety_distance`).
 /// `gamma_obstacle` is `γ2`, so that `γ1·V_goal + γ2·V_obs` has no component into the obstacle.
 ///
+/// `boost` is the `model.slide_boost` option (slide at full speed on the kept side when the
+/// tangential part is small); without it `V_obs` is the plain projection plus the push.
+///
 /// Returns `V_obs` and the side to remember for the next step.
 pub fn sliding_vector(
     weighted_goal: Vec2,
@@ -24,6 +29,7 @@ pub fn sliding_vector(
     push: f32,
     gamma_obstacle: f32,
     side: SlideSide,
+    boost: bool,
 ) -> (Vec2, SlideSide) {
     let Some(to_obstacle) = to_obstacle else {
         return (Vec2::ZERO, 0);
@@ -48,7 +54,7 @@ pub fn sliding_vector(
         // ...and, when what is left would barely move the robot, slide on the side kept so far,
         // at the speed the goal asked for.
         let wanted = weighted_goal.length();
-        if along.abs() < 0.5 * wanted {
+        if boost && along.abs() < 0.5 * wanted {
             correction += tangent * (side as f32 * wanted - along);
         }
     }
@@ -63,15 +69,15 @@ mod tests {
 
     #[test]
     fn no_obstacle_no_correction() {
-        assert_eq!(sliding_vector(Vec2::X, None, 1.0, 0.3, 1.0, 1), (Vec2::ZERO, 0));
-        assert_eq!(sliding_vector(Vec2::X, Some(Vec2::new(2.0, 0.0)), 1.0, 0.3, 1.0, 1), (Vec2::ZERO, 0));
+        assert_eq!(sliding_vector(Vec2::X, None, 1.0, 0.3, 1.0, 1, true), (Vec2::ZERO, 0));
+        assert_eq!(sliding_vector(Vec2::X, Some(Vec2::new(2.0, 0.0)), 1.0, 0.3, 1.0, 1, false), (Vec2::ZERO, 0));
     }
 
     #[test]
     fn oblique_goal_into_wall_slides_along_tangent() {
         // Wall to the east at distance 0.5; goal (1, 1)/√2 heads into it.
         let goal = Vec2::new(1.0, 1.0).normalize();
-        let (v_obs, side) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 0);
+        let (v_obs, side) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 0, false);
         let total = goal + v_obs;
         assert!(total.x.abs() < 1e-6, "no component into the wall: {total}");
         assert!((total.y - goal.y).abs() < 1e-6, "tangent part kept");
@@ -79,10 +85,28 @@ mod tests {
     }
 
     #[test]
-    fn head_on_goal_slides_on_the_kept_side() {
+    fn plain_projection_keeps_only_the_tangential_part() {
+        // Wall to the east at 0.5, goal (0.9, 0.1) (length √0.82 ≈ 0.906): the projection leaves
+        // (0, 0.1), however small, and adds nothing along the tangent.
+        let goal = Vec2::new(0.9, 0.1);
+        let (v_obs, side) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 0, false);
+        assert!((v_obs - Vec2::new(-0.9, 0.0)).length() < 1e-6, "{v_obs}");
+        assert!((goal + v_obs - Vec2::new(0.0, 0.1)).length() < 1e-6);
+        assert_eq!(side, -1);
+        // Head on, the plain projection stops the robot (plus the push, here 0.4·(1 − 0.5) = 0.2).
+        let (v_obs, _) = sliding_vector(Vec2::X, Some(Vec2::new(0.5, 0.0)), 1.0, 0.4, 1.0, 1, false);
+        assert!((Vec2::X + v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6);
+        // The boost option slides the oblique goal at full speed on the side chosen, −1:
+        // tangent (0, −1)·(−1)·0.906 = (0, 0.906).
+        let (v_obs, _) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 0, true);
+        assert!((goal + v_obs - Vec2::new(0.0, goal.length())).length() < 1e-6, "{}", goal + v_obs);
+    }
+
+    #[test]
+    fn head_on_goal_slides_on_the_kept_side_with_the_boost() {
         // Wall straight ahead (east): the goal has no tangent part, so the kept side decides.
         let goal = Vec2::X;
-        let (v_obs, side) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 1);
+        let (v_obs, side) = sliding_vector(goal, Some(Vec2::new(0.5, 0.0)), 1.0, 0.0, 1.0, 1, true);
         let total = goal + v_obs;
         assert_eq!(side, 1);
         assert!(total.x.abs() < 1e-6);
@@ -92,7 +116,7 @@ mod tests {
 
     #[test]
     fn goal_away_from_wall_only_gets_the_push() {
-        let (v_obs, _) = sliding_vector(-Vec2::X, Some(Vec2::new(0.5, 0.0)), 1.0, 0.4, 1.0, 0);
+        let (v_obs, _) = sliding_vector(-Vec2::X, Some(Vec2::new(0.5, 0.0)), 1.0, 0.4, 1.0, 0, false);
         // push 0.4·(1 − 0.5) = 0.2 along the normal (−1, 0)
         assert!((v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6);
     }

@@ -16,7 +16,7 @@ use crate::exact::ExactSum;
 use crate::ids::Slot;
 use crate::metrics::SwarmMetrics;
 use crate::robots::RobotsView;
-use crate::scenario::{Scenario, WallReaction};
+use crate::scenario::{RobotReaction, Scenario, WallReaction};
 use crate::world::World;
 
 /// No mine (`ExtractorState::mine`, `ExtractorScratch::load_mine`).
@@ -58,6 +58,8 @@ pub struct ExtractorState {
     pub load: f32,
     /// The mine it is at ([`NO_MINE`] for none).
     pub mine: u32,
+    /// Another robot blocked its last move (for `robots.robot_reaction`).
+    pub hindered: bool,
 }
 
 /// What an extractor's sensing hands on to the exchange and the update.
@@ -158,6 +160,7 @@ impl Behaviour for Extractor {
             energy: scenario.robots.energy_max,
             load: 0.0,
             mine: NO_MINE,
+            hindered: false,
         };
         (Activity::Task(ExtractorTask::Explore.id()), own)
     }
@@ -196,7 +199,8 @@ impl Behaviour for Extractor {
         let at_base = p.distance(world.base.position) <= world.base.radius;
         let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
 
-        // The explore heading: a correlated random walk, with the wall reaction after a cut step.
+        // The explore heading: a correlated random walk, with the wall reaction after a cut step and
+        // the robot reaction after a move another robot blocked.
         let exploring = s.activity == Activity::Task(ExtractorTask::Explore.id());
         let turn = sc.extractor.explore_turn;
         let heading = if exploring && s.wall_cut {
@@ -212,6 +216,8 @@ impl Behaviour for Extractor {
                 },
                 WallReaction::Keep => explore_heading(own.heading, turn, rng),
             }
+        } else if exploring && own.hindered && r.robot_reaction == RobotReaction::NewHeading {
+            random_heading(rng)
         } else {
             explore_heading(own.heading, turn, rng)
         };
@@ -243,9 +249,12 @@ impl Behaviour for Extractor {
     }
 
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
-        // Reading: an explorer that slides along an obstacle takes the sliding direction as its
-        // new heading, so that the random walk goes on along the wall instead of pressing into it.
-        if decision.activity == Activity::Task(ExtractorTask::Explore.id()) && motion.obstacle != Vec2::ZERO {
+        // Option `extractor.slide_heading`: an explorer that slides along an obstacle takes the
+        // sliding direction as its new heading, so that the random walk goes on along the wall.
+        if self.tasks.params.slide_heading
+            && decision.activity == Activity::Task(ExtractorTask::Explore.id())
+            && motion.obstacle != Vec2::ZERO
+        {
             scratch.heading = motion.velocity.normalize_or(scratch.heading);
         }
     }
@@ -317,6 +326,7 @@ impl Behaviour for Extractor {
         };
 
         own.heading = scratch.heading;
+        own.hindered = robot.hindered;
         let p = robot.position;
         let world = env.world;
         own.mine = world
@@ -358,5 +368,84 @@ impl Behaviour for Extractor {
     fn sanitize(&self, scenario: &Scenario, own: &mut ExtractorState) {
         own.energy = own.energy.clamp(0.0, scenario.robots.energy_max);
         own.load = own.load.clamp(0.0, scenario.robots.load_max);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BaseSpec, MapSpec, RobotParams, Simulation};
+
+    /// Two robots on an open 20 × 6 map (a wall column at x ∈ [12, 13)), no mines, explore headings
+    /// that do not turn, the features of `random` (no sliding, no signals).
+    fn open_pair(positions: Vec<[f32; 2]>, headings: [Vec2; 2], edit: impl Fn(&mut Scenario)) -> Simulation {
+        let mut s = Scenario::builtin("extractor").expect("built in");
+        let row = format!("{}#{}", ".".repeat(12), ".".repeat(7));
+        s.world.map = MapSpec::Ascii { rows: vec![row; 6], cell_size: 1.0 };
+        s.world.mines.clear();
+        s.world.base = BaseSpec { position: [1.0, 1.0], radius: 0.5 };
+        s.extractor.explore_turn = 0.0;
+        s.features = altruist_model::ROBOT_TYPES[0].1;
+        s.robots.count = 2;
+        s.world.start.positions = positions;
+        edit(&mut s);
+        let mut sim = Simulation::new(&s).expect("builds");
+        for (id, h) in headings.into_iter().enumerate() {
+            let mut own = *sim.robots().own(id as u32);
+            own.heading = h;
+            sim.set_robot_own(id as u32, own);
+        }
+        sim
+    }
+
+    #[test]
+    fn a_robot_blocked_by_a_robot_keeps_or_redraws_its_heading() {
+        // Robots 0 and 1 touch (0.9 apart, radius 0.45) and head into each other: both are blocked
+        // by a robot at step 1. With `keep` (the default) the heading is unchanged at step 2 (no
+        // turn); with `new-heading` robot 1 draws a new one.
+        let run = |reaction: RobotReaction| {
+            let mut sim = open_pair(vec![[5.9, 3.0], [5.0, 3.0]], [-Vec2::X, Vec2::X], |s| {
+                s.robots.robot_reaction = reaction;
+            });
+            sim.step(&mut ());
+            assert_eq!(sim.robots().position(1), Vec2::new(5.0, 3.0), "blocked");
+            assert!(sim.robots().own(1).hindered);
+            sim.step(&mut ());
+            *sim.robots().own(1)
+        };
+        assert_eq!(RobotParams::default().robot_reaction, RobotReaction::Keep);
+        assert_eq!(run(RobotReaction::Keep).heading, Vec2::X);
+        let redrawn = run(RobotReaction::NewHeading).heading;
+        assert!((redrawn.length() - 1.0).abs() < 1e-5);
+        assert!(redrawn.distance(Vec2::X) > 1e-3, "a new heading: {redrawn}");
+        // A robot that was not blocked keeps its heading under either reading.
+        let mut free = open_pair(vec![[2.0, 1.0], [5.0, 3.0]], [Vec2::Y, Vec2::Y], |s| {
+            s.robots.robot_reaction = RobotReaction::NewHeading;
+        });
+        free.step(&mut ());
+        assert!(!free.robots().own(1).hindered);
+        free.step(&mut ());
+        assert_eq!(free.robots().own(1).heading, Vec2::Y);
+    }
+
+    #[test]
+    fn the_slide_heading_option_turns_an_explorer_along_the_wall() {
+        // Robot 1 at x = 11.3 faces the wall column at x = 12 (0.7 away, inside the safety distance
+        // 1.0) and heads into it at 45°: with sliding on, the plain projection leaves the +y part.
+        // Without the option the heading stays (1, 1)/√2; with it, it becomes the sliding direction.
+        let heading = Vec2::new(1.0, 1.0).normalize();
+        let run = |slide_heading: bool| {
+            let mut sim = open_pair(vec![[2.0, 1.0], [11.3, 3.0]], [Vec2::Y, heading], |s| {
+                s.features.sliding = true;
+                s.extractor.slide_heading = slide_heading;
+            });
+            sim.step(&mut ());
+            (sim.robots().own(1).heading, sim.robots().position(1))
+        };
+        let (kept, p) = run(false);
+        assert!(kept.distance(heading) < 1e-6, "{kept}");
+        assert!(p.y > 3.0 && p.x <= 11.3 + 1e-6, "slid along the wall to {p}");
+        let (aligned, _) = run(true);
+        assert!(aligned.y > 0.9 && aligned.x < 0.0, "heading along the wall, pushed off it: {aligned}");
     }
 }

@@ -100,6 +100,41 @@ mod tests {
     }
 
     #[test]
+    fn every_reading_is_a_key_with_the_literal_default() {
+        use altruist_model::{Eq1, Line4, Ties};
+        let s = Scenario::builtin("corridor").unwrap();
+        let m = &s.model;
+        assert_eq!(
+            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties),
+            (Line4::Sign, false, Eq1::Velocity, false, Ties::Random)
+        );
+        assert!(!s.extractor.slide_heading);
+        assert_eq!(s.robots.robot_reaction, crate::RobotReaction::Keep);
+        let mut t = s.clone();
+        for set in [
+            "model.line4=continuity",
+            "model.trap_rule=true",
+            "model.eq1=direction",
+            "model.slide_boost=true",
+            "model.ties=lowest-id",
+            "extractor.slide_heading=true",
+            "robots.robot_reaction=new-heading",
+        ] {
+            t = apply_set(&t, set).unwrap();
+        }
+        let m = &t.model;
+        assert_eq!(
+            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties),
+            (Line4::Continuity, true, Eq1::Direction, true, Ties::LowestId)
+        );
+        assert!(t.extractor.slide_heading);
+        assert_eq!(t.robots.robot_reaction, crate::RobotReaction::NewHeading);
+        let e = apply_set(&s, "model.line4=s").unwrap_err();
+        assert!(e.to_string().starts_with("--set `model.line4=s`"), "{e}");
+        assert!(apply_set(&s, "model.ties=first").is_err());
+    }
+
+    #[test]
     fn refusals_say_why() {
         let s = Scenario::builtin("corridor").unwrap();
         let e = apply_set(&s, "robots.radius").unwrap_err();

@@ -36,6 +36,9 @@ pub struct RobotParams {
     /// What an exploring robot does when a step would take it into a wall (reading, see MODEL.md).
     /// (default: "new-heading")
     pub wall_reaction: WallReaction,
+    /// What an exploring robot does after another robot blocked its move (reading, see MODEL.md).
+    /// (default: "keep")
+    pub robot_reaction: RobotReaction,
 }
 
 impl Default for RobotParams {
@@ -54,8 +57,19 @@ impl Default for RobotParams {
             extraction_rate: 0.05,
             unload_rate: 0.25,
             wall_reaction: WallReaction::NewHeading,
+            robot_reaction: RobotReaction::Keep,
         }
     }
+}
+
+/// What an exploring robot does when another robot blocked its move (`robots.robot_reaction`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RobotReaction {
+    /// Keep the heading: the hindered robot's remedy is its signal (§2.3), the random walk turns it.
+    Keep,
+    /// Draw a new, uniformly random heading.
+    NewHeading,
 }
 
 /// What an exploring robot does when its step is cut short by a wall.

@@ -3,8 +3,11 @@
 //! `motion`) into a plan and a move request. Robots read only what the previous step published, so
 //! they may be visited in any order and on any thread.
 
-use altruist_model::{Activity, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, motion, select};
+use altruist_model::{
+    Activity, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
+};
 use glam::Vec2;
+use rand::Rng;
 
 use crate::behaviour::{Behaviour, Env, Neighbours, Sensing};
 use crate::grid::NeighbourGrid;
@@ -73,7 +76,12 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         // touch an obstacle, since every start position and accepted target is checked free).
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let followed_source = s.followed.map(|f| f.source);
-        let mut summary = SignalSummary::default();
+        // Line 5's ties at random: a key per emitter, seeded by one draw from the robot's generator
+        // (drawn only under that reading, so `ties = "lowest-id"` leaves the generator's stream alone).
+        let mut summary = match model.ties {
+            Ties::Random if features.signals => SignalSummary::with_random_ties(rng.next_u64()),
+            _ => SignalSummary::default(),
+        };
         let mut overlaps = 0u32;
         let sense_signals = features.signals;
         let (broadcast, ids) = (&robots.broadcast, &robots.ids);
