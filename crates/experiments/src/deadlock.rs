@@ -226,11 +226,66 @@ pub struct Release {
     /// Robots whose altruistic move was blocked in the last step run (for a run that reached the
     /// horizon: robots held in an altruistic task they cannot perform).
     pub blocked_altruists: u32,
+    /// Pairs of altruists holding each other at the end of the run, without a break for at least
+    /// [`HOLD_STEPS`] steps ([`holding_pairs`]).
+    pub mutual_holds: u32,
+    /// The longest such hold seen during the run, steps.
+    pub longest_hold: u64,
     /// Steps run.
     pub steps: u64,
     /// Overlaps seen (must be 0).
     pub overlaps: u64,
 }
+
+/// The pairs of robots `(i, j)`, `i < j` by id, that hold each other now: both in the altruistic
+/// task, each following the other's signal, and both with their altruistic move blocked in the last
+/// step.
+pub fn holding_pairs(sim: &Simulation) -> Vec<(u32, u32)> {
+    // The followed source of every robot held in a blocked altruistic task, by id.
+    let held: Vec<Option<u32>> = sim
+        .robots()
+        .by_id()
+        .map(|(_, s, _)| (s.activity == Activity::Altruism && s.altruism_blocked).then_some(()).and(s.followed))
+        .map(|f| f.map(|f| f.source))
+        .collect();
+    held.iter()
+        .enumerate()
+        .filter_map(|(i, f)| {
+            let j = (*f)?;
+            ((j as usize) > i && held.get(j as usize).copied().flatten() == Some(i as u32)).then_some((i as u32, j))
+        })
+        .collect()
+}
+
+/// Tracks how long each pair of [`holding_pairs`] has held each other without a break.
+#[derive(Debug, Clone, Default)]
+pub struct Holds {
+    since: std::collections::BTreeMap<(u32, u32), u64>,
+    /// The longest hold seen so far, in steps.
+    pub longest: u64,
+}
+
+impl Holds {
+    /// Reads the pairs after step `t` (call once per step).
+    pub fn observe(&mut self, sim: &Simulation) {
+        let t = sim.step_count();
+        let now = holding_pairs(sim);
+        self.since.retain(|p, _| now.contains(p));
+        for p in now {
+            let start = *self.since.entry(p).or_insert(t);
+            self.longest = self.longest.max(t + 1 - start);
+        }
+    }
+
+    /// Pairs holding each other now for at least `steps` steps.
+    pub fn held_for(&self, sim: &Simulation, steps: u64) -> u32 {
+        let t = sim.step_count();
+        self.since.values().filter(|&&start| t + 1 - start >= steps).count() as u32
+    }
+}
+
+/// Pairs of altruists holding each other at the end of a run for at least [`HOLD_STEPS`] steps.
+pub const HOLD_STEPS: u64 = 100;
 
 impl Release {
     /// Not released, and no crossing in the last [`STALL_WINDOW`] steps.
@@ -255,11 +310,15 @@ pub fn run_release(sim: &mut Simulation, goals: &[Goal], passage: &Passage) -> R
         crossed: 0,
         goal_robots,
         blocked_altruists: 0,
+        mutual_holds: 0,
+        longest_hold: 0,
         steps: 0,
         overlaps: 0,
     };
+    let mut holds = Holds::default();
     while sim.step_count() < horizon && r.crossed < goal_robots {
         sim.step(&mut ());
+        holds.observe(sim);
         let t = sim.step_count();
         for (i, g) in goals.iter().enumerate() {
             let x = sim.robots().position(i as u32).x;
@@ -289,6 +348,8 @@ pub fn run_release(sim: &mut Simulation, goals: &[Goal], passage: &Passage) -> R
     r.steps = sim.step_count();
     r.blocked_altruists =
         sim.robots().states().iter().filter(|s| s.activity == Activity::Altruism && s.altruism_blocked).count() as u32;
+    r.mutual_holds = holds.held_for(sim, HOLD_STEPS);
+    r.longest_hold = holds.longest;
     r.overlaps = sim.metrics().overlaps;
     r
 }

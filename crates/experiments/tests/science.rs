@@ -1,0 +1,84 @@
+//! Tests that pin the science (issue #12): at a fixed seed and a modest number of runs, fast in
+//! debug. "Two altruists holding each other": both in the altruistic task, each following the
+//! other, both blocked, without a break for at least `HOLD_STEPS` (100) steps at the end of a run.
+//! Under the default readings (line 4 as printed, no trap rule) no corridor run ends so; head-on
+//! deadlock runs do (see `head_on_holds_at_default_alpha_by_reading_of_line_4`).
+
+use altruist_experiments::corridor::{ROBOT_TYPES, calibrated_scenario};
+use altruist_experiments::deadlock::{
+    BAY_WIDTH, Goal, HOLD_STEPS, Holds, LANE, PER_SIDE, Passage, Situation, run_release, set_tasks,
+};
+use altruist_experiments::run_seed;
+use altruist_model::Line4;
+use altruist_sim::{Scenario, Simulation};
+
+const SEED: u64 = 11;
+
+/// Mutual holds at the end of `runs` corridor runs of the two signal types, with `edit` applied.
+fn corridor_holds(runs: u64, edit: impl Fn(&mut Scenario)) -> Vec<u32> {
+    let mut out = Vec::new();
+    for (_, features) in &ROBOT_TYPES[2..] {
+        for i in 0..runs {
+            let mut s = calibrated_scenario();
+            s.seed = run_seed(SEED, i);
+            s.features = *features;
+            edit(&mut s);
+            let mut sim = Simulation::new(&s).unwrap();
+            let mut holds = Holds::default();
+            while sim.step_count() < s.steps && sim.metrics().first_arrival.is_none() {
+                sim.step(&mut ());
+                holds.observe(&sim);
+            }
+            assert_eq!(sim.metrics().overlaps, 0);
+            out.push(holds.held_for(&sim, HOLD_STEPS));
+        }
+    }
+    out
+}
+
+/// Mutual holds at the end of `runs` head-on deadlock runs with signals, with `edit` applied.
+fn head_on_holds(runs: u64, edit: impl Fn(&mut Scenario)) -> Vec<u32> {
+    let passage = Passage::new(LANE, PER_SIDE, BAY_WIDTH);
+    let goals: Vec<Goal> = passage.robots(Situation::HeadOn).iter().map(|(_, g)| *g).collect();
+    (0..runs)
+        .map(|i| {
+            let mut s = passage.scenario(Situation::HeadOn);
+            s.seed = run_seed(SEED, i);
+            s.steps = 800;
+            edit(&mut s);
+            let mut sim = Simulation::new(&s).unwrap();
+            set_tasks(&mut sim, &goals);
+            let r = run_release(&mut sim, &goals, &passage);
+            assert_eq!(r.overlaps, 0);
+            r.mutual_holds
+        })
+        .collect()
+}
+
+#[test]
+fn no_corridor_run_at_default_alpha_ends_with_two_altruists_holding_each_other() {
+    let holds =
+        corridor_holds(6, |s| assert_eq!((s.model.alpha, s.model.line4, s.model.trap_rule), (0.7, Line4::Sign, false)));
+    assert!(holds.iter().all(|&h| h == 0), "{holds:?}");
+}
+
+#[test]
+fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
+    // 12 head-on runs of 800 steps with signals, α = 0.7. Found (issue #12, item 5): line 4 as
+    // printed does not by itself free two altruists holding each other — a saturated signal ends the
+    // task at line 4, but line 6 gives the same altruism back at α = 0.7 — though it leaves fewer
+    // runs held than the continuity reading; the trap rule, on either reading, leaves none.
+    let held = |line4: Line4, trap: bool| {
+        let holds = head_on_holds(12, |s| {
+            assert_eq!(s.model.alpha, 0.7);
+            s.model.line4 = line4;
+            s.model.trap_rule = trap;
+        });
+        holds.iter().filter(|&&h| h > 0).count()
+    };
+    let (sign, continuity) = (held(Line4::Sign, false), held(Line4::Continuity, false));
+    assert!(sign >= 1, "line 4 as printed alone leaves holds: {sign}");
+    assert!(continuity > sign, "continuity {continuity} vs sign {sign}");
+    assert_eq!(held(Line4::Sign, true), 0);
+    assert_eq!(held(Line4::Continuity, true), 0);
+}
