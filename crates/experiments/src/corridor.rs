@@ -166,7 +166,9 @@ impl Readings {
 /// runs or a zero sum).
 pub fn share_of_mean_over(times: &[f64], cut: f64) -> f64 {
     let total: f64 = times.iter().sum();
-    if total > 0.0 { times.iter().filter(|&&t| t > cut).sum::<f64>() / total } else { 0.0 }
+    // A fold from +0.0: `Iterator::sum` of no floats is −0.0.
+    let long = times.iter().filter(|&&t| t > cut).fold(0.0, |a, t| a + t);
+    if total > 0.0 { long / total } else { 0.0 }
 }
 
 /// The step count beyond which a run counts as "long" in the summaries (the jam tail, issue #12).
@@ -576,7 +578,8 @@ mod tests {
         // Times 100, 200, 400, 500: sum 1200, runs over 300 supply 900, 75 %.
         assert_eq!(share_of_mean_over(&[100.0, 200.0, 400.0, 500.0], 300.0), 0.75);
         // Exactly 300 is not over 300.
-        assert_eq!(share_of_mean_over(&[300.0, 100.0], 300.0), 0.0);
+        let none = share_of_mean_over(&[300.0, 100.0], 300.0);
+        assert!(none == 0.0 && none.is_sign_positive(), "{none}");
         assert_eq!(share_of_mean_over(&[], 300.0), 0.0);
     }
 }

@@ -378,6 +378,8 @@ struct ArmSummary {
     /// Over the runs not released: mean number of robots whose altruistic move was blocked at the
     /// horizon.
     mean_blocked_altruists_unreleased: Option<f64>,
+    /// Runs that end with two altruists holding each other for at least [`HOLD_STEPS`] steps.
+    held_at_end: Proportion,
     goal_robots: u32,
     overlaps: u64,
 }
@@ -458,6 +460,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         "goal_robots",
         "stalled",
         "blocked_altruists",
+        "mutual_holds",
         "steps",
         "overlaps",
     ])?;
@@ -492,6 +495,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                     r.goal_robots.into(),
                     r.stalled().into(),
                     r.blocked_altruists.into(),
+                    r.mutual_holds.into(),
                     r.steps.into(),
                     r.overlaps.into(),
                 ])?;
@@ -522,6 +526,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                         .collect::<Vec<_>>(),
                 )
                 .mean,
+                held_at_end: Proportion::new(results.iter().filter(|(_, r)| r.mutual_holds > 0).count(), n),
                 goal_robots: results.first().map_or(0, |(_, r)| r.goal_robots),
                 overlaps: results.iter().map(|(_, r)| r.overlaps).sum(),
             });

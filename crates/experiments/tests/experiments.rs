@@ -154,29 +154,17 @@ fn deadlock_head_on_without_signals_never_moves() {
 }
 
 #[test]
-fn recruitment_arrivals_come_in_order() {
+fn recruitment_relays_recruit_more_followers() {
+    // Replaces `recruitment_arrivals_come_in_order`, which checked an order that holds by
+    // construction. Relaying a call (§2.3, I = I_p/2) lets it reach robots beyond the caller's
+    // range: more robots follow a call with relays than without, and none without signals.
     let r = experiment::run("recruitment", &opts(4, None, &["steps=600"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
     let names: Vec<&str> = arms.iter().map(|a| a["arm"].as_str().unwrap()).collect();
     assert_eq!(names, ["relay", "no-relay", "no-signals"]);
-    for a in arms {
-        let means: Vec<f64> =
-            a["arrivals"].as_array().unwrap().iter().map(|x| x["time"]["mean"].as_f64().unwrap()).collect();
-        assert!(means.windows(2).all(|w| w[0] <= w[1]), "{means:?}");
-        assert!(means[0] > 0.0);
-    }
-    // Per run too: the k-th arrival is never before the (k−1)-th.
-    for row in r.runs.rows() {
-        let at: Vec<u64> = row[3..7]
-            .iter()
-            .map(|v| match v {
-                Value::UInt(t) => *t,
-                _ => u64::MAX,
-            })
-            .collect();
-        assert!(at.windows(2).all(|w| w[0] <= w[1]), "{row:?}");
-    }
-    assert_eq!(arms[2]["mean_recruited"], 0.0, "no signal, no recruit");
+    let recruited: Vec<f64> = arms.iter().map(|a| a["mean_recruited"].as_f64().unwrap()).collect();
+    assert!(recruited[0] > recruited[1] && recruited[1] > 0.0, "{recruited:?}");
+    assert_eq!(recruited[2], 0.0, "no signal, no recruit");
 }
 
 #[test]
