@@ -24,6 +24,10 @@
 //! - **`chain`**: one loaded robot at the right end of the passage returns to the base; [`PER_SIDE`]
 //!   idle robots (exploring) stand in the passage in front of it, the first one touching it. No
 //!   mine.
+//! - **`pushing-chain`**: the chain, but the idle robots head into the loaded robot (+x) and do
+//!   not turn (`extractor.explore_turn = 0`; a robot blocked by a robot keeps its heading under the
+//!   default `robots.robot_reaction`): without signals nothing ever turns them, so this variant
+//!   shows whether the signals are needed to release the chain.
 //!
 //! Measures. A goal robot has *crossed* once its centre has left the passage on its goal's side
 //! (x below the passage's left end for the robots going to the base, above its right end for the
@@ -79,6 +83,10 @@ pub enum Situation {
     HeadOn,
     /// A goal-directed robot behind a chain of idle ones.
     Chain,
+    /// The chain, with the idle robots heading into the goal robot and not turning
+    /// (`extractor.explore_turn = 0`): their random walk alone never clears the passage, so only a
+    /// signal can release it.
+    PushingChain,
 }
 
 impl Situation {
@@ -86,6 +94,7 @@ impl Situation {
         match self {
             Situation::HeadOn => "head-on",
             Situation::Chain => "chain",
+            Situation::PushingChain => "pushing-chain",
         }
     }
 }
@@ -146,7 +155,7 @@ impl Passage {
                 let left = (0..n).map(|k| ([mid + 0.5 + k as f32, self.y], Goal::Left));
                 right.chain(left).collect()
             }
-            Situation::Chain => {
+            Situation::Chain | Situation::PushingChain => {
                 let carrier = std::iter::once(([self.x1 - 0.5, self.y], Goal::Left));
                 let idle = (0..n).map(|k| ([self.x1 - 1.5 - k as f32, self.y], Goal::Idle));
                 carrier.chain(idle).collect()
@@ -168,8 +177,11 @@ impl Passage {
             Situation::HeadOn => {
                 vec![MineSpec { position: [self.x1 + 6.0, self.y], radius: 2.0, volume: 1e6, max_rate: 100.0 }]
             }
-            Situation::Chain => Vec::new(),
+            Situation::Chain | Situation::PushingChain => Vec::new(),
         };
+        if situation == Situation::PushingChain {
+            s.extractor.explore_turn = 0.0;
+        }
         let robots = self.robots(situation);
         s.robots.count = robots.len() as u32;
         s.robots.energy_max = 1e9;
@@ -185,6 +197,17 @@ impl Passage {
             positions: robots.iter().map(|(p, _)| *p).collect(),
         };
         s
+    }
+}
+
+/// Gives the idle robots the explore heading `heading` (the pushing chain: toward the goal robot).
+pub fn head_idle_robots(sim: &mut Simulation, goals: &[Goal], heading: altruist_model::Vec2) {
+    for (i, g) in goals.iter().enumerate() {
+        if *g == Goal::Idle {
+            let mut own = *sim.robots().own(i as u32);
+            own.heading = heading;
+            sim.set_robot_own(i as u32, own);
+        }
     }
 }
 
@@ -466,7 +489,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
     ])?;
     let mut horizon = HORIZON;
     let mut first_base = None;
-    for situation in [Situation::HeadOn, Situation::Chain] {
+    for situation in [Situation::HeadOn, Situation::Chain, Situation::PushingChain] {
         let base = ctx.prepare("deadlock", passage.scenario(situation), &controlled)?.scenario;
         first_base.get_or_insert_with(|| base.clone());
         horizon = base.steps;
@@ -479,6 +502,9 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                 s.features = features;
                 let mut sim = build(&s, &label, run, seed)?;
                 set_tasks(&mut sim, &goals);
+                if situation == Situation::PushingChain {
+                    head_idle_robots(&mut sim, &goals, altruist_model::Vec2::X);
+                }
                 Ok((seed, run_release(&mut sim, &goals, &passage)))
             })?;
             for (i, (seed, r)) in results.iter().enumerate() {
@@ -607,7 +633,7 @@ mod tests {
         assert_eq!(heads[0], ([15.5, 2.5], Goal::Right));
         assert_eq!(heads[2], ([16.5, 2.5], Goal::Left));
         assert_eq!(Passage::new(6, 2, 9).y, 5.5);
-        for situation in [Situation::HeadOn, Situation::Chain] {
+        for situation in [Situation::HeadOn, Situation::Chain, Situation::PushingChain] {
             Simulation::new(&p.scenario(situation)).unwrap();
         }
     }

@@ -134,10 +134,10 @@ fn a_modifier_changes_the_base_scenario() {
 }
 
 #[test]
-fn deadlock_head_on_without_signals_never_moves() {
+fn deadlock_head_on_and_pushing_chain_without_signals_never_move() {
     let r = experiment::run("deadlock", &opts(3, None, &["steps=300"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
-    assert_eq!(arms.len(), 4);
+    assert_eq!(arms.len(), 6);
     let arm = |situation: &str, name: &str| {
         arms.iter().find(|a| a["situation"] == situation && a["arm"] == name).unwrap().clone()
     };
@@ -148,6 +148,12 @@ fn deadlock_head_on_without_signals_never_moves() {
     // With signal passing, the chain in front of a loaded robot makes way within the horizon.
     let chain = arm("chain", "signals");
     assert_eq!(chain["released"]["count"], 3, "{chain}");
+    // Idle robots that push into the loaded robot and never turn: without signals none makes way.
+    let pushing = arm("pushing-chain", "no-signals");
+    assert_eq!(pushing["any_crossing"]["count"], 0, "{pushing}");
+    // With signals the loaded robot's falling I pushes them back out of the passage.
+    let released = arm("pushing-chain", "signals");
+    assert_eq!(released["released"]["count"], 3, "{released}");
     for a in arms {
         assert_eq!(a["overlaps"], 0);
     }
