@@ -67,7 +67,8 @@ fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
     // 12 head-on runs of 800 steps with signals, α = 0.7. Found (issue #12, item 5): line 4 as
     // printed does not by itself free two altruists holding each other — a saturated signal ends the
     // task at line 4, but line 6 gives the same altruism back at α = 0.7 — though it leaves fewer
-    // runs held than the continuity reading; the trap rule, on either reading, leaves none.
+    // runs held than the continuity reading; the trap rule leaves none in these 12 runs (over 200
+    // runs of 2000 steps it leaves some: docs/REPRODUCTION.md, §0).
     let held = |line4: Line4, trap: bool| {
         let holds = head_on_holds(12, |s| {
             assert_eq!(s.model.alpha, 0.7);
