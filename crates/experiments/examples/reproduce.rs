@@ -32,7 +32,11 @@ const fn row(label: &'static str, reading: &'static str, sets: &'static [&'stati
 }
 
 const ROWS: &[Row] = &[
-    row("default", "the model's readings (new heading at a wall, silent relaxation, trap rule, range 8)", &[]),
+    row(
+        "default",
+        "the model's readings (line 4 as printed, plain sliding, random ties, new heading at a wall, silent relaxation, range 8)",
+        &[],
+    ),
     row("wall: reflect", "a type-1 robot at a wall reflects its heading", &["robots.wall_reaction=reflect"]),
     row("wall: keep", "a type-1 robot at a wall keeps its heading", &["robots.wall_reaction=keep"]),
     row(
@@ -52,9 +56,27 @@ const ROWS: &[Row] = &[
     ),
     row("who emits: instant relaxation", "silent I drops to 0 at once", &["model.k_interactive_relax=1"]),
     row(
-        "line 4: no trap rule",
-        "altruism is kept while the sign holds, even when its move is blocked",
-        &["experiment.trap_rule=false"],
+        "line 4: trap rule",
+        "an altruistic task also ends when its move was blocked (an option)",
+        &["experiment.trap_rule=true"],
+    ),
+    row("line 4: continuity", "line 4 compares S, the sign with continuity", &["model.line4=continuity"]),
+    row(
+        "line 4: continuity and trap rule",
+        "the readings before issue #12 for line 4",
+        &["model.line4=continuity", "model.trap_rule=true"],
+    ),
+    row(
+        "sliding: boost and heading",
+        "slide at full speed on a kept side; explorers take the sliding direction",
+        &["model.slide_boost=true", "extractor.slide_heading=true"],
+    ),
+    row("eq. 1: direction", "the altruism vector's direction at full speed", &["model.eq1=direction"]),
+    row("ties: lowest id", "equal signals: the lowest emitter id", &["model.ties=lowest-id"]),
+    row(
+        "robot reaction: new heading, length 57",
+        "an explorer blocked by a robot draws a new heading, on a corridor recalibrated for it",
+        &["robots.robot_reaction=new-heading", "world.map.length=57"],
     ),
     row("signal range 2", "signals reach only the adjacent robots", &["robots.signal_range=2"]),
     row("signal range 4", "", &["robots.signal_range=4"]),

@@ -22,8 +22,8 @@
 //!
 //! - `experiment.emit_relaxing=true`: `model.emit_relaxing`, a robot whose `I` relaxes toward 0
 //!   keeps emitting it (the model's reading, §4.1, is that it does not);
-//! - `experiment.trap_rule=false`: `model.trap_rule`, an altruistic task is *not* ended when the
-//!   altruistic move is blocked (the model's reading of line 4 ends it), i.e. line 4 as printed.
+//! - `experiment.trap_rule=true`: `model.trap_rule`, an altruistic task also ends when the
+//!   altruistic move was blocked (an option; the default, `false`, is line 4 as printed).
 //!
 //! and `experiment.start_length=N`, the length of the start area in cells (default
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
