@@ -24,6 +24,10 @@
 //! - **`chain`**: one loaded robot at the right end of the passage returns to the base; [`PER_SIDE`]
 //!   idle robots (exploring) stand in the passage in front of it, the first one touching it. No
 //!   mine.
+//! - **`pushing-chain`**: the chain, but the idle robots head into the loaded robot (+x) and do
+//!   not turn (`extractor.explore_turn = 0`; a robot blocked by a robot keeps its heading under the
+//!   default `robots.robot_reaction`): without signals nothing ever turns them, so this variant
+//!   shows whether the signals are needed to release the chain.
 //!
 //! Measures. A goal robot has *crossed* once its centre has left the passage on its goal's side
 //! (x below the passage's left end for the robots going to the base, above its right end for the
@@ -81,6 +85,10 @@ pub enum Situation {
     HeadOn,
     /// A goal-directed robot behind a chain of idle ones.
     Chain,
+    /// The chain, with the idle robots heading into the goal robot and not turning
+    /// (`extractor.explore_turn = 0`): their random walk alone never clears the passage, so only a
+    /// signal can release it.
+    PushingChain,
 }
 
 impl Situation {
@@ -88,6 +96,7 @@ impl Situation {
         match self {
             Situation::HeadOn => "head-on",
             Situation::Chain => "chain",
+            Situation::PushingChain => "pushing-chain",
         }
     }
 }
@@ -148,7 +157,7 @@ impl Passage {
                 let left = (0..n).map(|k| ([mid + 0.5 + k as f32, self.y], Goal::Left));
                 right.chain(left).collect()
             }
-            Situation::Chain => {
+            Situation::Chain | Situation::PushingChain => {
                 let carrier = std::iter::once(([self.x1 - 0.5, self.y], Goal::Left));
                 let idle = (0..n).map(|k| ([self.x1 - 1.5 - k as f32, self.y], Goal::Idle));
                 carrier.chain(idle).collect()
@@ -170,8 +179,11 @@ impl Passage {
             Situation::HeadOn => {
                 vec![MineSpec { position: [self.x1 + 6.0, self.y], radius: 2.0, volume: 1e6, max_rate: 100.0 }]
             }
-            Situation::Chain => Vec::new(),
+            Situation::Chain | Situation::PushingChain => Vec::new(),
         };
+        if situation == Situation::PushingChain {
+            s.extractor.explore_turn = 0.0;
+        }
         let robots = self.robots(situation);
         s.robots.count = robots.len() as u32;
         s.robots.energy_max = 1e9;
@@ -187,6 +199,21 @@ impl Passage {
             positions: robots.iter().map(|(p, _)| *p).collect(),
         };
         s
+    }
+}
+
+/// Gives the idle robots the explore heading `heading` (the pushing chain: toward the goal robot).
+pub fn head_idle_robots<B: Behaviour<State = ExtractorState>>(
+    sim: &mut Simulation<B>,
+    goals: &[Goal],
+    heading: altruist_model::Vec2,
+) {
+    for (i, g) in goals.iter().enumerate() {
+        if *g == Goal::Idle {
+            let mut own = *sim.robots().own(i as u32);
+            own.heading = heading;
+            sim.set_robot_own(i as u32, own);
+        }
     }
 }
 
@@ -228,11 +255,66 @@ pub struct Release {
     /// Robots whose altruistic move was blocked in the last step run (for a run that reached the
     /// horizon: robots held in an altruistic task they cannot perform).
     pub blocked_altruists: u32,
+    /// Pairs of altruists holding each other at the end of the run, without a break for at least
+    /// [`HOLD_STEPS`] steps ([`holding_pairs`]).
+    pub mutual_holds: u32,
+    /// The longest such hold seen during the run, steps.
+    pub longest_hold: u64,
     /// Steps run.
     pub steps: u64,
     /// Overlaps seen (must be 0).
     pub overlaps: u64,
 }
+
+/// The pairs of robots `(i, j)`, `i < j` by id, that hold each other now: both in the altruistic
+/// task, each following the other's signal, and both with their altruistic move blocked in the last
+/// step.
+pub fn holding_pairs<B: Behaviour>(sim: &Simulation<B>) -> Vec<(u32, u32)> {
+    // The followed source of every robot held in a blocked altruistic task, by id.
+    let held: Vec<Option<u32>> = sim
+        .robots()
+        .by_id()
+        .map(|(_, s, _)| (s.activity == Activity::Altruism && s.altruism_blocked).then_some(()).and(s.followed))
+        .map(|f| f.map(|f| f.source))
+        .collect();
+    held.iter()
+        .enumerate()
+        .filter_map(|(i, f)| {
+            let j = (*f)?;
+            ((j as usize) > i && held.get(j as usize).copied().flatten() == Some(i as u32)).then_some((i as u32, j))
+        })
+        .collect()
+}
+
+/// Tracks how long each pair of [`holding_pairs`] has held each other without a break.
+#[derive(Debug, Clone, Default)]
+pub struct Holds {
+    since: std::collections::BTreeMap<(u32, u32), u64>,
+    /// The longest hold seen so far, in steps.
+    pub longest: u64,
+}
+
+impl Holds {
+    /// Reads the pairs after step `t` (call once per step).
+    pub fn observe<B: Behaviour>(&mut self, sim: &Simulation<B>) {
+        let t = sim.step_count();
+        let now = holding_pairs(sim);
+        self.since.retain(|p, _| now.contains(p));
+        for p in now {
+            let start = *self.since.entry(p).or_insert(t);
+            self.longest = self.longest.max(t + 1 - start);
+        }
+    }
+
+    /// Pairs holding each other now for at least `steps` steps.
+    pub fn held_for<B: Behaviour>(&self, sim: &Simulation<B>, steps: u64) -> u32 {
+        let t = sim.step_count();
+        self.since.values().filter(|&&start| t + 1 - start >= steps).count() as u32
+    }
+}
+
+/// Pairs of altruists holding each other at the end of a run for at least [`HOLD_STEPS`] steps.
+pub const HOLD_STEPS: u64 = 100;
 
 impl Release {
     /// Not released, and no crossing in the last [`STALL_WINDOW`] steps.
@@ -261,11 +343,15 @@ pub fn run_release<B: Behaviour<Metrics = Metrics>>(
         crossed: 0,
         goal_robots,
         blocked_altruists: 0,
+        mutual_holds: 0,
+        longest_hold: 0,
         steps: 0,
         overlaps: 0,
     };
+    let mut holds = Holds::default();
     while sim.step_count() < horizon && r.crossed < goal_robots {
         sim.step(&mut ());
+        holds.observe(sim);
         let t = sim.step_count();
         for (i, g) in goals.iter().enumerate() {
             let x = sim.robots().position(i as u32).x;
@@ -295,6 +381,8 @@ pub fn run_release<B: Behaviour<Metrics = Metrics>>(
     r.steps = sim.step_count();
     r.blocked_altruists =
         sim.robots().states().iter().filter(|s| s.activity == Activity::Altruism && s.altruism_blocked).count() as u32;
+    r.mutual_holds = holds.held_for(sim, HOLD_STEPS);
+    r.longest_hold = holds.longest;
     r.overlaps = sim.metrics().overlaps;
     r
 }
@@ -323,6 +411,8 @@ struct ArmSummary {
     /// Over the runs not released: mean number of robots whose altruistic move was blocked at the
     /// horizon.
     mean_blocked_altruists_unreleased: Option<f64>,
+    /// Runs that end with two altruists holding each other for at least [`HOLD_STEPS`] steps.
+    held_at_end: Proportion,
     goal_robots: u32,
     overlaps: u64,
 }
@@ -403,12 +493,13 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
         "goal_robots",
         "stalled",
         "blocked_altruists",
+        "mutual_holds",
         "steps",
         "overlaps",
     ])?;
     let mut horizon = HORIZON;
     let mut first_base = None;
-    for situation in [Situation::HeadOn, Situation::Chain] {
+    for situation in [Situation::HeadOn, Situation::Chain, Situation::PushingChain] {
         let base = ctx.prepare("deadlock", passage.scenario(situation), &controlled)?.scenario;
         first_base.get_or_insert_with(|| base.clone());
         horizon = base.steps;
@@ -424,10 +515,16 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                 let release = if orca {
                     let mut sim = crate::orca::build_orca(&s, &label, run, seed)?;
                     set_tasks(&mut sim, &goals);
+                    if situation == Situation::PushingChain {
+                        head_idle_robots(&mut sim, &goals, altruist_model::Vec2::X);
+                    }
                     run_release(&mut sim, &goals, &passage)
                 } else {
                     let mut sim = build(&s, &label, run, seed)?;
                     set_tasks(&mut sim, &goals);
+                    if situation == Situation::PushingChain {
+                        head_idle_robots(&mut sim, &goals, altruist_model::Vec2::X);
+                    }
                     run_release(&mut sim, &goals, &passage)
                 };
                 Ok((seed, release))
@@ -446,6 +543,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                     r.goal_robots.into(),
                     r.stalled().into(),
                     r.blocked_altruists.into(),
+                    r.mutual_holds.into(),
                     r.steps.into(),
                     r.overlaps.into(),
                 ])?;
@@ -476,6 +574,7 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                         .collect::<Vec<_>>(),
                 )
                 .mean,
+                held_at_end: Proportion::new(results.iter().filter(|(_, r)| r.mutual_holds > 0).count(), n),
                 goal_robots: results.first().map_or(0, |(_, r)| r.goal_robots),
                 overlaps: results.iter().map(|(_, r)| r.overlaps).sum(),
             });
@@ -556,7 +655,7 @@ mod tests {
         assert_eq!(heads[0], ([15.5, 2.5], Goal::Right));
         assert_eq!(heads[2], ([16.5, 2.5], Goal::Left));
         assert_eq!(Passage::new(6, 2, 9).y, 5.5);
-        for situation in [Situation::HeadOn, Situation::Chain] {
+        for situation in [Situation::HeadOn, Situation::Chain, Situation::PushingChain] {
             Simulation::new(&p.scenario(situation)).unwrap();
         }
     }

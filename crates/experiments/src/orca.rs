@@ -257,11 +257,12 @@ mod tests {
         let pure = head_on(PURE);
         assert_eq!((pure.released, pure.first_crossing, pure.crossed, pure.steps), (None, None, 0, 2000));
         assert!(pure.stalled());
-        // ORCA with the paper's signals: one chain backs out, then everybody crosses.
+        // ORCA with the paper's signals, under the literal readings (line 4 as printed, random
+        // ties): one chain gets through (the paper's escape) but one robot of eight never crosses.
         let hybrid = head_on(HYBRID);
         assert_eq!(
             (hybrid.released, hybrid.first_crossing, hybrid.chain_through, hybrid.crossed),
-            (Some(334), Some(35), Some(48), 8)
+            (None, Some(32), Some(46), 7)
         );
         assert_eq!(pure.overlaps + hybrid.overlaps, 0);
     }

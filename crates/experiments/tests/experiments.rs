@@ -98,8 +98,10 @@ fn corridor_overrides_and_knobs() {
     assert_eq!(r.summary["geometry"]["mine_position"][1], 3.0);
     assert_eq!(r.summary["geometry"]["wall_reaction"], "reflect");
     assert_eq!(r.summary["overrides"][0], "world.map.width=4");
-    let r = experiment::run("corridor", &opts(2, None, &["experiment.trap_rule=false"])).unwrap();
-    assert_eq!(r.summary["readings"]["trap_rule"], false);
+    let r = experiment::run("corridor", &opts(2, None, &["experiment.trap_rule=true"])).unwrap();
+    assert_eq!(r.summary["readings"]["trap_rule"], true);
+    assert_eq!(r.summary["readings"]["line4"], "sign");
+    assert!(r.text_table.contains("readings trap_rule=true"), "{}", r.text_table);
     // The features are the types' own; a bad knob or key says so.
     let e = experiment::run("corridor", &opts(2, None, &["features.sliding=false"])).unwrap_err();
     assert!(matches!(e, ExperimentError::Controlled { .. }), "{e}");
@@ -132,10 +134,10 @@ fn a_modifier_changes_the_base_scenario() {
 }
 
 #[test]
-fn deadlock_head_on_without_signals_never_moves() {
+fn deadlock_head_on_and_pushing_chain_without_signals_never_move() {
     let r = experiment::run("deadlock", &opts(3, None, &["steps=300"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
-    assert_eq!(arms.len(), 8, "the paper's two arms and ORCA's two, in both situations");
+    assert_eq!(arms.len(), 12, "the paper's two arms and ORCA's two, in each of the three situations");
     let arm = |situation: &str, name: &str| {
         arms.iter().find(|a| a["situation"] == situation && a["arm"] == name).unwrap().clone()
     };
@@ -146,35 +148,29 @@ fn deadlock_head_on_without_signals_never_moves() {
     // With signal passing, the chain in front of a loaded robot makes way within the horizon.
     let chain = arm("chain", "signals");
     assert_eq!(chain["released"]["count"], 3, "{chain}");
+    // Idle robots that push into the loaded robot and never turn: without signals none makes way.
+    let pushing = arm("pushing-chain", "no-signals");
+    assert_eq!(pushing["any_crossing"]["count"], 0, "{pushing}");
+    // With signals the loaded robot's falling I pushes them back out of the passage.
+    let released = arm("pushing-chain", "signals");
+    assert_eq!(released["released"]["count"], 3, "{released}");
     for a in arms {
         assert_eq!(a["overlaps"], 0);
     }
 }
 
 #[test]
-fn recruitment_arrivals_come_in_order() {
+fn recruitment_relays_recruit_more_followers() {
+    // Replaces `recruitment_arrivals_come_in_order`, which checked an order that holds by
+    // construction. Relaying a call (§2.3, I = I_p/2) lets it reach robots beyond the caller's
+    // range: more robots follow a call with relays than without, and none without signals.
     let r = experiment::run("recruitment", &opts(4, None, &["steps=600"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
     let names: Vec<&str> = arms.iter().map(|a| a["arm"].as_str().unwrap()).collect();
     assert_eq!(names, ["relay", "no-relay", "no-signals"]);
-    for a in arms {
-        let means: Vec<f64> =
-            a["arrivals"].as_array().unwrap().iter().map(|x| x["time"]["mean"].as_f64().unwrap()).collect();
-        assert!(means.windows(2).all(|w| w[0] <= w[1]), "{means:?}");
-        assert!(means[0] > 0.0);
-    }
-    // Per run too: the k-th arrival is never before the (k−1)-th.
-    for row in r.runs.rows() {
-        let at: Vec<u64> = row[3..7]
-            .iter()
-            .map(|v| match v {
-                Value::UInt(t) => *t,
-                _ => u64::MAX,
-            })
-            .collect();
-        assert!(at.windows(2).all(|w| w[0] <= w[1]), "{row:?}");
-    }
-    assert_eq!(arms[2]["mean_recruited"], 0.0, "no signal, no recruit");
+    let recruited: Vec<f64> = arms.iter().map(|a| a["mean_recruited"].as_f64().unwrap()).collect();
+    assert!(recruited[0] > recruited[1] && recruited[1] > 0.0, "{recruited:?}");
+    assert_eq!(recruited[2], 0.0, "no signal, no recruit");
 }
 
 #[test]

@@ -99,7 +99,7 @@ fn orca_runs_repeat_to_the_bit_serial_and_parallel() {
     let run = |parallel: bool| {
         let mut sim = Orca::simulation(&s).unwrap();
         sim.set_parallel(parallel);
-        sim.run(300, &mut ());
+        sim.run(500, &mut ());
         let positions: Vec<[u32; 2]> = (0..s.robots.count)
             .map(|i| {
                 let p = sim.robots().position(i);
@@ -110,7 +110,8 @@ fn orca_runs_repeat_to_the_bit_serial_and_parallel() {
     };
     let (a, b) = (run(false), run(true));
     assert_eq!(a, b);
-    assert!(a.1.extracted > 0.0, "ORCA robots found a mine within 300 steps: {:?}", a.1);
+    // Under the literal readings the first extraction comes between steps 300 and 400 here.
+    assert!(a.1.extracted > 0.0, "ORCA robots found a mine within 500 steps: {:?}", a.1);
 }
 
 #[test]
