@@ -659,6 +659,7 @@ pub fn scenario_for_map(
             positions: positions.iter().map(|p| p.to_array()).collect(),
         },
         physics: scenario.world.physics,
+        pixel_speed: scenario.world.pixel_speed,
     };
     scenario.validate().map_err(|err| PlacementError::Invalid(err.to_string()))?;
     Ok(scenario)

@@ -14,7 +14,7 @@
 
 use glam::Vec2;
 
-use crate::scenario::{EXTRACTOR_TILE, MapSpec, Scenario};
+use crate::scenario::{EXTRACTOR_TILE, MapSpec, PhysicsKind, Scenario};
 use crate::{Raster, World};
 
 /// Bytes a simulation holds per map cell, at most while it is built: the raster and its dilation
@@ -119,7 +119,31 @@ pub fn start_capacity(scenario: &Scenario, raster: &Raster) -> u64 {
     if !start.positions.is_empty() {
         return start.positions.len() as u64;
     }
+    if scenario.world.physics == PhysicsKind::Pixel {
+        return cell_capacity(raster, Vec2::from(start.position), start.radius);
+    }
     disc_capacity(raster, Vec2::from(start.position), start.radius, scenario.robots.radius)
+}
+
+/// The robots the pixel world holds with their centres in the disc (`centre`, `start_radius`):
+/// the free cells whose centre lies in it, one robot a cell.
+pub fn cell_capacity(raster: &Raster, centre: Vec2, start_radius: f32) -> u64 {
+    if !(centre.is_finite() && start_radius.is_finite()) {
+        return 0;
+    }
+    let (x0, y0) = raster.cell_of(centre - start_radius);
+    let (x1, y1) = raster.cell_of(centre + start_radius);
+    let (x0, y0) = (x0.max(0), y0.max(0));
+    let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+    let mut cells = 0u64;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            if !raster.is_blocked(x, y) && raster.cell_centre(x as u32, y as u32).distance(centre) <= start_radius {
+                cells += 1;
+            }
+        }
+    }
+    cells
 }
 
 /// Refuses, with the number that fits, a robot count above [`start_capacity`]; cheap next to
@@ -130,9 +154,15 @@ pub fn check_start_capacity(scenario: &Scenario, raster: &Raster) -> Result<(), 
     if asked > most {
         let s = &scenario.world.start;
         return Err(crate::SimError::Placement(format!(
-            "the start area (world.start centre [{}, {}], radius {}) has room for at most {most} robots of radius {}, \
-             not {asked}",
-            s.position[0], s.position[1], s.radius, scenario.robots.radius
+            "the start area (world.start centre [{}, {}], radius {}) has room for at most {most} robots {}, not {asked}",
+            s.position[0],
+            s.position[1],
+            s.radius,
+            if scenario.world.physics == PhysicsKind::Pixel {
+                "(one a cell)".to_string()
+            } else {
+                format!("of radius {}", scenario.robots.radius)
+            },
         )));
     }
     Ok(())

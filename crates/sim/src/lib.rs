@@ -53,8 +53,8 @@ pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, P
 pub use raster::{Raster, RasterError};
 pub use robots::{RobotState, RobotsView};
 pub use scenario::{
-    BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, RobotParams, Scenario, StartSpec, StepParams, WallReaction,
-    WorldSpec,
+    BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelSpeed, RobotParams, Scenario, StartSpec, StepParams,
+    WallReaction, WorldSpec,
 };
 pub use sim::{DEFAULT_SORT_EVERY, MemoryPerRobot, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};

@@ -3,14 +3,15 @@
 //! Sensing and Algorithm 1 give each robot a requested displacement; a [`Physics`] turns it into a
 //! target ([`Physics::aim`]) and then resolves all robots' moves at once ([`Physics::execute`]):
 //! which robots move, which are blocked, and by whom. [`ContinuousDiscs`] is the continuous world
-//! of discs that never overlap; a pixel world implements the same two calls.
+//! of discs that never overlap; [`PixelGrid`] is the paper's pixel world (one robot, one cell).
 
 use glam::Vec2;
+use rand::{Rng, RngExt};
 use rayon::prelude::*;
 
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
-use crate::scenario::RobotParams;
+use crate::scenario::{PixelSpeed, RobotParams};
 use crate::world::World;
 
 /// Where a robot asks to go this step (slot by slot).
@@ -62,8 +63,9 @@ pub struct MoveContext<'a> {
 
 /// A way of executing the moves.
 pub trait Physics {
-    /// The target of a robot at `from` that asks for `displacement`.
-    fn aim(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim;
+    /// The target of a robot at `from` that asks for `displacement`; `rng` is the robot's seeded
+    /// generator of the step, for a physics whose moves are random (the others draw nothing).
+    fn aim<R: Rng>(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2, rng: &mut R) -> Aim;
 
     /// Builds what the step's queries need on the positions at the start of the step.
     fn prepare(&mut self, positions: &[Vec2]);
@@ -323,7 +325,7 @@ impl ContinuousDiscs {
 
 impl Physics for ContinuousDiscs {
     #[inline]
-    fn aim(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim {
+    fn aim<R: Rng>(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
             let t = from + displacement * scale;
@@ -384,7 +386,7 @@ impl PeriodicPoints {
 
 impl Physics for PeriodicPoints {
     #[inline]
-    fn aim(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim {
+    fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
             let t = wrap(from + displacement * scale, self.extent);
@@ -460,6 +462,231 @@ pub fn wrap(p: Vec2, extent: Vec2) -> Vec2 {
     Vec2::new(w(p.x, extent.x), w(p.y, extent.y))
 }
 
+/// The paper's pixel world (Fig. 5: "1 robot = 1 pixel"): a robot occupies one cell of the map,
+/// at most one robot a cell, always at the cell's centre.
+///
+/// A step moves a robot to one of its 8 neighbour cells or leaves it where it is: the neighbour is
+/// the one in the direction of its displacement (the octant of the vector), and whether it moves
+/// at all is [`PixelSpeed`]'s rule. A move into an obstacle cell, or diagonally between two
+/// obstacle cells, is not made (`wall_cut`; the physics does not slide, as in
+/// [`ContinuousDiscs`]). Conflicts are resolved in the synchronous step: each cell asked for goes
+/// to the robot of highest seeded priority (ties by id) among those that ask for it; the others
+/// are blocked by a robot. The winner moves when the cell is empty, or when its occupant moves out
+/// in the same step (a line of robots moves as one); a swap or a cycle of robots does not move.
+/// "Blocked by a robot" is therefore "its target cell was taken": by a robot of higher priority,
+/// or by a robot that stays.
+///
+/// Occupancy is one bit a cell, kept up to date move by move; moves are integer cell offsets.
+#[derive(Clone, Debug)]
+pub struct PixelGrid {
+    width: u32,
+    height: u32,
+    inv_cell: f32,
+    speed: PixelSpeed,
+    /// One bit a cell: a robot stands there.
+    occupied: Vec<u64>,
+    /// One bit a cell: a robot of higher priority asked for it this step (scratch, cleared after).
+    claimed: Vec<u64>,
+    /// Whether `occupied` has been filled from the positions.
+    built: bool,
+    outcomes: Vec<MoveOutcome>,
+    /// The slots that ask to move, by falling priority, then the claim winners (scratch).
+    order: Vec<u32>,
+}
+
+/// `tan(π/8)`: a component counts in the octant of a vector when it is at least this fraction of
+/// the other.
+const TAN_PI_8: f32 = 0.414_213_57;
+
+/// The offset in cells `(dx, dy)`, each in `{-1, 0, 1}`, of the neighbour cell in the direction of
+/// `d` (the octant of its angle); `(0, 0)` for a zero vector.
+#[inline]
+pub fn octant_offset(d: Vec2) -> (i64, i64) {
+    let (ax, ay) = (d.x.abs(), d.y.abs());
+    let sx = if d.x > 0.0 { 1 } else { -1 };
+    let sy = if d.y > 0.0 { 1 } else { -1 };
+    let dx = if ax > 0.0 && ax >= TAN_PI_8 * ay { sx } else { 0 };
+    let dy = if ay > 0.0 && ay >= TAN_PI_8 * ax { sy } else { 0 };
+    (dx, dy)
+}
+
+impl PixelGrid {
+    /// The pixel world over `world`'s map for `robots`, moves by `speed`'s rule.
+    pub fn new(world: &World, robots: &RobotParams, speed: PixelSpeed) -> PixelGrid {
+        let (width, height) = (world.raster.width(), world.raster.height());
+        let words = (width as usize * height as usize).div_ceil(64);
+        let n = robots.count as usize;
+        PixelGrid {
+            width,
+            height,
+            inv_cell: 1.0 / world.raster.cell_size(),
+            speed,
+            occupied: vec![0; words],
+            claimed: vec![0; words],
+            built: false,
+            outcomes: vec![MoveOutcome::default(); n],
+            order: Vec::with_capacity(n),
+        }
+    }
+
+    /// Bytes per robot of its per-robot arrays (outcome and the order list).
+    pub fn bytes_per_robot(&self) -> usize {
+        std::mem::size_of::<MoveOutcome>() + std::mem::size_of::<u32>()
+    }
+
+    /// Bytes of its two bits a cell.
+    pub fn cell_table_bytes(&self) -> usize {
+        (self.occupied.len() + self.claimed.len()) * 8
+    }
+
+    /// The index of the cell that holds `p` (a robot's position is inside the map).
+    #[inline]
+    fn cell_index(&self, p: Vec2) -> usize {
+        let x = crate::raster::clamped_cell(p.x * self.inv_cell, self.width - 1);
+        let y = crate::raster::clamped_cell(p.y * self.inv_cell, self.height - 1);
+        y as usize * self.width as usize + x as usize
+    }
+
+    #[inline]
+    fn get(bits: &[u64], i: usize) -> bool {
+        bits[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    #[inline]
+    fn set(bits: &mut [u64], i: usize, on: bool) {
+        if on {
+            bits[i / 64] |= 1 << (i % 64);
+        } else {
+            bits[i / 64] &= !(1 << (i % 64));
+        }
+    }
+
+    /// Whether a robot stands on the cell that holds `p`.
+    pub fn is_occupied(&self, p: Vec2) -> bool {
+        Self::get(&self.occupied, self.cell_index(p))
+    }
+}
+
+impl Physics for PixelGrid {
+    #[inline]
+    fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, rng: &mut R) -> Aim {
+        let stay = Aim { target: from, wall_cut: false };
+        let (dx, dy) = octant_offset(displacement);
+        if (dx, dy) == (0, 0) {
+            return stay;
+        }
+        if self.speed == PixelSpeed::Probabilistic {
+            let chance = displacement.length() * self.inv_cell;
+            if chance < 1.0 && rng.random::<f32>() >= chance {
+                return stay;
+            }
+        }
+        let raster = &world.raster;
+        let (x, y) = raster.cell_of(from);
+        let (tx, ty) = (x + dx, y + dy);
+        let squeezed = dx != 0 && dy != 0 && raster.is_blocked(x + dx, y) && raster.is_blocked(x, y + dy);
+        if raster.is_blocked(tx, ty) || squeezed {
+            return Aim { target: from, wall_cut: true };
+        }
+        Aim { target: raster.cell_centre(tx as u32, ty as u32), wall_cut: false }
+    }
+
+    fn prepare(&mut self, positions: &[Vec2]) {
+        if !self.built {
+            self.occupied.iter_mut().for_each(|w| *w = 0);
+            for &p in positions {
+                let c = self.cell_index(p);
+                Self::set(&mut self.occupied, c, true);
+            }
+            self.built = true;
+        }
+    }
+
+    fn contacts(&self) -> Option<&NeighbourGrid> {
+        None
+    }
+
+    fn needs_step_grid(&self) -> bool {
+        false
+    }
+
+    fn execute(&mut self, ctx: &MoveContext<'_>, requests: &[MoveRequest], positions: &mut [Vec2]) {
+        self.order.clear();
+        for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
+            *m = MoveOutcome { pending: request.wants_move, ..MoveOutcome::default() };
+            if request.wants_move {
+                self.order.push(i as u32);
+            }
+        }
+        // Claims by falling priority: the first to ask for a cell wins it.
+        let ids = ctx.ids;
+        self.order.sort_unstable_by(|&a, &b| {
+            let (a, b) = (a as usize, b as usize);
+            (requests[b].priority, ids[b]).cmp(&(requests[a].priority, ids[a]))
+        });
+        let mut winners = 0;
+        for k in 0..self.order.len() {
+            let i = self.order[k] as usize;
+            let c = self.cell_index(requests[i].target);
+            if Self::get(&self.claimed, c) {
+                let m = &mut self.outcomes[i];
+                m.blocked_by_robot = true;
+                m.stuck = true;
+            } else {
+                Self::set(&mut self.claimed, c, true);
+                self.order[winners] = i as u32;
+                winners += 1;
+            }
+        }
+        for k in 0..winners {
+            let c = self.cell_index(requests[self.order[k] as usize].target);
+            Self::set(&mut self.claimed, c, false);
+        }
+        self.order.truncate(winners);
+        // A winner moves once its cell is empty. Only its winner may enter a cell, so a cell once
+        // empty stays empty for it: the robots that move are those whose line of occupants ends
+        // at an empty cell, whatever the order of the passes.
+        loop {
+            let mut kept = 0;
+            for k in 0..self.order.len() {
+                let i = self.order[k] as usize;
+                let (from, to) = (self.cell_index(positions[i]), self.cell_index(requests[i].target));
+                if Self::get(&self.occupied, to) {
+                    self.order[kept] = i as u32;
+                    kept += 1;
+                } else {
+                    Self::set(&mut self.occupied, from, false);
+                    Self::set(&mut self.occupied, to, true);
+                    positions[i] = requests[i].target;
+                    let m = &mut self.outcomes[i];
+                    m.pending = false;
+                    m.accepted = true;
+                }
+            }
+            let progressed = kept < self.order.len();
+            self.order.truncate(kept);
+            if !progressed {
+                break;
+            }
+        }
+        for &i in &self.order {
+            let m = &mut self.outcomes[i as usize];
+            m.blocked_by_robot = true;
+            m.stuck = true;
+        }
+    }
+
+    fn outcomes(&self) -> &[MoveOutcome] {
+        &self.outcomes
+    }
+
+    /// A robot is a cell: the occupancy keeps two robots off one cell by construction, and the
+    /// step's disc-overlap count does not apply.
+    fn solid(&self) -> bool {
+        false
+    }
+}
+
 /// The physics a scenario asks for (`world.physics`), behind the one [`Physics`] interface.
 #[derive(Clone, Debug)]
 pub enum PhysicsModel {
@@ -467,6 +694,8 @@ pub enum PhysicsModel {
     Continuous(ContinuousDiscs),
     /// [`PeriodicPoints`].
     Periodic(PeriodicPoints),
+    /// [`PixelGrid`].
+    Pixel(PixelGrid),
 }
 
 macro_rules! each_physics {
@@ -474,6 +703,7 @@ macro_rules! each_physics {
         match $self {
             PhysicsModel::Continuous($p) => $e,
             PhysicsModel::Periodic($p) => $e,
+            PhysicsModel::Pixel($p) => $e,
         }
     };
 }
@@ -484,6 +714,7 @@ impl PhysicsModel {
         match self {
             PhysicsModel::Continuous(p) => p.bytes_per_robot(),
             PhysicsModel::Periodic(_) => std::mem::size_of::<MoveOutcome>(),
+            PhysicsModel::Pixel(p) => p.bytes_per_robot(),
         }
     }
 
@@ -491,7 +722,7 @@ impl PhysicsModel {
     pub fn grid_bytes_per_robot(&self) -> usize {
         match self {
             PhysicsModel::Continuous(p) => p.grid_bytes_per_robot(),
-            PhysicsModel::Periodic(_) => 0,
+            PhysicsModel::Periodic(_) | PhysicsModel::Pixel(_) => 0,
         }
     }
 
@@ -500,14 +731,15 @@ impl PhysicsModel {
         match self {
             PhysicsModel::Continuous(p) => p.cell_table_bytes(),
             PhysicsModel::Periodic(_) => 0,
+            PhysicsModel::Pixel(p) => p.cell_table_bytes(),
         }
     }
 }
 
 impl Physics for PhysicsModel {
     #[inline]
-    fn aim(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2) -> Aim {
-        each_physics!(self, p => p.aim(world, robots, from, displacement))
+    fn aim<R: Rng>(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2, rng: &mut R) -> Aim {
+        each_physics!(self, p => p.aim(world, robots, from, displacement, rng))
     }
 
     fn prepare(&mut self, positions: &[Vec2]) {
@@ -555,4 +787,159 @@ fn contact_cell(r: &RobotParams, free_cells: u64, cell_size: f32, grid_cell: f32
     let free_area = free_cells as f32 * cell_size * cell_size;
     let spacing = (free_area / r.count.max(1) as f32).sqrt();
     (spacing.is_finite() && spacing < 0.5 * grid_cell && reach < 0.5 * grid_cell).then_some(reach)
+}
+
+#[cfg(test)]
+mod pixel_tests {
+    use super::*;
+    use crate::scenario::{MapSpec, PhysicsKind, Scenario};
+    use rand::SeedableRng;
+    use rand_pcg::Pcg32;
+
+    /// A pixel world on `rows` (first row at the top) with `count` robots.
+    fn world(rows: &[&str], count: u32, speed: PixelSpeed) -> (World, RobotParams, PixelGrid) {
+        let mut s = Scenario::builtin("extractor").expect("built in");
+        s.world.map = MapSpec::Ascii { rows: rows.iter().map(|r| r.to_string()).collect(), cell_size: 1.0 };
+        s.world.mines.clear();
+        // The base on the top-right cell, free in every map here.
+        let (w, h) = (rows[0].len() as f32, rows.len() as f32);
+        s.world.base = crate::BaseSpec { position: [w - 0.5, h - 0.5], radius: 0.5 };
+        s.world.physics = PhysicsKind::Pixel;
+        s.robots.count = count;
+        let raster = crate::Raster::from_ascii(rows, 1.0).expect("map");
+        let world = World::new(&s, raster).expect("world");
+        let physics = PixelGrid::new(&world, &s.robots, speed);
+        (world, s.robots, physics)
+    }
+
+    /// Robots at cell centres `cells`, asking for the cells `targets` (`None`: stay) with
+    /// `priorities`; returns the outcomes and the positions after the step.
+    fn resolve(
+        rows: &[&str],
+        cells: &[(u32, u32)],
+        targets: &[Option<(u32, u32)>],
+        priorities: &[u64],
+    ) -> (Vec<MoveOutcome>, Vec<Vec2>) {
+        let (world, robots, mut physics) = world(rows, cells.len() as u32, PixelSpeed::WholeCell);
+        let centre = |(x, y): (u32, u32)| world.raster.cell_centre(x, y);
+        let mut positions: Vec<Vec2> = cells.iter().map(|&c| centre(c)).collect();
+        let requests: Vec<MoveRequest> = targets
+            .iter()
+            .zip(&positions)
+            .zip(priorities)
+            .map(|((t, &p), &priority)| match t {
+                Some(c) => MoveRequest { target: centre(*c), priority, wants_move: true },
+                None => MoveRequest { target: p, priority: 0, wants_move: false },
+            })
+            .collect();
+        let ids: Vec<RobotId> = (0..cells.len() as u32).map(RobotId).collect();
+        let grid = NeighbourGrid::new(world.raster.world_size(), 8.0);
+        let ctx = MoveContext { robots: &robots, ids: &ids, grid: &grid, rounds: 3, parallel: false };
+        physics.prepare(&positions);
+        physics.execute(&ctx, &requests, &mut positions);
+        (physics.outcomes().to_vec(), positions)
+    }
+
+    const OPEN: [&str; 3] = [".....", ".....", "....."];
+
+    #[test]
+    fn two_robots_that_want_one_cell_the_higher_priority_wins() {
+        // Robots at (1, 1) and (3, 1) both ask for (2, 1). Robot 1 has the higher priority: it
+        // moves to (2.5, 1.5); robot 0 stays at (1.5, 1.5), blocked by a robot.
+        let (out, pos) = resolve(&OPEN, &[(1, 1), (3, 1)], &[Some((2, 1)), Some((2, 1))], &[5, 9]);
+        assert!(out[1].accepted && !out[1].blocked_by_robot);
+        assert!(!out[0].accepted && out[0].blocked_by_robot);
+        assert_eq!(pos, vec![Vec2::new(1.5, 1.5), Vec2::new(2.5, 1.5)]);
+        // The other way round, and equal priorities go to the higher id.
+        let (out, pos) = resolve(&OPEN, &[(1, 1), (3, 1)], &[Some((2, 1)), Some((2, 1))], &[9, 5]);
+        assert!(out[0].accepted && out[1].blocked_by_robot && !out[1].accepted);
+        assert_eq!(pos[0], Vec2::new(2.5, 1.5));
+        let (out, _) = resolve(&OPEN, &[(1, 1), (3, 1)], &[Some((2, 1)), Some((2, 1))], &[7, 7]);
+        assert!(out[1].accepted && out[0].blocked_by_robot);
+    }
+
+    #[test]
+    fn a_cell_held_by_a_robot_that_stays_blocks_and_a_line_moves_as_one() {
+        // Robot 1 at (2, 1) stays: robot 0 from (1, 1) is blocked by it.
+        let (out, pos) = resolve(&OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), None], &[3, 0]);
+        assert!(out[0].blocked_by_robot && !out[0].accepted && !out[1].accepted);
+        assert_eq!(pos[0], Vec2::new(1.5, 1.5));
+        // A line of three moving right, the last one first in priority: all three move.
+        let (out, pos) =
+            resolve(&OPEN, &[(0, 1), (1, 1), (2, 1)], &[Some((1, 1)), Some((2, 1)), Some((3, 1))], &[9, 5, 1]);
+        assert!(out.iter().all(|m| m.accepted && !m.blocked_by_robot), "{out:?}");
+        assert_eq!(pos, vec![Vec2::new(1.5, 1.5), Vec2::new(2.5, 1.5), Vec2::new(3.5, 1.5)]);
+        // The same line whose head is held by a robot that stays: nobody moves.
+        let (out, _) = resolve(
+            &OPEN,
+            &[(0, 1), (1, 1), (2, 1), (3, 1)],
+            &[Some((1, 1)), Some((2, 1)), Some((3, 1)), None],
+            &[9, 5, 1, 0],
+        );
+        assert!(out[..3].iter().all(|m| !m.accepted && m.blocked_by_robot), "{out:?}");
+    }
+
+    #[test]
+    fn robots_do_not_swap_or_rotate_through_each_other() {
+        let (out, _) = resolve(&OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), Some((1, 1))], &[1, 2]);
+        assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot));
+        // A cycle of four in a 2 × 2 block.
+        let (out, _) = resolve(
+            &OPEN,
+            &[(1, 0), (2, 0), (2, 1), (1, 1)],
+            &[Some((2, 0)), Some((2, 1)), Some((1, 1)), Some((1, 0))],
+            &[1, 2, 3, 4],
+        );
+        assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot));
+    }
+
+    #[test]
+    fn the_octant_of_a_vector_gives_the_neighbour_cell() {
+        assert_eq!(octant_offset(Vec2::new(1.0, 0.0)), (1, 0));
+        assert_eq!(octant_offset(Vec2::new(1.0, 0.4)), (1, 0)); // 21.8° < 22.5°
+        assert_eq!(octant_offset(Vec2::new(1.0, 0.42)), (1, 1)); // 22.8° > 22.5°
+        assert_eq!(octant_offset(Vec2::new(-0.3, -0.3)), (-1, -1));
+        assert_eq!(octant_offset(Vec2::new(0.0, -2.0)), (0, -1));
+        assert_eq!(octant_offset(Vec2::ZERO), (0, 0));
+    }
+
+    #[test]
+    fn aim_stops_at_walls_and_diagonal_gaps() {
+        // Row 0 is the bottom: "#.#" with an obstacle at (0, 0) and (2, 0); the robot at (1, 1).
+        let rows = ["...", "...", "#.#"];
+        let (world, robots, physics) = world(&rows, 1, PixelSpeed::WholeCell);
+        let mut rng = Pcg32::seed_from_u64(1);
+        let from = Vec2::new(1.5, 1.5);
+        let aim = |d: Vec2, rng: &mut Pcg32| physics.aim(&world, &robots, from, d, rng);
+        assert_eq!(aim(Vec2::new(0.0, -0.2), &mut rng), Aim { target: Vec2::new(1.5, 0.5), wall_cut: false });
+        assert_eq!(aim(Vec2::new(-0.3, -0.3), &mut rng), Aim { target: from, wall_cut: true });
+        assert_eq!(aim(Vec2::new(0.3, 0.3), &mut rng), Aim { target: Vec2::new(2.5, 2.5), wall_cut: false });
+        // Off the map is an obstacle.
+        let top = Vec2::new(1.5, 2.5);
+        assert_eq!(physics.aim(&world, &robots, top, Vec2::Y, &mut rng), Aim { target: top, wall_cut: true });
+        // Squeezing diagonally between two obstacles that touch at a corner is refused.
+        let rows = ["...", "#..", ".#."];
+        let (world, robots, physics) = self::world(&rows, 1, PixelSpeed::WholeCell);
+        let a = physics.aim(&world, &robots, Vec2::new(0.5, 0.5), Vec2::new(0.5, 0.5), &mut rng);
+        assert_eq!(a, Aim { target: Vec2::new(0.5, 0.5), wall_cut: true });
+    }
+
+    #[test]
+    fn a_probabilistic_robot_moves_with_the_chance_of_its_speed() {
+        let (world, robots, physics) = world(&OPEN, 1, PixelSpeed::Probabilistic);
+        let (whole_world, _, whole) = self::world(&OPEN, 1, PixelSpeed::WholeCell);
+        let from = Vec2::new(2.5, 1.5);
+        let mut rng = Pcg32::seed_from_u64(7);
+        let moves = (0..10_000)
+            .filter(|_| physics.aim(&world, &robots, from, Vec2::new(0.3, 0.0), &mut rng).target != from)
+            .count();
+        // Binomial(10,000, 0.3): sd 46, so 3,000 ± 230 is five sd.
+        assert!((2_770..=3_230).contains(&moves), "{moves} moves in 10,000");
+        // A displacement of a cell or more always moves, and the whole-cell rule draws nothing.
+        let mut a = Pcg32::seed_from_u64(3);
+        let b = a.clone();
+        assert_ne!(physics.aim(&world, &robots, from, Vec2::new(1.2, 0.0), &mut a).target, from);
+        assert_ne!(whole.aim(&whole_world, &robots, from, Vec2::new(0.01, 0.0), &mut a).target, from);
+        assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut b.clone()));
+    }
 }

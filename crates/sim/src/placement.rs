@@ -1,5 +1,6 @@
 //! Start positions: random, non-overlapping, on free space inside the start disc (or the
-//! scenario's explicit list), drawn from the run's placement stream.
+//! scenario's explicit list), drawn from the run's placement stream. On the pixel world, robots
+//! stand at the centres of distinct free cells.
 
 use glam::Vec2;
 use rand::RngExt;
@@ -7,7 +8,7 @@ use rand::SeedableRng;
 use rand_pcg::Pcg32;
 
 use crate::SimError;
-use crate::scenario::Scenario;
+use crate::scenario::{PhysicsKind, Scenario};
 use crate::seeding::{PLACEMENT_STREAM, stream_seed};
 use crate::world::World;
 
@@ -58,6 +59,9 @@ impl CellHeads {
 
 /// Random, non-overlapping start positions on free space inside the start disc.
 pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimError> {
+    if scenario.world.physics == PhysicsKind::Pixel {
+        return place_on_cells(scenario, world);
+    }
     let r = &scenario.robots;
     let n = r.count as usize;
     let start = &scenario.world.start;
@@ -132,6 +136,77 @@ pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec
             placed.push(q);
             next.push(heads.insert((cx, cy), id));
         }
+    }
+    Ok(placed)
+}
+
+/// Start positions on the pixel world: the centres of distinct free cells whose centre lies in the
+/// start disc, drawn uniformly from the placement stream (or the cells that hold the explicit
+/// positions, each at most once).
+fn place_on_cells(scenario: &Scenario, world: &World) -> Result<Vec<Vec2>, SimError> {
+    let raster = &world.raster;
+    let n = scenario.robots.count as usize;
+    let start = &scenario.world.start;
+    let (width, height) = (i64::from(raster.width()), i64::from(raster.height()));
+    if !start.positions.is_empty() {
+        let mut taken = std::collections::HashMap::with_capacity(start.positions.len());
+        let mut placed = Vec::with_capacity(start.positions.len());
+        for (k, &p) in start.positions.iter().enumerate() {
+            let (x, y) = raster.cell_of(Vec2::from(p));
+            if raster.is_blocked(x, y) {
+                return Err(SimError::Placement(format!(
+                    "world.start.positions[{k}] = [{}, {}]: its cell is an obstacle",
+                    p[0], p[1]
+                )));
+            }
+            if let Some(j) = taken.insert((x, y), k) {
+                return Err(SimError::Placement(format!(
+                    "world.start.positions[{k}] is on the cell of positions[{j}] (one robot a cell on the pixel world)"
+                )));
+            }
+            placed.push(raster.cell_centre(x as u32, y as u32));
+        }
+        return Ok(placed);
+    }
+    let centre = Vec2::from(start.position);
+    let (x0, y0) = raster.cell_of(centre - start.radius);
+    let (x1, y1) = raster.cell_of(centre + start.radius);
+    let (x0, y0, x1, y1) = (x0.max(0), y0.max(0), x1.min(width - 1), y1.min(height - 1));
+    if x0 > x1 || y0 > y1 {
+        return Err(SimError::Placement(format!(
+            "world.start (centre [{}, {}], radius {}) does not overlap the map",
+            centre.x, centre.y, start.radius
+        )));
+    }
+    let columns = (x1 - x0 + 1) as u64;
+    let cells = columns * (y1 - y0 + 1) as u64;
+    let mut taken = vec![0u64; cells.div_ceil(64) as usize];
+    let mut rng = Pcg32::seed_from_u64(stream_seed(scenario.seed, PLACEMENT_STREAM));
+    let mut placed: Vec<Vec2> = Vec::with_capacity(n);
+    let budget = 200 * n as u64 + 10_000;
+    let mut tries = 0u64;
+    while placed.len() < n {
+        tries += 1;
+        if tries > budget {
+            return Err(SimError::Placement(format!(
+                "the start area has room for only {} of {} robots (world.start radius {})",
+                placed.len(),
+                n,
+                start.radius
+            )));
+        }
+        let k = rng.random_range(0..cells);
+        let (x, y) = (x0 + (k % columns) as i64, y0 + (k / columns) as i64);
+        let (word, bit) = ((k / 64) as usize, k % 64);
+        if taken[word] >> bit & 1 == 1 || raster.is_blocked(x, y) {
+            continue;
+        }
+        let q = raster.cell_centre(x as u32, y as u32);
+        if q.distance(centre) > start.radius {
+            continue;
+        }
+        taken[word] |= 1 << bit;
+        placed.push(q);
     }
     Ok(placed)
 }

@@ -181,6 +181,24 @@ pub struct WorldSpec {
     /// How moves are executed. (default: "continuous")
     #[serde(default)]
     pub physics: PhysicsKind,
+    /// On the pixel world, how a displacement shorter than a cell becomes a move (reading, see
+    /// MODEL.md, "Pixel world"). (default: "whole-cell")
+    #[serde(default)]
+    pub pixel_speed: PixelSpeed,
+}
+
+/// How a robot of the pixel world turns its displacement (`V` clipped to 1, times
+/// `robots.speed`) into a move of one cell or none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PixelSpeed {
+    /// Every non-zero displacement moves the robot one cell, to the neighbour in its direction:
+    /// the paper's iteration moves a pixel one pixel ("1 robot = 1 pixel", Fig. 5).
+    #[default]
+    WholeCell,
+    /// The robot moves one cell in its direction with probability `min(1, |d| / cell side)`,
+    /// drawn from the robot's seeded generator, else stays: the mean speed is `|d|` per step.
+    Probabilistic,
 }
 
 /// How moves are executed (see `altruist_sim::physics`).
@@ -196,6 +214,10 @@ pub enum PhysicsKind {
     /// line 8 does not wrap (it sees the map's edge as a wall), so use it on open maps with
     /// `features.sliding = false`.
     Periodic,
+    /// The paper's pixel world (Fig. 5: "1 robot = 1 pixel"): a robot occupies one map cell, at
+    /// most one robot a cell, and a step moves it to one of its 8 neighbour cells or leaves it
+    /// where it is (`world.pixel_speed`); conflicts for a cell go to the seeded priorities.
+    Pixel,
 }
 
 fn gradient() -> BaseSignal {
@@ -405,6 +427,7 @@ pub fn extractor() -> Scenario {
             ],
             start: StartSpec { position: [136.0, 50.0], radius: 8.0, positions: Vec::new() },
             physics: PhysicsKind::Continuous,
+            pixel_speed: PixelSpeed::WholeCell,
         },
         step: StepParams::default(),
     }
@@ -442,6 +465,7 @@ pub fn corridor() -> Scenario {
                 positions: Vec::new(),
             },
             physics: PhysicsKind::Continuous,
+            pixel_speed: PixelSpeed::WholeCell,
         },
         step: StepParams::default(),
     }
@@ -493,6 +517,7 @@ pub fn extractor_large(count: u32) -> Scenario {
                 positions: Vec::new(),
             },
             physics: PhysicsKind::Continuous,
+            pixel_speed: PixelSpeed::WholeCell,
         },
         ..extractor()
     }

@@ -144,7 +144,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             self.behaviour.steered(&decision, &m, &mut plan.scratch);
             let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
             if displacement.length_squared() > 0.0 {
-                let aim = self.physics.aim(self.env.world, r, p, displacement);
+                let aim = self.physics.aim(self.env.world, r, p, displacement, &mut rng);
                 plan.wall_cut = aim.wall_cut;
                 request.target = aim.target;
                 request.wants_move = aim.target != p;

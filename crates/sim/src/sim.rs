@@ -17,7 +17,7 @@ use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::metrics::SwarmMetrics;
-use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel};
+use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel, PixelGrid};
 use crate::placement::place_robots;
 use crate::raster::Raster;
 use crate::robots::{Broadcast, Columns, RobotState, RobotsView};
@@ -144,6 +144,7 @@ impl<B: Behaviour> Simulation<B> {
         let physics = match scenario.world.physics {
             PhysicsKind::Continuous => PhysicsModel::Continuous(ContinuousDiscs::new(&world, r, grid_cell)),
             PhysicsKind::Periodic => PhysicsModel::Periodic(PeriodicPoints::new(&world, r)),
+            PhysicsKind::Pixel => PhysicsModel::Pixel(PixelGrid::new(&world, r, scenario.world.pixel_speed)),
         };
         let mut sim = Simulation {
             behaviour,
@@ -399,14 +400,14 @@ impl Simulation {
     fn discs(&self) -> &ContinuousDiscs {
         match &self.physics {
             PhysicsModel::Continuous(p) => p,
-            PhysicsModel::Periodic(_) => panic!("not continuous"),
+            _ => panic!("not continuous"),
         }
     }
 
     fn discs_mut(&mut self) -> &mut ContinuousDiscs {
         match &mut self.physics {
             PhysicsModel::Continuous(p) => p,
-            PhysicsModel::Periodic(_) => panic!("not continuous"),
+            _ => panic!("not continuous"),
         }
     }
 }

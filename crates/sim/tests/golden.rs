@@ -50,7 +50,14 @@ fn cases() -> Vec<(&'static str, Scenario, u64)> {
     let corridor = Scenario::builtin("corridor").expect("built in");
     let mut large = Scenario::builtin("extractor-large").expect("built in");
     large.set_robot_count(10_000);
-    vec![("extractor", extractor, 2_000), ("corridor", corridor, 400), ("extractor-large-10000", large, 300)]
+    let mut corridor_pixel = corridor.clone();
+    corridor_pixel.world.physics = altruist_sim::PhysicsKind::Pixel;
+    vec![
+        ("extractor", extractor, 2_000),
+        ("corridor", corridor, 400),
+        ("corridor-pixel", corridor_pixel, 400),
+        ("extractor-large-10000", large, 300),
+    ]
 }
 
 fn golden_file() -> PathBuf {
