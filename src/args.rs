@@ -3,7 +3,26 @@
 
 use std::path::PathBuf;
 
-use clap::{ArgAction, Args, Parser, Subcommand};
+use clap::{ArgAction, Args, Parser, Subcommand, ValueEnum};
+
+/// `--physics`: how moves are executed (the scenario key `world.physics`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PhysicsArg {
+    /// Robots are discs in continuous space.
+    Continuous,
+    /// The paper's pixel world: one robot a cell, moves to one of the 8 neighbour cells.
+    Pixel,
+}
+
+impl PhysicsArg {
+    /// The `--set` assignment it stands for.
+    pub fn assignment(self) -> &'static str {
+        match self {
+            PhysicsArg::Continuous => "world.physics=continuous",
+            PhysicsArg::Pixel => "world.physics=pixel",
+        }
+    }
+}
 
 /// What `--help` adds under the commands: the bare command and the exit codes.
 const AFTER_HELP: &str = "\
@@ -212,6 +231,10 @@ pub struct ExperimentArgs {
     /// Change a scenario parameter for every arm, e.g. robots.wall_reaction=reflect (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// How moves are executed, for every arm: the same as `--set world.physics=...`, applied
+    /// before the `--set`s (default: the scenario's, continuous for the built-ins).
+    #[arg(long, value_enum)]
+    pub physics: Option<PhysicsArg>,
     /// Base scenario (a built-in name or a TOML file) for the experiments built on the
     /// extractor (alpha, recruitment).
     #[arg(long)]
@@ -242,6 +265,10 @@ pub struct RunArgs {
     /// (repeatable; `altruist scenario show NAME` lists every key).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// How moves are executed: the same as `--set world.physics=...`, applied before the `--set`s
+    /// (default: the scenario's, continuous for the built-ins).
+    #[arg(long, value_enum)]
+    pub physics: Option<PhysicsArg>,
     /// Print one JSON object on stdout instead of the human summary.
     #[arg(long)]
     pub json: bool,

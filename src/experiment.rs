@@ -73,7 +73,7 @@ impl ExperimentPlan {
             seed: a.seed,
             threads: a.threads,
             progress: !ui.quiet,
-            overrides: a.set.clone(),
+            overrides: a.physics.map(|p| p.assignment().to_string()).into_iter().chain(a.set.iter().cloned()).collect(),
             modifier: None,
             base,
         };

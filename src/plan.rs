@@ -42,8 +42,8 @@ pub struct RunPlan {
     pub limits: Limits,
     /// What the scenario was given as (name or file, and `--map FILE`).
     pub source: String,
-    /// Every override applied, as `KEY=VALUE`: `--seed`, `--steps`, `--robots`, `--alpha`, then
-    /// `--set`, in that order.
+    /// Every override applied, as `KEY=VALUE`: `--seed`, `--steps`, `--robots`, `--alpha`,
+    /// `--physics`, then `--set`, in that order.
     pub overrides: Vec<String>,
     /// Metrics time series (CSV).
     pub series: Option<PathBuf>,
@@ -241,7 +241,8 @@ impl RunPlan {
             scenario.model.alpha = alpha as f32;
             overrides.push(format!("model.alpha={alpha}"));
         }
-        for assignment in &args.set {
+        let physics = args.physics.map(|p| p.assignment().to_string());
+        for assignment in physics.iter().chain(&args.set) {
             scenario = apply_set(&scenario, assignment)?;
             overrides.push(assignment.clone());
         }
