@@ -63,6 +63,8 @@ pub struct SnapshotRenderer {
     background: Picture,
     /// Baseline of the legend's first row (the step and totals), when there is a legend.
     status_baseline: Option<f32>,
+    /// Side of a map cell, world units (a robot of the pixel world fills one).
+    cell_size: f32,
 }
 
 impl SnapshotRenderer {
@@ -104,7 +106,14 @@ impl SnapshotRenderer {
         background.viewport = Some(viewport);
         let mut map = Picture::filled(viewport.width, viewport.height, WHITE)?;
         map.paste(&background, 0, 0);
-        Ok(SnapshotRenderer { options: options.clone(), viewport, map, background, status_baseline })
+        Ok(SnapshotRenderer {
+            options: options.clone(),
+            viewport,
+            map,
+            background,
+            status_baseline,
+            cell_size: raster.cell_size(),
+        })
     }
 
     /// Where the world lands in the pictures (the map is at the top left).
@@ -154,8 +163,9 @@ impl SnapshotRenderer {
             }
         }
 
-        // Velocity vectors, then the robots on top of their own vectors.
-        let radius = frame.robot_radius * scale;
+        // Velocity vectors, then the robots on top of their own vectors. On the pixel world a
+        // robot is the cell it stands on: the vectors start at its edge, as at a disc's.
+        let radius = if frame.pixel_world { 0.5 * self.cell_size * scale } else { frame.robot_radius * scale };
         let width = (radius * 0.4).clamp(1.0, 2.5);
         for r in &frame.robots {
             let (x, y) = v.to_pixel(r.position);
@@ -181,7 +191,16 @@ impl SnapshotRenderer {
         for r in &frame.robots {
             let (x, y) = v.to_pixel(r.position);
             let c = activity_colour(r.activity);
-            if radius >= 1.5 {
+            if frame.pixel_world && radius >= 0.75 {
+                // The cell, with a darker edge of one pixel when it is large enough to see one.
+                let side = 2.0 * radius;
+                if side >= 5.0 {
+                    fill_rect(pm, x - radius, y - radius, side, side, darker(c, 0.55));
+                    fill_rect(pm, x - radius + 1.0, y - radius + 1.0, side - 2.0, side - 2.0, c);
+                } else {
+                    fill_rect(pm, x - radius, y - radius, side, side, c);
+                }
+            } else if radius >= 1.5 {
                 fill_circle(pm, x, y, radius, c, 255);
                 if radius >= 2.5 {
                     stroke_circle(pm, x, y, radius - 0.5, 1.0, darker(c, 0.55), 255);

@@ -159,8 +159,14 @@ pub fn surface_heatmap(frame: &Frame, raster: &Raster, options: &SurfaceOptions)
 
     if options.show_robots {
         let r = (frame.robot_radius * v.scale * 0.6).max(1.0);
+        // On the pixel world a robot is a cell: a square of 0.6 of it.
+        let half = (0.3 * raster.cell_size() * v.scale).max(1.0);
         for robot in &frame.robots {
             let (x, y) = v.to_pixel(robot.position);
+            if frame.pixel_world {
+                fill_rect(pm, x - half, y - half, 2.0 * half, 2.0 * half, VECTOR);
+                continue;
+            }
             fill_circle(pm, x, y, r, VECTOR, 255);
             if robot.emitting && r >= 1.5 {
                 stroke_circle(pm, x, y, r + 1.0, 1.0, WHITE, 255);

@@ -88,6 +88,7 @@ fn frame(robots: Vec<RobotFrame>) -> Frame {
         base_radius: 1.0,
         robot_radius: 0.45,
         signal_range: 4.0,
+        pixel_world: false,
         metrics: Metrics::default(),
     }
 }
@@ -146,6 +147,33 @@ fn a_robot_colours_the_pixel_under_it_in_its_task_colour() {
     // A little off the centre, still inside the disc; and outside the disc, free space again.
     assert_eq!(px(&img, v.to_pixel(robots[0].position + Vec2::new(0.2, 0.1))), ACTIVITY_COLOURS[4]);
     assert_eq!(px(&img, v.to_pixel(robots[0].position + Vec2::new(0.8, 0.0))), FREE_COLOUR);
+}
+
+#[test]
+fn on_the_pixel_world_a_robot_is_drawn_as_its_cell() {
+    let dir = out_dir("pixel-robots");
+    let raster = small_raster();
+    let options = SnapshotOptions::default();
+    let centre = Vec2::new(2.5, 2.5);
+    let mut cells = frame(vec![robot(0, centre, Activity::Task(4))]);
+    cells.pixel_world = true;
+    let discs = frame(vec![robot(0, centre, Activity::Task(4))]);
+    let v = viewport(&raster, &options);
+    let (cell_path, disc_path) = (dir.join("cells.png"), dir.join("discs.png"));
+    write_snapshot(&cells, &raster, &options, &cell_path).unwrap();
+    write_snapshot(&discs, &raster, &options, &disc_path).unwrap();
+    let (cell_img, disc_img) = (decode(&cell_path), decode(&disc_path));
+    // Near a corner of the cell (0.42 from the centre along both axes, 0.59 away): inside the
+    // square, outside the disc of radius 0.45.
+    for corner in [Vec2::new(0.42, 0.42), Vec2::new(-0.42, 0.42), Vec2::new(0.42, -0.42), Vec2::new(-0.42, -0.42)] {
+        let p = v.to_pixel(centre + corner);
+        assert_ne!(px(&cell_img, p), FREE_COLOUR, "cell corner {corner}");
+        assert_eq!(px(&disc_img, p), FREE_COLOUR, "disc corner {corner}");
+    }
+    assert_eq!(px(&cell_img, v.to_pixel(centre)), ACTIVITY_COLOURS[4]);
+    // The neighbour cells stay free.
+    assert_eq!(px(&cell_img, v.to_pixel(centre + Vec2::new(0.6, 0.0))), FREE_COLOUR);
+    assert_eq!(px(&cell_img, v.to_pixel(centre + Vec2::new(0.0, -0.6))), FREE_COLOUR);
 }
 
 #[test]

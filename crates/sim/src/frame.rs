@@ -94,6 +94,10 @@ pub struct Frame {
     pub robot_radius: f32,
     /// Signal range.
     pub signal_range: f32,
+    /// The run is on the pixel world (`world.physics = "pixel"`): each robot fills the map cell
+    /// it stands on, and pictures draw it as that cell. (default: false)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub pixel_world: bool,
     /// Totals.
     pub metrics: Metrics,
 }

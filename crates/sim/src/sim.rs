@@ -109,6 +109,7 @@ impl Simulation<Extractor> {
             base_radius: self.world.base.radius,
             robot_radius: self.scenario.robots.radius,
             signal_range: self.scenario.robots.signal_range,
+            pixel_world: self.scenario.world.physics == PhysicsKind::Pixel,
             metrics: self.metrics,
         }
     }

@@ -257,6 +257,7 @@
       exhausted: dv.getUint32(108, true),
       activities: [],
       playing: (dv.getUint32(148, true) & 1) !== 0,
+      pixel: (dv.getUint32(148, true) & 2) !== 0,
     };
     for (let k = 0; k < 9; k++) f.activities.push(dv.getUint32(112 + 4 * k, true));
     let o = FRAME_HEADER;
@@ -661,13 +662,15 @@
       ctx.stroke(minus);
     }
 
-    // Robots, one path per task colour.
-    const tiny = r * s < 1.5 * d;
+    // Robots, one path per task colour; on the pixel world each robot is its cell.
+    const cell = pane.raster ? pane.raster.cell : pane.server ? pane.server.world.cell_size : 1;
+    const body = f.pixel ? 0.5 * cell : r;
+    const tiny = body * s < 1.5 * d;
     const paths = S.colours.map(() => new Path2D());
     const vectors = new Path2D();
     const emitPlus = new Path2D();
     const emitMinus = new Path2D();
-    const half = Math.max(r, 0.9 * px * d);
+    const half = Math.max(body, 0.9 * px * d);
     for (let i = 0; i < f.n; i++) {
       const x = f.pos[2 * i];
       const y = f.pos[2 * i + 1];
@@ -678,12 +681,16 @@
         p.rect(x - half, y - half, 2 * half, 2 * half);
         continue;
       }
-      p.moveTo(x + r, y);
-      p.arc(x, y, r, 0, 2 * Math.PI);
+      if (f.pixel) {
+        p.rect(x - body, y - body, 2 * body, 2 * body);
+      } else {
+        p.moveTo(x + r, y);
+        p.arc(x, y, r, 0, 2 * Math.PI);
+      }
       if (f.flags[i] & 1) {
         const e = f.intensity[i] >= 0 ? emitPlus : emitMinus;
-        e.moveTo(x + r * 1.45, y);
-        e.arc(x, y, r * 1.45, 0, 2 * Math.PI);
+        e.moveTo(x + body * 1.45, y);
+        e.arc(x, y, body * 1.45, 0, 2 * Math.PI);
       }
       if (S.show.vectors) {
         const vx = f.vel[2 * i];

@@ -676,6 +676,9 @@ fn put_f64(out: &mut Vec<u8>, v: f64) {
 
 /// Flag bit of a frame: the simulation is stepping.
 pub const FRAME_FLAG_PLAYING: u32 = 1;
+/// Flag bit of a frame: the pixel world; each robot fills the map cell whose centre is its
+/// position (draw it as that cell).
+pub const FRAME_FLAG_PIXEL: u32 = 2;
 /// Flag bit of a robot: it emits its `I` signal.
 pub const ROBOT_FLAG_EMITTING: u8 = 1;
 
@@ -703,7 +706,7 @@ pub const ROBOT_FLAG_EMITTING: u8 = 1;
 /// | 104 | u32 | robots at mines |
 /// | 108 | u32 | exhausted robots |
 /// | 112 | u32 × 9 | robots per activity |
-/// | 148 | u32 | flags (bit 0: playing) |
+/// | 148 | u32 | flags (bit 0: playing; bit 1: the pixel world, robots are cells) |
 /// | 152 | f32 × 5m | per mine: x, y, radius, volume, initial volume |
 /// | … | f32 × 2n | positions x, y |
 /// | … | f32 × 2n | velocities (displacement in the last step) x, y |
@@ -750,7 +753,8 @@ pub fn encode_frame(frame: &Frame, epoch: u32, playing: bool) -> Vec<u8> {
     for a in mt.activities {
         put_u32(&mut out, a);
     }
-    put_u32(&mut out, if playing { FRAME_FLAG_PLAYING } else { 0 });
+    let pixel = if frame.pixel_world { FRAME_FLAG_PIXEL } else { 0 };
+    put_u32(&mut out, if playing { FRAME_FLAG_PLAYING } else { 0 } | pixel);
     debug_assert_eq!(out.len(), FRAME_HEADER_BYTES);
     for mine in &frame.mines {
         for v in [mine.position.x, mine.position.y, mine.radius, mine.volume, mine.initial_volume] {
@@ -794,6 +798,8 @@ pub struct FrameHeader {
     pub activities: [u32; ACTIVITY_KINDS],
     /// Whether the simulation was stepping.
     pub playing: bool,
+    /// Whether the world is the pixel world (robots are cells).
+    pub pixel: bool,
 }
 
 fn u32_at(b: &[u8], at: usize) -> Option<u32> {
@@ -832,6 +838,7 @@ impl FrameHeader {
             delivered: f64::from_bits(u64_at(bytes, 56)?),
             activities,
             playing: u32_at(bytes, 148)? & FRAME_FLAG_PLAYING != 0,
+            pixel: u32_at(bytes, 148)? & FRAME_FLAG_PIXEL != 0,
         })
     }
 }
@@ -1074,6 +1081,24 @@ mod tests {
         // The first robot's x sits right after the mines.
         let at = FRAME_HEADER_BYTES + 20 * 3;
         assert_eq!(f32_at(&bytes, at), Some(f.robots[0].position.x));
+    }
+
+    #[test]
+    fn a_pixel_world_frame_says_so_in_its_flags_and_keeps_its_layout() {
+        let mut s = Scenario::builtin("corridor").unwrap();
+        let discs = encode_frame(&Simulation::new(&s).unwrap().frame(), 1, false);
+        s.world.physics = altruist_sim::PhysicsKind::Pixel;
+        let sim = Simulation::new(&s).unwrap();
+        let f = sim.frame();
+        let bytes = encode_frame(&f, 1, true);
+        assert_eq!(bytes.len(), discs.len());
+        let h = FrameHeader::decode(&bytes).unwrap();
+        assert!(h.pixel && h.playing);
+        assert_eq!(u32_at(&bytes, 148), Some(FRAME_FLAG_PLAYING | FRAME_FLAG_PIXEL));
+        assert!(!FrameHeader::decode(&discs).unwrap().pixel);
+        // Positions are cell centres.
+        let x = f32_at(&bytes, FRAME_HEADER_BYTES + 20).unwrap();
+        assert_eq!(x.fract(), 0.5);
     }
 
     fn decode_raster(bytes: &[u8]) -> (u32, u32, Vec<bool>) {
