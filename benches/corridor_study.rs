@@ -7,6 +7,9 @@
 //! disc over the first 16 cells, the mine at the right end), the four types switching the features
 //! on cumulatively, run `i` of every type seeded `altruist_experiments::run_seed(1, i)`.
 //!
+//! The same study on the pixel world (`world.physics = "pixel"`, the same corridor) is measured
+//! beside it as `corridor-pixel`.
+//!
 //! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
 //! every simulation, placing its robots and running it are all inside the clock.
 //! `ALTRUIST_BENCH_RUNS=N` runs N per type instead of 500 (for a profile under callgrind, say).
@@ -17,7 +20,7 @@ use std::time::Duration;
 use altruist_experiments::corridor::ROBOT_TYPES as TYPES;
 use altruist_experiments::run_seed;
 use altruist_sim::model::Features;
-use altruist_sim::{Scenario, Simulation};
+use altruist_sim::{PhysicsKind, Scenario, Simulation};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
 
@@ -60,17 +63,22 @@ fn corridor_study(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(8));
-    let (runs, scenario) = (runs(), Scenario::builtin("corridor").expect("built-in scenario"));
-    let (means, robot_steps) = study(&scenario, runs);
-    eprintln!(
-        "corridor study, {runs} runs per type: mean first arrival random {:.1}, sliding {:.1}, altruism-goal {:.1}, \
-         repulsion {:.1} steps; {robot_steps} robot-steps per study",
-        means[0], means[1], means[2], means[3]
-    );
-    group.throughput(Throughput::Elements(4 * runs));
-    group.bench_with_input(BenchmarkId::new(format!("4x{runs}"), "corridor"), &scenario, |b, s| {
-        b.iter(|| black_box(study(s, runs)))
-    });
+    let runs = runs();
+    let corridor = Scenario::builtin("corridor").expect("built-in scenario");
+    let mut pixel = corridor.clone();
+    pixel.world.physics = PhysicsKind::Pixel;
+    for (name, scenario) in [("corridor", corridor), ("corridor-pixel", pixel)] {
+        let (means, robot_steps) = study(&scenario, runs);
+        eprintln!(
+            "{name} study, {runs} runs per type: mean first arrival random {:.1}, sliding {:.1}, altruism-goal \
+             {:.1}, repulsion {:.1} steps; {robot_steps} robot-steps per study",
+            means[0], means[1], means[2], means[3]
+        );
+        group.throughput(Throughput::Elements(4 * runs));
+        group.bench_with_input(BenchmarkId::new(format!("4x{runs}"), name), &scenario, |b, s| {
+            b.iter(|| black_box(study(s, runs)))
+        });
+    }
     group.finish();
 }
 
