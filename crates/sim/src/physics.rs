@@ -476,7 +476,8 @@ pub fn wrap(p: Vec2, extent: Vec2) -> Vec2 {
 /// "Blocked by a robot" is therefore "its target cell was taken": by a robot of higher priority,
 /// or by a robot that stays.
 ///
-/// Occupancy is one bit a cell, kept up to date move by move; moves are integer cell offsets.
+/// Occupancy is one bit a cell, kept up to date move by move; moves are integer cell offsets; only
+/// the requests for a contested cell are sorted by priority.
 #[derive(Clone, Debug)]
 pub struct PixelGrid {
     width: u32,
@@ -485,13 +486,38 @@ pub struct PixelGrid {
     speed: PixelSpeed,
     /// One bit a cell: a robot stands there.
     occupied: Vec<u64>,
-    /// One bit a cell: a robot of higher priority asked for it this step (scratch, cleared after).
+    /// One bit a cell: a robot asked for it this step (scratch, cleared after).
     claimed: Vec<u64>,
+    /// One bit a cell: more than one robot asked for it this step (scratch, cleared after).
+    contested: Vec<u64>,
     /// Whether `occupied` has been filled from the positions.
     built: bool,
     outcomes: Vec<MoveOutcome>,
-    /// The slots that ask to move, by falling priority, then the claim winners (scratch).
-    order: Vec<u32>,
+    /// The robots that ask to move, by falling priority, then the claim winners (scratch).
+    order: Vec<Claim>,
+}
+
+/// A robot's request for a cell (scratch of [`PixelGrid`]): its rank, its slot and the cells.
+#[derive(Clone, Copy, Debug, Default)]
+struct Claim {
+    priority: u64,
+    id: u32,
+    slot: u32,
+    from: u32,
+    to: u32,
+}
+
+/// Moves the elements of `v` for which `first` holds before the others (the order within each
+/// part is not kept); returns how many hold.
+fn partition<T: Copy>(v: &mut [T], mut first: impl FnMut(&T) -> bool) -> usize {
+    let mut k = 0;
+    for i in 0..v.len() {
+        if first(&v[i]) {
+            v.swap(k, i);
+            k += 1;
+        }
+    }
+    k
 }
 
 /// `tan(π/8)`: a component counts in the octant of a vector when it is at least this fraction of
@@ -523,28 +549,34 @@ impl PixelGrid {
             speed,
             occupied: vec![0; words],
             claimed: vec![0; words],
+            contested: vec![0; words],
             built: false,
             outcomes: vec![MoveOutcome::default(); n],
             order: Vec::with_capacity(n),
         }
     }
 
-    /// Bytes per robot of its per-robot arrays (outcome and the order list).
+    /// Bytes per robot of its per-robot arrays (outcome and the claims).
     pub fn bytes_per_robot(&self) -> usize {
-        std::mem::size_of::<MoveOutcome>() + std::mem::size_of::<u32>()
+        std::mem::size_of::<MoveOutcome>() + std::mem::size_of::<Claim>()
     }
 
-    /// Bytes of its two bits a cell.
+    /// Bytes of its three bits a cell.
     pub fn cell_table_bytes(&self) -> usize {
-        (self.occupied.len() + self.claimed.len()) * 8
+        (self.occupied.len() + self.claimed.len() + self.contested.len()) * 8
     }
 
     /// The index of the cell that holds `p` (a robot's position is inside the map).
     #[inline]
     fn cell_index(&self, p: Vec2) -> usize {
-        let x = crate::raster::clamped_cell(p.x * self.inv_cell, self.width - 1);
-        let y = crate::raster::clamped_cell(p.y * self.inv_cell, self.height - 1);
-        y as usize * self.width as usize + x as usize
+        Self::index_in(self.inv_cell, self.width, self.height, p)
+    }
+
+    #[inline]
+    fn index_in(inv_cell: f32, width: u32, height: u32, p: Vec2) -> usize {
+        let x = crate::raster::clamped_cell(p.x * inv_cell, width - 1);
+        let y = crate::raster::clamped_cell(p.y * inv_cell, height - 1);
+        y as usize * width as usize + x as usize
     }
 
     #[inline]
@@ -612,65 +644,79 @@ impl Physics for PixelGrid {
 
     fn execute(&mut self, ctx: &MoveContext<'_>, requests: &[MoveRequest], positions: &mut [Vec2]) {
         self.order.clear();
+        let (inv, w, h) = (self.inv_cell, self.width, self.height);
         for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
             *m = MoveOutcome { pending: request.wants_move, ..MoveOutcome::default() };
             if request.wants_move {
-                self.order.push(i as u32);
+                let from = Self::index_in(inv, w, h, positions[i]) as u32;
+                let to = Self::index_in(inv, w, h, request.target) as u32;
+                self.order.push(Claim { priority: request.priority, id: ctx.ids[i].0, slot: i as u32, from, to });
             }
         }
-        // Claims by falling priority: the first to ask for a cell wins it.
-        let ids = ctx.ids;
-        self.order.sort_unstable_by(|&a, &b| {
-            let (a, b) = (a as usize, b as usize);
-            (requests[b].priority, ids[b]).cmp(&(requests[a].priority, ids[a]))
-        });
-        let mut winners = 0;
-        for k in 0..self.order.len() {
-            let i = self.order[k] as usize;
-            let c = self.cell_index(requests[i].target);
-            if Self::get(&self.claimed, c) {
-                let m = &mut self.outcomes[i];
+        // A cell asked for by one robot is its; the requests for a contested cell go, by falling
+        // priority (ties: the higher id), to the first.
+        for c in &self.order {
+            let t = c.to as usize;
+            if Self::get(&self.claimed, t) {
+                Self::set(&mut self.contested, t, true);
+            } else {
+                Self::set(&mut self.claimed, t, true);
+            }
+        }
+        let contested = &self.contested;
+        let split = partition(&mut self.order, |c| !Self::get(contested, c.to as usize));
+        self.order[split..].sort_unstable_by_key(|c| std::cmp::Reverse((c.priority, c.id)));
+        for c in &self.order[split..] {
+            Self::set(&mut self.claimed, c.to as usize, false);
+        }
+        let mut winners = split;
+        for k in split..self.order.len() {
+            let c = self.order[k];
+            if Self::get(&self.claimed, c.to as usize) {
+                let m = &mut self.outcomes[c.slot as usize];
                 m.blocked_by_robot = true;
                 m.stuck = true;
             } else {
-                Self::set(&mut self.claimed, c, true);
-                self.order[winners] = i as u32;
+                Self::set(&mut self.claimed, c.to as usize, true);
+                self.order[winners] = c;
                 winners += 1;
             }
         }
-        for k in 0..winners {
-            let c = self.cell_index(requests[self.order[k] as usize].target);
-            Self::set(&mut self.claimed, c, false);
-        }
         self.order.truncate(winners);
+        for c in &self.order {
+            Self::set(&mut self.claimed, c.to as usize, false);
+            Self::set(&mut self.contested, c.to as usize, false);
+        }
         // A winner moves once its cell is empty. Only its winner may enter a cell, so a cell once
         // empty stays empty for it: the robots that move are those whose line of occupants ends
-        // at an empty cell, whatever the order of the passes.
+        // at an empty cell, whatever the order of the passes. Each pass goes the other way
+        // through the claims left, so that a line is usually resolved in a pass or two.
         loop {
+            let before = self.order.len();
             let mut kept = 0;
-            for k in 0..self.order.len() {
-                let i = self.order[k] as usize;
-                let (from, to) = (self.cell_index(positions[i]), self.cell_index(requests[i].target));
-                if Self::get(&self.occupied, to) {
-                    self.order[kept] = i as u32;
+            for k in 0..before {
+                let c = self.order[k];
+                if Self::get(&self.occupied, c.to as usize) {
+                    self.order[kept] = c;
                     kept += 1;
                 } else {
-                    Self::set(&mut self.occupied, from, false);
-                    Self::set(&mut self.occupied, to, true);
+                    Self::set(&mut self.occupied, c.from as usize, false);
+                    Self::set(&mut self.occupied, c.to as usize, true);
+                    let i = c.slot as usize;
                     positions[i] = requests[i].target;
                     let m = &mut self.outcomes[i];
                     m.pending = false;
                     m.accepted = true;
                 }
             }
-            let progressed = kept < self.order.len();
             self.order.truncate(kept);
-            if !progressed {
+            if kept == before || kept == 0 {
                 break;
             }
+            self.order.reverse();
         }
-        for &i in &self.order {
-            let m = &mut self.outcomes[i as usize];
+        for c in &self.order {
+            let m = &mut self.outcomes[c.slot as usize];
             m.blocked_by_robot = true;
             m.stuck = true;
         }
