@@ -154,7 +154,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 displacement = self.behaviour.avoid(&self.env, &sensing, &decision, displacement, &mut plan.scratch);
             }
             if displacement.length_squared() > 0.0 {
-                let aim = self.physics.aim(self.env.world, r, p, displacement);
+                let aim = self.physics.aim(self.env.world, r, p, displacement, &mut rng);
                 plan.wall_cut = aim.wall_cut;
                 request.target = aim.target;
                 request.wants_move = aim.target != p;
