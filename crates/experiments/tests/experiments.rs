@@ -199,3 +199,17 @@ fn outputs_are_written_whole() {
     assert_eq!(std::fs::read_to_string(&json).unwrap(), format!("{}\n", json_text(&r)));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_corridor_start_places_every_run_of_a_2000_run_study() {
+    // Random sequential placement jammed at 29 of the 30 robots for a run of `--runs 2000 --seed 11`
+    // (the command); a jammed attempt now starts again on the next placement stream.
+    let base = altruist_experiments::corridor::calibrated_scenario();
+    for run in 0..2000 {
+        let mut s = base.clone();
+        s.seed = run_seed(11, run);
+        if let Err(e) = altruist_sim::Simulation::new(&s) {
+            panic!("run {run}: {e}");
+        }
+    }
+}

@@ -91,11 +91,46 @@ pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec
             centre.x, centre.y, start.radius
         )));
     }
-    let mut rng = Pcg32::seed_from_u64(stream_seed(scenario.seed, PLACEMENT_STREAM));
+    // Random sequential placement can jam below the area's capacity (a dense start such as the
+    // corridor's, 30 robots in a 16 × 3 strip, does so for a few seeds in a thousand): then it starts
+    // again on the next placement stream. The first attempt is the placement stream itself, so every
+    // run that placed at once keeps its positions.
+    let mut most = 0;
+    for attempt in 0..PLACEMENT_ATTEMPTS {
+        let seed = stream_seed(scenario.seed, PLACEMENT_STREAM.wrapping_add(attempt));
+        match place_at_random(seed, n, centre, start.radius, lo, hi, r.radius, world) {
+            Ok(placed) => return Ok(placed),
+            Err(placed) => most = most.max(placed),
+        }
+    }
+    Err(SimError::Placement(format!(
+        "the start area has room for only {most} of {n} robots (world.start radius {}, {PLACEMENT_ATTEMPTS} attempts)",
+        start.radius
+    )))
+}
+
+/// Attempts to draw a random placement from one stream before [`place_robots`] starts again.
+const PLACEMENT_ATTEMPTS: u64 = 8;
+
+/// One attempt of random sequential placement of `n` discs of `radius` in the start disc: the
+/// positions, or how many fitted before the attempt's budget ran out.
+#[allow(clippy::too_many_arguments)]
+fn place_at_random(
+    seed: u64,
+    n: usize,
+    centre: Vec2,
+    start_radius: f32,
+    lo: Vec2,
+    hi: Vec2,
+    radius: f32,
+    world: &World,
+) -> Result<Vec<Vec2>, usize> {
+    let mut rng = Pcg32::seed_from_u64(seed);
+    let contact2 = (2.0 * radius) * (2.0 * radius);
     // Robots placed so far, bucketed by cells of one diameter in linked lists: insertion is O(1)
     // and a candidate checks the 3×3 cells around it, so placing a million robots costs about a
     // million checks (a grid over the whole map would be rebuilt again and again).
-    let cell = (2.0 * r.radius).max(1e-3);
+    let cell = (2.0 * radius).max(1e-3);
     let key =
         |p: Vec2| -> (i64, i64) { (crate::raster::floor_to_i64(p.x / cell), crate::raster::floor_to_i64(p.y / cell)) };
     let mut heads = CellHeads::new(key(lo), key(hi), n);
@@ -106,15 +141,10 @@ pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec
     while placed.len() < n {
         tries += 1;
         if tries > budget {
-            return Err(SimError::Placement(format!(
-                "the start area has room for only {} of {} robots (world.start radius {})",
-                placed.len(),
-                n,
-                start.radius
-            )));
+            return Err(placed.len());
         }
         let q = Vec2::new(rng.random_range(lo.x..=hi.x), rng.random_range(lo.y..=hi.y));
-        if q.distance(centre) > start.radius || !world.raster.disc_is_free(q, r.radius) {
+        if q.distance(centre) > start_radius || !world.raster.disc_is_free(q, radius) {
             continue;
         }
         let (cx, cy) = key(q);
