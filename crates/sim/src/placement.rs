@@ -98,7 +98,11 @@ pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec
     let mut most = 0;
     for attempt in 0..PLACEMENT_ATTEMPTS {
         let seed = stream_seed(scenario.seed, PLACEMENT_STREAM.wrapping_add(attempt));
-        match place_at_random(seed, n, centre, start.radius, lo, hi, r.radius, world) {
+        // The first attempt has the whole budget of tries; the others share one more: a start that
+        // cannot hold the robots fails in at most twice the time it took before the retries.
+        let whole = 200 * n as u64 + 10_000;
+        let budget = if attempt == 0 { whole } else { whole / (PLACEMENT_ATTEMPTS - 1) };
+        match place_at_random(seed, n, budget, centre, start.radius, lo, hi, r.radius, world) {
             Ok(placed) => return Ok(placed),
             Err(placed) => most = most.max(placed),
         }
@@ -113,11 +117,12 @@ pub(crate) fn place_robots(scenario: &Scenario, world: &World) -> Result<Vec<Vec
 const PLACEMENT_ATTEMPTS: u64 = 8;
 
 /// One attempt of random sequential placement of `n` discs of `radius` in the start disc: the
-/// positions, or how many fitted before the attempt's budget ran out.
+/// positions, or how many fitted before `budget` tries ran out.
 #[allow(clippy::too_many_arguments)]
 fn place_at_random(
     seed: u64,
     n: usize,
+    budget: u64,
     centre: Vec2,
     start_radius: f32,
     lo: Vec2,
@@ -136,7 +141,6 @@ fn place_at_random(
     let mut heads = CellHeads::new(key(lo), key(hi), n);
     let mut next: Vec<u32> = Vec::with_capacity(n);
     let mut placed: Vec<Vec2> = Vec::with_capacity(n);
-    let budget = 200 * n as u64 + 10_000;
     let mut tries = 0u64;
     while placed.len() < n {
         tries += 1;
