@@ -29,7 +29,7 @@
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
 
 use altruist_model::Features;
-use altruist_sim::{Behaviour, MapSpec, Metrics, Scenario, Simulation, StartSpec};
+use altruist_sim::{Behaviour, MapSpec, Metrics, PhysicsKind, Scenario, Simulation, StartSpec};
 use serde::Serialize;
 
 use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, knob_bool, to_json, unknown_knob};
@@ -40,7 +40,7 @@ use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_
 /// The calibrated corridor of the built-in `corridor` scenario: free length (`random` takes
 /// about 226 iterations; calibrated on `random` alone, 2000 runs, seed 2000, mean 228.7; see
 /// `docs/REPRODUCTION.md`), width (three robots abreast at most) and start area, in cells.
-pub use altruist_sim::scenario::{CORRIDOR_LENGTH, CORRIDOR_START, CORRIDOR_WIDTH};
+pub use altruist_sim::scenario::{CORRIDOR_LENGTH, CORRIDOR_LENGTH_PIXEL, CORRIDOR_START, CORRIDOR_WIDTH};
 
 /// The four robot types of §4.2, in the paper's order: the model's presets.
 pub use altruist_model::ROBOT_TYPES;
@@ -303,6 +303,11 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
     )?;
     let knobs = Knobs::parse(&prepared.knobs)?;
     let mut base = prepared.scenario;
+    // On the pixel world the corridor has its own calibrated length, unless the map was set.
+    let map_set = ctx.opts.overrides.iter().any(|o| o.trim_start().starts_with("world.map"));
+    if base.world.physics == PhysicsKind::Pixel && !map_set {
+        base.world.map = MapSpec::Corridor { length: CORRIDOR_LENGTH_PIXEL, width: CORRIDOR_WIDTH };
+    }
     if base.world.map != calibrated.world.map || knobs.start_length.is_some() {
         place_on_corridor(&mut base, knobs.start_length.unwrap_or(CORRIDOR_START));
     }

@@ -83,3 +83,27 @@ fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
     assert_eq!(held(Line4::Sign, true), 0);
     assert_eq!(held(Line4::Continuity, true), 0);
 }
+
+#[test]
+fn on_the_pixel_corridor_each_signal_type_beats_random_beyond_its_interval() {
+    // The pixel world's calibrated corridor (103 cells), 40 runs a type at seed 11: the mean of
+    // altruism-goal and of repulsion lies below the lower end of random's 95 % interval, and each
+    // one's improvement interval over random excludes 0.
+    use altruist_experiments::experiment::{self, ExperimentOptions};
+    let opts = ExperimentOptions {
+        runs: Some(40),
+        seed: SEED,
+        overrides: vec!["world.physics=pixel".into()],
+        ..ExperimentOptions::default()
+    };
+    let report = experiment::run("corridor", &opts).unwrap();
+    assert_eq!(report.summary["geometry"]["map"]["length"], 103);
+    let types = report.summary["types"].as_array().unwrap();
+    let random_low = types[0]["ci95_low"].as_f64().unwrap();
+    for t in &types[2..4] {
+        let (name, mean) = (t["name"].as_str().unwrap(), t["mean"].as_f64().unwrap());
+        assert!(mean < random_low, "{name}: mean {mean} not below random's interval from {random_low}");
+        assert!(t["improvement_ci95_low"].as_f64().unwrap() > 0.0, "{name}: {t}");
+        assert_eq!(t["timeouts"], 0, "{name}");
+    }
+}

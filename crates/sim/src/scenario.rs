@@ -494,6 +494,9 @@ pub fn corridor() -> Scenario {
 /// Free length of the built-in corridor, cells: calibrated so that the corridor study's `random`
 /// robots take about 226 iterations (docs/REPRODUCTION.md).
 pub const CORRIDOR_LENGTH: u32 = 31;
+/// Free length of the corridor on the pixel world (`world.physics = "pixel"`), cells, calibrated
+/// the same way: `random` alone, 2000 runs at seed 2000, mean 226.8 (docs/REPRODUCTION.md).
+pub const CORRIDOR_LENGTH_PIXEL: u32 = 103;
 /// Free width of the built-in corridor, cells.
 pub const CORRIDOR_WIDTH: u32 = 3;
 /// Length of the corridor's left end where the robots start, cells.
