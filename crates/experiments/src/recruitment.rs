@@ -21,7 +21,7 @@
 //! - `no-signals`: no signal at all (`features.signals = false`): robots find the mine by exploring.
 
 use altruist_model::{Activity, ExtractorTask, Features};
-use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, Scenario, Simulation, StartSpec};
+use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, Scenario, Simulation, StartSpec};
 use serde::Serialize;
 
 use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, to_json, unknown_knob};
@@ -87,6 +87,15 @@ pub fn scenario(base: &Scenario, seed: u64) -> Scenario {
         _ => [FIELD as f32, FIELD as f32],
     };
     let mine = s.world.mines.first().map_or([size[0] / 2.0, size[1] / 2.0], |m| m.position);
+    // On the pixel world a robot is a cell: no two start positions in one cell.
+    let pixel = s.world.physics == PhysicsKind::Pixel;
+    let cell = match &s.world.map {
+        MapSpec::Ascii { cell_size, .. } => *cell_size,
+        _ => 1.0,
+    };
+    let same_cell = |p: [f32; 2], q: [f32; 2]| {
+        (p[0] / cell).floor() == (q[0] / cell).floor() && (p[1] / cell).floor() == (q[1] / cell).floor()
+    };
     let mut rng = SplitMix64::new(seed ^ 0x0052_4543_5255_4954);
     let mut positions = vec![mine];
     let mut tries = 0u32;
@@ -94,7 +103,9 @@ pub fn scenario(base: &Scenario, seed: u64) -> Scenario {
         tries += 1;
         let p = [r + (size[0] - 2.0 * r) * rng.next_f64() as f32, r + (size[1] - 2.0 * r) * rng.next_f64() as f32];
         let far = (p[0] - mine[0]).hypot(p[1] - mine[1]) >= CLEAR;
-        let free = positions.iter().all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= 2.0 * r + 0.05);
+        let free = positions
+            .iter()
+            .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= 2.0 * r + 0.05 && !(pixel && same_cell(p, *q)));
         if far && free {
             positions.push(p);
         }
