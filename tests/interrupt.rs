@@ -73,12 +73,19 @@ fn summary_runs(v: &serde_json::Value) -> Option<u64> {
 }
 
 /// The runs per type of a corridor result set, after checking that its files agree: `runs.csv`
-/// has one row per run of each of the 4 types, as `summary.json` says, and the chart is there.
+/// has one row per run of each type `summary.json` lists (the paper's four and ORCA), as it says,
+/// and the chart is there.
 fn consistent_runs(dir: &Path) -> u64 {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     let runs = summary_runs(&summary).unwrap();
+    let types = summary["types"].as_array().map_or(0, |t| t.len() as u64);
+    assert_eq!(types, 5, "the paper's four types and ORCA");
     let rows = std::fs::read_to_string(dir.join("runs.csv")).unwrap().lines().count() as u64 - 1;
-    assert_eq!(rows, 4 * runs, "runs.csv has {rows} rows, summary.json says {runs} runs per type: a mismatched set");
+    assert_eq!(
+        rows,
+        types * runs,
+        "runs.csv has {rows} rows, summary.json says {runs} runs per type: a mismatched set"
+    );
     assert!(dir.join("corridor.png").is_file());
     runs
 }
