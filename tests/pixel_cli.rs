@@ -80,7 +80,7 @@ fn the_corridor_study_runs_on_pixels() {
     assert_eq!(v["overrides"], serde_json::json!(["world.physics=pixel"]));
     let types = v["types"].as_array().unwrap();
     let names: Vec<&str> = types.iter().map(|t| t["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["random", "sliding", "altruism-goal", "repulsion"]);
+    assert_eq!(names, ["random", "sliding", "altruism-goal", "repulsion", "orca"]);
     for t in types {
         assert_eq!(t["runs"].as_u64(), Some(20));
         assert_eq!(t["timeouts"].as_u64(), Some(0), "{}", t["name"]);

@@ -1,6 +1,6 @@
 //! The viewer without a server, end to end: `altruist web DIR` writes the static site, a plain
 //! static file server on 127.0.0.1 serves it, headless Chromium opens it, and the simulator runs
-//! in the page's Web Worker as WebAssembly. 500 steps of `extractor` there give the same frame,
+//! in the page's Web Worker as WebAssembly. 1,000 steps of `extractor` there give the same frame,
 //! metric for metric and byte for byte, as the native run of the same seed; every built-in
 //! scenario and a TOML file load.
 //!
@@ -22,7 +22,8 @@ use fantoccini::{Client, ClientBuilder, Locator};
 use serde_json::{Value, json};
 
 const INSTALL: &str = "install them with `apt-get install -y chromium chromium-driver`";
-const STEPS: u64 = 500;
+// Under the literal readings the first robot reaches a mine at step 711 of the default seed.
+const STEPS: u64 = 1000;
 
 /// A plain static file server: GET of a file under `root`, nothing else; it stops when dropped.
 struct StaticServer {
@@ -271,13 +272,13 @@ async fn run(client: &Client, url: &str, toml_file: &Path, shot: &Path) {
     let conn = client.find(Locator::Id("conn")).await.expect("#conn").text().await.expect("text");
     assert_eq!(conn, "connected", "the page thinks it is connected");
 
-    // 500 steps of extractor from a fresh start, against the native run of the same seed.
+    // STEPS steps of extractor from a fresh start, against the native run of the same seed.
     send(client, json!({"cmd": "pause"})).await;
     send(client, json!({"cmd": "reset"})).await;
     send(client, json!({"cmd": "step", "count": STEPS})).await;
     wait_for(
         client,
-        "the frame of step 500",
+        "the frame of the last step",
         &format!(
             "const s = AltruistWorkerSocket.current; const f = s.lastFrame; if (!f) return false; const d = new DataView(f); return d.getUint32(4, true) === s.lastState.epoch && Number(d.getBigUint64(8, true)) === {STEPS};"
         ),
@@ -324,7 +325,7 @@ async fn run(client: &Client, url: &str, toml_file: &Path, shot: &Path) {
     for (k, &a) in m.activities.iter().enumerate() {
         assert_eq!(u32_at(&browser, 112 + 4 * k), a, "robots in activity {k}");
     }
-    assert!(m.extracted > 0.0, "500 steps extract ore ({})", m.extracted);
+    assert!(m.extracted > 0.0, "{STEPS} steps extract ore ({})", m.extracted);
     assert_eq!(browser.len(), expected.len(), "frame length");
     assert!(browser == expected, "the robots' positions, velocities, signals or activities differ from the native run");
 
