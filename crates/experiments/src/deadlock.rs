@@ -217,6 +217,21 @@ pub fn head_idle_robots<B: Behaviour<State = ExtractorState>>(
     }
 }
 
+/// One run of `situation` on a built simulation: the goal robots' tasks set (and, in the pushing
+/// chain, the idle robots headed into the carrier), then run to release or the horizon.
+fn run_situation<B: Behaviour<State = ExtractorState, Metrics = Metrics>>(
+    sim: &mut Simulation<B>,
+    situation: Situation,
+    goals: &[Goal],
+    passage: &Passage,
+) -> Release {
+    set_tasks(sim, goals);
+    if situation == Situation::PushingChain {
+        head_idle_robots(sim, goals, altruist_model::Vec2::X);
+    }
+    run_release(sim, goals, passage)
+}
+
 /// Sets the goal robots' tasks: loaded and returning for [`Goal::Left`], going to the mine for
 /// [`Goal::Right`].
 pub fn set_tasks<B: Behaviour<State = ExtractorState>>(sim: &mut Simulation<B>, goals: &[Goal]) {
@@ -513,19 +528,9 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                 s.seed = seed;
                 s.features = features;
                 let release = if orca {
-                    let mut sim = crate::orca::build_orca(&s, &label, run, seed)?;
-                    set_tasks(&mut sim, &goals);
-                    if situation == Situation::PushingChain {
-                        head_idle_robots(&mut sim, &goals, altruist_model::Vec2::X);
-                    }
-                    run_release(&mut sim, &goals, &passage)
+                    run_situation(&mut crate::orca::build_orca(&s, &label, run, seed)?, situation, &goals, &passage)
                 } else {
-                    let mut sim = build(&s, &label, run, seed)?;
-                    set_tasks(&mut sim, &goals);
-                    if situation == Situation::PushingChain {
-                        head_idle_robots(&mut sim, &goals, altruist_model::Vec2::X);
-                    }
-                    run_release(&mut sim, &goals, &passage)
+                    run_situation(&mut build(&s, &label, run, seed)?, situation, &goals, &passage)
                 };
                 Ok((seed, release))
             })?;

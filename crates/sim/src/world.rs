@@ -295,7 +295,7 @@ fn wavefront(raster: &Raster, goal: Vec2) -> Vec<f32> {
             continue;
         }
         let (x, y) = (c as i64 % w, c as i64 / w);
-        for (dx, dy) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)] {
+        for (dx, dy) in NEIGHBOURS_8 {
             let (nx, ny) = (x + dx, y + dy);
             if raster.is_blocked(nx, ny) {
                 continue;
