@@ -16,7 +16,7 @@ use crate::extractor::Extractor;
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
-use crate::metrics::SwarmMetrics;
+use crate::metrics::{SwarmMetrics, SwarmTally};
 use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel, PixelGrid};
 use crate::placement::place_robots;
 use crate::raster::Raster;
@@ -162,7 +162,9 @@ impl<B: Behaviour> Simulation<B> {
             scenario: scenario.clone(),
             world,
         };
-        sim.update_metrics(0);
+        let mut tally = SwarmTally::default();
+        sim.robots.states.iter().for_each(|s| tally.add(s, 0));
+        sim.finish_metrics(tally);
         Ok(sim)
     }
 
@@ -331,10 +333,9 @@ impl<B: Behaviour> Simulation<B> {
         };
         self.physics.execute(&ctx, &self.requests, &mut self.robots.positions);
         self.exchange();
-        self.update_all();
+        let tally = self.update_all();
         self.step += 1;
-        let overlaps: u64 = self.plans.iter().map(|p| p.overlaps as u64).sum();
-        self.update_metrics(overlaps);
+        self.finish_metrics(tally);
         observer.on_step(self);
     }
 
@@ -364,7 +365,9 @@ impl<B: Behaviour> Simulation<B> {
         behaviour.exchange(scenario, world, &mut view, metrics);
     }
 
-    fn update_all(&mut self) {
+    /// The update of every robot, with the architecture's totals tallied as each robot is
+    /// updated (one pass over the robots, on the threads of the update).
+    fn update_all(&mut self) -> SwarmTally {
         let ctx = UpdateContext {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
             physics: &self.physics,
@@ -375,7 +378,6 @@ impl<B: Behaviour> Simulation<B> {
             outcomes: self.physics.outcomes(),
         };
         let (states, own, broadcast) = (&mut self.robots.states, &mut self.robots.own, &mut self.robots.broadcast);
-        let f = |(i, ((s, o), b)): (usize, ((&mut RobotState, &mut B::State), &mut Broadcast))| ctx.update(i, s, o, b);
         if self.parallel {
             states
                 .par_iter_mut()
@@ -383,14 +385,24 @@ impl<B: Behaviour> Simulation<B> {
                 .zip(broadcast.par_iter_mut())
                 .with_min_len(512)
                 .enumerate()
-                .for_each(f);
+                .fold(SwarmTally::default, |mut tally, (i, ((s, o), b))| {
+                    ctx.update(i, s, o, b, &mut tally);
+                    tally
+                })
+                .reduce(SwarmTally::default, SwarmTally::merge)
         } else {
-            states.iter_mut().zip(own.iter_mut()).zip(broadcast.iter_mut()).enumerate().for_each(f);
+            let mut tally = SwarmTally::default();
+            for (i, ((s, o), b)) in states.iter_mut().zip(own.iter_mut()).zip(broadcast.iter_mut()).enumerate() {
+                ctx.update(i, s, o, b, &mut tally);
+            }
+            tally
         }
     }
 
-    fn update_metrics(&mut self, new_overlaps: u64) {
-        self.swarm = SwarmMetrics::over(self.step, self.swarm.overlaps + new_overlaps, &self.robots.states);
+    /// The totals at the end of the step: the architecture's from the update's tally, then the
+    /// behaviour's.
+    fn finish_metrics(&mut self, tally: SwarmTally) {
+        self.swarm = tally.finish(self.step, self.swarm.overlaps + tally.overlaps());
         let Simulation { behaviour, world, swarm, robots, metrics, .. } = self;
         behaviour.metrics(world, swarm, robots.view(), metrics);
     }

@@ -5,6 +5,7 @@
 use altruist_model::{Activity, ModelParams, Outcome, TaskSet, interactive_update, personal_rule_of, personal_update};
 
 use crate::behaviour::{Behaviour, Env, Moved};
+use crate::metrics::SwarmTally;
 use crate::physics::{MoveOutcome, MoveRequest, Physics};
 use crate::robots::{Broadcast, RobotState};
 use crate::sense::Plan;
@@ -22,7 +23,16 @@ pub(crate) struct UpdateContext<'a, B: Behaviour, P: Physics> {
 
 impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
     /// `P`, `I` and the behaviour's state of the robot in slot `i` after the move (§4.1).
-    pub fn update(&self, i: usize, s: &mut RobotState, own: &mut B::State, published: &mut Broadcast) {
+    /// The robot is added to `tally` (its new state, and the overlaps its sensing counted).
+    #[inline(always)]
+    pub fn update(
+        &self,
+        i: usize,
+        s: &mut RobotState,
+        own: &mut B::State,
+        published: &mut Broadcast,
+        tally: &mut SwarmTally,
+    ) {
         let sc = self.env.scenario;
         let (model, r): (&ModelParams, _) = (&sc.model, &sc.robots);
         let (plan, mv) = (&self.plans[i], &self.outcomes[i]);
@@ -64,5 +74,6 @@ impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
         s.altruism_blocked = plan.activity == Activity::Altruism && !moved;
         // Publish: the back buffer becomes what neighbours sense next step.
         *published = Broadcast { signal: s.signal, emitting: s.emitting };
+        tally.add(s, plan.overlaps);
     }
 }
