@@ -255,7 +255,40 @@ pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -
     // The sum of two uniforms on [−a, a] has standard deviation a·√(2/3).
     let a = turn * 1.224_745;
     let angle = rng.random_range(-a..=a) + rng.random_range(-a..=a);
-    Vec2::from_angle(angle).rotate(h)
+    unit_at_angle(angle).rotate(h)
+}
+
+/// The unit vector at `angle`, `(cos, sin)`: [`Vec2::from_angle`] to the bit, cheaper for
+/// `|angle| ≤ π/4` (every explore turn at the default `explore_turn`). There libm's `sincosf`
+/// evaluates two minimax polynomials in `f64` (FreeBSD's `__kernel_sindf` and `__kernel_cosdf`, the
+/// same constants and operations below) after a range check and a call; this evaluates them
+/// inline. Other angles, and NaN, go through `from_angle`.
+#[inline]
+pub fn unit_at_angle(angle: f32) -> Vec2 {
+    // |sin(x)/x − s(x)| < 2⁻³⁷·⁵ and |cos(x) − c(x)| < 2⁻³⁴·¹ on [−π/4, π/4].
+    const S1: f64 = -0.166_666_666_416_265_235_595;
+    const S2: f64 = 0.008_333_329_385_889_463_175_6;
+    const S3: f64 = -0.000_198_393_348_360_966_317_347;
+    const S4: f64 = 0.000_002_718_311_493_989_821_906_4;
+    const C0: f64 = -0.499_999_997_251_031_003_120;
+    const C1: f64 = 0.041_666_623_323_739_063_189_4;
+    const C2: f64 = -0.001_388_676_377_460_992_946_92;
+    const C3: f64 = 0.000_024_390_448_796_277_409_065_4;
+    let magnitude = angle.to_bits() & 0x7fff_ffff;
+    if magnitude > 0x3f49_0fda {
+        return Vec2::from_angle(angle);
+    }
+    if magnitude < 0x3980_0000 {
+        // |angle| < 2⁻¹²: sin rounds to the angle and cos to 1.
+        return Vec2::new(1.0, angle);
+    }
+    let x = angle as f64;
+    let z = x * x;
+    let w = z * z;
+    let s = z * x;
+    let sin = ((x + s * (S1 + z * S2)) + s * w * (S3 + z * S4)) as f32;
+    let cos = (((1.0 + z * C0) + w * C1) + (w * z) * (C2 + z * C3)) as f32;
+    Vec2::new(cos, sin)
 }
 
 /// A uniformly random unit heading.
@@ -266,6 +299,35 @@ pub fn random_heading<R: Rng + ?Sized>(rng: &mut R) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unit_at_angle_is_from_angle_to_the_bit() {
+        // Every 97th f32 bit pattern of [0, π/4 + a little] and its negative, the range's edges,
+        // tiny and special values: the same bits as glam's `from_angle` (libm's `sincosf`).
+        let check = |angle: f32| {
+            let (fast, reference) = (unit_at_angle(angle), Vec2::from_angle(angle));
+            assert_eq!(
+                (fast.x.to_bits(), fast.y.to_bits()),
+                (reference.x.to_bits(), reference.y.to_bits()),
+                "angle {angle:e} ({:#x})",
+                angle.to_bits()
+            );
+        };
+        let top = 0x3f49_0fdau32 + 4096;
+        for bits in (0..=top).step_by(97) {
+            check(f32::from_bits(bits));
+            check(-f32::from_bits(bits));
+        }
+        for bits in [0x3f49_0fd9, 0x3f49_0fda, 0x3f49_0fdb, 0x397f_ffff, 0x3980_0000, 0x3980_0001, 1, 0x0010_0000] {
+            check(f32::from_bits(bits));
+            check(-f32::from_bits(bits));
+        }
+        for angle in [0.0, -0.0, 0.1, 0.245, 1.0, -2.5, 3.14159, 100.0, f32::MIN_POSITIVE] {
+            check(angle);
+        }
+        let nan = unit_at_angle(f32::NAN);
+        assert!(nan.x.is_nan() && nan.y.is_nan());
+    }
     use crate::altruism::SignalSummary;
     use crate::params::ModelParams;
     use crate::selection::select;
