@@ -77,6 +77,7 @@ impl SignalSummary {
 
     /// Folds in one perceived signal. `followed_source` is the robot whose signal the perceiver
     /// follows (line 4), if any.
+    #[inline]
     pub fn add(&mut self, s: PerceivedSignal, followed_source: Option<u32>, k: f32, min_distance: f32) {
         self.count += 1;
         if stronger(&s, self.strongest.as_ref(), self.tie_salt) {
@@ -96,16 +97,19 @@ impl SignalSummary {
 
 /// Whether `s` beats `best` for line 5: larger `|I|`; ties to the lower source, or to the lower
 /// [`tie_key`] when a salt is given.
+#[inline]
 fn stronger(s: &PerceivedSignal, best: Option<&PerceivedSignal>, salt: Option<u64>) -> bool {
     match best {
         None => true,
         Some(best) => {
             let (a, b) = (s.signal.intensity.abs(), best.signal.intensity.abs());
-            let first = match salt {
-                None => s.source < best.source,
-                Some(salt) => (tie_key(salt, s.source), s.source) < (tie_key(salt, best.source), best.source),
-            };
-            a > b || (a == b && first)
+            // The tie break only on a tie (its keys are two hashes).
+            a > b
+                || (a == b
+                    && match salt {
+                        None => s.source < best.source,
+                        Some(salt) => (tie_key(salt, s.source), s.source) < (tie_key(salt, best.source), best.source),
+                    })
         }
     }
 }

@@ -174,6 +174,7 @@ pub fn altruism_wins(alpha: f32, strongest_signal: f32, intensity: f32) -> bool 
 /// Algorithm 1, lines 1–6.
 ///
 /// `altruism_enabled` switches lines 4–6 off (the corridor study's types 1 and 2).
+#[inline]
 pub fn select(
     state: &SelectionState,
     candidates: &[Candidate],
@@ -207,12 +208,12 @@ pub fn select(
             return altruism_decision(seen, f, params, Line::Continue);
         }
         // Lines 5–6.
-        let strongest = if state.calling { signals.strongest_repulsive } else { signals.strongest };
+        let strongest = if state.calling { &signals.strongest_repulsive } else { &signals.strongest };
         if let Some(strongest) = strongest
             && strongest.signal.sign != 0.0
             && altruism_wins(params.alpha, strongest.signal.intensity, f)
         {
-            return altruism_decision(strongest, f, params, Line::Altruism);
+            return altruism_decision(*strongest, f, params, Line::Altruism);
         }
     }
 
