@@ -25,7 +25,26 @@ pub fn robot_rng(seed: u64, step: u64, robot_id: u32) -> Pcg32 {
 /// across robots and steps, identical whatever the threads.
 #[inline]
 pub fn priority(seed: u64, step: u64, robot_id: u32) -> u64 {
-    mix(mix(seed.wrapping_add(0xA5A5_5A5A)) ^ mix(step) ^ (robot_id as u64).wrapping_mul(0x2545_F491_4F6C_DD1D))
+    StepPriorities::new(seed, step).of(robot_id)
+}
+
+/// The move priorities of one step ([`priority`]), with the part that does not depend on the
+/// robot hashed once for the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepPriorities(u64);
+
+impl StepPriorities {
+    /// The priorities of step `step` of a run seeded `seed`.
+    #[inline]
+    pub fn new(seed: u64, step: u64) -> StepPriorities {
+        StepPriorities(mix(seed.wrapping_add(0xA5A5_5A5A)) ^ mix(step))
+    }
+
+    /// The priority of robot `robot_id`.
+    #[inline]
+    pub fn of(self, robot_id: u32) -> u64 {
+        mix(self.0 ^ (robot_id as u64).wrapping_mul(0x2545_F491_4F6C_DD1D))
+    }
 }
 
 /// The seed of a run-level stream named by `tag` (start headings, placement): `mix(seed ^ tag)`.
@@ -48,6 +67,17 @@ mod tests {
         // SplitMix64 from state 0: the first output is mix(0) = 0xE220A8397B1DCDAF.
         assert_eq!(mix(0), 0xE220_A839_7B1D_CDAF);
         assert_ne!(mix(1), mix(2));
+    }
+
+    #[test]
+    fn step_priorities_are_the_priority_function() {
+        // By hand for seed 0, step 0, robot 0: mix(mix(0xA5A55A5A) ^ mix(0) ^ 0).
+        assert_eq!(priority(0, 0, 0), mix(mix(0xA5A5_5A5A) ^ mix(0)));
+        let p = StepPriorities::new(7, 11);
+        for robot_id in [0, 1, 5, 1_000_000, u32::MAX] {
+            assert_eq!(p.of(robot_id), priority(7, 11, robot_id));
+        }
+        assert_ne!(p.of(1), StepPriorities::new(7, 12).of(1));
     }
 
     #[test]

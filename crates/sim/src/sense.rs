@@ -14,7 +14,7 @@ use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
 use crate::robots::{Broadcast, Columns};
-use crate::seeding::{priority, robot_rng};
+use crate::seeding::{StepPriorities, robot_rng};
 
 /// A robot's decision for this step, handed from sensing to the update (scratch, reused).
 #[derive(Clone, Copy, Debug)]
@@ -60,6 +60,8 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub contacts: &'a NeighbourGrid,
     /// The world wraps around: queries see across the edges.
     pub periodic: bool,
+    /// The step's move priorities.
+    pub priorities: StepPriorities,
 }
 
 impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
@@ -159,7 +161,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 request.target = aim.target;
                 request.wants_move = aim.target != p;
                 if request.wants_move {
-                    request.priority = priority(sc.seed, self.env.step, robot_id.0);
+                    request.priority = self.priorities.of(robot_id.0);
                 }
             }
         }

@@ -22,7 +22,7 @@ use crate::placement::place_robots;
 use crate::raster::Raster;
 use crate::robots::{Broadcast, Columns, RobotState, RobotsView};
 use crate::scenario::{PhysicsKind, Scenario};
-use crate::seeding::{START_STREAM, stream_seed};
+use crate::seeding::{START_STREAM, StepPriorities, stream_seed};
 use crate::sense::{Plan, SenseContext};
 use crate::update::UpdateContext;
 use crate::world::{World, builtin_raster};
@@ -348,6 +348,7 @@ impl<B: Behaviour> Simulation<B> {
             grid: &self.grid,
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
+            priorities: StepPriorities::new(self.scenario.seed, self.step),
         };
         let f = |(i, (plan, request)): (usize, (&mut Plan<B::Scratch>, &mut MoveRequest))| {
             ctx.plan(i, plan, request);
