@@ -266,14 +266,14 @@ pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -
 #[inline]
 pub fn unit_at_angle(angle: f32) -> Vec2 {
     // |sin(x)/x − s(x)| < 2⁻³⁷·⁵ and |cos(x) − c(x)| < 2⁻³⁴·¹ on [−π/4, π/4].
-    const S1: f64 = -0.166_666_666_416_265_235_595;
-    const S2: f64 = 0.008_333_329_385_889_463_175_6;
-    const S3: f64 = -0.000_198_393_348_360_966_317_347;
-    const S4: f64 = 0.000_002_718_311_493_989_821_906_4;
-    const C0: f64 = -0.499_999_997_251_031_003_120;
-    const C1: f64 = 0.041_666_623_323_739_063_189_4;
-    const C2: f64 = -0.001_388_676_377_460_992_946_92;
-    const C3: f64 = 0.000_024_390_448_796_277_409_065_4;
+    const S1: f64 = -0.166_666_666_416_265_24;
+    const S2: f64 = 0.008_333_329_385_889_463;
+    const S3: f64 = -0.000_198_393_348_360_966_32;
+    const S4: f64 = 0.000_002_718_311_493_989_822;
+    const C0: f64 = -0.499_999_997_251_031;
+    const C1: f64 = 0.041_666_623_323_739_06;
+    const C2: f64 = -0.001_388_676_377_460_993;
+    const C3: f64 = 0.000_024_390_448_796_277_41;
     let magnitude = angle.to_bits() & 0x7fff_ffff;
     if magnitude > 0x3f49_0fda {
         return Vec2::from_angle(angle);
@@ -322,7 +322,7 @@ mod tests {
             check(f32::from_bits(bits));
             check(-f32::from_bits(bits));
         }
-        for angle in [0.0, -0.0, 0.1, 0.245, 1.0, -2.5, 3.14159, 100.0, f32::MIN_POSITIVE] {
+        for angle in [0.0, -0.0, 0.1, 0.245, 1.0, -2.5, 3.0, 100.0, f32::MIN_POSITIVE] {
             check(angle);
         }
         let nan = unit_at_angle(f32::NAN);
