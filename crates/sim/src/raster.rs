@@ -198,17 +198,48 @@ impl Raster {
         }
     }
 
-    /// Recomputes the dilated copy from the cells.
+    /// Recomputes the dilated copy from the cells, 64 cells a word: each row is the OR of itself
+    /// and its two neighbour rows, widened by one cell to each side; the border counts as obstacle.
     fn refresh_near(&mut self) {
-        let mut near = vec![0u64; self.blocked.len()];
-        for y in 0..self.height as i64 {
-            for x in 0..self.width as i64 {
-                let hit = (-1..=1).any(|dy| (-1..=1).any(|dx| self.is_blocked(x + dx, y + dy)));
-                if hit {
-                    let i = self.index(x as u32, y as u32);
-                    near[i / 64] |= 1 << (i % 64);
-                }
+        let (w, h) = (self.width as usize, self.height as usize);
+        let words = w.div_ceil(64);
+        // Row `y` of the blocked bits, aligned to bit 0 (rows outside the raster are all obstacle).
+        let row_of = |y: usize, out: &mut [u64]| {
+            let start = y * w;
+            for (k, word) in out.iter_mut().enumerate() {
+                *word = read_bits(&self.blocked, start + 64 * k, (w - 64 * k).min(64));
             }
+        };
+        let mut near = vec![0u64; self.blocked.len()];
+        let (mut below, mut here, mut above) = (vec![u64::MAX; words], vec![0u64; words], vec![0u64; words]);
+        if h > 0 {
+            row_of(0, &mut here);
+        }
+        let mut merged = vec![0u64; words];
+        for y in 0..h {
+            if y + 1 < h {
+                row_of(y + 1, &mut above);
+            } else {
+                above.iter_mut().for_each(|a| *a = u64::MAX);
+            }
+            for k in 0..words {
+                merged[k] = below[k] | here[k] | above[k];
+            }
+            for k in 0..words {
+                let v = merged[k];
+                // Bit x − 1 and bit x + 1 of the merged row, across word boundaries.
+                let from_left = (v << 1) | if k > 0 { merged[k - 1] >> 63 } else { 1 };
+                let from_right = (v >> 1) | if k + 1 < words { merged[k + 1] << 63 } else { 0 };
+                let len = (w - 64 * k).min(64);
+                let mut row = v | from_left | from_right;
+                if k + 1 == words {
+                    // The cell past the right end is the border.
+                    row |= 1u64 << (len - 1);
+                }
+                write_bits(&mut near, y * w + 64 * k, len, row);
+            }
+            std::mem::swap(&mut below, &mut here);
+            std::mem::swap(&mut here, &mut above);
         }
         self.near = near;
     }
@@ -266,6 +297,15 @@ impl Raster {
     /// Number of obstacle cells.
     pub fn blocked_count(&self) -> u64 {
         self.blocked.iter().map(|w| w.count_ones() as u64).sum()
+    }
+
+    /// Number of obstacle cells among cells `x0..=x1` of row `y` (all inside the raster).
+    pub fn blocked_in_row(&self, y: u32, x0: u32, x1: u32) -> u64 {
+        let start = self.index(x0, y);
+        let len = (x1 - x0 + 1) as usize;
+        (0..len.div_ceil(64))
+            .map(|k| read_bits(&self.blocked, start + 64 * k, (len - 64 * k).min(64)).count_ones() as u64)
+            .sum()
     }
 
     /// Number of free cells.
@@ -368,6 +408,28 @@ impl Raster {
     }
 }
 
+/// `len` (1 to 64) bits of `bits` from bit `start` on, aligned to bit 0.
+#[inline]
+fn read_bits(bits: &[u64], start: usize, len: usize) -> u64 {
+    let (word, shift) = (start / 64, start % 64);
+    let mut v = bits[word] >> shift;
+    if shift > 0 && shift + len > 64 {
+        v |= bits[word + 1] << (64 - shift);
+    }
+    if len < 64 { v & ((1u64 << len) - 1) } else { v }
+}
+
+/// ORs the low `len` (1 to 64) bits of `v` into `bits` from bit `start` on.
+#[inline]
+fn write_bits(bits: &mut [u64], start: usize, len: usize, v: u64) {
+    let v = if len < 64 { v & ((1u64 << len) - 1) } else { v };
+    let (word, shift) = (start / 64, start % 64);
+    bits[word] |= v << shift;
+    if shift > 0 && shift + len > 64 {
+        bits[word + 1] |= v >> (64 - shift);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -443,5 +505,42 @@ mod tests {
             r.for_each_obstacle_near(centre, reach, |d| got.push(d));
             proptest::prop_assert_eq!(got, obstacles_near_by_cells(&r, centre, reach));
         }
+
+        #[test]
+        fn the_word_wise_dilation_equals_the_cell_by_cell_one(
+            width in 1u32..200,
+            height in 1u32..12,
+            cells in proptest::collection::vec((0u32..200, 0u32..12), 0..120),
+        ) {
+            // Widths around the word size (63, 64, 65, 128 …) are inside the range; the reference
+            // is the 3 × 3 test of every cell, the border counted as obstacle.
+            let mut r = Raster::new(width, height, 1.0).unwrap();
+            for (x, y) in cells {
+                r.set_blocked(x % width, y % height, true);
+            }
+            for y in 0..height {
+                for x in 0..width {
+                    let (x, y) = (x as i64, y as i64);
+                    let hit = (-1..=1).any(|dy| (-1..=1).any(|dx| r.is_blocked(x + dx, y + dy)));
+                    let i = r.index(x as u32, y as u32);
+                    proptest::prop_assert_eq!(r.near[i / 64] >> (i % 64) & 1 == 1, hit, "cell ({}, {})", x, y);
+                }
+            }
+            // Bits past the last cell stay clear.
+            let n = width as usize * height as usize;
+            for i in n..r.near.len() * 64 {
+                proptest::prop_assert_eq!(r.near[i / 64] >> (i % 64) & 1, 0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_free_interior_cell_is_clear_and_cells_by_an_obstacle_or_the_border_are_not() {
+        // 70 × 3: the middle row's cells 1..=68 are clear except around the obstacle at (40, 1).
+        let mut r = Raster::new(70, 3, 1.0).unwrap();
+        r.set_blocked(40, 1, true);
+        let clear = |x: u32, y: u32| r.near[r.index(x, y) / 64] >> (r.index(x, y) % 64) & 1 == 0;
+        assert!(clear(1, 1) && clear(38, 1) && clear(42, 1) && clear(68, 1));
+        assert!(!clear(0, 1) && !clear(69, 1) && !clear(39, 1) && !clear(41, 1) && !clear(40, 0) && !clear(5, 0));
     }
 }
