@@ -87,7 +87,9 @@ pub fn builtin_extent(map: &MapSpec) -> Option<(u64, u64, f32)> {
 
 /// An upper bound on the robots of `radius` that fit, disjoint and on free space, with their
 /// centres in the disc (`centre`, `start_radius`): the free area within `start_radius + radius` of
-/// the centre over a robot's area. Its cost is one look per map cell under the disc.
+/// the centre over a robot's area. Per row of cells under the disc: the run of cells it reaches
+/// (two binary searches, the distance to a cell being monotone along the row on each side of the
+/// centre), its obstacles counted 64 cells a word.
 pub fn disc_capacity(raster: &Raster, centre: Vec2, start_radius: f32, radius: f32) -> u64 {
     let s = raster.cell_size();
     let outer = start_radius + radius;
@@ -98,15 +100,32 @@ pub fn disc_capacity(raster: &Raster, centre: Vec2, start_radius: f32, radius: f
     let (x1, y1) = raster.cell_of(centre + outer);
     let (x0, y0) = (x0.max(0), y0.max(0));
     let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+    let reaches = |x: i64, y: i64| {
+        let low = Vec2::new(x as f32, y as f32) * s;
+        centre.clamp(low, low + s).distance(centre) <= outer
+    };
     let mut cells = 0u64;
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let low = Vec2::new(x as f32, y as f32) * s;
-            let nearest = centre.clamp(low, low + s);
-            if !raster.is_blocked(x, y) && nearest.distance(centre) <= outer {
-                cells += 1;
-            }
+    for y in (y0..=y1).filter(|_| x0 <= x1) {
+        // The cell of the row nearest the centre; the reached cells are a run around it.
+        let middle = raster.cell_of(centre).0.clamp(x0, x1);
+        if !reaches(middle, y) {
+            continue;
         }
+        // First reached cell in [x0, middle] and last in [middle, x1].
+        let (mut lo, mut hi) = (x0, middle);
+        while lo < hi {
+            let m = lo + (hi - lo) / 2;
+            if reaches(m, y) { hi = m } else { lo = m + 1 }
+        }
+        let first = lo;
+        let (mut lo, mut hi) = (middle, x1);
+        while lo < hi {
+            let m = lo + (hi - lo + 1) / 2;
+            if reaches(m, y) { lo = m } else { hi = m - 1 }
+        }
+        let last = lo;
+        let run = (last - first + 1) as u64;
+        cells += run - raster.blocked_in_row(y as u32, first as u32, last as u32);
     }
     let robot_area = std::f64::consts::PI * f64::from(radius) * f64::from(radius);
     (cells as f64 * f64::from(s) * f64::from(s) / robot_area).floor() as u64
@@ -185,6 +204,53 @@ mod tests {
         let raster = Raster::new(10, 10, 1.0).unwrap();
         assert_eq!(disc_capacity(&raster, Vec2::new(5.0, 5.0), 1.0, 0.45), 25);
         assert_eq!(disc_capacity(&raster, Vec2::new(50.0, 50.0), 1.0, 0.45), 0);
+    }
+
+    /// The cell-by-cell count the row runs replaced.
+    fn disc_capacity_by_cells(raster: &Raster, centre: Vec2, start_radius: f32, radius: f32) -> u64 {
+        let s = raster.cell_size();
+        let outer = start_radius + radius;
+        if !(centre.is_finite() && outer.is_finite()) {
+            return 0;
+        }
+        let (x0, y0) = raster.cell_of(centre - outer);
+        let (x1, y1) = raster.cell_of(centre + outer);
+        let (x0, y0) = (x0.max(0), y0.max(0));
+        let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+        let mut cells = 0u64;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let low = Vec2::new(x as f32, y as f32) * s;
+                if !raster.is_blocked(x, y) && centre.clamp(low, low + s).distance(centre) <= outer {
+                    cells += 1;
+                }
+            }
+        }
+        let robot_area = std::f64::consts::PI * f64::from(radius) * f64::from(radius);
+        (cells as f64 * f64::from(s) * f64::from(s) / robot_area).floor() as u64
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_row_runs_count_what_the_cells_count(
+            width in 1u32..220,
+            height in 1u32..30,
+            cell in proptest::sample::select(vec![0.5f32, 1.0, 1.7]),
+            obstacles in proptest::collection::vec((0u32..220, 0u32..30), 0..300),
+            centre in (-20.0f32..250.0, -20.0f32..60.0),
+            start_radius in 0.0f32..120.0,
+            radius in 0.05f32..2.0,
+        ) {
+            let mut raster = Raster::new(width, height, cell).unwrap();
+            for (x, y) in obstacles {
+                raster.set_blocked(x % width, y % height, true);
+            }
+            let centre = Vec2::from(centre);
+            proptest::prop_assert_eq!(
+                disc_capacity(&raster, centre, start_radius, radius),
+                disc_capacity_by_cells(&raster, centre, start_radius, radius)
+            );
+        }
     }
 
     #[test]
