@@ -12,10 +12,12 @@ fn main() {
     if let Some(n) = std::env::args().nth(3).and_then(|s| s.parse().ok()) {
         s.set_robot_count(n);
     }
+    let built = std::time::Instant::now();
     let Ok(mut sim) = Simulation::new(&s) else {
         eprintln!("cannot build {name}");
         return;
     };
+    let build_secs = built.elapsed().as_secs_f64();
     if std::env::args().nth(4).as_deref() == Some("serial") {
         sim.set_parallel(false);
     }
@@ -24,7 +26,8 @@ fn main() {
     let secs = t.elapsed().as_secs_f64();
     let m = *sim.metrics();
     println!(
-        "{name}: {} robots, {steps} steps in {secs:.3} s ({:.0} robot-steps/s), delivered {:.2}, overlaps {}",
+        "{name}: {} robots, built and placed in {build_secs:.3} s, {steps} steps in {secs:.3} s ({:.0} robot-steps/s), \
+         delivered {:.2}, overlaps {}",
         s.robots.count,
         s.robots.count as f64 * steps as f64 / secs,
         m.delivered,

@@ -135,7 +135,12 @@ fn place_at_random(
     // Robots placed so far, bucketed by cells of one diameter in linked lists: insertion is O(1)
     // and a candidate checks the 3×3 cells around it, so placing a million robots costs about a
     // million checks (a grid over the whole map would be rebuilt again and again).
-    let cell = (2.0 * radius).max(1e-3);
+    // Cells of at least a diameter, so that the 3×3 cells around a candidate hold every robot it
+    // could touch; larger when the start area is large (about four cells a robot), so that the
+    // table stays dense. Which robots a candidate is checked against, and in what order, changes
+    // nothing but the time: it is placed when none touches it.
+    let area = (hi.x - lo.x) * (hi.y - lo.y);
+    let cell = (2.0 * radius).max((area / (4.0 * n.max(1) as f32)).sqrt()).max(1e-3);
     let key =
         |p: Vec2| -> (i64, i64) { (crate::raster::floor_to_i64(p.x / cell), crate::raster::floor_to_i64(p.y / cell)) };
     let mut heads = CellHeads::new(key(lo), key(hi), n);
