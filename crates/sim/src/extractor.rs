@@ -122,6 +122,27 @@ pub struct Metrics {
     pub exhausted: u32,
 }
 
+/// Partial totals of [`Metrics`] over some robots (exact sums and counts, merged in any order).
+#[derive(Clone, Copy, Debug, Default)]
+struct Tally {
+    carried: ExactSum,
+    at_mines: u32,
+    exhausted: u32,
+    activities: [u32; ACTIVITY_KINDS],
+}
+
+impl Tally {
+    fn merge(mut self, other: Tally) -> Tally {
+        self.carried.merge(other.carried);
+        self.at_mines += other.at_mines;
+        self.exhausted += other.exhausted;
+        for (a, b) in self.activities.iter_mut().zip(other.activities) {
+            *a += b;
+        }
+        self
+    }
+}
+
 /// The extractor robots.
 #[derive(Clone, Debug)]
 pub struct Extractor {
@@ -367,15 +388,17 @@ impl Behaviour for Extractor {
     }
 
     fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut Metrics) {
-        let mut carried = ExactSum::default();
-        let (mut at_mines, mut exhausted) = (0u32, 0u32);
-        m.activities = [0; ACTIVITY_KINDS];
-        for (_, s, own) in robots.iter_own() {
-            carried.add(own.load);
-            at_mines += (own.mine != NO_MINE) as u32;
-            exhausted += (own.energy <= 0.0) as u32;
-            m.activities[activity_index(s.activity)] += 1;
-        }
+        let tally = robots.tally(
+            |t: &mut Tally, s, own| {
+                t.carried.add(own.load);
+                t.at_mines += (own.mine != NO_MINE) as u32;
+                t.exhausted += (own.energy <= 0.0) as u32;
+                t.activities[activity_index(s.activity)] += 1;
+            },
+            Tally::merge,
+        );
+        let Tally { carried, at_mines, exhausted, activities } = tally;
+        m.activities = activities;
         m.step = swarm.step;
         m.overlaps = swarm.overlaps;
         m.mean_personal = swarm.mean_personal;

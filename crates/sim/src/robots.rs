@@ -86,12 +86,18 @@ impl<B: Behaviour> Columns<B> {
     }
 
     pub fn view(&self) -> RobotsView<'_, B> {
+        self.view_on(false)
+    }
+
+    /// A view whose [`RobotsView::tally`] runs on rayon's pool when `parallel`.
+    pub fn view_on(&self, parallel: bool) -> RobotsView<'_, B> {
         RobotsView {
             positions: &self.positions,
             states: &self.states,
             own: &self.own,
             ids: &self.ids,
             slots: &self.slots,
+            parallel,
         }
     }
 
@@ -138,13 +144,22 @@ pub struct RobotsView<'a, B: Behaviour> {
     own: &'a [B::State],
     ids: &'a [RobotId],
     slots: &'a [Slot],
+    /// Tallies run on rayon's pool (the simulation steps in parallel).
+    parallel: bool,
 }
 
 impl<'a, B: Behaviour> RobotsView<'a, B> {
     /// The same robots as seen by another behaviour with the same per-robot state (a behaviour
     /// that wraps another, such as `altruist_orca::Orca` around the [`Extractor`](crate::Extractor)).
     pub fn cast<C: Behaviour<State = B::State>>(self) -> RobotsView<'a, C> {
-        RobotsView { positions: self.positions, states: self.states, own: self.own, ids: self.ids, slots: self.slots }
+        RobotsView {
+            positions: self.positions,
+            states: self.states,
+            own: self.own,
+            ids: self.ids,
+            slots: self.slots,
+            parallel: self.parallel,
+        }
     }
 }
 
@@ -162,7 +177,6 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
         self.positions.len()
     }
 
-    /// Number of robots.
     /// Whether there is no robot.
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
@@ -223,5 +237,33 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
     /// The robot id of each memory slot.
     pub fn ids(&self) -> &'a [RobotId] {
         self.ids
+    }
+
+    /// Every robot folded into a tally by `add(tally, state, behaviour's state)`, the tallies of
+    /// chunks of robots merged by `merge`: on rayon's pool when the simulation steps in parallel,
+    /// else on this thread. For totals whose merge is exact and commutative (counts,
+    /// [`crate::exact::ExactSum`]), so that the result depends neither on the split nor on the
+    /// memory order.
+    pub fn tally<T: Default + Send>(
+        &self,
+        add: impl Fn(&mut T, &RobotState, &B::State) + Sync,
+        merge: impl Fn(T, T) -> T + Sync,
+    ) -> T {
+        use rayon::prelude::*;
+        if self.parallel {
+            self.states
+                .par_iter()
+                .zip(self.own.par_iter())
+                .with_min_len(1024)
+                .fold(T::default, |mut t, (s, o)| {
+                    add(&mut t, s, o);
+                    t
+                })
+                .reduce(T::default, &merge)
+        } else {
+            let mut t = T::default();
+            self.states.iter().zip(self.own).for_each(|(s, o)| add(&mut t, s, o));
+            t
+        }
     }
 }

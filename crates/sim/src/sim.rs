@@ -404,8 +404,8 @@ impl<B: Behaviour> Simulation<B> {
     /// behaviour's.
     fn finish_metrics(&mut self, tally: SwarmTally) {
         self.swarm = tally.finish(self.step, self.swarm.overlaps + tally.overlaps());
-        let Simulation { behaviour, world, swarm, robots, metrics, .. } = self;
-        behaviour.metrics(world, swarm, robots.view(), metrics);
+        let Simulation { behaviour, world, swarm, robots, metrics, parallel, .. } = self;
+        behaviour.metrics(world, swarm, robots.view_on(*parallel), metrics);
     }
 }
 

@@ -19,8 +19,12 @@ fn bits(f: &Frame) -> Vec<u64> {
     for m in &f.mines {
         out.push(m.volume.to_bits() as u64);
     }
-    out.push(f.metrics.delivered.to_bits());
-    out.push(f.metrics.extracted.to_bits());
+    let m = &f.metrics;
+    for x in [m.delivered, m.extracted, m.carried, m.mine_volume_left, m.mean_personal, m.mean_interactive] {
+        out.push(x.to_bits());
+    }
+    out.extend(m.activities.iter().map(|&a| a as u64));
+    out.extend([m.emitting as u64, m.at_mines as u64, m.exhausted as u64, m.overlaps]);
     out
 }
 
@@ -30,7 +34,11 @@ fn run(scenario: &Scenario, steps: u64, parallel: bool) -> Vec<Vec<u64>> {
     let mut trace = Vec::new();
     for _ in 0..steps {
         sim.step(&mut ());
-        trace.push(bits(&sim.frame()));
+        let mut b = bits(&sim.frame());
+        // The architecture's totals (tallied in the update, on the threads when parallel).
+        let w = sim.swarm_metrics();
+        b.extend([w.mean_personal.to_bits(), w.mean_interactive.to_bits(), w.emitting as u64, w.altruists as u64]);
+        trace.push(b);
     }
     trace
 }
