@@ -100,20 +100,107 @@ impl NeighbourGrid {
         self.rebuild(positions);
         for c in 0..self.starts.len() - 1 {
             let (start, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
-            // Insertion sort: cells hold a few robots, usually already in order after a re-sort.
-            for k in start + 1..end {
-                let (entry, position) = (self.entries[k], self.positions[k]);
-                let key = keys[entry as usize];
-                let mut j = k;
-                while j > start && keys[self.entries[j - 1] as usize] > key {
-                    self.entries[j] = self.entries[j - 1];
-                    self.positions[j] = self.positions[j - 1];
-                    j -= 1;
+            order_by_key(&mut self.entries[start..end], &mut self.positions[start..end], keys);
+        }
+    }
+
+    /// [`NeighbourGrid::rebuild_keyed`] on rayon's pool when `parallel` and there are enough
+    /// robots to pay: the cells are cut into one band of rows per thread, each band counts,
+    /// places (in robot-index order) and orders by key the robots of its own cells, reading all
+    /// the robots' cells. The grid is the same to the bit as the serial rebuild's, whatever the
+    /// number of threads.
+    pub fn rebuild_keyed_on<K: Ord + Copy + Sync>(&mut self, positions: &[Vec2], keys: &[K], parallel: bool) {
+        let bands = rayon::current_num_threads().min(MAX_BANDS);
+        if !parallel || bands < 2 || positions.len() < PARALLEL_REBUILD_FROM {
+            self.rebuild_keyed(positions, keys);
+            return;
+        }
+        use rayon::prelude::*;
+        let n = positions.len();
+        self.cell_of_robot.resize(n, 0);
+        self.entries.resize(n, 0);
+        self.positions.resize(n, Vec2::ZERO);
+        let cells = self.starts.len() - 1;
+        // Every robot's cell, in parallel.
+        let mut cell_of_robot = std::mem::take(&mut self.cell_of_robot);
+        {
+            let grid = &*self;
+            cell_of_robot.par_chunks_mut(8192).zip(positions.par_chunks(8192)).for_each(|(cells_out, ps)| {
+                for (c, &p) in cells_out.iter_mut().zip(ps) {
+                    let (cx, cy) = grid.cell_coords(p);
+                    *c = cy * grid.columns + cx;
                 }
-                self.entries[j] = entry;
-                self.positions[j] = position;
+            });
+        }
+        let band_cells = cells.div_ceil(bands);
+        // Each band counts its cells' robots into its part of `starts` (`starts[c]` = count of c).
+        let of_robot = &cell_of_robot;
+        self.starts[..cells].par_chunks_mut(band_cells).enumerate().for_each(|(b, counts)| {
+            counts.iter_mut().for_each(|k| *k = 0);
+            let (lo, hi) = ((b * band_cells) as u32, (b * band_cells + counts.len()) as u32);
+            for &c in of_robot {
+                if (lo..hi).contains(&c) {
+                    counts[(c - lo) as usize] += 1;
+                }
+            }
+        });
+        // Band offsets, then each band's exclusive prefix sums.
+        let mut offsets = [0u32; MAX_BANDS + 1];
+        for b in 0..bands {
+            let (lo, hi) = ((b * band_cells).min(cells), ((b + 1) * band_cells).min(cells));
+            offsets[b + 1] = offsets[b] + self.starts[lo..hi].iter().sum::<u32>();
+        }
+        self.starts[cells] = n as u32;
+        // The bands' slices of the slots, cut at the offsets.
+        let mut parts: [(usize, &mut [u32], &mut [u32], &mut [Vec2]); MAX_BANDS] =
+            std::array::from_fn(|_| (0, &mut [][..], &mut [][..], &mut [][..]));
+        {
+            let (mut starts, mut entries, mut slots) =
+                (&mut self.starts[..cells], &mut self.entries[..], &mut self.positions[..]);
+            for (b, part) in parts.iter_mut().enumerate().take(bands) {
+                let band = band_cells.min(starts.len());
+                let len = (offsets[b + 1] - offsets[b]) as usize;
+                let (s, s_rest) = std::mem::take(&mut starts).split_at_mut(band);
+                let (e, e_rest) = std::mem::take(&mut entries).split_at_mut(len);
+                let (q, q_rest) = std::mem::take(&mut slots).split_at_mut(len);
+                *part = (b, s, e, q);
+                (starts, entries, slots) = (s_rest, e_rest, q_rest);
             }
         }
+        parts[..bands].par_iter_mut().for_each(|(b, starts, entries, slots)| {
+            let (lo, offset) = ((*b * band_cells) as u32, offsets[*b]);
+            // Exclusive prefix sums (relative to the band), used as cursors.
+            let mut sum = 0u32;
+            for k in starts.iter_mut() {
+                let count = *k;
+                *k = sum;
+                sum += count;
+            }
+            let hi = lo + starts.len() as u32;
+            for (i, &c) in of_robot.iter().enumerate() {
+                if (lo..hi).contains(&c) {
+                    let cursor = &mut starts[(c - lo) as usize];
+                    entries[*cursor as usize] = i as u32;
+                    slots[*cursor as usize] = positions[i];
+                    *cursor += 1;
+                }
+            }
+            // The cursors now end their cells: shift them back to the starts, and order each cell
+            // by key (as `rebuild_keyed`).
+            let band_end = sum;
+            for k in (1..starts.len()).rev() {
+                starts[k] = starts[k - 1];
+            }
+            if let Some(first) = starts.first_mut() {
+                *first = 0;
+            }
+            for c in 0..starts.len() {
+                let (start, end) = (starts[c] as usize, starts.get(c + 1).map_or(band_end, |&e| e) as usize);
+                order_by_key(&mut entries[start..end], &mut slots[start..end], keys);
+            }
+            starts.iter_mut().for_each(|k| *k += offset);
+        });
+        self.cell_of_robot = cell_of_robot;
     }
 
     /// Calls `f(robot_index, position, distance²)` for every robot within `radius` of `p`
@@ -325,9 +412,75 @@ fn wrap_coordinate(x: f32, len: f32) -> f32 {
     w
 }
 
+/// Robots at which the parallel rebuild pays for its extra reads (each band reads every robot's
+/// cell).
+const PARALLEL_REBUILD_FROM: usize = 65_536;
+
+/// Most bands of the parallel rebuild.
+const MAX_BANDS: usize = 8;
+
+/// One cell's robots ordered by `keys[robot]`: an insertion sort (cells hold a few robots, usually
+/// already in order after a re-sort), moving each robot's position copy with it.
+#[inline]
+fn order_by_key<K: Ord + Copy>(entries: &mut [u32], positions: &mut [Vec2], keys: &[K]) {
+    for k in 1..entries.len() {
+        let (entry, position) = (entries[k], positions[k]);
+        let key = keys[entry as usize];
+        let mut j = k;
+        while j > 0 && keys[entries[j - 1] as usize] > key {
+            entries[j] = entries[j - 1];
+            positions[j] = positions[j - 1];
+            j -= 1;
+        }
+        entries[j] = entry;
+        positions[j] = position;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_banded_parallel_rebuild_is_the_serial_one_to_the_bit() {
+        // 70,000 robots (above the parallel threshold), clustered so that cells hold from none to
+        // dozens, keys a scrambled permutation; pools of 2, 3 and 5 threads (bands) and a world
+        // whose cell count is not a multiple of the bands.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg32::seed_from_u64(9);
+        let extent = Vec2::new(403.0, 211.0);
+        let n = 70_000u32;
+        let positions: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let u = Vec2::new(rng.random::<f32>(), rng.random::<f32>());
+                if i % 3 == 0 { u * Vec2::new(40.0, 30.0) + Vec2::new(100.0, 50.0) } else { u * extent }
+            })
+            .collect();
+        let keys: Vec<u32> = (0..n).map(|i| i * 7_919 % n).collect();
+        let mut serial = NeighbourGrid::new(extent, 8.0);
+        serial.rebuild_keyed(&positions, &keys);
+        for threads in [2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut parallel = NeighbourGrid::new(extent, 8.0);
+            // Twice: the second time over the buffers of the first.
+            for _ in 0..2 {
+                pool.install(|| parallel.rebuild_keyed_on(&positions, &keys, true));
+                assert_eq!(parallel.starts, serial.starts, "{threads} threads");
+                assert_eq!(parallel.entries, serial.entries, "{threads} threads");
+                let bits =
+                    |g: &NeighbourGrid| g.positions.iter().map(|p| (p.x.to_bits(), p.y.to_bits())).collect::<Vec<_>>();
+                assert_eq!(bits(&parallel), bits(&serial), "{threads} threads");
+            }
+        }
+        // Each cell ordered by key, and every robot once.
+        let mut seen = vec![false; n as usize];
+        for c in 0..serial.starts.len() - 1 {
+            let cell = &serial.entries[serial.starts[c] as usize..serial.starts[c + 1] as usize];
+            assert!(cell.windows(2).all(|w| keys[w[0] as usize] < keys[w[1] as usize]));
+            cell.iter().for_each(|&e| seen[e as usize] = true);
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
 
     /// 200 scattered points on a 51 × 49 extent, in a grid of cells of 3.
     fn scattered() -> (Vec<Vec2>, NeighbourGrid) {

@@ -316,11 +316,11 @@ impl<B: Behaviour> Simulation<B> {
         // The signal grid serves the signals, the contacts when the physics has no grid of its
         // own, and the re-sort; robots without signals in a dense world need only the contacts.
         if self.scenario.features.signals || B::SENSES_NEIGHBOURS || self.physics.needs_step_grid() || sort_now {
-            self.grid.rebuild_keyed(&self.robots.positions, &self.robots.ids);
+            self.grid.rebuild_keyed_on(&self.robots.positions, &self.robots.ids, self.parallel);
         }
         if sort_now {
             self.robots.permute(self.grid.cell_order());
-            self.grid.rebuild_keyed(&self.robots.positions, &self.robots.ids);
+            self.grid.rebuild_keyed_on(&self.robots.positions, &self.robots.ids, self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
         self.sense_all();

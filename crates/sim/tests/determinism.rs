@@ -71,3 +71,15 @@ fn parallel_step_equals_serial_step_to_the_bit() {
     let three = pool.install(|| run(&s, 40, true));
     assert!(three == serial);
 }
+
+#[test]
+fn the_parallel_grid_rebuild_changes_no_bit_of_a_large_run() {
+    // 66,000 robots: above the banded parallel rebuild's threshold (65,536); step 0 re-sorts the
+    // robots, so both rebuild paths and the permutation run. Serial, the default pool and 3 threads.
+    let mut s = Scenario::builtin("extractor-large").unwrap();
+    s.set_robot_count(66_000);
+    let serial = run(&s, 3, false);
+    assert!(run(&s, 3, true) == serial);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    assert!(pool.install(|| run(&s, 3, true)) == serial);
+}
