@@ -152,8 +152,7 @@ impl NeighbourGrid {
         }
         self.starts[cells] = n as u32;
         // The bands' slices of the slots, cut at the offsets.
-        let mut parts: [(usize, &mut [u32], &mut [u32], &mut [Vec2]); MAX_BANDS] =
-            std::array::from_fn(|_| (0, &mut [][..], &mut [][..], &mut [][..]));
+        let mut parts: [Band<'_>; MAX_BANDS] = std::array::from_fn(|_| (0, &mut [][..], &mut [][..], &mut [][..]));
         {
             let (mut starts, mut entries, mut slots) =
                 (&mut self.starts[..cells], &mut self.entries[..], &mut self.positions[..]);
@@ -415,6 +414,10 @@ fn wrap_coordinate(x: f32, len: f32) -> f32 {
 /// Robots at which the parallel rebuild pays for its extra reads (each band reads every robot's
 /// cell).
 const PARALLEL_REBUILD_FROM: usize = 65_536;
+
+/// One band of the parallel rebuild: its index, its part of the cell starts, of the slots' robot
+/// indices and of their positions.
+type Band<'a> = (usize, &'a mut [u32], &'a mut [u32], &'a mut [Vec2]);
 
 /// Most bands of the parallel rebuild.
 const MAX_BANDS: usize = 8;
