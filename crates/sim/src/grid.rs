@@ -100,7 +100,9 @@ impl NeighbourGrid {
         self.rebuild(positions);
         for c in 0..self.starts.len() - 1 {
             let (start, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
-            order_by_key(&mut self.entries[start..end], &mut self.positions[start..end], keys);
+            if end > start + 1 {
+                order_by_key(&mut self.entries[start..end], &mut self.positions[start..end], keys);
+            }
         }
     }
 
@@ -195,7 +197,9 @@ impl NeighbourGrid {
             }
             for c in 0..starts.len() {
                 let (start, end) = (starts[c] as usize, starts.get(c + 1).map_or(band_end, |&e| e) as usize);
-                order_by_key(&mut entries[start..end], &mut slots[start..end], keys);
+                if end > start + 1 {
+                    order_by_key(&mut entries[start..end], &mut slots[start..end], keys);
+                }
             }
             starts.iter_mut().for_each(|k| *k += offset);
         });
