@@ -254,8 +254,18 @@ pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -
     let h = if heading.length_squared() > 0.0 { heading.normalize() } else { Vec2::X };
     // The sum of two uniforms on [−a, a] has standard deviation a·√(2/3).
     let a = turn * 1.224_745;
-    let angle = rng.random_range(-a..=a) + rng.random_range(-a..=a);
+    let angle = symmetric_uniform(a, rng) + symmetric_uniform(a, rng);
     unit_at_angle(angle).rotate(h)
+}
+
+/// A uniform draw on `[−a, a]` (`a ≥ 0`): rand's `random_range(-a..=a)` for `f32` to the bit —
+/// 23 random bits as a float in `[1, 2)`, minus 1, times `a − (−a)`, plus `−a` — without its range
+/// checks, one draw of the generator.
+#[inline]
+pub fn symmetric_uniform<R: Rng + ?Sized>(a: f32, rng: &mut R) -> f32 {
+    let (low, high) = (-a, a);
+    let unit = f32::from_bits((rng.next_u32() >> 9) | 0x3f80_0000) - 1.0;
+    unit * (high - low) + low
 }
 
 /// The unit vector at `angle`, `(cos, sin)`: [`Vec2::from_angle`] to the bit, cheaper for
@@ -299,6 +309,20 @@ pub fn random_heading<R: Rng + ?Sized>(rng: &mut R) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn symmetric_uniform_is_rands_random_range_to_the_bit() {
+        use rand::SeedableRng;
+        for a in [0.0f32, 1e-6, 0.1 * 1.224_745, 0.5, 1.0, std::f32::consts::PI * 1.224_745] {
+            let mut ours = rand_pcg::Pcg32::seed_from_u64(17);
+            let mut rands = ours.clone();
+            for _ in 0..20_000 {
+                let (x, y) = (symmetric_uniform(a, &mut ours), rands.random_range(-a..=a));
+                assert_eq!(x.to_bits(), y.to_bits(), "a = {a}");
+                assert!((-a..=a).contains(&x));
+            }
+        }
+    }
 
     #[test]
     fn unit_at_angle_is_from_angle_to_the_bit() {
