@@ -294,6 +294,26 @@ impl NeighbourGrid {
     }
 }
 
+impl NeighbourGrid {
+    /// The slots of the robots that may lie within `radius` of `p` (no wrap), as contiguous
+    /// ranges, one per row of cells, in the order in which [`NeighbourGrid::for_each_within`]
+    /// visits them: the slot-range counterpart of that query, for callers that scan slots in SIMD
+    /// lanes. Slot `k` holds robot [`NeighbourGrid::cell_order`]`()[k]` at
+    /// [`NeighbourGrid::slot_positions`]`()[k]`. Empty ranges are not reported.
+    #[inline]
+    pub fn for_each_slot_range(&self, p: Vec2, radius: f32, mut f: impl FnMut(std::ops::Range<usize>)) {
+        let (x0, y0) = self.cell_coords(p - radius);
+        let (x1, y1) = self.cell_coords(p + radius);
+        for cy in y0..=y1 {
+            let row = cy as usize * self.columns as usize;
+            let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+            if start < end {
+                f(start..end);
+            }
+        }
+    }
+}
+
 /// Up to two cell ranges `(first, last, shift)` on one axis.
 #[derive(Clone, Copy, Debug)]
 struct Segments {

@@ -43,7 +43,10 @@ mod sim;
 mod update;
 pub mod world;
 
-pub use behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Neighbour, Neighbours, Sensing};
+pub use behaviour::{
+    Behaviour, Effects, Env, ExchangeRobots, LANES, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing, f32x8,
+    lane_sum,
+};
 pub use extractor::{
     ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, Metrics, NO_MINE, activity_index,
 };
