@@ -10,7 +10,7 @@ mod flock;
 mod sequential;
 
 use altruist_sim::{RobotState, Simulation};
-use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Shape};
+use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
 use glam::Vec2;
 use sequential::{Rules, SequentialFlock};
 
@@ -113,6 +113,34 @@ fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
     parallel.run(30, &mut ());
     assert_eq!(flock::birds(&serial), flock::birds(&parallel));
     assert_eq!(serial.metrics(), parallel.metrics());
+}
+
+/// Positions and moves as bits, in id order.
+fn flock_bits(sim: &Simulation<Flocking>) -> Vec<[u32; 4]> {
+    let (p, v) = flock::birds(sim);
+    p.iter().zip(&v).map(|(p, v)| [p.x, p.y, v.x, v.y].map(f32::to_bits)).collect()
+}
+
+#[test]
+fn the_lane_scan_gives_the_scalar_scans_flock_to_the_bit() {
+    // krABMaga's density at 1,000 birds and the comparison's `large` (vision 15 over a 150-unit
+    // square), with the random term, over enough steps for the flocks to gather.
+    for config in [Config::krabmaga(1000), Config { steps: 60, ..Config::LARGE }] {
+        let scenario = flock::scenario(&config, &FlockRules::default(), 21);
+        let run = |scan: Scan| {
+            let behaviour = Flocking { scan, ..Flocking::new(FlockRules::default(), config.vision) };
+            let mut sim = Simulation::with_behaviour(&scenario, behaviour).expect("valid");
+            sim.run(60, &mut ());
+            sim
+        };
+        let (lanes, scalar) = (run(Scan::Lanes), run(Scan::Scalar));
+        assert_eq!(flock_bits(&lanes), flock_bits(&scalar), "{} birds", config.birds);
+        assert_eq!(lanes.metrics(), scalar.metrics());
+        // And the flock moved: not a test of two runs that did nothing.
+        let (p0, _) = flock::birds(&flock::simulation(&config, FlockRules::default(), 21).expect("valid"));
+        let (p1, _) = flock::birds(&lanes);
+        assert!(p0.iter().zip(&p1).filter(|(a, b)| a != b).count() > 990 * config.birds as usize / 1000);
+    }
 }
 
 /// Two birds on the flock's scenario at `positions` with last moves `velocities`.

@@ -6,7 +6,7 @@
 //! step is synchronous, like krABMaga's double-buffered field). With `o` the offset from the bird
 //! to a neighbour and `N` their number:
 //!
-//! - cohesion `Σo/N/10` (toward the neighbours), avoidance `−400·Σ o/(|o|⁴+1)/N` (away from the
+//! - cohesion `Σo/N/10` (toward the neighbours), avoidance `−400·Σ o·(1/(|o|⁴+1))/N` (away from the
 //!   close ones), consistency `Σ last_j/N²` (their last moves);
 //! - the three are combined as Algorithm 1's line 9, `altruist_model::combine`
 //!   (`γ1·V_goal + γ2·V_obs + γ3·V_alt`, the weights as the gains), and with `randomness` (0.05 × a
@@ -20,8 +20,8 @@ use altruist_sim::model::{
 };
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
-    Behaviour, Effects, Env, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotsView, Scenario, Sensing,
-    SimError, Simulation, StartSpec, SwarmMetrics, World,
+    Behaviour, Effects, Env, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotsView, Scenario, Sensing,
+    SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
 };
 use glam::Vec2;
 use rand::RngExt;
@@ -91,7 +91,7 @@ pub struct FlockSums {
     pub count: u32,
     /// `Σ o`.
     pub cohere: Vec2,
-    /// `Σ o/(|o|⁴+1)`.
+    /// `Σ o·(1/(|o|⁴+1))`.
     pub avoid: Vec2,
     /// `Σ last_j`.
     pub consistency: Vec2,
@@ -163,6 +163,16 @@ pub struct FlockMetrics {
     pub polarisation: f32,
 }
 
+/// How a bird scans its neighbours.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scan {
+    /// Eight candidates at a time in SIMD lanes (`Neighbours::for_each_lanes_within`).
+    Lanes,
+    /// One neighbour at a time, each summed in its lane (`Neighbours::for_each_within_by_lane`):
+    /// the reference the lanes equal to the bit.
+    Scalar,
+}
+
 /// krABMaga's birds as a behaviour.
 #[derive(Clone, Debug)]
 pub struct Flocking {
@@ -170,12 +180,59 @@ pub struct Flocking {
     pub tasks: FlockTasks,
     /// Vision radius.
     pub vision: f32,
+    /// How the neighbours are scanned. (default: lanes)
+    pub scan: Scan,
 }
 
 impl Flocking {
     /// krABMaga's birds seeing `vision` around them.
     pub fn new(rules: FlockRules, vision: f32) -> Flocking {
-        Flocking { tasks: FlockTasks { rules }, vision }
+        Flocking { tasks: FlockTasks { rules }, vision, scan: Scan::Lanes }
+    }
+
+    /// The sums over the neighbours in SIMD lanes.
+    #[inline]
+    fn sums_in_lanes(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+        let z = f32x8::ZERO;
+        let (mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z);
+        let mut count = 0;
+        robot.neighbours.for_each_lanes_within(self.vision, |c| {
+            count += c.count();
+            let (ox, oy) = (c.offset_x, c.offset_y);
+            let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
+            let (lx, ly) = c.gather(|state, _| state.velocity);
+            cx += c.keep(ox);
+            cy += c.keep(oy);
+            ax += c.keep(ox * inv);
+            ay += c.keep(oy * inv);
+            vx += c.keep(lx);
+            vy += c.keep(ly);
+        });
+        let sum = |v: f32x8| lane_sum(v.to_array());
+        s.count = count;
+        s.cohere = Vec2::new(sum(cx), sum(cy));
+        s.avoid = Vec2::new(sum(ax), sum(ay));
+        s.consistency = Vec2::new(sum(vx), sum(vy));
+    }
+
+    /// The same sums one neighbour at a time, each added in its lane: the lanes' reference.
+    fn sums_by_lane(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+        let mut acc = [[0.0f32; LANES]; 6];
+        let mut count = 0;
+        robot.neighbours.for_each_within_by_lane(self.vision, |l, n| {
+            count += 1;
+            let (o, d2) = (n.offset, n.distance_squared);
+            let inv = 1.0 / (d2 * d2 + 1.0);
+            let last = n.state.velocity;
+            for (a, t) in acc.iter_mut().zip([o.x, o.y, o.x * inv, o.y * inv, last.x, last.y]) {
+                a[l] += t;
+            }
+        });
+        let [cx, cy, ax, ay, vx, vy] = acc.map(lane_sum);
+        s.count = count;
+        s.cohere = Vec2::new(cx, cy);
+        s.avoid = Vec2::new(ax, ay);
+        s.consistency = Vec2::new(vx, vy);
     }
 }
 
@@ -196,15 +253,14 @@ impl Behaviour for Flocking {
         (Activity::Task(0), ())
     }
 
-    fn perceive(&self, env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
-        let side = env.world.raster.world_size();
-        let mut s = FlockSums { last: last_move(robot.state.velocity, side), ..FlockSums::default() };
-        robot.neighbours.for_each_within(self.vision, |n| {
-            s.count += 1;
-            s.cohere += n.offset;
-            s.avoid += n.offset / (n.distance_squared * n.distance_squared + 1.0);
-            s.consistency += last_move(n.state.velocity, side);
-        });
+    fn perceive(&self, _env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
+        // The periodic physics measures a step's displacement to the nearest image (across the
+        // wrap): it is the bird's last move as it is.
+        let mut s = FlockSums { last: robot.state.velocity, ..FlockSums::default() };
+        match self.scan {
+            Scan::Lanes => self.sums_in_lanes(robot, &mut s),
+            Scan::Scalar => self.sums_by_lane(robot, &mut s),
+        }
         let r = Vec2::new(rng.random::<f32>() * 2.0 - 1.0, rng.random::<f32>() * 2.0 - 1.0);
         s.random = r.normalize_or_zero();
         s
@@ -225,8 +281,8 @@ impl Behaviour for Flocking {
     }
 }
 
-/// A bird's last move from the step's last displacement, which is measured on the wrapped
-/// positions (a bird that crossed the wrap moved by it minus a period): its nearest image.
+/// A bird's last move from the step's last displacement: its nearest image (the periodic physics
+/// already measures displacements so, which makes this the identity on them).
 pub fn last_move(displacement: Vec2, period: Vec2) -> Vec2 {
     displacement - period * (displacement / period).round()
 }
@@ -234,6 +290,12 @@ pub fn last_move(displacement: Vec2, period: Vec2) -> Vec2 {
 /// The scenario of a flock: `config.birds` points in an open periodic square of side
 /// `config.side`, uniform at random (the start disc covers the square), no signals, no obstacles,
 /// no mines, one task whose goal vector Algorithm 1 follows with `γ1 = 1`.
+///
+/// The square is a map of free cells at least as wide as the step's obstacle reach
+/// (`max(model.obstacle_safety_distance, radius + speed)`, 1 here): the step asks the map for the
+/// nearest obstacle and the physics whether the target is free for every bird, and in a cell that
+/// has no obstacle (nor the map's edge) within one cell the map answers from one bit. A single
+/// cell the size of the square would touch the edge everywhere and make both a scan.
 pub fn scenario(config: &Config, rules: &FlockRules, seed: u64) -> Scenario {
     let l = config.side;
     let base = altruist_sim::scenario::extractor();
@@ -256,7 +318,9 @@ pub fn scenario(config: &Config, rules: &FlockRules, seed: u64) -> Scenario {
         },
         ..base
     };
-    s.world.map = MapSpec::Ascii { rows: vec![".".into()], cell_size: l };
+    let reach = s.model.obstacle_safety_distance.max(s.robots.radius + s.robots.speed);
+    let cells = ((l / reach).floor() as usize).max(1);
+    s.world.map = MapSpec::Ascii { rows: vec![".".repeat(cells); cells], cell_size: l / cells as f32 };
     s.world.physics = PhysicsKind::Periodic;
     s.world.mines.clear();
     s.world.base.position = [0.5 * l, 0.5 * l];
