@@ -124,8 +124,9 @@ impl FlockTasks {
             ..ModelParams::default()
         };
         let (cohesion, avoidance, consistency) = if s.count > 0 {
-            let n = s.count as f32;
-            (s.cohere / n / 10.0, -400.0 * s.avoid / n, s.consistency / (n * n))
+            // One division: `1/N` (the sums' means are products with it).
+            let inv = 1.0 / s.count as f32;
+            (s.cohere * (0.1 * inv), s.avoid * (-400.0 * inv), s.consistency * (inv * inv))
         } else {
             (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
         };
@@ -200,7 +201,7 @@ impl Flocking {
             count += c.count();
             let (ox, oy) = (c.offset_x, c.offset_y);
             let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-            let (lx, ly) = c.gather(|state, _| state.velocity);
+            let (lx, ly) = c.gather_state(|state| state.velocity);
             cx += c.keep(ox);
             cy += c.keep(oy);
             ax += c.keep(ox * inv);

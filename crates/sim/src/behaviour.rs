@@ -346,6 +346,31 @@ impl<'a, S> NeighbourLanes<'a, S> {
         (f32x8::from(x), f32x8::from(y))
     }
 
+    /// `f` of every lane's robot's step state (its last move, say), as two lane vectors (`x`, `y`):
+    /// [`NeighbourLanes::gather`] without the behaviour's state.
+    #[inline(always)]
+    pub fn gather_state(&self, f: impl Fn(&'a RobotState) -> Vec2) -> (f32x8, f32x8) {
+        let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let v = f(&self.states[self.slots[l] as usize]);
+            x[l] = v.x;
+            y[l] = v.y;
+        }
+        (f32x8::from(x), f32x8::from(y))
+    }
+
+    /// `f` of every lane's robot's behaviour state, as two lane vectors (`x`, `y`).
+    #[inline(always)]
+    pub fn gather_own(&self, f: impl Fn(&'a S) -> Vec2) -> (f32x8, f32x8) {
+        let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let v = f(&self.own[self.slots[l] as usize]);
+            x[l] = v.x;
+            y[l] = v.y;
+        }
+        (f32x8::from(x), f32x8::from(y))
+    }
+
     /// The neighbour in lane `l`, if that lane holds one.
     pub fn neighbour(&self, l: usize) -> Option<Neighbour<'a, S>> {
         if l >= LANES || self.bits >> l & 1 == 0 {
@@ -580,8 +605,11 @@ mod lane_tests {
         n.for_each_lanes_within(radius, |c| {
             count += c.count();
             let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-            let (vx, vy) = c.gather(|s, _| s.velocity);
-            let (hx, hy) = c.gather(|_, o| o.heading);
+            let (vx, vy) = c.gather_state(|s| s.velocity);
+            let (hx, hy) = c.gather_own(|o| o.heading);
+            let (gvx, ghy) = (c.gather(|s, _| s.velocity).0, c.gather(|_, o| o.heading).1);
+            let same = |a: f32x8, b: f32x8| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
+            assert!(same(gvx, vx) && same(ghy, hy), "gather, gather_state and gather_own disagree");
             let terms = [c.offset_x, c.offset_y, c.offset_x * inv, c.offset_y * inv, vx, vy, hx, hy];
             for (a, t) in acc.iter_mut().zip(terms) {
                 *a += c.keep(t);
