@@ -12,8 +12,13 @@
 //! cargo run --release --example flocking -- large          # 400 birds, 150×150, vision 15, 100 steps (Agents.jl rules)
 //! cargo run --release --example flocking -- krabmaga       # 1k/10k/100k birds, 0.1 per unit², vision 10, 200 steps
 //! cargo run --release --example flocking -- --birds N --side L --vision V --steps S [--runs 20] [--seed S]
-//!     [--rules agents|krabmaga]
+//!     [--rules agents|krabmaga] [--peers FILE]
 //! ```
+//!
+//! Ratios against peers: with `--peers FILE` (written by `scripts/flocking-peers.sh`, which runs
+//! krABMaga 0.6's flockers and Mesa 3.3 just before), against the figures measured in that run;
+//! without it, against fixed figures, each printed as "published figure, issue 13 … not measured
+//! in this run".
 //!
 //! Timing is the one of the comparison's Mesa script: the model is built outside the clock, the
 //! clock runs over the steps, and the median over the seeded runs is reported; one thread.
@@ -79,11 +84,82 @@ fn run_once(config: Config, rules: RuleSet, seed: u64, measure: bool) -> Result<
     }
 }
 
-/// A reference figure: a framework's wall time for one run or its throughput.
-#[derive(Clone, Copy)]
+/// A peer's figure: a framework's wall time for one run or its throughput, and where it comes from.
+#[derive(Clone)]
 enum Reference {
-    Millis(&'static str, f64),
-    BirdStepsPerSec(&'static str, f64),
+    /// `(framework, ms, provenance)`.
+    Millis(&'static str, f64, String),
+    /// `(framework, bird-steps per second, provenance)`.
+    BirdStepsPerSec(&'static str, f64, String),
+}
+
+/// Where the fixed figures come from: printed with each of them, since they are not measurements of
+/// this run.
+const PUBLISHED: &str = "published figure, issue 13 (measured earlier on this machine kind), not measured in this run";
+
+/// The fixed peer figures (issue 13): krABMaga 0.6's flockers at 1,000 / 10,000 / 100,000 birds, and
+/// Mesa 3.3 on ABMFrameworksComparison's Flocking small / large.
+const KRABMAGA_PUBLISHED: [(u32, f64); 3] = [(1_000, 2.5e6), (10_000, 2.1e6), (100_000, 1.2e6)];
+const MESA_PUBLISHED: [(&str, f64); 2] = [("small", 1084.0), ("large", 2733.0)];
+
+/// Peer figures measured in the same run (`scripts/flocking-peers.sh`), read from `--peers FILE`:
+/// lines `krabmaga BIRDS SECONDS BIRD_STEPS_PER_SECOND` and `mesa small|large MILLISECONDS`.
+#[derive(Clone, Debug, Default)]
+struct Peers {
+    source: String,
+    krabmaga: Vec<(u32, f64)>,
+    mesa: Vec<(String, f64)>,
+}
+
+impl Peers {
+    fn read(path: &str) -> Result<Peers, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("--peers {path}: {e}"))?;
+        let mut peers = Peers { source: format!("measured in this run, {path}"), ..Peers::default() };
+        for (n, line) in text.lines().enumerate() {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            let bad = || {
+                format!(
+                    "--peers {path}, line {}: expected `krabmaga BIRDS SECONDS RATE` or `mesa small|large MS`",
+                    n + 1
+                )
+            };
+            let number = |w: Option<&&str>| w.and_then(|w| w.parse::<f64>().ok()).filter(|v| v.is_finite() && *v > 0.0);
+            match words.first() {
+                None => {}
+                Some(&"krabmaga") => {
+                    let birds = words.get(1).and_then(|w| w.parse::<u32>().ok()).ok_or_else(bad)?;
+                    peers.krabmaga.push((birds, number(words.get(3)).ok_or_else(bad)?));
+                }
+                Some(&"mesa") if matches!(words.get(1), Some(&"small" | &"large")) => {
+                    peers.mesa.push((words[1].to_string(), number(words.get(2)).ok_or_else(bad)?));
+                }
+                Some(_) => return Err(bad()),
+            }
+        }
+        Ok(peers)
+    }
+
+    /// krABMaga's throughput at `birds`: measured if the file has it, else the published figure.
+    fn krabmaga(peers: Option<&Peers>, birds: u32) -> Option<Reference> {
+        if let Some(p) = peers {
+            if let Some(&(_, rate)) = p.krabmaga.iter().find(|k| k.0 == birds) {
+                return Some(Reference::BirdStepsPerSec("krABMaga 0.6", rate, p.source.clone()));
+            }
+        }
+        let &(_, rate) = KRABMAGA_PUBLISHED.iter().find(|k| k.0 == birds)?;
+        Some(Reference::BirdStepsPerSec("krABMaga 0.6", rate, PUBLISHED.into()))
+    }
+
+    /// Mesa's wall time on `workload`: measured if the file has it, else the published figure.
+    fn mesa(peers: Option<&Peers>, workload: &str) -> Option<Reference> {
+        if let Some(p) = peers {
+            if let Some((_, ms)) = p.mesa.iter().find(|m| m.0 == workload) {
+                return Some(Reference::Millis("Mesa 3.3", *ms, p.source.clone()));
+            }
+        }
+        let &(_, ms) = MESA_PUBLISHED.iter().find(|m| m.0 == workload)?;
+        Some(Reference::Millis("Mesa 3.3", ms, PUBLISHED.into()))
+    }
 }
 
 fn report(
@@ -117,9 +193,11 @@ fn report(
         rate / 1e6,
     );
     match reference {
-        Some(Reference::Millis(who, theirs)) => println!("; {who} {theirs} ms: {:.0}× faster", theirs / ms),
-        Some(Reference::BirdStepsPerSec(who, theirs)) => {
-            println!("; {who} {:.1} M/s: {:.1}× faster", theirs / 1e6, rate / theirs)
+        Some(Reference::Millis(who, theirs, from)) => {
+            println!("; {who} {theirs:.1} ms ({from}): {:.0}× faster", theirs / ms)
+        }
+        Some(Reference::BirdStepsPerSec(who, theirs, from)) => {
+            println!("; {who} {:.2} M/s ({from}): {:.2}× its speed", theirs / 1e6, rate / theirs)
         }
         None => println!(),
     }
@@ -129,7 +207,7 @@ fn report(
 fn usage(why: &str) -> ExitCode {
     eprintln!(
         "flocking: {why}\nusage: flocking small | large | krabmaga\n       flocking --birds N --side L --vision V \
-         --steps S [--runs 20] [--seed S] [--rules agents|krabmaga]"
+         --steps S [--runs 20] [--seed S] [--rules agents|krabmaga] [--peers FILE]"
     );
     ExitCode::from(2)
 }
@@ -141,11 +219,19 @@ fn main() -> ExitCode {
     let mut custom = Config { birds: 0, side: 0.0, vision: 0.0, steps: 0 };
     let mut presets: Vec<&str> = Vec::new();
     let mut rules = RuleSet::Agents;
+    let mut peers: Option<Peers> = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = || it.next().and_then(|v| v.parse::<f64>().ok()).filter(|v| v.is_finite() && *v >= 0.0);
         match a.as_str() {
             "small" | "large" | "krabmaga" | "all" => presets.push(a.as_str()),
+            "--peers" => match it.next() {
+                Some(path) => match Peers::read(path) {
+                    Ok(p) => peers = Some(p),
+                    Err(e) => return usage(&e),
+                },
+                None => return usage("--peers needs a file"),
+            },
             "--rules" => match it.next().map(String::as_str) {
                 Some("agents") => rules = RuleSet::Agents,
                 Some("krabmaga") => rules = RuleSet::Krabmaga,
@@ -177,21 +263,26 @@ fn main() -> ExitCode {
     }
     println!("one thread; wall time of the steps, model built outside the clock");
     let mut jobs: Vec<(String, Config, RuleSet, Option<Reference>)> = Vec::new();
+    let peers = peers.as_ref();
     if custom_given {
-        jobs.push(("custom".into(), custom, rules, None));
+        // Against krABMaga only on its own workload (its birds, its density and vision, 200 steps).
+        let k = Config::krabmaga(custom.birds);
+        let theirs_workload =
+            custom.vision == k.vision && custom.steps == k.steps && (custom.side - k.side).abs() < 1e-3;
+        let theirs = if theirs_workload { Peers::krabmaga(peers, custom.birds) } else { None };
+        jobs.push(("custom".into(), custom, rules, theirs));
     }
     for preset in presets {
         if matches!(preset, "small" | "all") {
-            jobs.push(("small".into(), Config::SMALL, RuleSet::Agents, Some(Reference::Millis("Mesa 3.3", 774.0))));
+            jobs.push(("small".into(), Config::SMALL, RuleSet::Agents, Peers::mesa(peers, "small")));
         }
         if matches!(preset, "large" | "all") {
-            jobs.push(("large".into(), Config::LARGE, RuleSet::Agents, Some(Reference::Millis("Mesa 3.3", 2334.0))));
+            jobs.push(("large".into(), Config::LARGE, RuleSet::Agents, Peers::mesa(peers, "large")));
         }
         if matches!(preset, "krabmaga" | "all") {
             for rules in [RuleSet::Agents, RuleSet::Krabmaga] {
-                for (n, theirs) in [(1_000, 2.3e6), (10_000, 2.3e6), (100_000, 1.2e6)] {
-                    let reference = Some(Reference::BirdStepsPerSec("krABMaga", theirs));
-                    jobs.push((format!("krab-{}k", n / 1000), Config::krabmaga(n), rules, reference));
+                for n in [1_000, 10_000, 100_000] {
+                    jobs.push((format!("krab-{}k", n / 1000), Config::krabmaga(n), rules, Peers::krabmaga(peers, n)));
                 }
             }
         }
