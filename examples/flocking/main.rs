@@ -141,10 +141,10 @@ impl Peers {
 
     /// krABMaga's throughput at `birds`: measured if the file has it, else the published figure.
     fn krabmaga(peers: Option<&Peers>, birds: u32) -> Option<Reference> {
-        if let Some(p) = peers {
-            if let Some(&(_, rate)) = p.krabmaga.iter().find(|k| k.0 == birds) {
-                return Some(Reference::BirdStepsPerSec("krABMaga 0.6", rate, p.source.clone()));
-            }
+        if let Some(p) = peers
+            && let Some(&(_, rate)) = p.krabmaga.iter().find(|k| k.0 == birds)
+        {
+            return Some(Reference::BirdStepsPerSec("krABMaga 0.6", rate, p.source.clone()));
         }
         let &(_, rate) = KRABMAGA_PUBLISHED.iter().find(|k| k.0 == birds)?;
         Some(Reference::BirdStepsPerSec("krABMaga 0.6", rate, PUBLISHED.into()))
@@ -152,10 +152,10 @@ impl Peers {
 
     /// Mesa's wall time on `workload`: measured if the file has it, else the published figure.
     fn mesa(peers: Option<&Peers>, workload: &str) -> Option<Reference> {
-        if let Some(p) = peers {
-            if let Some((_, ms)) = p.mesa.iter().find(|m| m.0 == workload) {
-                return Some(Reference::Millis("Mesa 3.3", *ms, p.source.clone()));
-            }
+        if let Some(p) = peers
+            && let Some((_, ms)) = p.mesa.iter().find(|m| m.0 == workload)
+        {
+            return Some(Reference::Millis("Mesa 3.3", *ms, p.source.clone()));
         }
         let &(_, ms) = MESA_PUBLISHED.iter().find(|m| m.0 == workload)?;
         Some(Reference::Millis("Mesa 3.3", ms, PUBLISHED.into()))

@@ -454,7 +454,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
         let r2 = f32x8::splat(radius * radius);
         let me = wide::i32x8::splat(self.me as i32);
         let robots = self.robots;
-        let mut scan = |range: std::ops::Range<usize>, frame: RangeFrame| {
+        let scan = |range: std::ops::Range<usize>, frame: RangeFrame| {
             let mut k = range.start;
             while k < range.end {
                 let n = (range.end - k).min(LANES);
@@ -477,7 +477,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
                 let not_me = slot_lanes.cmp_eq(me).round_float().cmp_eq(f32x8::ZERO);
                 let mut mask = distance_squared.cmp_le(r2) & not_me;
                 if n < LANES {
-                    mask = mask & f32x8::from(LANE_INDEX).cmp_lt(f32x8::splat(n as f32));
+                    mask &= f32x8::from(LANE_INDEX).cmp_lt(f32x8::splat(n as f32));
                 }
                 let bits = mask.move_mask() as u32;
                 if bits != 0 {
@@ -496,7 +496,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
                 k += LANES;
             }
         };
-        self.for_each_range(radius, |range, frame| scan(range, frame));
+        self.for_each_range(radius, scan);
     }
 
     /// The scalar reference of [`Neighbours::for_each_lanes_within`]: calls `f(lane, neighbour)`
