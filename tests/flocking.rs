@@ -152,6 +152,7 @@ fn pair(rules: FlockRules, positions: [Vec2; 2], velocities: [Vec2; 2]) -> Simul
     for (id, v) in velocities.into_iter().enumerate() {
         let state = RobotState { velocity: v, ..*sim.robots().state(id as u32) };
         sim.set_robot_state(id as u32, state);
+        sim.set_robot_own(id as u32, v);
     }
     sim
 }

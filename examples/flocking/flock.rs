@@ -201,7 +201,7 @@ impl Flocking {
             count += c.count();
             let (ox, oy) = (c.offset_x, c.offset_y);
             let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-            let (lx, ly) = c.gather_state(|state| state.velocity);
+            let (lx, ly) = c.gather_own(|last| *last);
             cx += c.keep(ox);
             cy += c.keep(oy);
             ax += c.keep(ox * inv);
@@ -224,7 +224,7 @@ impl Flocking {
             count += 1;
             let (o, d2) = (n.offset, n.distance_squared);
             let inv = 1.0 / (d2 * d2 + 1.0);
-            let last = n.state.velocity;
+            let last = *n.own;
             for (a, t) in acc.iter_mut().zip([o.x, o.y, o.x * inv, o.y * inv, last.x, last.y]) {
                 a[l] += t;
             }
@@ -240,7 +240,9 @@ impl Flocking {
 impl Behaviour for Flocking {
     type Tasks = FlockTasks;
     type Candidates = [Candidate; 1];
-    type State = ();
+    /// The bird's last move (a copy of the step's `velocity`, kept by the behaviour so that the lane
+    /// scan gathers it from 8-byte records rather than from the step's whole state).
+    type State = Vec2;
     type Scratch = ();
     type Metrics = FlockMetrics;
 
@@ -250,8 +252,8 @@ impl Behaviour for Flocking {
         &self.tasks
     }
 
-    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut Pcg32) -> (Activity, ()) {
-        (Activity::Task(0), ())
+    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut Pcg32) -> (Activity, Vec2) {
+        (Activity::Task(0), Vec2::ZERO)
     }
 
     fn perceive(&self, _env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
@@ -267,7 +269,8 @@ impl Behaviour for Flocking {
         s
     }
 
-    fn update(&self, _env: &Env<'_>, _robot: &Moved, _own: &mut (), _scratch: &()) -> Effects {
+    fn update(&self, _env: &Env<'_>, robot: &Moved, own: &mut Vec2, _scratch: &()) -> Effects {
+        *own = robot.displacement;
         Effects::interaction(Interaction::None)
     }
 
