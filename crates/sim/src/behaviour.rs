@@ -350,21 +350,21 @@ impl<'a, S> NeighbourLanes<'a, S> {
     /// [`NeighbourLanes::gather`] without the behaviour's state.
     #[inline(always)]
     pub fn gather_state(&self, f: impl Fn(&'a RobotState) -> Vec2) -> (f32x8, f32x8) {
-        let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
-        for l in 0..LANES {
-            let v = f(&self.states[self.slots[l] as usize]);
-            x[l] = v.x;
-            y[l] = v.y;
-        }
-        (f32x8::from(x), f32x8::from(y))
+        self.gather_from(self.states, f)
     }
 
     /// `f` of every lane's robot's behaviour state, as two lane vectors (`x`, `y`).
     #[inline(always)]
     pub fn gather_own(&self, f: impl Fn(&'a S) -> Vec2) -> (f32x8, f32x8) {
+        self.gather_from(self.own, f)
+    }
+
+    /// `f` of every lane's robot's entry of one column (one slice indexed per lane).
+    #[inline(always)]
+    fn gather_from<T>(&self, column: &'a [T], f: impl Fn(&'a T) -> Vec2) -> (f32x8, f32x8) {
         let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
         for l in 0..LANES {
-            let v = f(&self.own[self.slots[l] as usize]);
+            let v = f(&column[self.slots[l] as usize]);
             x[l] = v.x;
             y[l] = v.y;
         }

@@ -85,6 +85,14 @@ pub fn builtin_extent(map: &MapSpec) -> Option<(u64, u64, f32)> {
     }
 }
 
+/// The raster's cells under the square `centre ± reach`, clipped to the raster: `(x0, y0, x1, y1)`
+/// inclusive (empty when `x0 > x1` or `y0 > y1`).
+fn cells_under(raster: &Raster, centre: Vec2, reach: f32) -> (i64, i64, i64, i64) {
+    let (x0, y0) = raster.cell_of(centre - reach);
+    let (x1, y1) = raster.cell_of(centre + reach);
+    (x0.max(0), y0.max(0), x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1))
+}
+
 /// An upper bound on the robots of `radius` that fit, disjoint and on free space, with their
 /// centres in the disc (`centre`, `start_radius`): the free area within `start_radius + radius` of
 /// the centre over a robot's area. Per row of cells under the disc: the run of cells it reaches
@@ -96,18 +104,18 @@ pub fn disc_capacity(raster: &Raster, centre: Vec2, start_radius: f32, radius: f
     if !(centre.is_finite() && outer.is_finite()) {
         return 0;
     }
-    let (x0, y0) = raster.cell_of(centre - outer);
-    let (x1, y1) = raster.cell_of(centre + outer);
-    let (x0, y0) = (x0.max(0), y0.max(0));
-    let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+    let (x0, y0, x1, y1) = cells_under(raster, centre, outer);
+    if x0 > x1 {
+        return 0;
+    }
     let reaches = |x: i64, y: i64| {
         let low = Vec2::new(x as f32, y as f32) * s;
         centre.clamp(low, low + s).distance(centre) <= outer
     };
     let mut cells = 0u64;
-    for y in (y0..=y1).filter(|_| x0 <= x1) {
-        // The cell of the row nearest the centre; the reached cells are a run around it.
-        let middle = raster.cell_of(centre).0.clamp(x0, x1);
+    // The column nearest the centre; the reached cells of a row are a run around it.
+    let middle = raster.cell_of(centre).0.clamp(x0, x1);
+    for y in y0..=y1 {
         if !reaches(middle, y) {
             continue;
         }
@@ -150,10 +158,7 @@ pub fn cell_capacity(raster: &Raster, centre: Vec2, start_radius: f32) -> u64 {
     if !(centre.is_finite() && start_radius.is_finite()) {
         return 0;
     }
-    let (x0, y0) = raster.cell_of(centre - start_radius);
-    let (x1, y1) = raster.cell_of(centre + start_radius);
-    let (x0, y0) = (x0.max(0), y0.max(0));
-    let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+    let (x0, y0, x1, y1) = cells_under(raster, centre, start_radius);
     let mut cells = 0u64;
     for y in y0..=y1 {
         for x in x0..=x1 {
@@ -213,10 +218,7 @@ mod tests {
         if !(centre.is_finite() && outer.is_finite()) {
             return 0;
         }
-        let (x0, y0) = raster.cell_of(centre - outer);
-        let (x1, y1) = raster.cell_of(centre + outer);
-        let (x0, y0) = (x0.max(0), y0.max(0));
-        let (x1, y1) = (x1.min(i64::from(raster.width()) - 1), y1.min(i64::from(raster.height()) - 1));
+        let (x0, y0, x1, y1) = cells_under(raster, centre, outer);
         let mut cells = 0u64;
         for y in y0..=y1 {
             for x in x0..=x1 {

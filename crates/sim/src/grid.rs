@@ -64,6 +64,13 @@ impl NeighbourGrid {
         (clamped_cell(p.x * self.inv_cell, self.columns - 1), clamped_cell(p.y * self.inv_cell, self.rows - 1))
     }
 
+    /// The row-major index of the cell holding `p` (clamped into the grid).
+    #[inline]
+    fn cell_index(&self, p: Vec2) -> u32 {
+        let (cx, cy) = self.cell_coords(p);
+        cy * self.columns + cx
+    }
+
     /// Re-buckets the robots at `positions`.
     pub fn rebuild(&mut self, positions: &[Vec2]) {
         let n = positions.len();
@@ -72,8 +79,7 @@ impl NeighbourGrid {
         self.positions.resize(n, Vec2::ZERO);
         self.starts.iter_mut().for_each(|s| *s = 0);
         for (i, &p) in positions.iter().enumerate() {
-            let (cx, cy) = self.cell_coords(p);
-            let c = cy * self.columns + cx;
+            let c = self.cell_index(p);
             self.cell_of_robot[i] = c;
             self.starts[c as usize + 1] += 1;
         }
@@ -129,8 +135,7 @@ impl NeighbourGrid {
             let grid = &*self;
             cell_of_robot.par_chunks_mut(8192).zip(positions.par_chunks(8192)).for_each(|(cells_out, ps)| {
                 for (c, &p) in cells_out.iter_mut().zip(ps) {
-                    let (cx, cy) = grid.cell_coords(p);
-                    *c = cy * grid.columns + cx;
+                    *c = grid.cell_index(p);
                 }
             });
         }

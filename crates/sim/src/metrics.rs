@@ -26,9 +26,7 @@ pub struct SwarmMetrics {
 impl SwarmMetrics {
     /// The totals over `states` after `step` steps, with `overlaps` seen so far.
     pub fn over<'a>(step: u64, overlaps: u64, states: impl IntoIterator<Item = &'a RobotState>) -> SwarmMetrics {
-        let mut tally = SwarmTally::default();
-        states.into_iter().for_each(|s| tally.add(s, 0));
-        tally.finish(step, overlaps)
+        SwarmTally::of(states).finish(step, overlaps)
     }
 }
 
@@ -46,6 +44,13 @@ pub(crate) struct SwarmTally {
 }
 
 impl SwarmTally {
+    /// The tally of `states` (no overlaps counted).
+    pub fn of<'a>(states: impl IntoIterator<Item = &'a RobotState>) -> SwarmTally {
+        let mut tally = SwarmTally::default();
+        states.into_iter().for_each(|s| tally.add(s, 0));
+        tally
+    }
+
     /// Adds one robot's state, and the overlaps its sensing counted.
     #[inline]
     pub fn add(&mut self, s: &RobotState, overlaps: u32) {

@@ -408,7 +408,9 @@ impl Raster {
     }
 }
 
-/// `len` (1 to 64) bits of `bits` from bit `start` on, aligned to bit 0.
+/// `len` (1 to 64) bits of `bits` from bit `start` on, aligned to bit 0. (`Raster::row_bits`, on
+/// the obstacle queries' hot path, reads its bits inline: through this it cost 15.7 more
+/// instructions per robot-step of extractor-large.)
 #[inline]
 fn read_bits(bits: &[u64], start: usize, len: usize) -> u64 {
     let (word, shift) = (start / 64, start % 64);

@@ -162,8 +162,7 @@ impl<B: Behaviour> Simulation<B> {
             scenario: scenario.clone(),
             world,
         };
-        let mut tally = SwarmTally::default();
-        sim.robots.states.iter().for_each(|s| tally.add(s, 0));
+        let tally = SwarmTally::of(&sim.robots.states);
         sim.finish_metrics(tally);
         Ok(sim)
     }
