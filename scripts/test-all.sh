@@ -6,6 +6,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# CI runs on a clean clone, where incremental caches are only written, never read (GBs of disk).
+export CARGO_INCREMENTAL=0
+# What the disk holds at each stage: the CI machine's free space varies from run to run.
+disk() { echo "test-all: $1: $(du -sh target 2>/dev/null | cut -f1) in target/, $(df -h --output=avail . | tail -1 | tr -d ' ') free"; }
+disk "start"
+
 if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then
   echo "test-all: installing chromium and chromium-driver (for the browser test)"
   SUDO=""
@@ -20,6 +26,7 @@ bash scripts/build-web.sh --locked
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
+disk "after the tests"
 
 # Each library crate packages as crates.io would take it. Named together, so that cargo resolves
 # each one's altruist dependencies from the ones packaged before it (they are not on the registry).
@@ -41,13 +48,18 @@ PY_BASE=${ALTRUIST_PYTHON:-python3}
 [ -x "$PY_VENV/bin/python" ] || "$PY_BASE" -m venv "$PY_VENV"
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check \
   "maturin>=1.9.4,<2" numpy pandas pytest matplotlib nbclient nbformat ipykernel
-# The command line and the Rust reference stepper the tests compare with (`cargo test` built both).
-cargo build --locked -p altruist --bin altruist
-cargo build --locked -p altruist-python --example reference
+# The command line and the Rust reference stepper the tests compare with: `cargo test --workspace`
+# built both (the binary for the integration tests, the example to check it compiles), so they are
+# used as built. `cargo build -p` would resolve other features and compile much of it again.
+for built in target/debug/altruist target/debug/examples/reference; do
+  [ -x "$built" ] || { echo "test-all: $built was not built by cargo test" >&2; exit 1; }
+done
 rm -rf target/wheels
 "$PY_VENV/bin/maturin" build --release --locked --manifest-path crates/python/Cargo.toml --out target/wheels \
   --interpreter "$PY_VENV/bin/python"
 "$PY_VENV/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/altruist-*.whl
 ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_REFERENCE="$PWD/target/debug/examples/reference" \
   "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests
+disk "after the python package"
 bash scripts/slurm-test.sh target/debug/altruist
+disk "end"
