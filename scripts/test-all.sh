@@ -9,7 +9,11 @@ cd "$(dirname "$0")/.."
 # CI runs on a clean clone, where incremental caches are only written, never read (GBs of disk).
 export CARGO_INCREMENTAL=0
 # What the disk holds at each stage: the CI machine's free space varies from run to run.
-disk() { echo "test-all: $1: $(du -sh target 2>/dev/null | cut -f1) in target/, $(df -h --output=avail . | tail -1 | tr -d ' ') free"; }
+disk() {
+  local used
+  used=$(du -sh target 2>/dev/null | cut -f1)
+  echo "test-all: $1: ${used:-nothing} in target/, $(df -h --output=avail . | tail -1 | tr -d ' ') free"
+}
 disk "start"
 
 if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null 2>&1; then

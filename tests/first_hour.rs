@@ -211,7 +211,16 @@ fn a_panic_reports_its_location_and_asks_for_a_bug_report() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("\nbacktrace:\n"), "{stderr}");
-    assert!(stderr.contains("altruist::dispatch"), "the backtrace names the functions: {stderr}");
+    // A frame names the function (qualified from the symbol table; from line tables, as in the
+    // test profile, by its own name) and the next line its file.
+    let frames: Vec<&str> = stderr.lines().map(str::trim).collect();
+    let named = frames.windows(2).any(|w| {
+        let function = w[0].split_once(": ").map(|(_, f)| f);
+        matches!(function, Some("dispatch" | "altruist::dispatch"))
+            && w[1].starts_with("at ")
+            && w[1].contains("src/main.rs:")
+    });
+    assert!(named, "the backtrace names the functions and their files: {stderr}");
 }
 
 #[test]
