@@ -12,7 +12,8 @@
 //!
 //! `cargo bench --bench corridor_study`. Each iteration is one whole study (2,000 runs): building
 //! every simulation, placing its robots and running it are all inside the clock.
-//! `ALTRUIST_BENCH_RUNS=N` runs N per type instead of 500 (for a profile under callgrind, say).
+//! `ALTRUIST_BENCH_RUNS=N` runs N per type instead of 500 (for a profile under callgrind, say), and
+//! `ALTRUIST_BENCH_STUDY=corridor-pixel` (or `corridor`) runs only that study.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -67,7 +68,11 @@ fn corridor_study(c: &mut Criterion) {
     let corridor = Scenario::builtin("corridor").expect("built-in scenario");
     let mut pixel = corridor.clone();
     pixel.world.physics = PhysicsKind::Pixel;
+    let only = std::env::var("ALTRUIST_BENCH_STUDY").ok();
     for (name, scenario) in [("corridor", corridor), ("corridor-pixel", pixel)] {
+        if only.as_deref().is_some_and(|study| study != name) {
+            continue;
+        }
         let (means, robot_steps) = study(&scenario, runs);
         eprintln!(
             "{name} study, {runs} runs per type: mean first arrival random {:.1}, sliding {:.1}, altruism-goal \

@@ -140,6 +140,7 @@ pub struct ExchangeRobots<'a, B: Behaviour> {
     pub(crate) ids: &'a [RobotId],
     pub(crate) plans: &'a mut [Plan<B::Scratch>],
     pub(crate) own: &'a mut [B::State],
+    pub(crate) parallel: bool,
 }
 
 impl<B: Behaviour> ExchangeRobots<'_, B> {
@@ -147,7 +148,13 @@ impl<B: Behaviour> ExchangeRobots<'_, B> {
     /// borrowed for the call (a behaviour that wraps another, such as `altruist_orca::Orca` around
     /// the [`Extractor`](crate::Extractor), hands its exchange on).
     pub fn cast<C: Behaviour<State = B::State, Scratch = B::Scratch>>(&mut self) -> ExchangeRobots<'_, C> {
-        ExchangeRobots { ids: self.ids, plans: &mut *self.plans, own: &mut *self.own }
+        ExchangeRobots { ids: self.ids, plans: &mut *self.plans, own: &mut *self.own, parallel: self.parallel }
+    }
+
+    /// Whether the step runs on rayon's pool: an exchange may then scan the robots in parallel,
+    /// with the same result as on one thread.
+    pub fn parallel(&self) -> bool {
+        self.parallel
     }
 
     /// Number of robots.

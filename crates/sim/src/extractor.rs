@@ -9,6 +9,7 @@ use altruist_model::{
 };
 use glam::Vec2;
 use rand_pcg::Pcg32;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
@@ -151,7 +152,15 @@ pub struct Extractor {
     loaders: Vec<u32>,
     /// The slots that load or unload this step (scratch of the exchange).
     queue: Vec<Slot>,
+    /// The same, found by ranges of slots in parallel (scratch of the exchange).
+    parts: Vec<Vec<Slot>>,
 }
+
+/// Ranges of slots the exchange's scan is cut into when the step is parallel.
+const EXCHANGE_PARTS: usize = 16;
+
+/// Robots from which the exchange's scan runs on rayon's pool (below it, one thread is faster).
+const EXCHANGE_PARALLEL_FROM: usize = 65_536;
 
 impl Extractor {
     /// The extractor robots of `scenario` (its `extractor` parameters).
@@ -160,6 +169,7 @@ impl Extractor {
             tasks: ExtractorTasks { params: scenario.extractor },
             loaders: vec![0; scenario.world.mines.len()],
             queue: Vec::new(),
+            parts: vec![Vec::new(); EXCHANGE_PARTS],
         }
     }
 }
@@ -316,15 +326,27 @@ impl Behaviour for Extractor {
         // robots taken in id order: how a mine shared by several robots is divided, and the
         // totals, do not depend on the memory order.
         let unload = Activity::Task(ExtractorTask::Unload.id());
-        self.loaders.iter_mut().for_each(|c| *c = 0);
+        let takes_part = |robots: &ExchangeRobots<'_, Self>, k: Slot| {
+            robots.scratch(k).load_mine != NO_MINE || robots.activity(k) == unload
+        };
+        let n = robots.len();
         self.queue.clear();
-        for k in (0..robots.len() as u32).map(Slot) {
+        if robots.parallel() && n >= EXCHANGE_PARALLEL_FROM {
+            let (view, per) = (&*robots, n.div_ceil(EXCHANGE_PARTS));
+            self.parts.par_iter_mut().enumerate().for_each(|(part_index, part)| {
+                part.clear();
+                let slots = part_index * per..((part_index + 1) * per).min(n);
+                part.extend(slots.map(|k| Slot(k as u32)).filter(|&k| takes_part(view, k)));
+            });
+            self.parts.iter().for_each(|part| self.queue.extend_from_slice(part));
+        } else {
+            self.queue.extend((0..n as u32).map(Slot).filter(|&k| takes_part(robots, k)));
+        }
+        self.loaders.iter_mut().for_each(|c| *c = 0);
+        for &k in &self.queue {
             let load_mine = robots.scratch(k).load_mine;
             if load_mine != NO_MINE {
                 self.loaders[load_mine as usize] += 1;
-            }
-            if load_mine != NO_MINE || robots.activity(k) == unload {
-                self.queue.push(k);
             }
         }
         self.queue.sort_unstable_by_key(|&k| robots.robot_id(k));

@@ -184,11 +184,19 @@ impl ContinuousDiscs {
         let r = ctx.robots;
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let reach = 2.0 * r.radius + r.speed + 1e-3;
-        self.pending.clear();
-        for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
+        let start = |(m, request): (&mut MoveOutcome, &MoveRequest)| {
             *m = MoveOutcome { pending: request.wants_move, ..MoveOutcome::default() };
-            if request.wants_move {
-                self.pending.push(i as u32);
+        };
+        self.pending.clear();
+        if ctx.parallel {
+            self.outcomes.par_iter_mut().zip(requests).with_min_len(COMMIT_GRAIN).for_each(start);
+            self.pending.extend((0..requests.len() as u32).filter(|&i| requests[i as usize].wants_move));
+        } else {
+            for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
+                start((m, request));
+                if request.wants_move {
+                    self.pending.push(i as u32);
+                }
             }
         }
         self.verdicts.clear();
@@ -247,27 +255,26 @@ impl ContinuousDiscs {
                     self.pending.iter().zip(self.verdicts.iter_mut()).for_each(round);
                 }
             }
-            // Commit the accepted moves; the robots to retry stay pending for the next round.
+            // Commit the accepted moves; the robots to retry stay pending for the next round, in
+            // slot order. Many pending robots: the commits in parallel over disjoint ranges of
+            // slots, then the list kept; else both in one pass.
             let mut kept = 0;
-            for k in 0..self.pending.len() {
-                let i = self.pending[k] as usize;
-                let m = &mut self.outcomes[i];
-                match self.verdicts[k] {
-                    Verdict::Accepted => {
-                        positions[i] = requests[i].target;
-                        m.pending = false;
-                        m.accepted = true;
-                    }
-                    Verdict::Refused => {
-                        // Still pending for the others: its target keeps blocking the robots of
-                        // lower priority that aim near it, as in every round.
-                        m.blocked_by_robot = true;
-                        m.stuck = true;
-                    }
-                    Verdict::Retry(_) | Verdict::New => {
-                        m.blocked_by_robot = true;
-                        self.pending[kept] = i as u32;
+            if ctx.parallel && self.pending.len() > COMMIT_GRAIN {
+                commit_round(&self.pending, &self.verdicts, requests, positions, &mut self.outcomes, 0);
+                for k in 0..self.pending.len() {
+                    if stays_pending(self.verdicts[k]) {
+                        self.pending[kept] = self.pending[k];
                         self.verdicts[kept] = self.verdicts[k];
+                        kept += 1;
+                    }
+                }
+            } else {
+                for k in 0..self.pending.len() {
+                    let (i, verdict) = (self.pending[k] as usize, self.verdicts[k]);
+                    commit(verdict, requests[i].target, &mut positions[i], &mut self.outcomes[i]);
+                    if stays_pending(verdict) {
+                        self.pending[kept] = i as u32;
+                        self.verdicts[kept] = verdict;
                         kept += 1;
                     }
                 }
@@ -320,6 +327,65 @@ impl ContinuousDiscs {
                 }
             }
         }
+    }
+}
+
+/// Pending robots from which the commits of a round are made on rayon's pool, and per task there.
+const COMMIT_GRAIN: usize = 4096;
+
+/// Applies a round's verdict to one pending robot: an accepted robot moves to its `target`; a
+/// refused one is stuck for the step (still pending for the others: its target keeps blocking
+/// the robots of lower priority that aim near it, as in every round); one to retry stays pending.
+#[inline(always)]
+fn commit(verdict: Verdict, target: Vec2, position: &mut Vec2, m: &mut MoveOutcome) {
+    match verdict {
+        Verdict::Accepted => {
+            *position = target;
+            m.pending = false;
+            m.accepted = true;
+        }
+        Verdict::Refused => {
+            m.blocked_by_robot = true;
+            m.stuck = true;
+        }
+        Verdict::Retry(_) | Verdict::New => m.blocked_by_robot = true,
+    }
+}
+
+/// Whether a robot with this verdict is asked again next round.
+#[inline(always)]
+fn stays_pending(verdict: Verdict) -> bool {
+    matches!(verdict, Verdict::Retry(_) | Verdict::New)
+}
+
+/// [`commit`] for each of the `pending` robots, on rayon's pool: `positions` and `outcomes` start
+/// at slot `base`, and `pending` is in ascending slot order, so each half of it writes a range of
+/// slots of its own.
+fn commit_round(
+    pending: &[u32],
+    verdicts: &[Verdict],
+    requests: &[MoveRequest],
+    positions: &mut [Vec2],
+    outcomes: &mut [MoveOutcome],
+    base: usize,
+) {
+    if pending.len() > COMMIT_GRAIN {
+        let mid = pending.len() / 2;
+        let split = pending[mid] as usize - base;
+        let (positions_below, positions_above) = positions.split_at_mut(split);
+        let (outcomes_below, outcomes_above) = outcomes.split_at_mut(split);
+        rayon::join(
+            || commit_round(&pending[..mid], &verdicts[..mid], requests, positions_below, outcomes_below, base),
+            || {
+                let (pending, verdicts) = (&pending[mid..], &verdicts[mid..]);
+                commit_round(pending, verdicts, requests, positions_above, outcomes_above, base + split)
+            },
+        );
+        return;
+    }
+    for (&slot, &verdict) in pending.iter().zip(verdicts) {
+        let local = slot as usize - base;
+        commit(verdict, requests[slot as usize].target, &mut positions[local], &mut outcomes[local]);
     }
 }
 

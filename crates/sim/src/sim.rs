@@ -360,8 +360,8 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     fn exchange(&mut self) {
-        let Simulation { scenario, world, behaviour, robots, plans, metrics, .. } = self;
-        let mut view = ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own };
+        let Simulation { scenario, world, behaviour, robots, plans, metrics, parallel, .. } = self;
+        let mut view = ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own, parallel: *parallel };
         behaviour.exchange(scenario, world, &mut view, metrics);
     }
 
@@ -542,6 +542,46 @@ mod tests {
                 assert_eq!(fast.robots.states, plain.robots.states, "{} at step {step}", s.name);
             }
         }
+    }
+
+    #[test]
+    fn the_parallel_exchange_shares_the_mines_as_the_serial_one() {
+        // 70,000 robots (the exchange scans in parallel from 65,536), every third one loading at a
+        // mine (a few robots a mine, so that saturated mines are shared) or unloading: the
+        // extraction, the loads and the totals must not depend on the threads.
+        use crate::extractor::NO_MINE;
+        use altruist_model::{Activity, extractor::ExtractorTask};
+        let mut s = Scenario::builtin("extractor-large").expect("built in");
+        s.set_robot_count(70_000);
+        let mut serial = Simulation::new(&s).expect("builds");
+        let mines = serial.world.mines.len() as u32;
+        assert!(mines > 100, "{mines} mines");
+        let unload = Activity::Task(ExtractorTask::Unload.id());
+        for k in 0..serial.plans.len() {
+            let (plan, own) = (&mut serial.plans[k], &mut serial.robots.own[k]);
+            own.load = (k % 11) as f32 * 0.3;
+            match k % 6 {
+                0 | 3 => plan.scratch.load_mine = (k as u32 / 6 * 7919) % mines,
+                1 => plan.activity = unload,
+                _ => plan.scratch.load_mine = NO_MINE,
+            }
+        }
+        let mut parallel = serial.clone();
+        serial.parallel = false;
+        parallel.parallel = true;
+        serial.exchange();
+        parallel.exchange();
+        let volumes = |sim: &Simulation| sim.world.mines.iter().map(|m| m.volume.to_bits()).collect::<Vec<_>>();
+        let loads = |sim: &Simulation| sim.robots.own.iter().map(|o| o.load.to_bits()).collect::<Vec<_>>();
+        let extracted = |sim: &Simulation| sim.plans.iter().map(|p| p.scratch.extracted.to_bits()).collect::<Vec<_>>();
+        assert_eq!(volumes(&parallel), volumes(&serial));
+        assert_eq!(loads(&parallel), loads(&serial));
+        assert_eq!(extracted(&parallel), extracted(&serial));
+        assert_eq!(parallel.metrics, serial.metrics);
+        assert!(serial.metrics.extracted > 0.0 && serial.metrics.delivered > 0.0, "{:?}", serial.metrics);
+        // Some mines were shared below their rate: not every loader got the full rate.
+        let full = s.robots.extraction_rate.to_bits();
+        assert!(extracted(&serial).iter().any(|&e| e != 0 && e != full));
     }
 
     #[test]
