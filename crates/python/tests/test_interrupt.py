@@ -7,8 +7,12 @@ import sys
 import time
 
 SCRIPT = r"""
-import sys, time
+import signal, sys, time
 import altruist
+
+# Python turns SIGINT into KeyboardInterrupt only if it was not ignored when it started; a test
+# run from a background job (SIGINT ignored) would pass that on to this child.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 sim = altruist.Simulation(altruist.Scenario.builtin("extractor"), seed=1)
 print("stepping", flush=True)
