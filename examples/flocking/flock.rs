@@ -57,18 +57,19 @@ impl Config {
     }
 }
 
-/// The weights of krABMaga's flockers (all 1 there) and its jump.
+/// The weights and the jump of krABMaga's flockers: its constants `COHESION`, `AVOIDANCE`,
+/// `CONSISTENCY`, `RANDOMNESS`, `MOMENTUM` and `JUMP` (flockers/src/main.rs) are the defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlockRules {
     /// Distance moved per step. (default: 0.7)
     pub jump: f32,
-    /// Weight of cohesion, `γ1` of the combination. (default: 1.0)
+    /// Weight of cohesion, `γ1` of the combination. (default: 0.8)
     pub cohesion: f32,
     /// Weight of avoidance, `γ2`. (default: 1.0)
     pub avoidance: f32,
-    /// Weight of consistency (alignment), `γ3`. (default: 1.0)
+    /// Weight of consistency (alignment), `γ3`. (default: 0.7)
     pub consistency: f32,
-    /// Weight of the random unit vector (times 0.05). (default: 1.0)
+    /// Weight of the random unit vector (times 0.05). (default: 1.1)
     pub randomness: f32,
     /// Weight of the bird's own last move. (default: 1.0)
     pub momentum: f32,
@@ -76,7 +77,7 @@ pub struct FlockRules {
 
 impl Default for FlockRules {
     fn default() -> Self {
-        FlockRules { jump: 0.7, cohesion: 1.0, avoidance: 1.0, consistency: 1.0, randomness: 1.0, momentum: 1.0 }
+        FlockRules { jump: 0.7, cohesion: 0.8, avoidance: 1.0, consistency: 0.7, randomness: 1.1, momentum: 1.0 }
     }
 }
 
