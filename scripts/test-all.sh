@@ -11,7 +11,7 @@ export CARGO_INCREMENTAL=0
 # What the disk holds at each stage: the CI machine's free space varies from run to run.
 disk() {
   local used
-  used=$(du -sh target 2>/dev/null | cut -f1)
+  used=$(du -sh target 2>/dev/null | cut -f1) || used=""
   echo "test-all: $1: ${used:-nothing} in target/, $(df -h --output=avail . | tail -1 | tr -d ' ') free"
 }
 disk "start"
