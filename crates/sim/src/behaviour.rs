@@ -18,6 +18,7 @@ use rand_pcg::Pcg32;
 use crate::grid::NeighbourGrid;
 use crate::ids::{RobotId, Slot};
 use crate::metrics::SwarmMetrics;
+use crate::physics::nearest_image;
 use crate::robots::{Columns, RobotState, RobotsView};
 use crate::scenario::Scenario;
 use crate::sense::Plan;
@@ -411,16 +412,7 @@ impl RangeFrame {
         match self {
             RangeFrame::Shifted(origin) => Vec2::new(q.x - origin.x, q.y - origin.y),
             RangeFrame::NearestImage(p, extent) => {
-                let near = |d: f32, e: f32| {
-                    if d > 0.5 * e {
-                        d - e
-                    } else if d < -0.5 * e {
-                        d + e
-                    } else {
-                        d
-                    }
-                };
-                Vec2::new(near(q.x - p.x, extent.x), near(q.y - p.y, extent.y))
+                Vec2::new(nearest_image(q.x - p.x, extent.x), nearest_image(q.y - p.y, extent.y))
             }
         }
     }

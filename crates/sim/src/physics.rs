@@ -256,27 +256,14 @@ impl ContinuousDiscs {
                 }
             }
             // Commit the accepted moves; the robots to retry stay pending for the next round, in
-            // slot order. Many pending robots: the commits in parallel over disjoint ranges of
-            // slots, then the list kept; else both in one pass.
+            // slot order.
+            commit_round(&self.pending, &self.verdicts, requests, positions, &mut self.outcomes, 0, ctx.parallel);
             let mut kept = 0;
-            if ctx.parallel && self.pending.len() > COMMIT_GRAIN {
-                commit_round(&self.pending, &self.verdicts, requests, positions, &mut self.outcomes, 0);
-                for k in 0..self.pending.len() {
-                    if stays_pending(self.verdicts[k]) {
-                        self.pending[kept] = self.pending[k];
-                        self.verdicts[kept] = self.verdicts[k];
-                        kept += 1;
-                    }
-                }
-            } else {
-                for k in 0..self.pending.len() {
-                    let (i, verdict) = (self.pending[k] as usize, self.verdicts[k]);
-                    commit(verdict, requests[i].target, &mut positions[i], &mut self.outcomes[i]);
-                    if stays_pending(verdict) {
-                        self.pending[kept] = i as u32;
-                        self.verdicts[kept] = verdict;
-                        kept += 1;
-                    }
+            for k in 0..self.pending.len() {
+                if stays_pending(self.verdicts[k]) {
+                    self.pending[kept] = self.pending[k];
+                    self.verdicts[kept] = self.verdicts[k];
+                    kept += 1;
                 }
             }
             self.pending.truncate(kept);
@@ -358,9 +345,9 @@ fn stays_pending(verdict: Verdict) -> bool {
     matches!(verdict, Verdict::Retry(_) | Verdict::New)
 }
 
-/// [`commit`] for each of the `pending` robots, on rayon's pool: `positions` and `outcomes` start
-/// at slot `base`, and `pending` is in ascending slot order, so each half of it writes a range of
-/// slots of its own.
+/// [`commit`] for each of the `pending` robots; `positions` and `outcomes` start at slot `base`.
+/// With `parallel`, on rayon's pool: `pending` is in ascending slot order, so each half of it
+/// writes a range of slots of its own.
 fn commit_round(
     pending: &[u32],
     verdicts: &[Verdict],
@@ -368,17 +355,18 @@ fn commit_round(
     positions: &mut [Vec2],
     outcomes: &mut [MoveOutcome],
     base: usize,
+    parallel: bool,
 ) {
-    if pending.len() > COMMIT_GRAIN {
+    if parallel && pending.len() > COMMIT_GRAIN {
         let mid = pending.len() / 2;
         let split = pending[mid] as usize - base;
         let (positions_below, positions_above) = positions.split_at_mut(split);
         let (outcomes_below, outcomes_above) = outcomes.split_at_mut(split);
         rayon::join(
-            || commit_round(&pending[..mid], &verdicts[..mid], requests, positions_below, outcomes_below, base),
+            || commit_round(&pending[..mid], &verdicts[..mid], requests, positions_below, outcomes_below, base, true),
             || {
                 let (pending, verdicts) = (&pending[mid..], &verdicts[mid..]);
-                commit_round(pending, verdicts, requests, positions_above, outcomes_above, base + split)
+                commit_round(pending, verdicts, requests, positions_above, outcomes_above, base + split, true)
             },
         );
         return;
@@ -501,22 +489,26 @@ impl Physics for PeriodicPoints {
     #[inline]
     fn displacement(&self, from: Vec2, to: Vec2) -> Vec2 {
         let d = to - from;
-        let e = self.extent;
-        let near = |x: f32, e: f32| {
-            if x > 0.5 * e {
-                x - e
-            } else if x < -0.5 * e {
-                x + e
-            } else {
-                x
-            }
-        };
-        Vec2::new(near(d.x, e.x), near(d.y, e.y))
+        Vec2::new(nearest_image(d.x, self.extent.x), nearest_image(d.y, self.extent.y))
     }
 }
 
 /// The radius a point robot is checked against obstacles with.
 const POINT: f32 = 1e-3;
+
+/// The nearest image of a coordinate difference `d` in a period of `extent`: `d` moved by one
+/// period into `[−extent/2, extent/2]` (a difference of two wrapped coordinates is less than one
+/// period).
+#[inline(always)]
+pub(crate) fn nearest_image(d: f32, extent: f32) -> f32 {
+    if d > 0.5 * extent {
+        d - extent
+    } else if d < -0.5 * extent {
+        d + extent
+    } else {
+        d
+    }
+}
 
 /// `p` wrapped into `[0, extent.x) × [0, extent.y)`.
 #[inline]
