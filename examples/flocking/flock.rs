@@ -20,8 +20,8 @@ use altruist_sim::model::{
 };
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
-    Behaviour, Effects, Env, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotsView, Scenario, Sensing,
-    SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
+    Behaviour, Effects, Env, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotState, RobotsView,
+    Scenario, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
 };
 use glam::Vec2;
 use rand::RngExt;
@@ -202,7 +202,7 @@ impl Flocking {
             count += c.count();
             let (ox, oy) = (c.offset_x, c.offset_y);
             let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-            let (lx, ly) = c.gather_own(|last| *last);
+            let (lx, ly) = c.shown();
             cx += c.keep(ox);
             cy += c.keep(oy);
             ax += c.keep(ox * inv);
@@ -248,9 +248,15 @@ impl Behaviour for Flocking {
     type Metrics = FlockMetrics;
 
     const SENSES_NEIGHBOURS: bool = true;
+    /// Its last move, for the neighbours' consistency.
+    const SHOWS_A_VECTOR: bool = true;
 
     fn tasks(&self) -> &FlockTasks {
         &self.tasks
+    }
+
+    fn shown(&self, _state: &RobotState, last: &Vec2) -> Vec2 {
+        *last
     }
 
     fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut Pcg32) -> (Activity, Vec2) {

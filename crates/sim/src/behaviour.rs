@@ -68,6 +68,8 @@ pub struct Neighbour<'a, S> {
 pub struct Neighbours<'a, B: Behaviour> {
     pub(crate) grid: &'a NeighbourGrid,
     pub(crate) robots: &'a Columns<B>,
+    /// The robots' positions and behaviour states in `grid`'s slot order.
+    pub(crate) by_slot: &'a BySlot<B::State>,
     pub(crate) me: u32,
     pub(crate) origin: Vec2,
     pub(crate) periodic: bool,
@@ -211,8 +213,21 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// neighbour grid every step, even for robots without signals. (default: false)
     const SENSES_NEIGHBOURS: bool = false;
 
+    /// Whether each robot shows its neighbours' lane scans a vector, [`Behaviour::shown`]: the step
+    /// then copies it after each rebuild of the grid, by field and in the grid's slot order, and
+    /// [`NeighbourLanes::shown`] loads a chunk's as two vector loads. Only with
+    /// [`Behaviour::SENSES_NEIGHBOURS`]. (default: false)
+    const SHOWS_A_VECTOR: bool = false;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
+
+    /// The vector a robot shows its neighbours' lane scans (its last move, say), from its state at
+    /// the end of the last step. Read only when [`Behaviour::SHOWS_A_VECTOR`]. (default: zero)
+    #[inline]
+    fn shown(&self, _state: &RobotState, _own: &Self::State) -> Vec2 {
+        Vec2::ZERO
+    }
 
     /// The activity and state every robot starts with; `rng` is the run's start stream, drawn in
     /// robot-id order.
@@ -321,9 +336,15 @@ pub struct NeighbourLanes<'a, S> {
     pub bits: u32,
     /// The memory slot of each lane's robot.
     slots: [u32; LANES],
+    /// The grid slot of lane 0; lane `l` holds grid slot `min(first + l, last)`.
+    first: usize,
+    last: usize,
     ids: &'a [RobotId],
     states: &'a [RobotState],
     own: &'a [S],
+    own_by_slot: &'a [S],
+    shown_x: &'a [f32],
+    shown_y: &'a [f32],
 }
 
 impl<'a, S> NeighbourLanes<'a, S> {
@@ -361,10 +382,46 @@ impl<'a, S> NeighbourLanes<'a, S> {
         self.gather_from(self.states, f)
     }
 
-    /// `f` of every lane's robot's behaviour state, as two lane vectors (`x`, `y`).
+    /// `f` of every lane's robot's behaviour state, as two lane vectors (`x`, `y`), read from the
+    /// states' copy in slot order (contiguous for a whole chunk).
     #[inline(always)]
     pub fn gather_own(&self, f: impl Fn(&'a S) -> Vec2) -> (f32x8, f32x8) {
-        self.gather_from(self.own, f)
+        let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+        if self.last == self.first + LANES - 1 {
+            let chunk = &self.own_by_slot[self.first..self.first + LANES];
+            for l in 0..LANES {
+                let v = f(&chunk[l]);
+                x[l] = v.x;
+                y[l] = v.y;
+            }
+        } else {
+            for l in 0..LANES {
+                let v = f(&self.own_by_slot[(self.first + l).min(self.last)]);
+                x[l] = v.x;
+                y[l] = v.y;
+            }
+        }
+        (f32x8::from(x), f32x8::from(y))
+    }
+
+    /// Every lane's robot's shown vector ([`Behaviour::shown`]), as two lane vectors (`x`, `y`):
+    /// two loads for a whole chunk. Zero when the behaviour shows none.
+    #[inline(always)]
+    pub fn shown(&self) -> (f32x8, f32x8) {
+        if let (Some(x), Some(y)) = (as_lanes(self.shown_x, self.first), as_lanes(self.shown_y, self.first))
+            && self.last == self.first + LANES - 1
+        {
+            return (f32x8::from(*x), f32x8::from(*y));
+        }
+        if self.shown_x.is_empty() {
+            return (f32x8::ZERO, f32x8::ZERO);
+        }
+        let (mut x, mut y) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let k = (self.first + l).min(self.last);
+            (x[l], y[l]) = (self.shown_x[k], self.shown_y[k]);
+        }
+        (f32x8::from(x), f32x8::from(y))
     }
 
     /// `f` of every lane's robot's entry of one column (one slice indexed per lane).
@@ -392,6 +449,89 @@ impl<'a, S> NeighbourLanes<'a, S> {
             state: &self.states[k],
             own: &self.own[k],
         })
+    }
+}
+
+/// `s[k..k + LANES]` as an array, if `s` has that many items from `k`.
+#[inline(always)]
+fn as_lanes<T>(s: &[T], k: usize) -> Option<&[T; LANES]> {
+    s.get(k..k + LANES).and_then(|c| c.try_into().ok())
+}
+
+/// The robots' positions (by field), behaviour states and shown vectors (by field) in the signal
+/// grid's slot order, copied after each rebuild for a behaviour that senses its neighbours: slot
+/// `k` holds robot `cell_order[k]`. The lane scan loads a chunk's `x`, `y`, states and shown
+/// vectors as contiguous runs instead of deinterleaving `Vec2`s and following the slot → memory
+/// map.
+#[derive(Clone, Debug)]
+pub(crate) struct BySlot<S> {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub own: Vec<S>,
+    /// Empty unless the behaviour shows a vector.
+    pub shown_x: Vec<f32>,
+    pub shown_y: Vec<f32>,
+}
+
+impl<S> Default for BySlot<S> {
+    fn default() -> Self {
+        BySlot { x: Vec::new(), y: Vec::new(), own: Vec::new(), shown_x: Vec::new(), shown_y: Vec::new() }
+    }
+}
+
+impl<S: Copy + Send + Sync> BySlot<S> {
+    /// Copies `positions` and `own` into `order` (the grid's cell order), and `shown` of each
+    /// robot's states when `with_shown`.
+    pub fn copy(
+        &mut self,
+        order: &[u32],
+        (positions, states, own): (&[Vec2], &[RobotState], &[S]),
+        (shown, with_shown): (impl Fn(&RobotState, &S) -> Vec2 + Sync, bool),
+        parallel: bool,
+    ) {
+        use rayon::prelude::*;
+        let n = order.len();
+        if self.own.len() != n {
+            // Once: the number of robots does not change.
+            self.own = order.iter().map(|&i| own[i as usize]).collect();
+            self.x = vec![0.0; n];
+            self.y = vec![0.0; n];
+        }
+        let copy = |(((x, y), o), &i): (((&mut f32, &mut f32), &mut S), &u32)| {
+            let i = i as usize;
+            (*x, *y, *o) = (positions[i].x, positions[i].y, own[i]);
+        };
+        let (xs, ys, os) = (&mut self.x, &mut self.y, &mut self.own);
+        if parallel {
+            xs.par_iter_mut()
+                .zip(ys.par_iter_mut())
+                .zip(os.par_iter_mut())
+                .zip(order)
+                .with_min_len(4096)
+                .for_each(copy);
+        } else {
+            xs.iter_mut().zip(ys.iter_mut()).zip(os.iter_mut()).zip(order).for_each(copy);
+        }
+        if !with_shown {
+            return;
+        }
+        self.shown_x.resize(n, 0.0);
+        self.shown_y.resize(n, 0.0);
+        let copy = |((x, y), &i): ((&mut f32, &mut f32), &u32)| {
+            let v = shown(&states[i as usize], &own[i as usize]);
+            (*x, *y) = (v.x, v.y);
+        };
+        let (xs, ys) = (&mut self.shown_x, &mut self.shown_y);
+        if parallel {
+            xs.par_iter_mut().zip(ys.par_iter_mut()).zip(order).with_min_len(4096).for_each(copy);
+        } else {
+            xs.iter_mut().zip(ys.iter_mut()).zip(order).for_each(copy);
+        }
+    }
+
+    /// Bytes per robot, with or without the shown vectors.
+    pub fn bytes_per_robot(with_shown: bool) -> usize {
+        (2 + 2 * with_shown as usize) * std::mem::size_of::<f32>() + std::mem::size_of::<S>()
     }
 }
 
@@ -452,23 +592,28 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
         let (positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
         let r2 = f32x8::splat(radius * radius);
         let me = wide::i32x8::splat(self.me as i32);
-        let robots = self.robots;
+        let (robots, own_by_slot) = (self.robots, &self.by_slot.own[..]);
+        let (slot_x, slot_y) = (&self.by_slot.x[..], &self.by_slot.y[..]);
+        let (shown_x, shown_y) = (&self.by_slot.shown_x[..], &self.by_slot.shown_y[..]);
         let scan = |range: std::ops::Range<usize>, frame: RangeFrame| {
             let mut k = range.start;
             while k < range.end {
                 let n = (range.end - k).min(LANES);
                 let (mut xs, mut ys, mut slots) = ([0.0f32; LANES], [0.0f32; LANES], [0u32; LANES]);
-                if n == LANES {
-                    let (p, e) = (&positions[k..k + LANES], &entries[k..k + LANES]);
-                    for l in 0..LANES {
-                        (xs[l], ys[l], slots[l]) = (p[l].x, p[l].y, e[l]);
-                    }
+                // Eight whole slots whenever the grid has them (the lanes past the range's end,
+                // masked below, hold the next slots' robots); the last slots clamped otherwise.
+                let last = if let (Some(x), Some(y), Some(e)) =
+                    (as_lanes(slot_x, k), as_lanes(slot_y, k), as_lanes(entries, k))
+                {
+                    (xs, ys, slots) = (*x, *y, *e);
+                    k + LANES - 1
                 } else {
                     for l in 0..LANES {
                         let j = (k + l).min(range.end - 1);
                         (xs[l], ys[l], slots[l]) = (positions[j].x, positions[j].y, entries[j]);
                     }
-                }
+                    range.end - 1
+                };
                 let (offset_x, offset_y) = frame.lanes(f32x8::from(xs), f32x8::from(ys));
                 let distance_squared = offset_x * offset_x + offset_y * offset_y;
                 let slot_lanes = wide::i32x8::from(slots.map(|s| s as i32));
@@ -487,9 +632,14 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
                         mask,
                         bits,
                         slots,
+                        first: k,
+                        last,
                         ids: &robots.ids,
                         states: &robots.states,
                         own: &robots.own,
+                        own_by_slot,
+                        shown_x,
+                        shown_y,
                     });
                 }
                 k += LANES;
@@ -609,6 +759,8 @@ mod lane_tests {
             let (gvx, ghy) = (c.gather(|s, _| s.velocity).0, c.gather(|_, o| o.heading).1);
             let same = |a: f32x8, b: f32x8| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
             assert!(same(gvx, vx) && same(ghy, hy), "gather, gather_state and gather_own disagree");
+            let (sx, sy) = c.shown();
+            assert!(same(sx, hx) && same(sy, hy), "shown and gather_own disagree");
             let terms = [c.offset_x, c.offset_y, c.offset_x * inv, c.offset_y * inv, vx, vy, hx, hy];
             for (a, t) in acc.iter_mut().zip(terms) {
                 *a += c.keep(t);
@@ -643,11 +795,17 @@ mod lane_tests {
             (Vec2::new(31.6, 25.0), 2.5, 2.5, false),
         ] {
             let (columns, grid) = robots(700, extent, cell, extent.x.to_bits() as u64 ^ radius.to_bits() as u64);
+            let mut by_slot = BySlot::default();
+            // The heading, shown as the lanes' vector.
+            let heading = |_: &RobotState, o: &ExtractorState| o.heading;
+            let columns_ = (&columns.positions[..], &columns.states[..], &columns.own[..]);
+            by_slot.copy(grid.cell_order(), columns_, (heading, true), false);
             let mut neighbours_seen = 0u64;
             for i in 0..columns.positions.len() {
                 let n = Neighbours::<Extractor> {
                     grid: &grid,
                     robots: &columns,
+                    by_slot: &by_slot,
                     me: i as u32,
                     origin: columns.positions[i],
                     periodic,

@@ -514,7 +514,20 @@ pub(crate) fn nearest_image(d: f32, extent: f32) -> f32 {
 #[inline]
 pub fn wrap(p: Vec2, extent: Vec2) -> Vec2 {
     let w = |x: f32, e: f32| {
-        let r = x.rem_euclid(e);
+        // Within a period of the square (every move of a robot slower than the period), one
+        // compare and add: the same value as `rem_euclid`, whose `x % e` is `x` or the exact `x − e`
+        // there (and `x + e` rounds alike).
+        let r = if x > -e && x < 2.0 * e {
+            if x < 0.0 {
+                x + e
+            } else if x >= e {
+                x - e
+            } else {
+                x
+            }
+        } else {
+            x.rem_euclid(e)
+        };
         if r >= e { 0.0 } else { r }
     };
     Vec2::new(w(p.x, extent.x), w(p.y, extent.y))
@@ -1045,5 +1058,39 @@ mod pixel_tests {
         assert_ne!(physics.aim(&world, &robots, from, Vec2::new(1.2, 0.0), &mut a).target, from);
         assert_ne!(whole.aim(&whole_world, &robots, from, Vec2::new(0.01, 0.0), &mut a).target, from);
         assert_eq!(rand::Rng::next_u64(&mut a), rand::Rng::next_u64(&mut b.clone()));
+    }
+}
+
+#[cfg(test)]
+mod wrap_tests {
+    use super::*;
+
+    /// The wrap by `rem_euclid` alone: the reference of [`wrap`]'s compare-and-add path.
+    fn by_rem_euclid(x: f32, e: f32) -> f32 {
+        let r = x.rem_euclid(e);
+        if r >= e { 0.0 } else { r }
+    }
+
+    #[test]
+    fn the_wrap_equals_rem_euclid_at_the_edges_of_its_fast_path() {
+        for e in [1.0f32, 100.0, 316.227_77, 3_162.277_7, 0.3] {
+            let up = |x: f32| f32::from_bits(x.to_bits() + 1);
+            let down = |x: f32| if x > 0.0 { f32::from_bits(x.to_bits() - 1) } else { -up(-x) };
+            for x in
+                [-e, up(-e), down(-e), -0.0, 0.0, down(0.0), e, down(e), up(e), 2.0 * e, down(2.0 * e), 1e-30, -1e-30]
+            {
+                let got = wrap(Vec2::new(x, 0.5 * e), Vec2::splat(e)).x;
+                assert_eq!(got.to_bits(), by_rem_euclid(x, e).to_bits(), "x = {x:e}, period {e}");
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_wrap_equals_rem_euclid(x in -1.0e4f32..1.0e4, y in -3.0f32..7.0, e in 0.01f32..5_000.0) {
+            let got = wrap(Vec2::new(x, y * e), Vec2::new(e, e));
+            proptest::prop_assert_eq!(got.x.to_bits(), by_rem_euclid(x, e).to_bits());
+            proptest::prop_assert_eq!(got.y.to_bits(), by_rem_euclid(y * e, e).to_bits());
+        }
     }
 }

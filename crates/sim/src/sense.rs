@@ -9,7 +9,7 @@ use altruist_model::{
 use glam::Vec2;
 use rand::Rng;
 
-use crate::behaviour::{Behaviour, Env, Neighbours, Sensing};
+use crate::behaviour::{Behaviour, BySlot, Env, Neighbours, Sensing};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
@@ -56,6 +56,9 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub robots: &'a Columns<B>,
     /// The signal grid (cells of the signal range), built on the current positions.
     pub grid: &'a NeighbourGrid,
+    /// The positions and behaviour states in `grid`'s slot order (empty unless it senses its
+    /// neighbours).
+    pub by_slot: &'a BySlot<B::State>,
     /// The grid that answers contact queries: the physics' own in dense worlds, else `grid`.
     pub contacts: &'a NeighbourGrid,
     /// The world wraps around: queries see across the edges.
@@ -116,7 +119,8 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let NeighbourVisit { summary, overlaps, .. } = visit;
 
         // What the behaviour perceives, and Algorithm 1, lines 1–6.
-        let neighbours = Neighbours { grid: self.grid, robots, me, origin: p, periodic: self.periodic };
+        let neighbours =
+            Neighbours { grid: self.grid, robots, by_slot: self.by_slot, me, origin: p, periodic: self.periodic };
         let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
         let mut scratch = B::Scratch::default();
         let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);
@@ -146,8 +150,13 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let mut request = MoveRequest { target: p, priority: 0, wants_move: false };
         // Lines 7–9, then the physics' target.
         if decision.motion && may_move {
-            let reach = model.obstacle_safety_distance.max(r.radius + r.speed);
-            let to_obstacle = self.env.world.raster.nearest_obstacle(p, reach);
+            // The nearest obstacle serves only line 8's sliding: without it, no map query.
+            let to_obstacle = if features.sliding {
+                let reach = model.obstacle_safety_distance.max(r.radius + r.speed);
+                self.env.world.raster.nearest_obstacle(p, reach)
+            } else {
+                None
+            };
             let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
             plan.side = m.side;
             self.behaviour.steered(&decision, &m, &mut plan.scratch);

@@ -11,7 +11,7 @@ use rand_pcg::Pcg32;
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::behaviour::{Behaviour, Env, ExchangeRobots};
+use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots};
 use crate::extractor::Extractor;
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
@@ -38,7 +38,9 @@ pub struct MemoryPerRobot {
     pub state: usize,
     /// Rewritten every step: the plan, the move request, the physics' per-robot arrays.
     pub scratch: usize,
-    /// The neighbour grids' per-robot arrays (robot index, position copy, cell).
+    /// The neighbour grids' per-robot arrays (robot index, position copy, cell), and the
+    /// positions' and behaviour states' copy in slot order for a behaviour that senses its
+    /// neighbours.
     pub grids: usize,
 }
 
@@ -52,6 +54,9 @@ pub struct Simulation<B: Behaviour = Extractor> {
     robots: Columns<B>,
     /// The signal grid: cells of the signal range, rebuilt every step (ordered by id in a cell).
     grid: NeighbourGrid,
+    /// The positions and behaviour states in the signal grid's slot order, for a behaviour that
+    /// senses its neighbours (empty otherwise).
+    by_slot: BySlot<B::State>,
     physics: PhysicsModel,
     plans: Vec<Plan<B::Scratch>>,
     requests: Vec<MoveRequest>,
@@ -151,6 +156,7 @@ impl<B: Behaviour> Simulation<B> {
             behaviour,
             robots: Columns::new(positions, states, own),
             grid,
+            by_slot: BySlot::default(),
             physics,
             plans: vec![Plan::default(); n],
             requests: vec![MoveRequest::default(); n],
@@ -305,7 +311,10 @@ impl<B: Behaviour> Simulation<B> {
                 + 2 * size_of::<u32>(),
             // Plan, move request, the physics' arrays, the re-sort's bit.
             scratch: size_of::<Plan<B::Scratch>>() + size_of::<MoveRequest>() + self.physics.bytes_per_robot() + 1,
-            grids: NeighbourGrid::bytes_per_robot() + self.physics.grid_bytes_per_robot(),
+            // The grids' arrays, and the behaviour states' copy in slot order if it senses them.
+            grids: NeighbourGrid::bytes_per_robot()
+                + self.physics.grid_bytes_per_robot()
+                + if B::SENSES_NEIGHBOURS { BySlot::<B::State>::bytes_per_robot(B::SHOWS_A_VECTOR) } else { 0 },
         }
     }
 
@@ -320,6 +329,12 @@ impl<B: Behaviour> Simulation<B> {
         if sort_now {
             self.robots.permute(self.grid.cell_order());
             self.grid.rebuild_keyed_on(&self.robots.positions, &self.robots.ids, self.parallel);
+        }
+        if B::SENSES_NEIGHBOURS {
+            let behaviour = &self.behaviour;
+            let shown = |s: &RobotState, o: &B::State| behaviour.shown(s, o);
+            let robots = (&self.robots.positions[..], &self.robots.states[..], &self.robots.own[..]);
+            self.by_slot.copy(self.grid.cell_order(), robots, (shown, B::SHOWS_A_VECTOR), self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
         self.sense_all();
@@ -345,6 +360,7 @@ impl<B: Behaviour> Simulation<B> {
             physics: &self.physics,
             robots: &self.robots,
             grid: &self.grid,
+            by_slot: &self.by_slot,
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
