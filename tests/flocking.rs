@@ -102,15 +102,16 @@ fn krabmaga_same_seed_same_flock() {
 
 #[test]
 fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
-    let config = Config::krabmaga(1000);
+    // Enough birds for the parallel pass to split the batches' cells (past 2,048 slots).
+    let config = Config::krabmaga(10_000);
     let mut serial = flock::simulation(&config, FlockRules::default(), 8).expect("valid");
     let mut parallel = serial.clone();
     serial.set_parallel(false);
     serial.set_sort_every(0);
     parallel.set_parallel(true);
     parallel.set_sort_every(1);
-    serial.run(30, &mut ());
-    parallel.run(30, &mut ());
+    serial.run(12, &mut ());
+    parallel.run(12, &mut ());
     assert_eq!(flock::birds(&serial), flock::birds(&parallel));
     assert_eq!(serial.metrics(), parallel.metrics());
 }
@@ -122,7 +123,7 @@ fn flock_bits(sim: &Simulation<Flocking>) -> Vec<[u32; 4]> {
 }
 
 #[test]
-fn the_lane_scan_gives_the_scalar_scans_flock_to_the_bit() {
+fn the_lane_scan_and_the_batches_give_their_scalar_references_flock_to_the_bit() {
     // krABMaga's density at 1,000 birds and the comparison's `large` (vision 15 over a 150-unit
     // square), with the random term, over enough steps for the flocks to gather.
     for config in [Config::krabmaga(1000), Config { steps: 60, ..Config::LARGE }] {
@@ -136,6 +137,10 @@ fn the_lane_scan_gives_the_scalar_scans_flock_to_the_bit() {
         let (lanes, scalar) = (run(Scan::Lanes), run(Scan::Scalar));
         assert_eq!(flock_bits(&lanes), flock_bits(&scalar), "{} birds", config.birds);
         assert_eq!(lanes.metrics(), scalar.metrics());
+        // The batches of a cell's birds against each bird's sums in neighbour order.
+        let (batch, sequential) = (run(Scan::Batch), run(Scan::Sequential));
+        assert_eq!(flock_bits(&batch), flock_bits(&sequential), "{} birds", config.birds);
+        assert_eq!(batch.metrics(), sequential.metrics());
         // And the flock moved: not a test of two runs that did nothing.
         let (p0, _) = flock::birds(&flock::simulation(&config, FlockRules::default(), 21).expect("valid"));
         let (p1, _) = flock::birds(&lanes);

@@ -21,7 +21,7 @@ use altruist_sim::model::{
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
     Behaviour, Effects, Env, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotState, RobotsView,
-    Scenario, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
+    Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
 };
 use glam::Vec2;
 use rand::RngExt;
@@ -85,6 +85,19 @@ impl Default for FlockRules {
 /// radius).
 const BIRD_RADIUS: f32 = 1e-3;
 
+/// What a bird senses of its neighbours: their number and sums.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlockNeighbourhood {
+    /// Neighbours within the vision (itself excluded).
+    pub count: u32,
+    /// `Σ o`.
+    pub cohere: Vec2,
+    /// `Σ o·(1/(|o|⁴+1))`.
+    pub avoid: Vec2,
+    /// `Σ last_j`.
+    pub consistency: Vec2,
+}
+
 /// What a bird perceives: its neighbours' sums and its own last move.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FlockSums {
@@ -100,6 +113,13 @@ pub struct FlockSums {
     pub last: Vec2,
     /// A random unit vector (or zero).
     pub random: Vec2,
+}
+
+impl FlockSums {
+    /// The neighbours' part from `n`.
+    fn set_neighbourhood(&mut self, n: &FlockNeighbourhood) {
+        (self.count, self.cohere, self.avoid, self.consistency) = (n.count, n.cohere, n.avoid, n.consistency);
+    }
 }
 
 /// The flock's one primitive behaviour: fly with the neighbours.
@@ -168,6 +188,12 @@ pub struct FlockMetrics {
 /// How a bird scans its neighbours.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scan {
+    /// The birds of a row of grid cells eight at a time, a SIMD lane each, every candidate read
+    /// once for them (`Behaviour::sense_batch`); each lane adds its terms in neighbour order.
+    Batch,
+    /// One neighbour at a time, added in order (`Neighbours::for_each_within_by_lane`, lanes
+    /// ignored): the batches' reference, equal to the bit.
+    Sequential,
     /// Eight candidates at a time in SIMD lanes (`Neighbours::for_each_lanes_within`).
     Lanes,
     /// One neighbour at a time, each summed in its lane (`Neighbours::for_each_within_by_lane`):
@@ -182,14 +208,14 @@ pub struct Flocking {
     pub tasks: FlockTasks,
     /// Vision radius.
     pub vision: f32,
-    /// How the neighbours are scanned. (default: lanes)
+    /// How the neighbours are scanned. (default: batch)
     pub scan: Scan,
 }
 
 impl Flocking {
     /// krABMaga's birds seeing `vision` around them.
     pub fn new(rules: FlockRules, vision: f32) -> Flocking {
-        Flocking { tasks: FlockTasks { rules }, vision, scan: Scan::Lanes }
+        Flocking { tasks: FlockTasks { rules }, vision, scan: Scan::Batch }
     }
 
     /// The sums over the neighbours in SIMD lanes.
@@ -215,6 +241,20 @@ impl Flocking {
         s.cohere = Vec2::new(sum(cx), sum(cy));
         s.avoid = Vec2::new(sum(ax), sum(ay));
         s.consistency = Vec2::new(sum(vx), sum(vy));
+    }
+
+    /// The sums one neighbour at a time, added in order: the batches' reference.
+    fn sums_in_order(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+        let mut n = FlockNeighbourhood::default();
+        robot.neighbours.for_each_within_by_lane(self.vision, |_, nb| {
+            let (o, d2) = (nb.offset, nb.distance_squared);
+            let inv = 1.0 / (d2 * d2 + 1.0);
+            n.count += 1;
+            n.cohere += o;
+            n.avoid += o * inv;
+            n.consistency += *nb.own;
+        });
+        s.set_neighbourhood(&n);
     }
 
     /// The same sums one neighbour at a time, each added in its lane: the lanes' reference.
@@ -244,12 +284,14 @@ impl Behaviour for Flocking {
     /// The bird's last move (a copy of the step's `velocity`, kept by the behaviour so that the lane
     /// scan gathers it from 8-byte records rather than from the step's whole state).
     type State = Vec2;
-    type Scratch = ();
+    /// What the bird's batch sensed (with `Scan::Batch`).
+    type Scratch = FlockNeighbourhood;
     type Metrics = FlockMetrics;
 
     const SENSES_NEIGHBOURS: bool = true;
     /// Its last move, for the neighbours' consistency.
     const SHOWS_A_VECTOR: bool = true;
+    const SENSES_IN_BATCHES: bool = true;
 
     fn tasks(&self) -> &FlockTasks {
         &self.tasks
@@ -263,11 +305,48 @@ impl Behaviour for Flocking {
         (Activity::Task(0), Vec2::ZERO)
     }
 
-    fn perceive(&self, _env: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, _scratch: &mut ()) -> FlockSums {
+    fn sense_batch(&self, _env: &Env<'_>, batch: &SenseBatch<'_, Self>, out: &mut [FlockNeighbourhood]) {
+        if self.scan != Scan::Batch {
+            return;
+        }
+        let z = f32x8::ZERO;
+        let (mut count, mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z, z);
+        batch.for_each_candidate(self.vision, |c| {
+            let (ox, oy) = (c.offset_x, c.offset_y);
+            let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
+            let last = c.shown();
+            count += c.keep_splat(1.0);
+            cx += c.keep(ox);
+            cy += c.keep(oy);
+            ax += c.keep(ox * inv);
+            ay += c.keep(oy * inv);
+            vx += c.keep_splat(last.x);
+            vy += c.keep_splat(last.y);
+        });
+        let [count, cx, cy, ax, ay, vx, vy] = [count, cx, cy, ax, ay, vx, vy].map(|v| v.to_array());
+        for (l, n) in out.iter_mut().enumerate() {
+            *n = FlockNeighbourhood {
+                count: count[l] as u32,
+                cohere: Vec2::new(cx[l], cy[l]),
+                avoid: Vec2::new(ax[l], ay[l]),
+                consistency: Vec2::new(vx[l], vy[l]),
+            };
+        }
+    }
+
+    fn perceive(
+        &self,
+        _env: &Env<'_>,
+        robot: &Sensing<'_, Self>,
+        rng: &mut Pcg32,
+        sensed: &mut FlockNeighbourhood,
+    ) -> FlockSums {
         // The periodic physics measures a step's displacement to the nearest image (across the
         // wrap): it is the bird's last move as it is.
         let mut s = FlockSums { last: robot.state.velocity, ..FlockSums::default() };
         match self.scan {
+            Scan::Batch => s.set_neighbourhood(sensed),
+            Scan::Sequential => self.sums_in_order(robot, &mut s),
             Scan::Lanes => self.sums_in_lanes(robot, &mut s),
             Scan::Scalar => self.sums_by_lane(robot, &mut s),
         }
@@ -276,7 +355,7 @@ impl Behaviour for Flocking {
         s
     }
 
-    fn update(&self, _env: &Env<'_>, robot: &Moved, own: &mut Vec2, _scratch: &()) -> Effects {
+    fn update(&self, _env: &Env<'_>, robot: &Moved, own: &mut Vec2, _scratch: &FlockNeighbourhood) -> Effects {
         *own = robot.displacement;
         Effects::interaction(Interaction::None)
     }

@@ -15,6 +15,7 @@ use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
+use crate::batch::SenseBatch;
 use crate::grid::NeighbourGrid;
 use crate::ids::{RobotId, Slot};
 use crate::metrics::SwarmMetrics;
@@ -219,6 +220,12 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// [`Behaviour::SENSES_NEIGHBOURS`]. (default: false)
     const SHOWS_A_VECTOR: bool = false;
 
+    /// Whether the step first senses the robots in batches, [`Behaviour::sense_batch`], before
+    /// each robot perceives: eight robots in consecutive slots of one row of grid cells at a time,
+    /// a SIMD lane each, every candidate neighbour read once for the batch. Only with [`Behaviour::SENSES_NEIGHBOURS`].
+    /// (default: false)
+    const SENSES_IN_BATCHES: bool = false;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
 
@@ -242,6 +249,11 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         rng: &mut Pcg32,
         scratch: &mut Self::Scratch,
     ) -> <Self::Tasks as TaskSet>::Perception;
+
+    /// Sense a batch of robots of one row of grid cells at once (with [`Behaviour::SENSES_IN_BATCHES`]):
+    /// write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
+    /// then receives for it. (default: nothing)
+    fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self>, _scratch: &mut [Self::Scratch]) {}
 
     /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
     /// (a robot out of energy). (default: may move)

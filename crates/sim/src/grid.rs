@@ -338,8 +338,15 @@ impl NeighbourGrid {
         if 2.0 * r >= len {
             return None;
         }
+        Some(self.segments_between(c - r, c + r, len, cells))
+    }
+
+    /// The cell ranges (first, last, shift) that cover `[lo, hi]` on one periodic axis, for
+    /// `hi − lo` below `len`: one range, or two when the interval crosses `0` (the low part
+    /// first) or `len` (the part below `len` first).
+    #[inline(always)]
+    fn segments_between(&self, lo: f32, hi: f32, len: f32, cells: u32) -> Segments {
         let cell = |x: f32| crate::raster::clamped_cell(x * self.inv_cell, cells - 1);
-        let (lo, hi) = (c - r, c + r);
         let mut s = Segments { ranges: [(0, 0, 0.0); 2], len: 1 };
         if lo < 0.0 {
             s.ranges = [(0, cell(hi), 0.0), (cell(lo + len), cells - 1, -len)];
@@ -350,7 +357,7 @@ impl NeighbourGrid {
         } else {
             s.ranges[0] = (cell(lo), cell(hi), 0.0);
         }
-        Some(s)
+        s
     }
 
     /// The periodic query for a radius of half the period or more: every robot, nearest image.
@@ -390,6 +397,62 @@ impl NeighbourGrid {
 }
 
 impl NeighbourGrid {
+    /// Number of rows of cells.
+    pub(crate) fn row_count(&self) -> usize {
+        self.rows as usize
+    }
+
+    /// The slots of the robots of row `r` of cells (contiguous: a row's cells follow each other).
+    pub(crate) fn row_slots(&self, r: usize) -> std::ops::Range<usize> {
+        let c = self.columns as usize;
+        self.starts[r * c] as usize..self.starts[(r + 1) * c] as usize
+    }
+
+    /// The slot ranges, with their periodic shifts, of the rows of cells that cover the box
+    /// `[lo − radius, hi + radius]` (the union of the query boxes of robots in `[lo, hi]`), in the
+    /// order in which [`NeighbourGrid::for_each_slot_range_periodic`] (`periodic`) or
+    /// [`NeighbourGrid::for_each_slot_range`] reports each such robot's ranges: rows in order
+    /// (the low part of a wrapped axis first), then the row's cells in order. Every robot within
+    /// `radius` of a point of the box is in a range, once. `false`, without calling `f`, when in a
+    /// periodic world the box is a period wide or more.
+    pub(crate) fn for_each_block_range(
+        &self,
+        (lo, hi): (Vec2, Vec2),
+        radius: f32,
+        periodic: bool,
+        mut f: impl FnMut(std::ops::Range<usize>, Vec2),
+    ) -> bool {
+        let mut row_ranges = |cy: u32, x0: u32, x1: u32, shift: Vec2| {
+            let row = cy as usize * self.columns as usize;
+            let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+            if start < end {
+                f(start..end, shift);
+            }
+        };
+        if !periodic {
+            let (x0, y0) = self.cell_coords(lo - radius);
+            let (x1, y1) = self.cell_coords(hi + radius);
+            for cy in y0..=y1 {
+                row_ranges(cy, x0, x1, Vec2::ZERO);
+            }
+            return true;
+        }
+        let (blo, bhi) = (lo - radius, hi + radius);
+        if bhi.x - blo.x >= self.extent.x || bhi.y - blo.y >= self.extent.y {
+            return false;
+        }
+        let xs = self.segments_between(blo.x, bhi.x, self.extent.x, self.columns);
+        let ys = self.segments_between(blo.y, bhi.y, self.extent.y, self.rows);
+        for &(y0, y1, sy) in ys.as_slice() {
+            for cy in y0..=y1 {
+                for &(x0, x1, sx) in xs.as_slice() {
+                    row_ranges(cy, x0, x1, Vec2::new(sx, sy));
+                }
+            }
+        }
+        true
+    }
+
     /// The slots of the robots that may lie within `radius` of `p` (no wrap), as contiguous
     /// ranges, one per row of cells, in the order in which [`NeighbourGrid::for_each_within`]
     /// visits them: the slot-range counterpart of that query, for callers that scan slots in SIMD

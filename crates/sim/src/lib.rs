@@ -20,6 +20,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod behaviour;
 pub mod capacity;
 pub mod exact;
@@ -43,6 +44,7 @@ mod sim;
 mod update;
 pub mod world;
 
+pub use batch::{CandidateLanes, SenseBatch};
 pub use behaviour::{
     Behaviour, Effects, Env, ExchangeRobots, LANES, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing, f32x8,
     lane_sum,

@@ -59,6 +59,10 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     /// The positions and behaviour states in `grid`'s slot order (empty unless it senses its
     /// neighbours).
     pub by_slot: &'a BySlot<B::State>,
+    /// What each robot sensed in its batch, in slot order, and each robot's slot (empty unless
+    /// the behaviour senses in batches).
+    pub batch_scratch: &'a [B::Scratch],
+    pub slot_of_robot: &'a [u32],
     /// The grid that answers contact queries: the physics' own in dense worlds, else `grid`.
     pub contacts: &'a NeighbourGrid,
     /// The world wraps around: queries see across the edges.
@@ -122,7 +126,11 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let neighbours =
             Neighbours { grid: self.grid, robots, by_slot: self.by_slot, me, origin: p, periodic: self.periodic };
         let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
-        let mut scratch = B::Scratch::default();
+        let mut scratch = if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
+            self.batch_scratch[self.slot_of_robot[i] as usize]
+        } else {
+            B::Scratch::default()
+        };
         let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);
         let mut candidates = B::Candidates::default();
         self.behaviour.tasks().evaluate(&perception, candidates.as_mut());

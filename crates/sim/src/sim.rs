@@ -11,7 +11,8 @@ use rand_pcg::Pcg32;
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots};
+use crate::batch::SenseBatch;
+use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES};
 use crate::extractor::Extractor;
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
@@ -36,7 +37,8 @@ pub struct MemoryPerRobot {
     /// What persists from step to step: position, both parts of the state, published signal, id
     /// maps.
     pub state: usize,
-    /// Rewritten every step: the plan, the move request, the physics' per-robot arrays.
+    /// Rewritten every step: the plan, the move request, the physics' per-robot arrays (and what a
+    /// robot sensed in its batch, with its slot, for a behaviour that senses in batches).
     pub scratch: usize,
     /// The neighbour grids' per-robot arrays (robot index, position copy, cell), and the
     /// positions' and behaviour states' copy in slot order for a behaviour that senses its
@@ -57,6 +59,10 @@ pub struct Simulation<B: Behaviour = Extractor> {
     /// The positions and behaviour states in the signal grid's slot order, for a behaviour that
     /// senses its neighbours (empty otherwise).
     by_slot: BySlot<B::State>,
+    /// What each robot sensed in its batch, in slot order, and each robot's slot (for a behaviour
+    /// that senses in batches; empty otherwise).
+    batch_scratch: Vec<B::Scratch>,
+    slot_of_robot: Vec<u32>,
     physics: PhysicsModel,
     plans: Vec<Plan<B::Scratch>>,
     requests: Vec<MoveRequest>,
@@ -157,6 +163,8 @@ impl<B: Behaviour> Simulation<B> {
             robots: Columns::new(positions, states, own),
             grid,
             by_slot: BySlot::default(),
+            batch_scratch: Vec::new(),
+            slot_of_robot: Vec::new(),
             physics,
             plans: vec![Plan::default(); n],
             requests: vec![MoveRequest::default(); n],
@@ -310,7 +318,15 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<Broadcast>()
                 + 2 * size_of::<u32>(),
             // Plan, move request, the physics' arrays, the re-sort's bit.
-            scratch: size_of::<Plan<B::Scratch>>() + size_of::<MoveRequest>() + self.physics.bytes_per_robot() + 1,
+            scratch: size_of::<Plan<B::Scratch>>()
+                + size_of::<MoveRequest>()
+                + self.physics.bytes_per_robot()
+                + 1
+                + if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
+                    size_of::<B::Scratch>() + size_of::<u32>()
+                } else {
+                    0
+                },
             // The grids' arrays, and the behaviour states' copy in slot order if it senses them.
             grids: NeighbourGrid::bytes_per_robot()
                 + self.physics.grid_bytes_per_robot()
@@ -337,6 +353,9 @@ impl<B: Behaviour> Simulation<B> {
             self.by_slot.copy(self.grid.cell_order(), robots, (shown, B::SHOWS_A_VECTOR), self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
+        if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
+            self.sense_batches();
+        }
         self.sense_all();
         let ctx = MoveContext {
             robots: &self.scenario.robots,
@@ -353,6 +372,27 @@ impl<B: Behaviour> Simulation<B> {
         observer.on_step(self);
     }
 
+    /// [`Behaviour::sense_batch`] for every row of cells' robots, eight at a time, into `batch_scratch`.
+    fn sense_batches(&mut self) {
+        let n = self.robots.positions.len();
+        let order = self.grid.cell_order();
+        self.slot_of_robot.resize(n, 0);
+        for (slot, &i) in order.iter().enumerate() {
+            self.slot_of_robot[i as usize] = slot as u32;
+        }
+        self.batch_scratch.resize(n, B::Scratch::default());
+        let batches = Batches {
+            env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
+            behaviour: &self.behaviour,
+            grid: &self.grid,
+            robots: &self.robots,
+            by_slot: &self.by_slot,
+            periodic: self.physics.periodic(),
+            parallel: self.parallel,
+        };
+        batches.run(0..self.grid.row_count(), &mut self.batch_scratch, 0);
+    }
+
     fn sense_all(&mut self) {
         let ctx = SenseContext {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
@@ -361,6 +401,8 @@ impl<B: Behaviour> Simulation<B> {
             robots: &self.robots,
             grid: &self.grid,
             by_slot: &self.by_slot,
+            batch_scratch: &self.batch_scratch,
+            slot_of_robot: &self.slot_of_robot,
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
@@ -437,6 +479,50 @@ impl Simulation {
         match &mut self.physics {
             PhysicsModel::Continuous(p) => p,
             _ => panic!("not continuous"),
+        }
+    }
+}
+
+/// The batch-sensing pass over a range of rows of cells ([`Simulation::sense_batches`]).
+struct Batches<'a, B: Behaviour> {
+    env: Env<'a>,
+    behaviour: &'a B,
+    grid: &'a NeighbourGrid,
+    robots: &'a Columns<B>,
+    by_slot: &'a BySlot<B::State>,
+    periodic: bool,
+    parallel: bool,
+}
+
+/// Slots under which a range of cells is sensed on one thread.
+const BATCH_GRAIN: usize = 2048;
+
+impl<B: Behaviour> Batches<'_, B> {
+    /// Senses the robots of `rows` into `out`, whose first entry is slot `offset`; halves the rows
+    /// on rayon's pool while they hold enough robots (no allocation).
+    fn run(&self, rows: std::ops::Range<usize>, out: &mut [B::Scratch], offset: usize) {
+        if self.parallel && out.len() > BATCH_GRAIN && rows.len() > 1 {
+            let mid = rows.start + rows.len() / 2;
+            let split = self.grid.row_slots(mid).start;
+            let (low, high) = out.split_at_mut(split - offset);
+            rayon::join(|| self.run(rows.start..mid, low, offset), || self.run(mid..rows.end, high, split));
+            return;
+        }
+        for row in rows {
+            let slots = self.grid.row_slots(row);
+            let mut first = slots.start;
+            while first < slots.end {
+                // Up to eight robots, within two cells' width of the first (a sparse row's robots
+                // far apart would make the batch's block of candidates wide).
+                let (x, reach) = (&self.by_slot.x, 2.0 * self.grid.cell_size());
+                let mut len = 1;
+                while len < LANES && first + len < slots.end && x[first + len] - x[first] <= reach {
+                    len += 1;
+                }
+                let batch = SenseBatch::new(self.grid, self.robots, self.by_slot, self.periodic, first, len);
+                self.behaviour.sense_batch(&self.env, &batch, &mut out[first - offset..first - offset + len]);
+                first += len;
+            }
         }
     }
 }

@@ -1,0 +1,374 @@
+//! Sensing in batches: up to [`LANES`] robots in consecutive slots of one row of grid cells perceive
+//! their neighbours at once, a SIMD lane per sensing robot, each candidate neighbour read once for
+//! the whole batch.
+//!
+//! The candidates are the slots of the rows of cells around the batch's robots
+//! ([`NeighbourGrid::for_each_block_range`]); every lane sees its own neighbours among them in the
+//! order in which [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
+//! reports them to that robot alone, with the same offsets and `d²` to the bit. A behaviour that
+//! adds a term per neighbour in each lane (masked lanes adding `+0`) therefore gets, lane by lane,
+//! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`] and a
+//! per-robot scalar reference agree to the bit.
+
+use glam::Vec2;
+use wide::{CmpEq, CmpLe, CmpLt, f32x8};
+
+use crate::behaviour::{Behaviour, BySlot, LANES};
+use crate::grid::NeighbourGrid;
+use crate::ids::RobotId;
+use crate::physics::nearest_image;
+use crate::robots::{Columns, RobotState};
+
+/// The lane index, `[0, 1, …, 7]`, as floats.
+const LANE_INDEX: [f32; LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+
+/// Up to [`LANES`] robots of one row of grid cells sensing together: lane `l` is the robot in grid
+/// slot `first + l`.
+#[derive(Clone, Copy, Debug)]
+pub struct SenseBatch<'a, B: Behaviour> {
+    grid: &'a NeighbourGrid,
+    robots: &'a Columns<B>,
+    by_slot: &'a BySlot<B::State>,
+    periodic: bool,
+    first: usize,
+    len: usize,
+    /// The sensing robots' positions (lanes past `len` repeat the last robot's).
+    x: f32x8,
+    y: f32x8,
+    /// All bits set in the lanes of sensing robots.
+    valid: f32x8,
+}
+
+/// One candidate neighbour as the batch's robots see it: lane `l` holds the vector from robot `l`
+/// to the candidate (its nearest image in a periodic world) and whether it is a neighbour of
+/// robot `l` (within the radius, not robot `l` itself).
+#[derive(Clone, Copy, Debug)]
+pub struct CandidateLanes<'a, S> {
+    /// `x` of the vector from each sensing robot to the candidate.
+    pub offset_x: f32x8,
+    /// `y` of that vector.
+    pub offset_y: f32x8,
+    /// `offset_x² + offset_y²`.
+    pub distance_squared: f32x8,
+    /// All bits set in the lanes of the robots the candidate is a neighbour of, zero elsewhere.
+    pub mask: f32x8,
+    /// Bit `l` set when the candidate is a neighbour of lane `l`'s robot (never zero).
+    pub bits: u32,
+    slot: usize,
+    memory: u32,
+    ids: &'a [RobotId],
+    states: &'a [RobotState],
+    by_slot: &'a BySlot<S>,
+}
+
+impl<'a, S> CandidateLanes<'a, S> {
+    /// `v` in the lanes of the robots the candidate is a neighbour of, `+0` in the others.
+    #[inline(always)]
+    pub fn keep(&self, v: f32x8) -> f32x8 {
+        v & self.mask
+    }
+
+    /// `v` in every lane, masked as [`CandidateLanes::keep`].
+    #[inline(always)]
+    pub fn keep_splat(&self, v: f32) -> f32x8 {
+        f32x8::splat(v) & self.mask
+    }
+
+    /// The candidate's id.
+    pub fn robot_id(&self) -> RobotId {
+        self.ids[self.memory as usize]
+    }
+
+    /// The candidate's step state.
+    pub fn state(&self) -> &'a RobotState {
+        &self.states[self.memory as usize]
+    }
+
+    /// The candidate's behaviour state.
+    pub fn own(&self) -> &'a S {
+        &self.by_slot.own[self.slot]
+    }
+
+    /// The vector the candidate shows ([`Behaviour::shown`]; zero when the behaviour shows none).
+    #[inline(always)]
+    pub fn shown(&self) -> Vec2 {
+        match (self.by_slot.shown_x.get(self.slot), self.by_slot.shown_y.get(self.slot)) {
+            (Some(&x), Some(&y)) => Vec2::new(x, y),
+            _ => Vec2::ZERO,
+        }
+    }
+}
+
+impl<'a, B: Behaviour> SenseBatch<'a, B> {
+    /// The batch of the robots in grid slots `first..first + len` (`1 ≤ len ≤ LANES`, one row of
+    /// cells).
+    pub(crate) fn new(
+        grid: &'a NeighbourGrid,
+        robots: &'a Columns<B>,
+        by_slot: &'a BySlot<B::State>,
+        periodic: bool,
+        first: usize,
+        len: usize,
+    ) -> Self {
+        let (mut xs, mut ys) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let k = first + l.min(len - 1);
+            (xs[l], ys[l]) = (by_slot.x[k], by_slot.y[k]);
+        }
+        let valid = f32x8::from(LANE_INDEX).cmp_lt(f32x8::splat(len as f32));
+        SenseBatch { grid, robots, by_slot, periodic, first, len, x: f32x8::from(xs), y: f32x8::from(ys), valid }
+    }
+
+    /// Number of sensing robots (lanes `0..len()`).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the batch has no robot (never: a batch holds at least one).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Lane `l`'s robot's id.
+    pub fn robot_id(&self, l: usize) -> RobotId {
+        self.robots.ids[self.grid.cell_order()[self.first + l] as usize]
+    }
+
+    /// Lane `l`'s robot's position.
+    pub fn position(&self, l: usize) -> Vec2 {
+        Vec2::new(self.by_slot.x[self.first + l], self.by_slot.y[self.first + l])
+    }
+
+    /// Calls `f` for every candidate that is a neighbour (within `radius`, another robot) of at
+    /// least one of the batch's robots; lane `l` of it sees robot `l`'s neighbours in the order
+    /// and with the offsets of [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
+    /// for that robot alone.
+    #[inline]
+    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, B::State>)) {
+        let r2 = f32x8::splat(radius * radius);
+        let (xs, ys, entries) = (&self.by_slot.x[..], &self.by_slot.y[..], self.grid.cell_order());
+        let (ids, states, by_slot) = (&self.robots.ids[..], &self.robots.states[..], self.by_slot);
+        let extent = self.grid.extent();
+        // One candidate slot `k` against the lanes in `lanes`, measured as `frame` says.
+        let mut visit = |k: usize, (offset_x, offset_y): (f32x8, f32x8), lanes: f32x8| {
+            let distance_squared = offset_x * offset_x + offset_y * offset_y;
+            let mut mask = distance_squared.cmp_le(r2) & lanes;
+            let own_lane = k.wrapping_sub(self.first);
+            if own_lane < self.len {
+                mask &= NOT_LANE[own_lane].to_f32x8();
+            }
+            let bits = mask.move_mask() as u32;
+            if bits != 0 {
+                f(&CandidateLanes {
+                    offset_x,
+                    offset_y,
+                    distance_squared,
+                    mask,
+                    bits,
+                    slot: k,
+                    memory: entries[k],
+                    ids,
+                    states,
+                    by_slot,
+                });
+            }
+        };
+        let near = |d: f32x8, e: f32| {
+            let a = d.to_array().map(|v| nearest_image(v, e));
+            f32x8::from(a)
+        };
+        // Every robot in its nearest image: the per-robot query's case of a radius of half the
+        // period or more.
+        if self.periodic && (2.0 * radius >= extent.x || 2.0 * radius >= extent.y) {
+            for k in 0..xs.len() {
+                let (dx, dy) = (f32x8::splat(xs[k]) - self.x, f32x8::splat(ys[k]) - self.y);
+                visit(k, (near(dx, extent.x), near(dy, extent.y)), self.valid);
+            }
+            return;
+        }
+        let (lo, hi) = self.bounds();
+        let whole = self.grid.for_each_block_range((lo, hi), radius, self.periodic, |range, shift| {
+            // `q − (p − shift)`, as the per-robot query measures a shifted range.
+            let (ox, oy) = (self.x - f32x8::splat(shift.x), self.y - f32x8::splat(shift.y));
+            for k in range {
+                visit(k, (f32x8::splat(xs[k]) - ox, f32x8::splat(ys[k]) - oy), self.valid);
+            }
+        });
+        if whole {
+            return;
+        }
+        // The block is a period wide: each robot on its own ranges, in its own lane.
+        for (l, not_lane) in NOT_LANE.iter().enumerate().take(self.len) {
+            let p = self.position(l);
+            let lane = not_lane.to_f32x8().cmp_eq(f32x8::ZERO);
+            self.grid.for_each_slot_range_periodic(p, radius, |range, shift| {
+                let (ox, oy) = (self.x - f32x8::splat(shift.x), self.y - f32x8::splat(shift.y));
+                for k in range {
+                    visit(k, (f32x8::splat(xs[k]) - ox, f32x8::splat(ys[k]) - oy), lane);
+                }
+            });
+        }
+    }
+
+    /// The smallest box holding the batch's robots.
+    fn bounds(&self) -> (Vec2, Vec2) {
+        let (mut lo, mut hi) = (self.position(0), self.position(0));
+        for l in 1..self.len {
+            let p = self.position(l);
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+        (lo, hi)
+    }
+}
+
+/// A lane mask as bits (all set but in one lane).
+#[derive(Clone, Copy)]
+struct LaneBits([u32; LANES]);
+
+impl LaneBits {
+    #[inline(always)]
+    fn to_f32x8(self) -> f32x8 {
+        f32x8::from(self.0.map(f32::from_bits))
+    }
+}
+
+/// `NOT_LANE[l]`: every bit set except in lane `l`.
+const NOT_LANE: [LaneBits; LANES] = {
+    let mut m = [LaneBits([u32::MAX; LANES]); LANES];
+    let mut l = 0;
+    while l < LANES {
+        m[l].0[l] = 0;
+        l += 1;
+    }
+    m
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::behaviour::Neighbours;
+    use crate::extractor::{Extractor, ExtractorState, NO_MINE};
+    use altruist_model::Activity;
+
+    /// A small deterministic generator (xorshift64*), uniform in `[0, 1)`.
+    fn uniform(state: &mut u64) -> f32 {
+        *state ^= *state >> 12;
+        *state ^= *state << 25;
+        *state ^= *state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// `n` robots at random in `extent`, in a shuffled memory order, with their slot-order copies
+    /// (the heading shown).
+    fn robots(
+        n: usize,
+        extent: Vec2,
+        cell: f32,
+        seed: u64,
+    ) -> (Columns<Extractor>, NeighbourGrid, BySlot<ExtractorState>) {
+        let mut s = seed | 1;
+        let positions = (0..n).map(|_| Vec2::new(uniform(&mut s) * extent.x, uniform(&mut s) * extent.y)).collect();
+        let states = (0..n).map(|_| RobotState::at_rest(Activity::Idle)).collect();
+        let own = (0..n)
+            .map(|_| ExtractorState {
+                heading: Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5),
+                energy: 1.0,
+                load: 0.0,
+                mine: NO_MINE,
+                hindered: false,
+            })
+            .collect();
+        let mut columns = Columns::new(positions, states, own);
+        let order: Vec<u32> = (0..n as u32).map(|k| (k * 7 + 3) % n as u32).collect();
+        columns.permute(&order);
+        let mut grid = NeighbourGrid::new(extent, cell);
+        grid.rebuild_keyed(&columns.positions, &columns.ids);
+        let mut by_slot = BySlot::default();
+        let heading = |_: &RobotState, o: &ExtractorState| o.heading;
+        by_slot.copy(grid.cell_order(), (&columns.positions, &columns.states, &columns.own), (heading, true), false);
+        (columns, grid, by_slot)
+    }
+
+    /// Count, `Σo`, `Σ o/(d²²+1)` and `Σ heading` as bits.
+    type Sums = (u32, [u32; 6]);
+
+    #[test]
+    fn a_batch_gives_each_robot_its_sequential_sums_to_the_bit() {
+        // Periodic worlds with a block inside the period, a block a period wide (each robot on
+        // its own) and a radius past half the period (nearest images); bounded worlds.
+        for (extent, cell, radius, periodic) in [
+            (Vec2::new(100.0, 100.0), 10.0, 10.0f32, true),
+            (Vec2::new(31.6, 25.0), 5.0, 3.7, true),
+            (Vec2::new(16.0, 16.0), 6.0, 6.0, true),
+            (Vec2::new(12.0, 9.5), 4.0, 5.0, true),
+            (Vec2::new(100.0, 100.0), 10.0, 10.0, false),
+            (Vec2::new(31.6, 25.0), 2.5, 2.5, false),
+        ] {
+            let n = 600;
+            let (columns, grid, by_slot) = robots(n, extent, cell, extent.x.to_bits() as u64 ^ radius.to_bits() as u64);
+            let mut sequential = vec![(0u32, [0u32; 6]); n];
+            for (i, want) in sequential.iter_mut().enumerate() {
+                let nb = Neighbours::<Extractor> {
+                    grid: &grid,
+                    robots: &columns,
+                    by_slot: &by_slot,
+                    me: i as u32,
+                    origin: columns.positions[i],
+                    periodic,
+                };
+                let (mut count, mut acc) = (0, [0.0f32; 6]);
+                nb.for_each_within_by_lane(radius, |_, n| {
+                    let inv = 1.0 / (n.distance_squared * n.distance_squared + 1.0);
+                    let (o, h) = (n.offset, n.own.heading);
+                    count += 1;
+                    for (a, t) in acc.iter_mut().zip([o.x, o.y, o.x * inv, o.y * inv, h.x, h.y]) {
+                        *a += t;
+                    }
+                });
+                *want = (count, acc.map(f32::to_bits));
+            }
+            let (mut seen, mut neighbours) = (0, 0u64);
+            for row in 0..grid.row_count() {
+                let slots = grid.row_slots(row);
+                let mut first = slots.start;
+                while first < slots.end {
+                    let len = (slots.end - first).min(LANES);
+                    let batch = SenseBatch::new(&grid, &columns, &by_slot, periodic, first, len);
+                    let z = f32x8::ZERO;
+                    let (mut count, mut acc) = (z, [z; 6]);
+                    batch.for_each_candidate(radius, |c| {
+                        let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
+                        let (ox, oy, h) = (c.offset_x, c.offset_y, c.shown());
+                        assert_eq!(c.own().heading, h, "shown and own disagree");
+                        count += c.keep_splat(1.0);
+                        let terms = [
+                            c.keep(ox),
+                            c.keep(oy),
+                            c.keep(ox * inv),
+                            c.keep(oy * inv),
+                            c.keep_splat(h.x),
+                            c.keep_splat(h.y),
+                        ];
+                        for (a, t) in acc.iter_mut().zip(terms) {
+                            *a += t;
+                        }
+                    });
+                    for l in 0..len {
+                        let i = grid.cell_order()[first + l] as usize;
+                        assert_eq!(batch.robot_id(l), columns.ids[i]);
+                        let got: Sums = (count.to_array()[l] as u32, acc.map(|a| a.to_array()[l].to_bits()));
+                        assert_eq!(
+                            got, sequential[i],
+                            "robot {i}, extent {extent}, radius {radius}, periodic {periodic}"
+                        );
+                        neighbours += got.0 as u64;
+                        seen += 1;
+                    }
+                    first += len;
+                }
+            }
+            assert_eq!(seen, n, "every robot in one batch");
+            assert!(neighbours > 2 * n as u64, "too sparse to test: {neighbours}");
+        }
+    }
+}
