@@ -12,7 +12,7 @@ mod sequential;
 use altruist_sim::{RobotState, Simulation};
 use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
 use glam::Vec2;
-use sequential::{Rules, SequentialFlock};
+use sequential::{Rules, SequentialFlock, SequentialScan};
 
 /// The `Simulation` flock after `steps` steps.
 fn krabmaga_run(config: &Config, rules: FlockRules, seed: u64, steps: u64) -> Simulation<Flocking> {
@@ -186,6 +186,33 @@ fn avoidance_keeps_close_birds_apart() {
     let (with, without) = (apart(rules), apart(FlockRules { avoidance: 0.0, ..rules }));
     assert!(with > 1.5, "with avoidance {with}");
     assert!(without < 0.5, "without avoidance {without}");
+}
+
+#[test]
+fn the_sequential_lanes_give_their_scalar_reference_flock_to_the_bit() {
+    // The comparison's small and large, krABMaga's density at 1,000 birds, and a square where the
+    // vision plus a move reaches half the side (every bird at its nearest image).
+    for config in [
+        Config { steps: 40, ..Config::SMALL },
+        Config { steps: 40, ..Config::LARGE },
+        Config { steps: 20, ..Config::krabmaga(1000) },
+        Config { birds: 60, side: 10.0, vision: 4.5, steps: 40 },
+    ] {
+        let run = |scan: SequentialScan| {
+            let mut flock = SequentialFlock::new(config, Rules::default(), 3);
+            flock.scan = scan;
+            flock.run();
+            flock
+        };
+        let (lanes, scalar) = (run(SequentialScan::Lanes), run(SequentialScan::Scalar));
+        let bits = |f: &SequentialFlock| -> Vec<[u32; 4]> {
+            f.positions().iter().zip(f.velocities()).map(|(p, v)| [p.x, p.y, v.x, v.y].map(f32::to_bits)).collect()
+        };
+        assert_eq!(bits(&lanes), bits(&scalar), "{} birds, side {}", config.birds, config.side);
+        let start = SequentialFlock::new(config, Rules::default(), 3);
+        let moved = start.positions().iter().zip(lanes.positions()).filter(|(a, b)| a != b).count();
+        assert_eq!(moved, config.birds as usize, "every bird moved");
+    }
 }
 
 /// The mean shape at the start and over the last `last` steps of `seeds` sequential runs.

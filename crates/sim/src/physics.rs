@@ -500,7 +500,7 @@ const POINT: f32 = 1e-3;
 /// period into `[−extent/2, extent/2]` (a difference of two wrapped coordinates is less than one
 /// period).
 #[inline(always)]
-pub(crate) fn nearest_image(d: f32, extent: f32) -> f32 {
+pub fn nearest_image(d: f32, extent: f32) -> f32 {
     if d > 0.5 * extent {
         d - extent
     } else if d < -0.5 * extent {
