@@ -2,9 +2,8 @@
 //! their neighbours at once, a SIMD lane per sensing robot, each candidate neighbour read once for
 //! the whole batch.
 //!
-//! The candidates are the slots of the rows of cells around the batch's robots
-//! ([`NeighbourGrid::for_each_block_range`]); every lane sees its own neighbours among them in the
-//! order in which [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
+//! The candidates are the slots of the rows of cells around the batch's robots; every lane sees
+//! its own neighbours among them in the order in which [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
 //! reports them to that robot alone, with the same offsets and `d²` to the bit. A behaviour that
 //! adds a term per neighbour in each lane (masked lanes adding `+0`) therefore gets, lane by lane,
 //! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`] and a
@@ -247,42 +246,17 @@ const NOT_LANE: [LaneBits; LANES] = {
 mod tests {
     use super::*;
     use crate::behaviour::Neighbours;
-    use crate::extractor::{Extractor, ExtractorState, NO_MINE};
-    use altruist_model::Activity;
+    use crate::extractor::{Extractor, ExtractorState};
 
-    /// A small deterministic generator (xorshift64*), uniform in `[0, 1)`.
-    fn uniform(state: &mut u64) -> f32 {
-        *state ^= *state >> 12;
-        *state ^= *state << 25;
-        *state ^= *state >> 27;
-        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// `n` robots at random in `extent`, in a shuffled memory order, with their slot-order copies
-    /// (the heading shown).
+    /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
+    /// their slot-order copies (the heading shown).
     fn robots(
         n: usize,
         extent: Vec2,
         cell: f32,
         seed: u64,
     ) -> (Columns<Extractor>, NeighbourGrid, BySlot<ExtractorState>) {
-        let mut s = seed | 1;
-        let positions = (0..n).map(|_| Vec2::new(uniform(&mut s) * extent.x, uniform(&mut s) * extent.y)).collect();
-        let states = (0..n).map(|_| RobotState::at_rest(Activity::Idle)).collect();
-        let own = (0..n)
-            .map(|_| ExtractorState {
-                heading: Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5),
-                energy: 1.0,
-                load: 0.0,
-                mine: NO_MINE,
-                hindered: false,
-            })
-            .collect();
-        let mut columns = Columns::new(positions, states, own);
-        let order: Vec<u32> = (0..n as u32).map(|k| (k * 7 + 3) % n as u32).collect();
-        columns.permute(&order);
-        let mut grid = NeighbourGrid::new(extent, cell);
-        grid.rebuild_keyed(&columns.positions, &columns.ids);
+        let (columns, grid) = crate::behaviour::lane_tests::robots(n, extent, cell, seed);
         let mut by_slot = BySlot::default();
         let heading = |_: &RobotState, o: &ExtractorState| o.heading;
         by_slot.copy(grid.cell_order(), (&columns.positions, &columns.states, &columns.own), (heading, true), false);
@@ -304,7 +278,7 @@ mod tests {
             (Vec2::new(100.0, 100.0), 10.0, 10.0, false),
             (Vec2::new(31.6, 25.0), 2.5, 2.5, false),
         ] {
-            let n = 600;
+            let n = 700;
             let (columns, grid, by_slot) = robots(n, extent, cell, extent.x.to_bits() as u64 ^ radius.to_bits() as u64);
             let mut sequential = vec![(0u32, [0u32; 6]); n];
             for (i, want) in sequential.iter_mut().enumerate() {

@@ -709,13 +709,13 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
 }
 
 #[cfg(test)]
-mod lane_tests {
+pub(crate) mod lane_tests {
     use super::*;
     use crate::extractor::{Extractor, ExtractorState, NO_MINE};
     use altruist_model::Activity;
 
     /// A small deterministic generator for the tests (xorshift64*), uniform in `[0, 1)`.
-    fn uniform(state: &mut u64) -> f32 {
+    pub(crate) fn uniform(state: &mut u64) -> f32 {
         *state ^= *state >> 12;
         *state ^= *state << 25;
         *state ^= *state >> 27;
@@ -724,7 +724,7 @@ mod lane_tests {
 
     /// Robots at random in `extent` with random velocities and headings, in a grid of `cell`,
     /// stored in a shuffled memory order with their ids.
-    fn robots(n: usize, extent: Vec2, cell: f32, seed: u64) -> (Columns<Extractor>, NeighbourGrid) {
+    pub(crate) fn robots(n: usize, extent: Vec2, cell: f32, seed: u64) -> (Columns<Extractor>, NeighbourGrid) {
         let mut s = seed | 1;
         let positions: Vec<Vec2> =
             (0..n).map(|_| Vec2::new(uniform(&mut s) * extent.x, uniform(&mut s) * extent.y)).collect();
@@ -744,7 +744,8 @@ mod lane_tests {
             })
             .collect();
         let mut columns = Columns::new(positions, states, own);
-        // A memory order that is neither the ids' nor the cells' (3 is prime to n = 700).
+        // A memory order that is neither the ids' nor the cells' (a permutation for n prime to 3).
+        assert!(n % 3 != 0, "the shuffle needs a robot count prime to 3, not {n}");
         let order: Vec<u32> = (0..n as u32).map(|k| (k * 3 + 1) % n as u32).collect();
         columns.permute(&order);
         let mut grid = NeighbourGrid::new(extent, cell);
