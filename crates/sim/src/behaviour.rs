@@ -745,7 +745,7 @@ pub(crate) mod lane_tests {
             .collect();
         let mut columns = Columns::new(positions, states, own);
         // A memory order that is neither the ids' nor the cells' (a permutation for n prime to 3).
-        assert!(n % 3 != 0, "the shuffle needs a robot count prime to 3, not {n}");
+        assert!(!n.is_multiple_of(3), "the shuffle needs a robot count prime to 3, not {n}");
         let order: Vec<u32> = (0..n as u32).map(|k| (k * 3 + 1) % n as u32).collect();
         columns.permute(&order);
         let mut grid = NeighbourGrid::new(extent, cell);
