@@ -302,6 +302,12 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn sanitize(&self, _scenario: &Scenario, _own: &mut Self::State) {}
 }
 
+/// Whether the step senses `B`'s robots in batches: it asks for them and senses its neighbours.
+#[inline(always)]
+pub(crate) const fn senses_in_batches<B: Behaviour>() -> bool {
+    B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES
+}
+
 /// The SIMD vector of the lane scan ([`Neighbours::for_each_lanes_within`]): eight `f32` lanes,
 /// from the `wide` crate (SSE2 pairs on x86-64 without AVX, NEON on AArch64, plain arrays
 /// elsewhere); every operation is the lane-wise IEEE one, so a lane gives what the scalar code

@@ -9,7 +9,7 @@ use altruist_model::{
 use glam::Vec2;
 use rand::Rng;
 
-use crate::behaviour::{Behaviour, BySlot, Env, Neighbours, Sensing};
+use crate::behaviour::{Behaviour, BySlot, Env, Neighbours, Sensing, senses_in_batches};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
@@ -126,7 +126,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let neighbours =
             Neighbours { grid: self.grid, robots, by_slot: self.by_slot, me, origin: p, periodic: self.periodic };
         let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
-        let mut scratch = if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
+        let mut scratch = if senses_in_batches::<B>() {
             self.batch_scratch[self.slot_of_robot[i] as usize]
         } else {
             B::Scratch::default()

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use crate::SimError;
 use crate::batch::SenseBatch;
-use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES};
+use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES, senses_in_batches};
 use crate::extractor::Extractor;
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
@@ -322,11 +322,7 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<MoveRequest>()
                 + self.physics.bytes_per_robot()
                 + 1
-                + if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
-                    size_of::<B::Scratch>() + size_of::<u32>()
-                } else {
-                    0
-                },
+                + if senses_in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
             // The grids' arrays, and the behaviour states' copy in slot order if it senses them.
             grids: NeighbourGrid::bytes_per_robot()
                 + self.physics.grid_bytes_per_robot()
@@ -353,7 +349,7 @@ impl<B: Behaviour> Simulation<B> {
             self.by_slot.copy(self.grid.cell_order(), robots, (shown, B::SHOWS_A_VECTOR), self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
-        if B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES {
+        if senses_in_batches::<B>() {
             self.sense_batches();
         }
         self.sense_all();
