@@ -336,15 +336,31 @@ impl Raster {
         ((bits << offset) & inside) | (all & !inside)
     }
 
-    /// Calls `f` with the vector from `centre` to the nearest point of every obstacle cell that
-    /// could lie within `reach` of it, row by row from the bottom, left to right in a row.
+    /// Calls `cell` with the vector from `centre` to the nearest point of every obstacle cell that
+    /// could lie within `reach` of it, row by row from the bottom, left to right in a row, until
+    /// `cell` returns `false` (then it returns `false` too). Before a row, `row` is asked with the
+    /// square of the row's nearest offset in `y`: a lower bound of every squared distance in the
+    /// row (adding a non-negative square never rounds below it), so a query may skip the row.
     #[inline]
-    fn for_each_obstacle_near(&self, centre: Vec2, reach: f32, mut f: impl FnMut(Vec2)) {
+    fn visit_obstacles_near(
+        &self,
+        centre: Vec2,
+        reach: f32,
+        mut row: impl FnMut(f32) -> bool,
+        mut cell: impl FnMut(Vec2) -> bool,
+    ) -> bool {
         let s = self.cell_size();
         let k = self.inv_cell();
         let (x0, y0) = (floor_to_i64((centre.x - reach) * k), floor_to_i64((centre.y - reach) * k));
         let (x1, y1) = (floor_to_i64((centre.x + reach) * k), floor_to_i64((centre.y + reach) * k));
         for y in y0..=y1 {
+            // The row's offset in y, as `Vec2::clamp` computes it for each of its cells.
+            let lo_y = y as f32 * s;
+            let above = if centre.y > lo_y { centre.y } else { lo_y };
+            let dy = (if above < lo_y + s { above } else { lo_y + s }) - centre.y;
+            if !row(dy * dy) {
+                continue;
+            }
             // The row in chunks of at most 56 cells, each one read as bits; only obstacles cost.
             let mut x = x0;
             while x <= x1 {
@@ -354,11 +370,14 @@ impl Raster {
                     let dx = bits.trailing_zeros() as i64;
                     bits &= bits - 1;
                     let lo = Vec2::new((x + dx) as f32, y as f32) * s;
-                    f(centre.clamp(lo, lo + s) - centre);
+                    if !cell(centre.clamp(lo, lo + s) - centre) {
+                        return false;
+                    }
                 }
                 x += n as i64;
             }
         }
+        true
     }
 
     /// Whether a disc of `radius` at `centre` touches no obstacle cell (nor leaves the raster).
@@ -374,13 +393,9 @@ impl Raster {
             return false;
         }
         let r2 = radius * radius;
-        let mut free = true;
-        self.for_each_obstacle_near(centre, radius, |d| {
-            if d.length_squared() < r2 {
-                free = false;
-            }
-        });
-        free
+        // The first obstacle inside the disc answers. (`centre` is finite, so no squared length
+        // is NaN.)
+        self.visit_obstacles_near(centre, radius, |_| true, |d| d.length_squared() >= r2)
     }
 
     /// The vector from `centre` to the nearest obstacle point within `reach`, if any.
@@ -392,19 +407,27 @@ impl Raster {
         self.nearest_obstacle_scan(centre, reach)
     }
 
+    /// The first in scan order of the obstacle points nearest `centre` within `reach`. A row whose
+    /// nearest offset is already no nearer than the best, or beyond `reach`, cannot change it.
     #[inline(never)]
     fn nearest_obstacle_scan(&self, centre: Vec2, reach: f32) -> Option<Vec2> {
-        let mut best: Option<Vec2> = None;
-        self.for_each_obstacle_near(centre, reach, |d| {
-            let better = match best {
-                None => true,
-                Some(b) => d.length_squared() < b.length_squared(),
-            };
-            if better && d.length_squared() <= reach * reach {
-                best = Some(d);
-            }
-        });
-        best
+        let reach2 = reach * reach;
+        // The best so far and its squared length; read by both visitors, hence a cell.
+        let best = std::cell::Cell::new(None::<(Vec2, f32)>);
+        let nearer = |d2: f32| best.get().is_none_or(|(_, best2)| d2 < best2);
+        self.visit_obstacles_near(
+            centre,
+            reach,
+            |dy2| dy2 <= reach2 && nearer(dy2),
+            |d| {
+                let d2 = d.length_squared();
+                if nearer(d2) && d2 <= reach2 {
+                    best.set(Some((d, d2)));
+                }
+                true
+            },
+        );
+        best.get().map(|(d, _)| d)
     }
 }
 
@@ -504,8 +527,41 @@ mod tests {
             }
             let centre = Vec2::from(centre);
             let mut got = Vec::new();
-            r.for_each_obstacle_near(centre, reach, |d| got.push(d));
+            r.visit_obstacles_near(centre, reach, |_| true, |d| {
+                got.push(d);
+                true
+            });
             proptest::prop_assert_eq!(got, obstacles_near_by_cells(&r, centre, reach));
+        }
+
+        #[test]
+        fn the_pruned_queries_equal_a_full_scan_of_the_cells(
+            width in 1u32..60,
+            height in 1u32..30,
+            cells in proptest::collection::vec((0u32..60, 0u32..30), 0..150),
+            centre in (-3.0f32..63.0, -3.0f32..33.0),
+            reach in 0.0f32..6.0,
+            cell_size in proptest::sample::select(vec![1.0f32, 0.05, 0.3, 2.5]),
+        ) {
+            // The nearest obstacle is the first in scan order of the least squared length within
+            // reach, and a disc is free when no obstacle lies strictly inside it: both from every
+            // cell of the block, without the early exits and the skipped rows.
+            let mut r = Raster::new(width, height, cell_size).unwrap();
+            for (x, y) in cells {
+                r.set_blocked(x % width, y % height, true);
+            }
+            let (centre, reach) = (Vec2::from(centre) * cell_size, reach * cell_size);
+            let all = obstacles_near_by_cells(&r, centre, reach);
+            let mut nearest: Option<Vec2> = None;
+            for &d in &all {
+                let better = nearest.is_none_or(|b| d.length_squared() < b.length_squared());
+                if better && d.length_squared() <= reach * reach {
+                    nearest = Some(d);
+                }
+            }
+            proptest::prop_assert_eq!(r.nearest_obstacle_scan(centre, reach), nearest);
+            let free = !all.iter().any(|d| d.length_squared() < reach * reach);
+            proptest::prop_assert_eq!(r.disc_is_free_near_obstacles(centre, reach), free);
         }
 
         #[test]
