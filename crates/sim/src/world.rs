@@ -118,14 +118,12 @@ pub fn builtin_raster(map: &MapSpec) -> Result<Option<Raster>, SimError> {
         }
         MapSpec::Corridor { length, width } => {
             let mut r = Raster::new(length + 2, width + 2, 1.0).map_err(SimError::Raster)?;
-            for x in 0..length + 2 {
-                r.set_blocked(x, 0, true);
-                r.set_blocked(x, width + 1, true);
-            }
-            for y in 0..width + 2 {
-                r.set_blocked(0, y, true);
-                r.set_blocked(length + 1, y, true);
-            }
+            // The walls as four rectangles of cells (unit cells: world units are cells).
+            let (w, h) = ((length + 2) as f32, (width + 2) as f32);
+            r.fill_rect(Vec2::ZERO, Vec2::new(w, 1.0), true);
+            r.fill_rect(Vec2::new(0.0, h - 1.0), Vec2::new(w, h), true);
+            r.fill_rect(Vec2::ZERO, Vec2::new(1.0, h), true);
+            r.fill_rect(Vec2::new(w - 1.0, 0.0), Vec2::new(w, h), true);
             Ok(Some(r))
         }
         MapSpec::Ascii { rows, cell_size } => Raster::from_ascii(rows, *cell_size).map(Some).map_err(SimError::Raster),
@@ -319,6 +317,25 @@ fn wavefront(raster: &Raster, goal: Vec2) -> Vec<f32> {
 mod tests {
     use super::*;
     use crate::scenario::{MapSpec, extractor};
+
+    #[test]
+    fn the_corridor_walls_are_its_border_cells() {
+        // The walls drawn as rectangles equal the border cells set one by one (obstacles and
+        // their dilated copy), for lengths around a word of bits.
+        for (length, width) in [(1, 1), (31, 3), (62, 3), (63, 5), (102, 3)] {
+            let built = builtin_raster(&MapSpec::Corridor { length, width }).unwrap().unwrap();
+            let mut by_cells = Raster::new(length + 2, width + 2, 1.0).unwrap();
+            for y in 0..width + 2 {
+                for x in 0..length + 2 {
+                    if x == 0 || y == 0 || x == length + 1 || y == width + 1 {
+                        by_cells.set_blocked(x, y, true);
+                    }
+                }
+            }
+            assert_eq!(built, by_cells, "corridor {length} × {width}");
+            assert_eq!(built.blocked_count(), 2 * u64::from(length + 2) + 2 * u64::from(width));
+        }
+    }
 
     #[test]
     fn gradient_leads_around_a_wall() {
