@@ -23,6 +23,21 @@ pub struct NeighbourGrid {
     positions: Vec<Vec2>,
     /// Each robot's cell, for the sort.
     cell_of_robot: Vec<u32>,
+    /// How the robots of a cell are ordered in `entries`, for a rebuild that may keep them.
+    order: EntryOrder,
+}
+
+/// The order of each cell's robots in the grid's slots.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum EntryOrder {
+    /// Never built.
+    #[default]
+    None,
+    /// By robot index ([`NeighbourGrid::rebuild`]).
+    Index,
+    /// By key, the keys of generation `Some(g)` (a caller's count of its re-orderings), or keys
+    /// the grid cannot tell from others (`None`).
+    Keys(Option<u64>),
 }
 
 impl NeighbourGrid {
@@ -72,15 +87,72 @@ impl NeighbourGrid {
     }
 
     /// Re-buckets the robots at `positions`.
+    ///
+    /// The grid is a function of each robot's cell and of the positions: when no robot changed
+    /// cell since the last rebuild (robots at rest, jammed, or moving within their cells), only
+    /// the positions are copied again, into the slots the robots already hold.
     pub fn rebuild(&mut self, positions: &[Vec2]) {
+        if self.compute_cells(positions) && self.order == EntryOrder::Index {
+            self.refresh_positions(positions);
+            return;
+        }
+        self.sort_by_cells(positions);
+        self.order = EntryOrder::Index;
+    }
+
+    /// [`NeighbourGrid::rebuild`], then each cell's robots ordered by `keys[robot]`: a query then
+    /// visits neighbours in an order fixed by the positions and the keys (robot ids), whatever
+    /// the robots' indices, so sums over neighbours do not depend on the memory order.
+    pub fn rebuild_keyed<K: Ord + Copy>(&mut self, positions: &[Vec2], keys: &[K]) {
+        self.rebuild_keyed_serial(positions, keys, None);
+    }
+
+    /// [`NeighbourGrid::rebuild_keyed`] for keys of generation `generation`: the caller counts
+    /// the times it re-orders its robots (or changes their keys), and a grid rebuilt on the same
+    /// generation whose robots kept their cells only copies the positions again.
+    fn rebuild_keyed_serial<K: Ord + Copy>(&mut self, positions: &[Vec2], keys: &[K], generation: Option<u64>) {
+        if self.compute_cells(positions) && generation.is_some() && self.order == EntryOrder::Keys(generation) {
+            self.refresh_positions(positions);
+            return;
+        }
+        self.sort_by_cells(positions);
+        for c in 0..self.starts.len() - 1 {
+            let (start, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
+            if end > start + 1 {
+                order_by_key(&mut self.entries[start..end], &mut self.positions[start..end], keys);
+            }
+        }
+        self.order = EntryOrder::Keys(generation);
+    }
+
+    /// Each robot's cell into `cell_of_robot`: whether the robots are those of the last build
+    /// (as many) and none changed cell.
+    fn compute_cells(&mut self, positions: &[Vec2]) -> bool {
         let n = positions.len();
+        let mut same = self.cell_of_robot.len() == n && self.entries.len() == n;
         self.cell_of_robot.resize(n, 0);
+        for (i, &p) in positions.iter().enumerate() {
+            let c = self.cell_index(p);
+            same &= self.cell_of_robot[i] == c;
+            self.cell_of_robot[i] = c;
+        }
+        same
+    }
+
+    /// The positions copied again into the slots of the last build.
+    fn refresh_positions(&mut self, positions: &[Vec2]) {
+        for (q, &i) in self.positions.iter_mut().zip(&self.entries) {
+            *q = positions[i as usize];
+        }
+    }
+
+    /// The counting sort of the robots by `cell_of_robot`, each cell in robot-index order.
+    fn sort_by_cells(&mut self, positions: &[Vec2]) {
+        let n = positions.len();
         self.entries.resize(n, 0);
         self.positions.resize(n, Vec2::ZERO);
         self.starts.iter_mut().for_each(|s| *s = 0);
-        for (i, &p) in positions.iter().enumerate() {
-            let c = self.cell_index(p);
-            self.cell_of_robot[i] = c;
+        for &c in &self.cell_of_robot {
             self.starts[c as usize + 1] += 1;
         }
         for c in 1..self.starts.len() {
@@ -99,30 +171,30 @@ impl NeighbourGrid {
         self.starts[0] = 0;
     }
 
-    /// [`NeighbourGrid::rebuild`], then each cell's robots ordered by `keys[robot]`: a query then
-    /// visits neighbours in an order fixed by the positions and the keys (robot ids), whatever
-    /// the robots' indices, so sums over neighbours do not depend on the memory order.
-    pub fn rebuild_keyed<K: Ord + Copy>(&mut self, positions: &[Vec2], keys: &[K]) {
-        self.rebuild(positions);
-        for c in 0..self.starts.len() - 1 {
-            let (start, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
-            if end > start + 1 {
-                order_by_key(&mut self.entries[start..end], &mut self.positions[start..end], keys);
-            }
-        }
-    }
-
     /// [`NeighbourGrid::rebuild_keyed`] on rayon's pool when `parallel` and there are enough
     /// robots to pay: the cells are cut into one band of rows per thread, each band counts,
     /// places (in robot-index order) and orders by key the robots of its own cells, reading all
     /// the robots' cells. The grid is the same to the bit as the serial rebuild's, whatever the
     /// number of threads.
     pub fn rebuild_keyed_on<K: Ord + Copy + Sync>(&mut self, positions: &[Vec2], keys: &[K], parallel: bool) {
+        self.rebuild_keyed_as(positions, keys, None, parallel);
+    }
+
+    /// [`NeighbourGrid::rebuild_keyed_on`] for keys of generation `generation` (see
+    /// `rebuild_keyed_serial`): the serial path keeps the slots when no robot changed cell.
+    pub(crate) fn rebuild_keyed_as<K: Ord + Copy + Sync>(
+        &mut self,
+        positions: &[Vec2],
+        keys: &[K],
+        generation: Option<u64>,
+        parallel: bool,
+    ) {
         let bands = rayon::current_num_threads().min(MAX_BANDS);
         if !parallel || bands < 2 || positions.len() < PARALLEL_REBUILD_FROM {
-            self.rebuild_keyed(positions, keys);
+            self.rebuild_keyed_serial(positions, keys, generation);
             return;
         }
+        self.order = EntryOrder::Keys(generation);
         use rayon::prelude::*;
         let n = positions.len();
         self.cell_of_robot.resize(n, 0);
@@ -535,6 +607,88 @@ fn order_by_key<K: Ord + Copy>(entries: &mut [u32], positions: &mut [Vec2], keys
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grid's whole layout, to compare a rebuild that kept its slots with a fresh one.
+    fn layout(g: &NeighbourGrid) -> (Vec<u32>, Vec<u32>, Vec<Vec2>, Vec<u32>) {
+        (g.starts.clone(), g.entries.clone(), g.positions.clone(), g.cell_of_robot.clone())
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn a_rebuild_that_keeps_its_slots_equals_a_fresh_one(
+            start in proptest::collection::vec((0.0f32..40.0, 0.0f32..24.0), 1..60),
+            steps in proptest::collection::vec(
+                (proptest::collection::vec((-0.6f32..0.6, -0.6f32..0.6), 60), 0u8..4, 0u32..3), 1..12),
+        ) {
+            // Robots that move a little (most steps some or none change cell), rebuilt by index, by
+            // key of a generation, or after a re-ordering of the keys; each time the same layout
+            // as a grid rebuilt from nothing the same way.
+            let extent = Vec2::new(40.0, 24.0);
+            let mut positions: Vec<Vec2> = start.iter().map(|&p| Vec2::from(p)).collect();
+            let n = positions.len();
+            let mut keys: Vec<u32> = (0..n as u32).map(|i| (i * 7 + 3) % n as u32).collect();
+            let mut generation = 0u64;
+            let mut kept = NeighbourGrid::new(extent, 4.0);
+            for (moves, kind, still) in steps {
+                for (k, (p, d)) in positions.iter_mut().zip(moves).enumerate() {
+                    // Some steps nobody moves; otherwise every third robot stays.
+                    if still == 0 || k % 3 == 0 {
+                        continue;
+                    }
+                    *p = (*p + Vec2::from(d) * 0.1).clamp(Vec2::ZERO, extent - 1e-3);
+                }
+                let mut fresh = NeighbourGrid::new(extent, 4.0);
+                match kind {
+                    0 => {
+                        kept.rebuild(&positions);
+                        fresh.rebuild(&positions);
+                    }
+                    1 | 2 => {
+                        if kind == 2 {
+                            keys.rotate_left(1);
+                            generation += 1;
+                        }
+                        kept.rebuild_keyed_as(&positions, &keys, Some(generation), false);
+                        fresh.rebuild_keyed_as(&positions, &keys, Some(generation), false);
+                    }
+                    _ => {
+                        kept.rebuild_keyed(&positions, &keys);
+                        fresh.rebuild_keyed(&positions, &keys);
+                    }
+                }
+                proptest::prop_assert_eq!(layout(&kept), layout(&fresh));
+            }
+        }
+    }
+
+    #[test]
+    fn a_grid_whose_robots_kept_their_cells_keeps_its_slots() {
+        // The slots stay (only the positions are copied) when no robot changed cell, and are
+        // sorted again when one did, when the keys' generation changed, or the order's kind.
+        let mut g = NeighbourGrid::new(Vec2::new(10.0, 10.0), 5.0);
+        let keys = [2u32, 1, 0];
+        let mut p = vec![Vec2::new(1.0, 1.0), Vec2::new(2.0, 1.0), Vec2::new(7.0, 7.0)];
+        g.rebuild_keyed_as(&p, &keys, Some(0), false);
+        assert_eq!(g.entries, [1, 0, 2]);
+        assert_eq!(g.order, EntryOrder::Keys(Some(0)));
+        // Within the cells: the slots stay, the positions follow.
+        p[0] = Vec2::new(1.5, 2.0);
+        g.entries.swap(0, 1); // a marker: a kept layout keeps it, a sort would undo it
+        g.rebuild_keyed_as(&p, &keys, Some(0), false);
+        assert_eq!(g.entries, [0, 1, 2]);
+        assert_eq!(g.positions[0], p[0]);
+        // Another generation sorts again.
+        g.rebuild_keyed_as(&p, &keys, Some(1), false);
+        assert_eq!(g.entries, [1, 0, 2]);
+        // By index: a different order, sorted.
+        g.rebuild(&p);
+        assert_eq!((g.entries.clone(), g.order), (vec![0, 1, 2], EntryOrder::Index));
+        // A robot that changes cell sorts again.
+        p[0] = Vec2::new(8.0, 8.0);
+        g.rebuild(&p);
+        assert_eq!(g.entries, [1, 0, 2]);
+        assert_eq!(g.starts[..5], [0, 1, 1, 1, 3]);
+    }
 
     #[test]
     fn the_banded_parallel_rebuild_is_the_serial_one_to_the_bit() {

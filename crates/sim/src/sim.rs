@@ -71,6 +71,9 @@ pub struct Simulation<B: Behaviour = Extractor> {
     metrics: B::Metrics,
     parallel: bool,
     sort_every: u32,
+    /// How many times the robots were re-ordered (their ids, the signal grid's keys, moved to
+    /// other slots): a grid rebuilt on the same count may keep its slots.
+    reorders: u64,
 }
 
 impl Simulation<Extractor> {
@@ -173,6 +176,7 @@ impl<B: Behaviour> Simulation<B> {
             metrics: B::Metrics::default(),
             parallel: n >= 4096,
             sort_every: DEFAULT_SORT_EVERY,
+            reorders: 0,
             scenario: scenario.clone(),
             world,
         };
@@ -336,11 +340,12 @@ impl<B: Behaviour> Simulation<B> {
         // The signal grid serves the signals, the contacts when the physics has no grid of its
         // own, and the re-sort; robots without signals in a dense world need only the contacts.
         if self.scenario.features.signals || B::SENSES_NEIGHBOURS || self.physics.needs_step_grid() || sort_now {
-            self.grid.rebuild_keyed_on(&self.robots.positions, &self.robots.ids, self.parallel);
+            self.grid.rebuild_keyed_as(&self.robots.positions, &self.robots.ids, Some(self.reorders), self.parallel);
         }
         if sort_now {
             self.robots.permute(self.grid.cell_order());
-            self.grid.rebuild_keyed_on(&self.robots.positions, &self.robots.ids, self.parallel);
+            self.reorders += 1;
+            self.grid.rebuild_keyed_as(&self.robots.positions, &self.robots.ids, Some(self.reorders), self.parallel);
         }
         if B::SENSES_NEIGHBOURS {
             let behaviour = &self.behaviour;
