@@ -92,9 +92,12 @@ impl NeighbourGrid {
     /// cell since the last rebuild (robots at rest, jammed, or moving within their cells), only
     /// the positions are copied again, into the slots the robots already hold.
     pub fn rebuild(&mut self, positions: &[Vec2]) {
-        if self.compute_cells(positions) && self.order == EntryOrder::Index {
-            self.refresh_positions(positions);
-            return;
+        if self.compute_cells(positions) {
+            if self.order == EntryOrder::Index {
+                self.refresh_positions(positions);
+                return;
+            }
+            self.count_cells(positions.len());
         }
         self.sort_by_cells(positions);
         self.order = EntryOrder::Index;
@@ -111,9 +114,12 @@ impl NeighbourGrid {
     /// the times it re-orders its robots (or changes their keys), and a grid rebuilt on the same
     /// generation whose robots kept their cells only copies the positions again.
     fn rebuild_keyed_serial<K: Ord + Copy>(&mut self, positions: &[Vec2], keys: &[K], generation: Option<u64>) {
-        if self.compute_cells(positions) && generation.is_some() && self.order == EntryOrder::Keys(generation) {
-            self.refresh_positions(positions);
-            return;
+        if self.compute_cells(positions) {
+            if generation.is_some() && self.order == EntryOrder::Keys(generation) {
+                self.refresh_positions(positions);
+                return;
+            }
+            self.count_cells(positions.len());
         }
         self.sort_by_cells(positions);
         for c in 0..self.starts.len() - 1 {
@@ -126,17 +132,38 @@ impl NeighbourGrid {
     }
 
     /// Each robot's cell into `cell_of_robot`: whether the robots are those of the last build
-    /// (as many) and none changed cell.
+    /// (as many) and none changed cell. When one did, the counts of the cells are left in
+    /// `starts[c + 1]` for `sort_by_cells`: from the first changed robot on, cells are
+    /// computed and counted in one pass, as a rebuild from nothing does.
     fn compute_cells(&mut self, positions: &[Vec2]) -> bool {
         let n = positions.len();
-        let mut same = self.cell_of_robot.len() == n && self.entries.len() == n;
+        let same_robots = self.cell_of_robot.len() == n && self.entries.len() == n;
         self.cell_of_robot.resize(n, 0);
-        for (i, &p) in positions.iter().enumerate() {
-            let c = self.cell_index(p);
-            same &= self.cell_of_robot[i] == c;
-            self.cell_of_robot[i] = c;
+        let mut first_changed = 0;
+        if same_robots {
+            while first_changed < n && self.cell_index(positions[first_changed]) == self.cell_of_robot[first_changed] {
+                first_changed += 1;
+            }
+            if first_changed == n {
+                return true;
+            }
         }
-        same
+        self.count_cells(first_changed);
+        for (i, &p) in positions.iter().enumerate().skip(first_changed) {
+            let c = self.cell_index(p);
+            self.cell_of_robot[i] = c;
+            self.starts[c as usize + 1] += 1;
+        }
+        false
+    }
+
+    /// The counts of the cells of robots `..robots` (by `cell_of_robot`) into `starts[c + 1]`,
+    /// the others cleared.
+    fn count_cells(&mut self, robots: usize) {
+        self.starts.iter_mut().for_each(|s| *s = 0);
+        for &c in &self.cell_of_robot[..robots] {
+            self.starts[c as usize + 1] += 1;
+        }
     }
 
     /// The positions copied again into the slots of the last build.
@@ -146,15 +173,12 @@ impl NeighbourGrid {
         }
     }
 
-    /// The counting sort of the robots by `cell_of_robot`, each cell in robot-index order.
+    /// The counting sort of the robots by `cell_of_robot`, each cell in robot-index order, from
+    /// the counts in `starts[c + 1]`.
     fn sort_by_cells(&mut self, positions: &[Vec2]) {
         let n = positions.len();
         self.entries.resize(n, 0);
         self.positions.resize(n, Vec2::ZERO);
-        self.starts.iter_mut().for_each(|s| *s = 0);
-        for &c in &self.cell_of_robot {
-            self.starts[c as usize + 1] += 1;
-        }
         for c in 1..self.starts.len() {
             self.starts[c] += self.starts[c - 1];
         }

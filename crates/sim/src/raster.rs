@@ -393,9 +393,21 @@ impl Raster {
             return false;
         }
         let r2 = radius * radius;
-        // The first obstacle inside the disc answers. (`centre` is finite, so no squared length
-        // is NaN.)
-        self.visit_obstacles_near(centre, radius, |_| true, |d| d.length_squared() >= r2)
+        // Every obstacle near is looked at: a branch to stop at the first inside cost more than
+        // it saved (most discs asked about are free).
+        let mut free = true;
+        self.visit_obstacles_near(
+            centre,
+            radius,
+            |_| true,
+            |d| {
+                if d.length_squared() < r2 {
+                    free = false;
+                }
+                true
+            },
+        );
+        free
     }
 
     /// The vector from `centre` to the nearest obstacle point within `reach`, if any.
