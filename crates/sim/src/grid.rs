@@ -1,4 +1,5 @@
-//! A uniform grid for fixed-radius neighbour queries, rebuilt each step by a counting sort.
+//! A uniform grid for fixed-radius neighbour queries, rebuilt each step by a counting sort (or,
+//! when no robot changed cell, by copying the positions into the slots the robots hold).
 //!
 //! Robots are bucketed by cell in index order, so a query visits neighbours in a fixed order
 //! (cell by cell, then by robot index) whatever the threads. Rebuilding reuses its buffers and a
