@@ -337,18 +337,18 @@ impl Raster {
     }
 
     /// Calls `cell` with the vector from `centre` to the nearest point of every obstacle cell that
-    /// could lie within `reach` of it, row by row from the bottom, left to right in a row, until
-    /// `cell` returns `false` (then it returns `false` too). Before a row, `row` is asked with the
-    /// square of the row's nearest offset in `y`: a lower bound of every squared distance in the
-    /// row (adding a non-negative square never rounds below it), so a query may skip the row.
+    /// could lie within `reach` of it, row by row from the bottom, left to right in a row. Before
+    /// a row, `row` is asked with the square of the row's nearest offset in `y`: a lower bound of
+    /// every squared distance in the row (adding a non-negative square never rounds below it), so
+    /// a query may skip the row.
     #[inline]
     fn visit_obstacles_near(
         &self,
         centre: Vec2,
         reach: f32,
         mut row: impl FnMut(f32) -> bool,
-        mut cell: impl FnMut(Vec2) -> bool,
-    ) -> bool {
+        mut cell: impl FnMut(Vec2),
+    ) {
         let s = self.cell_size();
         let k = self.inv_cell();
         let (x0, y0) = (floor_to_i64((centre.x - reach) * k), floor_to_i64((centre.y - reach) * k));
@@ -370,14 +370,11 @@ impl Raster {
                     let dx = bits.trailing_zeros() as i64;
                     bits &= bits - 1;
                     let lo = Vec2::new((x + dx) as f32, y as f32) * s;
-                    if !cell(centre.clamp(lo, lo + s) - centre) {
-                        return false;
-                    }
+                    cell(centre.clamp(lo, lo + s) - centre);
                 }
                 x += n as i64;
             }
         }
-        true
     }
 
     /// Whether a disc of `radius` at `centre` touches no obstacle cell (nor leaves the raster).
@@ -404,7 +401,6 @@ impl Raster {
                 if d.length_squared() < r2 {
                     free = false;
                 }
-                true
             },
         );
         free
@@ -436,7 +432,6 @@ impl Raster {
                 if nearer(d2) && d2 <= reach2 {
                     best.set(Some((d, d2)));
                 }
-                true
             },
         );
         best.get().map(|(d, _)| d)
@@ -539,10 +534,7 @@ mod tests {
             }
             let centre = Vec2::from(centre);
             let mut got = Vec::new();
-            r.visit_obstacles_near(centre, reach, |_| true, |d| {
-                got.push(d);
-                true
-            });
+            r.visit_obstacles_near(centre, reach, |_| true, |d| got.push(d));
             proptest::prop_assert_eq!(got, obstacles_near_by_cells(&r, centre, reach));
         }
 
@@ -557,7 +549,7 @@ mod tests {
         ) {
             // The nearest obstacle is the first in scan order of the least squared length within
             // reach, and a disc is free when no obstacle lies strictly inside it: both from every
-            // cell of the block, without the early exits and the skipped rows.
+            // cell of the block, without the skipped rows.
             let mut r = Raster::new(width, height, cell_size).unwrap();
             for (x, y) in cells {
                 r.set_blocked(x % width, y % height, true);
