@@ -721,7 +721,7 @@ pub(crate) mod lane_tests {
     use altruist_model::Activity;
 
     /// A small deterministic generator for the tests (xorshift64*), uniform in `[0, 1)`.
-    pub(crate) fn uniform(state: &mut u64) -> f32 {
+    fn uniform(state: &mut u64) -> f32 {
         *state ^= *state >> 12;
         *state ^= *state << 25;
         *state ^= *state >> 27;

@@ -33,7 +33,7 @@ pub struct NeighbourGrid {
 enum EntryOrder {
     /// Never built.
     #[default]
-    None,
+    NotBuilt,
     /// By robot index ([`NeighbourGrid::rebuild`]).
     Index,
     /// By key, the keys of generation `Some(g)` (a caller's count of its re-orderings), or keys
@@ -219,7 +219,6 @@ impl NeighbourGrid {
             self.rebuild_keyed_serial(positions, keys, generation);
             return;
         }
-        self.order = EntryOrder::Keys(generation);
         use rayon::prelude::*;
         let n = positions.len();
         self.cell_of_robot.resize(n, 0);
@@ -306,6 +305,7 @@ impl NeighbourGrid {
             starts.iter_mut().for_each(|k| *k += offset);
         });
         self.cell_of_robot = cell_of_robot;
+        self.order = EntryOrder::Keys(generation);
     }
 
     /// Calls `f(robot_index, position, distance²)` for every robot within `radius` of `p`
