@@ -188,9 +188,33 @@ impl ContinuousDiscs {
             *m = MoveOutcome { pending: request.wants_move, ..MoveOutcome::default() };
         };
         self.pending.clear();
-        if ctx.parallel {
+        let n = requests.len();
+        if ctx.parallel && n >= PENDING_PARALLEL_FROM {
+            // Each range of slots resets its outcomes and counts its robots that want to move,
+            // then writes their slots at its own offset of the list: in slot order, as below.
+            let per = n.div_ceil(PENDING_PARTS);
+            let mut counts = [0usize; PENDING_PARTS];
+            self.outcomes.par_chunks_mut(per).zip(requests.par_chunks(per)).zip(&mut counts[..]).for_each(
+                |((outcomes, requests), count)| {
+                    for (m, request) in outcomes.iter_mut().zip(requests) {
+                        start((m, request));
+                        *count += request.wants_move as usize;
+                    }
+                },
+            );
+            self.pending.resize(counts.iter().sum(), 0);
+            let mut parts: [&mut [u32]; PENDING_PARTS] = std::array::from_fn(|_| &mut [][..]);
+            let mut rest = &mut self.pending[..];
+            for (part, &count) in parts.iter_mut().zip(&counts) {
+                (*part, rest) = std::mem::take(&mut rest).split_at_mut(count);
+            }
+            self.outcomes.par_chunks(per).zip(&mut parts[..]).enumerate().for_each(|(k, (outcomes, part))| {
+                let movers = (k * per..).zip(outcomes).filter(|(_, m)| m.pending).map(|(slot, _)| slot as u32);
+                part.iter_mut().zip(movers).for_each(|(entry, slot)| *entry = slot);
+            });
+        } else if ctx.parallel {
             self.outcomes.par_iter_mut().zip(requests).with_min_len(COMMIT_GRAIN).for_each(start);
-            self.pending.extend((0..requests.len() as u32).filter(|&i| requests[i as usize].wants_move));
+            self.pending.extend((0..n as u32).filter(|&i| requests[i as usize].wants_move));
         } else {
             for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
                 start((m, request));
@@ -257,15 +281,9 @@ impl ContinuousDiscs {
             }
             // Commit the accepted moves; the robots to retry stay pending for the next round, in
             // slot order.
-            commit_round(&self.pending, &self.verdicts, requests, positions, &mut self.outcomes, 0, ctx.parallel);
-            let mut kept = 0;
-            for k in 0..self.pending.len() {
-                if stays_pending(self.verdicts[k]) {
-                    self.pending[kept] = self.pending[k];
-                    self.verdicts[kept] = self.verdicts[k];
-                    kept += 1;
-                }
-            }
+            let outcomes = &mut self.outcomes;
+            let kept =
+                commit_round(&mut self.pending, &mut self.verdicts, requests, positions, outcomes, 0, ctx.parallel);
             self.pending.truncate(kept);
             self.verdicts.truncate(kept);
         }
@@ -320,6 +338,13 @@ impl ContinuousDiscs {
 /// Pending robots from which the commits of a round are made on rayon's pool, and per task there.
 const COMMIT_GRAIN: usize = 4096;
 
+/// Robots from which the list of robots that want to move is found by ranges of slots on rayon's
+/// pool (below it, one thread is faster).
+const PENDING_PARALLEL_FROM: usize = 65_536;
+
+/// Ranges of slots that list is found in when it is parallel.
+const PENDING_PARTS: usize = 16;
+
 /// Applies a round's verdict to one pending robot: an accepted robot moves to its `target`; a
 /// refused one is stuck for the step (still pending for the others: its target keeps blocking
 /// the robots of lower priority that aim near it, as in every round); one to retry stays pending.
@@ -345,36 +370,56 @@ fn stays_pending(verdict: Verdict) -> bool {
     matches!(verdict, Verdict::Retry(_) | Verdict::New)
 }
 
-/// [`commit`] for each of the `pending` robots; `positions` and `outcomes` start at slot `base`.
-/// With `parallel`, on rayon's pool: `pending` is in ascending slot order, so each half of it
-/// writes a range of slots of its own.
+/// [`commit`] for each of the `pending` robots, whose verdicts are `verdicts`, and the robots to
+/// retry moved to the front of both lists, in slot order: returns how many. `positions` and
+/// `outcomes` start at slot `base`. With `parallel`, on rayon's pool: `pending` is in ascending
+/// slot order, so each half of it writes a range of slots of its own, and the upper half's robots
+/// to retry then follow the lower half's.
 fn commit_round(
-    pending: &[u32],
-    verdicts: &[Verdict],
+    pending: &mut [u32],
+    verdicts: &mut [Verdict],
     requests: &[MoveRequest],
     positions: &mut [Vec2],
     outcomes: &mut [MoveOutcome],
     base: usize,
     parallel: bool,
-) {
+) -> usize {
     if parallel && pending.len() > COMMIT_GRAIN {
         let mid = pending.len() / 2;
         let split = pending[mid] as usize - base;
         let (positions_below, positions_above) = positions.split_at_mut(split);
         let (outcomes_below, outcomes_above) = outcomes.split_at_mut(split);
-        rayon::join(
-            || commit_round(&pending[..mid], &verdicts[..mid], requests, positions_below, outcomes_below, base, true),
+        let (pending_below, pending_above) = pending.split_at_mut(mid);
+        let (verdicts_below, verdicts_above) = verdicts.split_at_mut(mid);
+        let (below, above) = rayon::join(
+            || commit_round(pending_below, verdicts_below, requests, positions_below, outcomes_below, base, true),
             || {
-                let (pending, verdicts) = (&pending[mid..], &verdicts[mid..]);
-                commit_round(pending, verdicts, requests, positions_above, outcomes_above, base + split, true)
+                commit_round(
+                    pending_above,
+                    verdicts_above,
+                    requests,
+                    positions_above,
+                    outcomes_above,
+                    base + split,
+                    true,
+                )
             },
         );
-        return;
+        pending.copy_within(mid..mid + above, below);
+        verdicts.copy_within(mid..mid + above, below);
+        return below + above;
     }
-    for (&slot, &verdict) in pending.iter().zip(verdicts) {
+    let mut kept = 0;
+    for k in 0..pending.len() {
+        let (slot, verdict) = (pending[k], verdicts[k]);
         let local = slot as usize - base;
         commit(verdict, requests[slot as usize].target, &mut positions[local], &mut outcomes[local]);
+        if stays_pending(verdict) {
+            (pending[kept], verdicts[kept]) = (slot, verdict);
+            kept += 1;
+        }
     }
+    kept
 }
 
 impl Physics for ContinuousDiscs {
@@ -1092,5 +1137,95 @@ mod wrap_tests {
             proptest::prop_assert_eq!(got.x.to_bits(), by_rem_euclid(x, e).to_bits());
             proptest::prop_assert_eq!(got.y.to_bits(), by_rem_euclid(y * e, e).to_bits());
         }
+    }
+}
+
+#[cfg(test)]
+mod commit_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Verdicts drawn from a code: accepted, refused, or retry (behind some slot).
+    fn verdict(code: u8, slot: u32) -> Verdict {
+        match code % 3 {
+            0 => Verdict::Accepted,
+            1 => Verdict::Refused,
+            _ => Verdict::Retry(slot / 2),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// The commit of a round split in halves on the pool (with the robots to retry moved after
+        /// each half's) leaves the same positions, outcomes and list to retry as one pass over it.
+        #[test]
+        fn a_split_commit_equals_one_pass(
+            robots in 1usize..20_000,
+            stride in 1usize..4,
+            codes in proptest::collection::vec(any::<u8>(), 1..20_000),
+        ) {
+            let pending: Vec<u32> = (0..robots).step_by(stride).map(|k| k as u32).collect();
+            let verdicts: Vec<Verdict> =
+                pending.iter().zip(codes.iter().cycle()).map(|(&slot, &code)| verdict(code, slot)).collect();
+            let requests: Vec<MoveRequest> = (0..robots)
+                .map(|k| MoveRequest { target: Vec2::new(k as f32, 1.0), priority: k as u64, wants_move: true })
+                .collect();
+            let run = |parallel: bool| {
+                let (mut pending, mut verdicts) = (pending.clone(), verdicts.clone());
+                let mut positions = vec![Vec2::ZERO; robots];
+                let mut outcomes = vec![MoveOutcome { pending: true, ..MoveOutcome::default() }; robots];
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().expect("a pool");
+                let kept = pool.install(|| {
+                    commit_round(&mut pending, &mut verdicts, &requests, &mut positions, &mut outcomes, 0, parallel)
+                });
+                pending.truncate(kept);
+                verdicts.truncate(kept);
+                (pending, verdicts, positions, outcomes)
+            };
+            let one_pass = run(false);
+            prop_assert!(one_pass.0.windows(2).all(|w| w[0] < w[1]), "the robots to retry stay in slot order");
+            prop_assert!(one_pass.1.iter().all(|&v| stays_pending(v)));
+            prop_assert_eq!(run(true), one_pass);
+        }
+    }
+
+    #[test]
+    fn the_list_of_robots_that_want_to_move_is_the_same_found_in_parts() {
+        // 70,000 robots (above `PENDING_PARALLEL_FROM`), every third wanting to move: the list found
+        // by ranges on the pool equals the serial pass's, and the outcomes are reset alike.
+        let robots = 70_000;
+        let requests: Vec<MoveRequest> = (0..robots)
+            .map(|k| MoveRequest { target: Vec2::ZERO, priority: 0, wants_move: k % 3 == 1 || k == robots - 1 })
+            .collect();
+        let run = |parallel: bool| {
+            let mut physics = ContinuousDiscs {
+                contact_grid: None,
+                outcomes: vec![MoveOutcome { accepted: true, stuck: true, ..MoveOutcome::default() }; robots],
+                pending: Vec::new(),
+                verdicts: Vec::new(),
+                reference: false,
+            };
+            let (grid, ids) = (
+                NeighbourGrid::new(Vec2::splat(10.0), 1.0),
+                (0..robots as u32).map(crate::RobotId).collect::<Vec<_>>(),
+            );
+            let params = RobotParams::default();
+            let ctx = MoveContext { robots: &params, ids: &ids, grid: &grid, rounds: 0, parallel };
+            let mut positions = vec![Vec2::ZERO; robots];
+            physics.resolve(&ctx, &requests, &mut positions);
+            (physics.pending, physics.outcomes)
+        };
+        let serial = run(false);
+        assert_eq!(serial.0.len(), robots / 3 + 1);
+        assert_eq!(serial.0.first(), Some(&1));
+        assert_eq!(serial.0.last(), Some(&(robots as u32 - 1)));
+        assert!(
+            serial
+                .1
+                .iter()
+                .zip(&requests)
+                .all(|(m, r)| *m == MoveOutcome { pending: r.wants_move, ..MoveOutcome::default() })
+        );
+        assert_eq!(run(true), serial);
     }
 }
