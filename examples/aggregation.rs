@@ -66,6 +66,7 @@ impl Behaviour for Aggregation {
     type State = Vec2; // the wandering heading
     type Scratch = Vec2; // this step's heading
     type Metrics = Resting;
+    type Tally = ();
     const SENSES_NEIGHBOURS: bool = true;
 
     fn tasks(&self) -> &Tasks {
@@ -89,7 +90,7 @@ impl Behaviour for Aggregation {
             _ => robot.rising_call.map_or(Interaction::None, Interaction::Relaying),
         })
     }
-    fn metrics(&self, _: &World, _: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut Resting) {
+    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, m: &mut Resting) {
         m.0 = robots.states().iter().filter(|s| s.activity == Activity::Task(REST)).count() as u32;
     }
 }

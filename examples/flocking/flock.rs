@@ -287,6 +287,7 @@ impl Behaviour for Flocking {
     /// What the bird's batch sensed (with `Scan::Batch`).
     type Scratch = FlockNeighbourhood;
     type Metrics = FlockMetrics;
+    type Tally = ();
 
     const SENSES_NEIGHBOURS: bool = true;
     /// Its last move, for the neighbours' consistency.
@@ -360,7 +361,7 @@ impl Behaviour for Flocking {
         Effects::interaction(Interaction::None)
     }
 
-    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
+    fn metrics(&self, world: &World, swarm: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
         let side = world.raster.world_size();
         // In id order, so that the sum does not depend on the memory order.
         let (sum, n) = robots.by_id().fold((Vec2::ZERO, 0u32), |(sum, n), (_, s, _)| {

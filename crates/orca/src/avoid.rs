@@ -8,11 +8,11 @@ use glam::Vec2;
 use rand_pcg::Pcg32;
 
 use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
-use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, Metrics};
+use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics};
 use altruist_sim::raster::Raster;
 use altruist_sim::scenario::Scenario;
 use altruist_sim::world::{World, builtin_raster};
-use altruist_sim::{OrcaParams, RobotId, RobotsView, SimError, Simulation, SwarmMetrics};
+use altruist_sim::{OrcaParams, RobotId, RobotState, RobotsView, SimError, Simulation, SwarmMetrics};
 
 /// dodgy_2d's vectors are glam 0.29's (ours are 0.34's): the one conversion each way.
 #[inline]
@@ -285,6 +285,7 @@ impl Behaviour for Orca {
     type State = ExtractorState;
     type Scratch = ExtractorScratch;
     type Metrics = Metrics;
+    type Tally = ExtractorTally;
 
     const SENSES_NEIGHBOURS: bool = true;
 
@@ -310,6 +311,10 @@ impl Behaviour for Orca {
 
     fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         self.extractor.decided_with(robot.own, decision, scratch)
+    }
+
+    fn takes_part(&self, activity: Activity, scratch: &ExtractorScratch) -> bool {
+        Extractor::takes_part_in_exchange(activity, scratch)
     }
 
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
@@ -367,8 +372,19 @@ impl Behaviour for Orca {
         self.extractor.update(env, &moved, own, scratch)
     }
 
-    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, metrics: &mut Metrics) {
-        self.extractor.metrics(world, swarm, robots.cast(), metrics);
+    fn tally(&self, tally: &mut ExtractorTally, state: &RobotState, own: &ExtractorState) {
+        self.extractor.tally(tally, state, own);
+    }
+
+    fn metrics(
+        &self,
+        world: &World,
+        swarm: &SwarmMetrics,
+        tally: &ExtractorTally,
+        robots: RobotsView<'_, Self>,
+        metrics: &mut Metrics,
+    ) {
+        self.extractor.metrics(world, swarm, tally, robots.cast(), metrics);
     }
 
     fn sanitize(&self, scenario: &Scenario, own: &mut ExtractorState) {

@@ -18,7 +18,7 @@ use rand_pcg::Pcg32;
 use crate::batch::SenseBatch;
 use crate::grid::NeighbourGrid;
 use crate::ids::{RobotId, Slot};
-use crate::metrics::SwarmMetrics;
+use crate::metrics::{Merge, SwarmMetrics};
 use crate::physics::nearest_image;
 use crate::robots::{Columns, RobotState, RobotsView};
 use crate::scenario::Scenario;
@@ -144,6 +144,7 @@ pub struct ExchangeRobots<'a, B: Behaviour> {
     pub(crate) ids: &'a [RobotId],
     pub(crate) plans: &'a mut [Plan<B::Scratch>],
     pub(crate) own: &'a mut [B::State],
+    pub(crate) taking_part: &'a [Slot],
     pub(crate) parallel: bool,
 }
 
@@ -152,7 +153,19 @@ impl<B: Behaviour> ExchangeRobots<'_, B> {
     /// borrowed for the call (a behaviour that wraps another, such as `altruist_orca::Orca` around
     /// the [`Extractor`](crate::Extractor), hands its exchange on).
     pub fn cast<C: Behaviour<State = B::State, Scratch = B::Scratch>>(&mut self) -> ExchangeRobots<'_, C> {
-        ExchangeRobots { ids: self.ids, plans: &mut *self.plans, own: &mut *self.own, parallel: self.parallel }
+        ExchangeRobots {
+            ids: self.ids,
+            plans: &mut *self.plans,
+            own: &mut *self.own,
+            taking_part: self.taking_part,
+            parallel: self.parallel,
+        }
+    }
+
+    /// The slots of the robots that take part in this step's exchange, by
+    /// [`Behaviour::takes_part`], in ascending slot order (listed on the step's threads).
+    pub fn taking_part(&self) -> &[Slot] {
+        self.taking_part
     }
 
     /// Whether the step runs on rayon's pool: an exchange may then scan the robots in parallel,
@@ -209,6 +222,10 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     type Scratch: Copy + Debug + Default + Send + Sync;
     /// The behaviour's totals.
     type Metrics: Copy + Debug + Default + PartialEq + Send + Sync;
+    /// Partial totals over some robots, added up as the step updates each one
+    /// ([`Behaviour::tally`], on the update's threads: no pass of their own over the robots) and
+    /// merged in any order, for [`Behaviour::metrics`]; `()` for none.
+    type Tally: Merge + Copy + Debug + Default + Send + Sync;
 
     /// Whether [`Behaviour::perceive`] reads [`Sensing::neighbours`]: the step then builds the
     /// neighbour grid every step, even for robots without signals. (default: false)
@@ -261,6 +278,15 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         true
     }
 
+    /// Right after [`Behaviour::decided`], with the scratch it left: whether a robot that does
+    /// `activity` takes part in this step's [`Behaviour::exchange`]. The exchange gets the slots
+    /// of those that do ([`ExchangeRobots::taking_part`]) and may visit the others too.
+    /// (default: no)
+    #[inline]
+    fn takes_part(&self, _activity: Activity, _scratch: &Self::Scratch) -> bool {
+        false
+    }
+
     /// After lines 7–9, for a moving action. (default: nothing)
     fn steered(&self, _decision: &Decision, _motion: &Motion, _scratch: &mut Self::Scratch) {}
 
@@ -295,8 +321,20 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// The end of a robot's step: its own state after the move, and what `P` and `I` follow.
     fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut Self::State, scratch: &Self::Scratch) -> Effects;
 
-    /// The totals at the end of a step; `swarm` holds the architecture's own.
-    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, metrics: &mut Self::Metrics);
+    /// Adds a robot, as its update left it, to `tally`. (default: nothing)
+    #[inline]
+    fn tally(&self, _tally: &mut Self::Tally, _state: &RobotState, _own: &Self::State) {}
+
+    /// The totals at the end of a step; `swarm` holds the architecture's own, `tally` the
+    /// behaviour's over every robot.
+    fn metrics(
+        &self,
+        world: &World,
+        swarm: &SwarmMetrics,
+        tally: &Self::Tally,
+        robots: RobotsView<'_, Self>,
+        metrics: &mut Self::Metrics,
+    );
 
     /// Brings a state set from outside (a lesson, a test) into range. (default: as it is)
     fn sanitize(&self, _scenario: &Scenario, _own: &mut Self::State) {}

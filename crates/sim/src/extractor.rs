@@ -9,13 +9,12 @@ use altruist_model::{
 };
 use glam::Vec2;
 use rand_pcg::Pcg32;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
 use crate::exact::ExactSum;
 use crate::ids::Slot;
-use crate::metrics::SwarmMetrics;
+use crate::metrics::{Merge, SwarmMetrics};
 use crate::robots::{RobotState, RobotsView};
 use crate::scenario::{RobotReaction, Scenario, WallReaction};
 use crate::world::World;
@@ -123,17 +122,18 @@ pub struct Metrics {
     pub exhausted: u32,
 }
 
-/// Partial totals of [`Metrics`] over some robots (exact sums and counts, merged in any order).
+/// Partial totals of [`Metrics`] over some robots (exact sums and counts, merged in any order):
+/// the extractor's [`Behaviour::Tally`].
 #[derive(Clone, Copy, Debug, Default)]
-struct Tally {
+pub struct ExtractorTally {
     carried: ExactSum,
     at_mines: u32,
     exhausted: u32,
     activities: [u32; ACTIVITY_KINDS],
 }
 
-impl Tally {
-    fn merge(mut self, other: Tally) -> Tally {
+impl Merge for ExtractorTally {
+    fn merge(mut self, other: ExtractorTally) -> ExtractorTally {
         self.carried.merge(other.carried);
         self.at_mines += other.at_mines;
         self.exhausted += other.exhausted;
@@ -150,17 +150,9 @@ pub struct Extractor {
     tasks: ExtractorTasks,
     /// Loaders per mine this step (scratch of the exchange).
     loaders: Vec<u32>,
-    /// The slots that load or unload this step (scratch of the exchange).
+    /// The slots that load or unload this step, in id order (scratch of the exchange).
     queue: Vec<Slot>,
-    /// The same, found by ranges of slots in parallel (scratch of the exchange).
-    parts: Vec<Vec<Slot>>,
 }
-
-/// Ranges of slots the exchange's scan is cut into when the step is parallel.
-const EXCHANGE_PARTS: usize = 16;
-
-/// Robots from which the exchange's scan runs on rayon's pool (below it, one thread is faster).
-const EXCHANGE_PARALLEL_FROM: usize = 65_536;
 
 impl Extractor {
     /// The extractor robots of `scenario` (its `extractor` parameters).
@@ -169,7 +161,6 @@ impl Extractor {
             tasks: ExtractorTasks { params: scenario.extractor },
             loaders: vec![0; scenario.world.mines.len()],
             queue: Vec::new(),
-            parts: vec![Vec::new(); EXCHANGE_PARTS],
         }
     }
 }
@@ -264,6 +255,14 @@ impl Extractor {
         }
         own.energy > 0.0
     }
+
+    /// [`Behaviour::takes_part`]: a robot that loads at a mine or unloads at the base. The
+    /// exchange visits only these, so a behaviour that hands its exchange on to the extractor's
+    /// must hand this on too (as `altruist_orca::Orca` does).
+    #[inline]
+    pub fn takes_part_in_exchange(activity: Activity, scratch: &ExtractorScratch) -> bool {
+        scratch.load_mine != NO_MINE || activity == Activity::Task(ExtractorTask::Unload.id())
+    }
 }
 
 impl Behaviour for Extractor {
@@ -272,6 +271,7 @@ impl Behaviour for Extractor {
     type State = ExtractorState;
     type Scratch = ExtractorScratch;
     type Metrics = Metrics;
+    type Tally = ExtractorTally;
 
     fn tasks(&self) -> &ExtractorTasks {
         &self.tasks
@@ -303,6 +303,11 @@ impl Behaviour for Extractor {
         self.decided_with(robot.own, decision, scratch)
     }
 
+    #[inline]
+    fn takes_part(&self, activity: Activity, scratch: &ExtractorScratch) -> bool {
+        Extractor::takes_part_in_exchange(activity, scratch)
+    }
+
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
         // Option `extractor.slide_heading`: an explorer that slides along an obstacle takes the
         // sliding direction as its new heading, so that the random walk goes on along the wall.
@@ -326,22 +331,8 @@ impl Behaviour for Extractor {
         // robots taken in id order: how a mine shared by several robots is divided, and the
         // totals, do not depend on the memory order.
         let unload = Activity::Task(ExtractorTask::Unload.id());
-        let takes_part = |robots: &ExchangeRobots<'_, Self>, k: Slot| {
-            robots.scratch(k).load_mine != NO_MINE || robots.activity(k) == unload
-        };
-        let n = robots.len();
         self.queue.clear();
-        if robots.parallel() && n >= EXCHANGE_PARALLEL_FROM {
-            let (view, per) = (&*robots, n.div_ceil(EXCHANGE_PARTS));
-            self.parts.par_iter_mut().enumerate().for_each(|(part_index, part)| {
-                part.clear();
-                let slots = part_index * per..((part_index + 1) * per).min(n);
-                part.extend(slots.map(|k| Slot(k as u32)).filter(|&k| takes_part(view, k)));
-            });
-            self.parts.iter().for_each(|part| self.queue.extend_from_slice(part));
-        } else {
-            self.queue.extend((0..n as u32).map(Slot).filter(|&k| takes_part(robots, k)));
-        }
+        self.queue.extend_from_slice(robots.taking_part());
         self.loaders.iter_mut().for_each(|c| *c = 0);
         for &k in &self.queue {
             let load_mine = robots.scratch(k).load_mine;
@@ -371,7 +362,8 @@ impl Behaviour for Extractor {
         }
     }
 
-    #[inline]
+    // Always inline: the update pass is one loop over the robots, and this is most of its body.
+    #[inline(always)]
     fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut ExtractorState, scratch: &ExtractorScratch) -> Effects {
         let r = &env.scenario.robots;
         // Energy: a running cost and a cost per distance; recharge at the base.
@@ -409,17 +401,23 @@ impl Behaviour for Extractor {
         Effects { extracted: scratch.extracted, rate: r.extraction_rate, interaction: extractor_interaction(&events) }
     }
 
-    fn metrics(&self, world: &World, swarm: &SwarmMetrics, robots: RobotsView<'_, Self>, m: &mut Metrics) {
-        let tally = robots.tally(
-            |t: &mut Tally, s, own| {
-                t.carried.add(own.load);
-                t.at_mines += (own.mine != NO_MINE) as u32;
-                t.exhausted += (own.energy <= 0.0) as u32;
-                t.activities[activity_index(s.activity)] += 1;
-            },
-            Tally::merge,
-        );
-        let Tally { carried, at_mines, exhausted, activities } = tally;
+    #[inline]
+    fn tally(&self, t: &mut ExtractorTally, s: &RobotState, own: &ExtractorState) {
+        t.carried.add(own.load);
+        t.at_mines += (own.mine != NO_MINE) as u32;
+        t.exhausted += (own.energy <= 0.0) as u32;
+        t.activities[activity_index(s.activity)] += 1;
+    }
+
+    fn metrics(
+        &self,
+        world: &World,
+        swarm: &SwarmMetrics,
+        tally: &ExtractorTally,
+        _robots: RobotsView<'_, Self>,
+        m: &mut Metrics,
+    ) {
+        let ExtractorTally { carried, at_mines, exhausted, activities } = *tally;
         m.activities = activities;
         m.step = swarm.step;
         m.overlaps = swarm.overlaps;
@@ -496,6 +494,34 @@ mod tests {
         assert!(!free.robots().own(1).hindered);
         free.step(&mut ());
         assert_eq!(free.robots().own(1).heading, Vec2::Y);
+    }
+
+    #[test]
+    fn the_totals_tallied_in_the_update_equal_a_pass_over_the_robots() {
+        // The extractor's totals come from its tally in the update pass: after every step they
+        // must equal a count over the robots as they are, on one thread and on the pool.
+        let s = Scenario::builtin("extractor").expect("built in");
+        for parallel in [false, true] {
+            let mut sim = Simulation::new(&s).expect("builds");
+            sim.set_parallel(parallel);
+            let (mut arrived, mut loaded) = (false, false);
+            for _ in 0..2000 {
+                sim.step(&mut ());
+                let (mut carried, mut at_mines, mut exhausted) = (ExactSum::default(), 0, 0);
+                let mut activities = [0u32; ACTIVITY_KINDS];
+                for (_, state, own) in sim.robots().by_id() {
+                    carried.add(own.load);
+                    at_mines += (own.mine != NO_MINE) as u32;
+                    exhausted += (own.energy <= 0.0) as u32;
+                    activities[activity_index(state.activity)] += 1;
+                }
+                let m = sim.metrics();
+                assert_eq!(m.carried.to_bits(), carried.value().to_bits());
+                assert_eq!((m.at_mines, m.exhausted, m.activities), (at_mines, exhausted, activities));
+                (arrived, loaded) = (arrived || at_mines > 0, loaded || m.carried > 0.0);
+            }
+            assert!(arrived && loaded, "robots reached a mine and loaded within the run");
+        }
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! the whole run (frames, signals, generators, priorities); its [`Slot`] is where its data sits in
 //! memory now, which changes whenever the robots are re-sorted into grid-cell order.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A robot's stable id, `0..robots` in start order.
@@ -44,5 +45,78 @@ impl From<RobotId> for u32 {
 impl std::fmt::Display for RobotId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "robot {}", self.0)
+    }
+}
+
+/// Items from which [`indices_where`] runs on rayon's pool (below it, one thread is faster).
+pub(crate) const INDICES_PARALLEL_FROM: usize = 65_536;
+
+/// Ranges the items are cut into when [`indices_where`] runs on rayon's pool.
+const INDICES_PARTS: usize = 16;
+
+/// `to(i)` for every index `i` of `items` that `keep`s, in ascending order, into `out` (cleared
+/// first). With `parallel`, from [`INDICES_PARALLEL_FROM`] items, each of 16 ranges counts its
+/// indices and then writes them at its offset of `out`: the same list, without allocating once
+/// `out` has grown.
+pub(crate) fn indices_where<T: Sync, O: Copy + Send>(
+    items: &[T],
+    keep: impl Fn(&T) -> bool + Sync,
+    to: impl Fn(u32) -> O + Sync,
+    parallel: bool,
+    out: &mut Vec<O>,
+) {
+    out.clear();
+    let n = items.len();
+    if !parallel || n < INDICES_PARALLEL_FROM {
+        // Every index written, the cursor advanced past the kept ones: no branch to mispredict.
+        out.resize(n, to(0));
+        let mut kept = 0;
+        for (i, item) in (0..n as u32).zip(items) {
+            out[kept] = to(i);
+            kept += keep(item) as usize;
+        }
+        out.truncate(kept);
+        return;
+    }
+    let per = n.div_ceil(INDICES_PARTS);
+    let mut counts = [0usize; INDICES_PARTS];
+    items.par_chunks(per).zip(&mut counts[..]).for_each(|(range, count)| {
+        *count = range.iter().filter(|item| keep(item)).count();
+    });
+    out.resize(counts.iter().sum::<usize>(), to(0));
+    let mut parts: [&mut [O]; INDICES_PARTS] = std::array::from_fn(|_| &mut [][..]);
+    let mut rest = &mut out[..];
+    for (part, &count) in parts.iter_mut().zip(&counts) {
+        (*part, rest) = std::mem::take(&mut rest).split_at_mut(count);
+    }
+    items.par_chunks(per).zip(&mut parts[..]).enumerate().for_each(|(k, (range, part))| {
+        let first = (k * per) as u32;
+        let kept = (first..).zip(range).filter(|(_, item)| keep(item)).map(|(i, _)| to(i));
+        part.iter_mut().zip(kept).for_each(|(entry, index)| *entry = index);
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_indices_found_in_parts_are_those_of_one_pass() {
+        // Sizes around the parallel threshold and the ranges' cuts, with every kind of pattern:
+        // none kept, all kept, the first and last only, every third.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().expect("a pool");
+        for n in [0, 1, 100, INDICES_PARALLEL_FROM - 1, INDICES_PARALLEL_FROM, 70_001, 100_000] {
+            let patterns: [&dyn Fn(usize) -> bool; 4] =
+                [&|_| false, &|_| true, &|i| i == 0 || i + 1 == n, &|i| i % 3 == 1];
+            for keep in patterns {
+                let items: Vec<bool> = (0..n).map(keep).collect();
+                let expected: Vec<Slot> = (0..n as u32).filter(|&i| items[i as usize]).map(Slot).collect();
+                for parallel in [false, true] {
+                    let mut out = vec![Slot(7); 3];
+                    pool.install(|| indices_where(&items, |&b| b, Slot, parallel, &mut out));
+                    assert_eq!(out, expected, "{n} items, parallel {parallel}");
+                }
+            }
+        }
     }
 }

@@ -50,12 +50,13 @@ pub use behaviour::{
     lane_sum,
 };
 pub use extractor::{
-    ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, Metrics, NO_MINE, activity_index,
+    ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics, NO_MINE,
+    activity_index,
 };
 pub use frame::{Frame, MetricsLog, MineFrame, Observer, Recorder, RobotFrame};
 pub use grid::NeighbourGrid;
 pub use ids::{RobotId, Slot};
-pub use metrics::SwarmMetrics;
+pub use metrics::{Merge, SwarmMetrics};
 pub use orca::OrcaParams;
 pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};

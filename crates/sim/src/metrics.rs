@@ -30,6 +30,19 @@ impl SwarmMetrics {
     }
 }
 
+/// Partial totals over some robots that merge into the totals over all of them, in any order
+/// and split (integer counts and [`ExactSum`]s): what a behaviour tallies in the update pass
+/// ([`crate::Behaviour::Tally`]).
+pub trait Merge {
+    /// Both parts as one.
+    fn merge(self, other: Self) -> Self;
+}
+
+/// No totals.
+impl Merge for () {
+    fn merge(self, _other: ()) {}
+}
+
 /// Partial totals of [`SwarmMetrics`] over some robots: the step adds each robot as it updates it
 /// (no pass of its own over the robots) and merges the threads' tallies. Every part is an integer
 /// or an [`ExactSum`], so the merged totals do not depend on the split or the order.

@@ -187,35 +187,11 @@ impl ContinuousDiscs {
         let start = |(m, request): (&mut MoveOutcome, &MoveRequest)| {
             *m = MoveOutcome { pending: request.wants_move, ..MoveOutcome::default() };
         };
-        self.pending.clear();
-        let n = requests.len();
-        if ctx.parallel && n >= PENDING_PARALLEL_FROM {
-            // Each range of slots resets its outcomes and counts its robots that want to move,
-            // then writes their slots at its own offset of the list: in slot order, as below.
-            let per = n.div_ceil(PENDING_PARTS);
-            let mut counts = [0usize; PENDING_PARTS];
-            self.outcomes.par_chunks_mut(per).zip(requests.par_chunks(per)).zip(&mut counts[..]).for_each(
-                |((outcomes, requests), count)| {
-                    for (m, request) in outcomes.iter_mut().zip(requests) {
-                        start((m, request));
-                        *count += request.wants_move as usize;
-                    }
-                },
-            );
-            self.pending.resize(counts.iter().sum(), 0);
-            let mut parts: [&mut [u32]; PENDING_PARTS] = std::array::from_fn(|_| &mut [][..]);
-            let mut rest = &mut self.pending[..];
-            for (part, &count) in parts.iter_mut().zip(&counts) {
-                (*part, rest) = std::mem::take(&mut rest).split_at_mut(count);
-            }
-            self.outcomes.par_chunks(per).zip(&mut parts[..]).enumerate().for_each(|(k, (outcomes, part))| {
-                let movers = (k * per..).zip(outcomes).filter(|(_, m)| m.pending).map(|(slot, _)| slot as u32);
-                part.iter_mut().zip(movers).for_each(|(entry, slot)| *entry = slot);
-            });
-        } else if ctx.parallel {
+        if ctx.parallel {
             self.outcomes.par_iter_mut().zip(requests).with_min_len(COMMIT_GRAIN).for_each(start);
-            self.pending.extend((0..n as u32).filter(|&i| requests[i as usize].wants_move));
+            crate::ids::indices_where(&self.outcomes, |m| m.pending, |i| i, true, &mut self.pending);
         } else {
+            self.pending.clear();
             for (i, (m, request)) in self.outcomes.iter_mut().zip(requests).enumerate() {
                 start((m, request));
                 if request.wants_move {
@@ -337,13 +313,6 @@ impl ContinuousDiscs {
 
 /// Pending robots from which the commits of a round are made on rayon's pool, and per task there.
 const COMMIT_GRAIN: usize = 4096;
-
-/// Robots from which the list of robots that want to move is found by ranges of slots on rayon's
-/// pool (below it, one thread is faster).
-const PENDING_PARALLEL_FROM: usize = 65_536;
-
-/// Ranges of slots that list is found in when it is parallel.
-const PENDING_PARTS: usize = 16;
 
 /// Applies a round's verdict to one pending robot: an accepted robot moves to its `target`; a
 /// refused one is stuck for the step (still pending for the others: its target keeps blocking
@@ -1191,7 +1160,7 @@ mod commit_tests {
 
     #[test]
     fn the_list_of_robots_that_want_to_move_is_the_same_found_in_parts() {
-        // 70,000 robots (above `PENDING_PARALLEL_FROM`), every third wanting to move: the list found
+        // 70,000 robots (above `INDICES_PARALLEL_FROM`), every third wanting to move: the list found
         // by ranges on the pool equals the serial pass's, and the outcomes are reset alike.
         let robots = 70_000;
         let requests: Vec<MoveRequest> = (0..robots)

@@ -73,9 +73,10 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
 
 impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     /// Sense and decide for the robot in slot `i`, into its plan and move request (written in
-    /// place: a returned pair would be copied twice).
+    /// place: a returned pair would be copied twice); returns whether it takes part in the
+    /// exchange.
     #[inline]
-    pub fn plan(&self, i: usize, out_plan: &mut Plan<B::Scratch>, out_request: &mut MoveRequest) {
+    pub fn plan(&self, i: usize, out_plan: &mut Plan<B::Scratch>, out_request: &mut MoveRequest) -> bool {
         let sc = self.env.scenario;
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
         let robots = self.robots;
@@ -143,6 +144,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         };
         let decision = select(&state, candidates.as_ref(), &summary, model, features.signals && features.altruism_goal);
         let may_move = self.behaviour.decided(&sensing, &decision, &mut scratch);
+        let takes_part = self.behaviour.takes_part(decision.activity, &scratch);
 
         let mut plan = Plan {
             origin: p,
@@ -184,6 +186,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         }
         *out_plan = plan;
         *out_request = request;
+        takes_part
     }
 }
 

@@ -16,8 +16,8 @@ use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES, senses_in_
 use crate::extractor::Extractor;
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
-use crate::ids::RobotId;
-use crate::metrics::{SwarmMetrics, SwarmTally};
+use crate::ids::{RobotId, Slot};
+use crate::metrics::{Merge, SwarmMetrics, SwarmTally};
 use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel, PixelGrid};
 use crate::placement::place_robots;
 use crate::raster::Raster;
@@ -66,6 +66,10 @@ pub struct Simulation<B: Behaviour = Extractor> {
     physics: PhysicsModel,
     plans: Vec<Plan<B::Scratch>>,
     requests: Vec<MoveRequest>,
+    /// Whether each robot takes part in this step's exchange ([`Behaviour::takes_part`]), and
+    /// the slots of those that do.
+    takes_part: Vec<bool>,
+    taking_part: Vec<Slot>,
     step: u64,
     swarm: SwarmMetrics,
     metrics: B::Metrics,
@@ -171,6 +175,8 @@ impl<B: Behaviour> Simulation<B> {
             physics,
             plans: vec![Plan::default(); n],
             requests: vec![MoveRequest::default(); n],
+            takes_part: vec![false; n],
+            taking_part: Vec::new(),
             step: 0,
             swarm: SwarmMetrics::default(),
             metrics: B::Metrics::default(),
@@ -180,7 +186,10 @@ impl<B: Behaviour> Simulation<B> {
             scenario: scenario.clone(),
             world,
         };
-        let tally = SwarmTally::of(&sim.robots.states);
+        let mut tally = (SwarmTally::of(&sim.robots.states), B::Tally::default());
+        for (s, own) in sim.robots.states.iter().zip(&sim.robots.own) {
+            sim.behaviour.tally(&mut tally.1, s, own);
+        }
         sim.finish_metrics(tally);
         Ok(sim)
     }
@@ -321,9 +330,10 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<B::State>()
                 + size_of::<Broadcast>()
                 + 2 * size_of::<u32>(),
-            // Plan, move request, the physics' arrays, the re-sort's bit.
+            // Plan, move request, the exchange's flag, the physics' arrays, the re-sort's bit.
             scratch: size_of::<Plan<B::Scratch>>()
                 + size_of::<MoveRequest>()
+                + size_of::<bool>()
                 + self.physics.bytes_per_robot()
                 + 1
                 + if senses_in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
@@ -408,25 +418,35 @@ impl<B: Behaviour> Simulation<B> {
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
         };
-        let f = |(i, (plan, request)): (usize, (&mut Plan<B::Scratch>, &mut MoveRequest))| {
-            ctx.plan(i, plan, request);
+        type Outputs<'a, S> = ((&'a mut Plan<S>, &'a mut MoveRequest), &'a mut bool);
+        let f = |(i, ((plan, request), takes_part)): (usize, Outputs<'_, B::Scratch>)| {
+            *takes_part = ctx.plan(i, plan, request);
         };
+        let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
         if self.parallel {
-            self.plans.par_iter_mut().zip(self.requests.par_iter_mut()).with_min_len(512).enumerate().for_each(f);
+            plans
+                .par_iter_mut()
+                .zip(requests.par_iter_mut())
+                .zip(takes_part.par_iter_mut())
+                .with_min_len(512)
+                .enumerate()
+                .for_each(f);
         } else {
-            self.plans.iter_mut().zip(self.requests.iter_mut()).enumerate().for_each(f);
+            plans.iter_mut().zip(requests.iter_mut()).zip(takes_part.iter_mut()).enumerate().for_each(f);
         }
     }
 
     fn exchange(&mut self) {
-        let Simulation { scenario, world, behaviour, robots, plans, metrics, parallel, .. } = self;
-        let mut view = ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own, parallel: *parallel };
+        crate::ids::indices_where(&self.takes_part, |&yes| yes, Slot, self.parallel, &mut self.taking_part);
+        let Simulation { scenario, world, behaviour, robots, plans, metrics, parallel, taking_part, .. } = self;
+        let mut view =
+            ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own, taking_part, parallel: *parallel };
         behaviour.exchange(scenario, world, &mut view, metrics);
     }
 
-    /// The update of every robot, with the architecture's totals tallied as each robot is
-    /// updated (one pass over the robots, on the threads of the update).
-    fn update_all(&mut self) -> SwarmTally {
+    /// The update of every robot, with the architecture's and the behaviour's totals tallied as
+    /// each robot is updated (one pass over the robots, on the threads of the update).
+    fn update_all(&mut self) -> (SwarmTally, B::Tally) {
         let ctx = UpdateContext {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
             physics: &self.physics,
@@ -444,13 +464,13 @@ impl<B: Behaviour> Simulation<B> {
                 .zip(broadcast.par_iter_mut())
                 .with_min_len(512)
                 .enumerate()
-                .fold(SwarmTally::default, |mut tally, (i, ((s, o), b))| {
+                .fold(<(SwarmTally, B::Tally)>::default, |mut tally, (i, ((s, o), b))| {
                     ctx.update(i, s, o, b, &mut tally);
                     tally
                 })
-                .reduce(SwarmTally::default, SwarmTally::merge)
+                .reduce(<(SwarmTally, B::Tally)>::default, |(a, b), (c, d)| (a.merge(c), b.merge(d)))
         } else {
-            let mut tally = SwarmTally::default();
+            let mut tally = <(SwarmTally, B::Tally)>::default();
             for (i, ((s, o), b)) in states.iter_mut().zip(own.iter_mut()).zip(broadcast.iter_mut()).enumerate() {
                 ctx.update(i, s, o, b, &mut tally);
             }
@@ -460,10 +480,10 @@ impl<B: Behaviour> Simulation<B> {
 
     /// The totals at the end of the step: the architecture's from the update's tally, then the
     /// behaviour's.
-    fn finish_metrics(&mut self, tally: SwarmTally) {
+    fn finish_metrics(&mut self, (tally, behaviour_tally): (SwarmTally, B::Tally)) {
         self.swarm = tally.finish(self.step, self.swarm.overlaps + tally.overlaps());
         let Simulation { behaviour, world, swarm, robots, metrics, parallel, .. } = self;
-        behaviour.metrics(world, swarm, robots.view_on(*parallel), metrics);
+        behaviour.metrics(world, swarm, &behaviour_tally, robots.view_on(*parallel), metrics);
     }
 }
 
@@ -649,7 +669,7 @@ mod tests {
 
     #[test]
     fn the_parallel_exchange_shares_the_mines_as_the_serial_one() {
-        // 70,000 robots (the exchange scans in parallel from 65,536), every third one loading at a
+        // 70,000 robots (the exchange's robots are listed in parallel from 65,536), every third one loading at a
         // mine (a few robots a mine, so that saturated mines are shared) or unloading: the
         // extraction, the loads and the totals must not depend on the threads.
         use crate::extractor::NO_MINE;
@@ -668,6 +688,7 @@ mod tests {
                 1 => plan.activity = unload,
                 _ => plan.scratch.load_mine = NO_MINE,
             }
+            serial.takes_part[k] = plan.scratch.load_mine != NO_MINE || plan.activity == unload;
         }
         let mut parallel = serial.clone();
         serial.parallel = false;

@@ -23,7 +23,8 @@ pub(crate) struct UpdateContext<'a, B: Behaviour, P: Physics> {
 
 impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
     /// `P`, `I` and the behaviour's state of the robot in slot `i` after the move (§4.1).
-    /// The robot is added to `tally` (its new state, and the overlaps its sensing counted).
+    /// The robot is added to `tally` (its new state, and the overlaps its sensing counted) and
+    /// to the behaviour's `behaviour_tally`.
     #[inline(always)]
     pub fn update(
         &self,
@@ -31,7 +32,7 @@ impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
         s: &mut RobotState,
         own: &mut B::State,
         published: &mut Broadcast,
-        tally: &mut SwarmTally,
+        (tally, behaviour_tally): &mut (SwarmTally, B::Tally),
     ) {
         let sc = self.env.scenario;
         let (model, r): (&ModelParams, _) = (&sc.model, &sc.robots);
@@ -75,5 +76,6 @@ impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
         // Publish: the back buffer becomes what neighbours sense next step.
         *published = Broadcast { signal: s.signal, emitting: s.emitting };
         tally.add(s, plan.overlaps);
+        self.behaviour.tally(behaviour_tally, s, own);
     }
 }

@@ -56,6 +56,7 @@ impl Behaviour for Patrol {
     type State = Leg;
     type Scratch = ();
     type Metrics = Totals;
+    type Tally = ();
 
     fn tasks(&self) -> &Tasks {
         &Tasks
@@ -72,7 +73,7 @@ impl Behaviour for Patrol {
         }
         Effects::interaction(if robot.hindered { Interaction::Hindered } else { Interaction::None })
     }
-    fn metrics(&self, _: &World, _: &SwarmMetrics, robots: RobotsView<'_, Self>, t: &mut Totals) {
+    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, t: &mut Totals) {
         t.fewest_legs = robots.own_states().iter().map(|l| l.done).min().unwrap_or(0);
         t.repulsive_signals_seen +=
             robots.states().iter().filter(|s| s.emitting && s.signal.is_repulsive()).count() as u64;
