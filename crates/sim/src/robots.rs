@@ -67,8 +67,31 @@ pub(crate) struct Columns<B: Behaviour> {
     pub ids: Vec<RobotId>,
     /// The slot of each robot id.
     pub slots: Vec<Slot>,
-    /// Slots already moved by the re-sort (scratch bitset).
+    /// Slots already moved by the re-sort along cycles (scratch bitset).
     sorted: Vec<u64>,
+    /// The re-sort's rings of values still to be moved, a column each (scratch; at most
+    /// [`PERMUTE_WINDOW`] entries).
+    rings: Rings<B>,
+}
+
+/// Slots a robot may move back at a re-sort for each column to be rewritten in one pass in slot
+/// order (`permute_in_window`); beyond it, robots move along the permutation's cycles.
+const PERMUTE_WINDOW: usize = 1 << 16;
+
+/// One ring a column, for [`permute_in_window`].
+#[derive(Clone, Debug)]
+struct Rings<B: Behaviour> {
+    positions: Vec<Vec2>,
+    states: Vec<RobotState>,
+    own: Vec<B::State>,
+    broadcast: Vec<Broadcast>,
+    ids: Vec<RobotId>,
+}
+
+impl<B: Behaviour> Default for Rings<B> {
+    fn default() -> Self {
+        Rings { positions: Vec::new(), states: Vec::new(), own: Vec::new(), broadcast: Vec::new(), ids: Vec::new() }
+    }
 }
 
 impl<B: Behaviour> Columns<B> {
@@ -79,6 +102,7 @@ impl<B: Behaviour> Columns<B> {
             ids: (0..n as u32).map(RobotId).collect(),
             slots: (0..n as u32).map(Slot).collect(),
             sorted: Vec::with_capacity(n.div_ceil(64)),
+            rings: Rings::default(),
             positions,
             states,
             own,
@@ -101,9 +125,75 @@ impl<B: Behaviour> Columns<B> {
         }
     }
 
-    /// Re-orders the slots by `order` (slot `j` receives the robot of slot `order[j]`), moving
-    /// each robot's data once along the cycles of the permutation.
+    /// Re-orders the slots by `order` (slot `j` receives the robot of slot `order[j]`). Between
+    /// two re-sorts robots drift only a little in the order, so when none moves back by
+    /// [`PERMUTE_WINDOW`] slots or more, each column is rewritten in one pass in slot order, the
+    /// values still to be moved kept in a ring; otherwise (the first sort of a run) each robot's
+    /// data moves once along the cycles of the permutation.
     pub fn permute(&mut self, order: &[u32]) {
+        self.permute_within(order, PERMUTE_WINDOW);
+    }
+
+    /// [`Columns::permute`] with rings of fewer than `limit` entries.
+    fn permute_within(&mut self, order: &[u32], limit: usize) {
+        let back = order.iter().enumerate().map(|(j, &from)| j.saturating_sub(from as usize)).max().unwrap_or(0);
+        if back < limit {
+            let window = (back + 1).next_power_of_two();
+            self.permute_in_window(order, window);
+        } else {
+            self.permute_along_cycles(order);
+        }
+        for (k, &robot_id) in self.ids.iter().enumerate() {
+            self.slots[robot_id.index()] = Slot(k as u32);
+        }
+    }
+
+    /// [`Columns::permute`] of the slots' data (not the slot map) in one pass in slot order: the
+    /// old data of each slot is kept in the rings (of `window` entries, a power of two) as the
+    /// slot is rewritten, so a robot that moves back by less than `window` slots is still there
+    /// when its new slot comes; one that moves forward is still in place.
+    fn permute_in_window(&mut self, order: &[u32], window: usize) {
+        let Columns { positions, states, own, broadcast, ids, rings, .. } = self;
+        let Some(&first) = ids.first() else {
+            return;
+        };
+        let Rings {
+            positions: ring_positions,
+            states: ring_states,
+            own: ring_own,
+            broadcast: ring_broadcast,
+            ids: ring_ids,
+        } = rings;
+        ring_positions.clear();
+        ring_positions.resize(window, positions[0]);
+        ring_states.clear();
+        ring_states.resize(window, states[0]);
+        ring_own.clear();
+        ring_own.resize(window, own[0]);
+        ring_broadcast.clear();
+        ring_broadcast.resize(window, broadcast[0]);
+        ring_ids.clear();
+        ring_ids.resize(window, first);
+        let mask = window - 1;
+        for (j, &from) in order.iter().enumerate() {
+            let from = from as usize;
+            let held = (positions[j], states[j], own[j], broadcast[j], ids[j]);
+            if from > j {
+                (positions[j], states[j], own[j], broadcast[j], ids[j]) =
+                    (positions[from], states[from], own[from], broadcast[from], ids[from]);
+            } else if from < j {
+                let k = from & mask;
+                (positions[j], states[j], own[j], broadcast[j], ids[j]) =
+                    (ring_positions[k], ring_states[k], ring_own[k], ring_broadcast[k], ring_ids[k]);
+            }
+            let k = j & mask;
+            (ring_positions[k], ring_states[k], ring_own[k], ring_broadcast[k], ring_ids[k]) = held;
+        }
+    }
+
+    /// [`Columns::permute`] of the slots' data (not the slot map), each robot's moved once along
+    /// the cycles of the permutation.
+    fn permute_along_cycles(&mut self, order: &[u32]) {
         let n = order.len();
         self.sorted.clear();
         self.sorted.resize(n.div_ceil(64), 0);
@@ -128,9 +218,6 @@ impl<B: Behaviour> Columns<B> {
                 ids[j] = ids[from];
                 j = from;
             }
-        }
-        for (k, &robot_id) in self.ids.iter().enumerate() {
-            self.slots[robot_id.index()] = Slot(k as u32);
         }
     }
 }
@@ -264,6 +351,80 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
             let mut t = T::default();
             self.states.iter().zip(self.own).for_each(|(s, o)| add(&mut t, s, o));
             t
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::extractor::{Extractor, ExtractorState, NO_MINE};
+    use proptest::prelude::*;
+
+    /// `n` robots whose every field tells their starting slot.
+    fn columns(n: usize) -> Columns<Extractor> {
+        let positions = (0..n).map(|k| Vec2::new(k as f32, -(k as f32))).collect();
+        let states = (0..n).map(|k| RobotState { personal: k as f32, ..RobotState::at_rest(Activity::Idle) }).collect();
+        let own = (0..n)
+            .map(|k| ExtractorState {
+                heading: Vec2::X,
+                energy: k as f32,
+                load: 0.0,
+                mine: NO_MINE,
+                hindered: k.is_multiple_of(2),
+            })
+            .collect();
+        let mut c = Columns::new(positions, states, own);
+        for (k, b) in c.broadcast.iter_mut().enumerate() {
+            b.signal.intensity = k as f32;
+        }
+        c
+    }
+
+    /// An order that moves robots by up to `drift` slots, from `swaps` (positions, offsets).
+    fn drifting(n: usize, swaps: &[(usize, usize)], drift: usize) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        for &(at, by) in swaps {
+            let (a, b) = (at % n, (at % n + by % (drift + 1)).min(n - 1));
+            order[a..=b].rotate_left(1);
+        }
+        order
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The one-pass re-sort in rings and the re-sort along cycles both give every slot the
+        /// data of the slot the order names, and the slot map its inverse.
+        #[test]
+        fn both_re_sorts_move_every_robot_where_the_order_says(
+            n in 1usize..3000,
+            swaps in proptest::collection::vec((0usize..3000, 0usize..3000), 0..60),
+            drift in prop_oneof![Just(1usize), Just(7), Just(200), Just(5000)],
+            shuffle in any::<bool>(),
+        ) {
+            let mut order = drifting(n, &swaps, drift);
+            if shuffle {
+                // Any permutation: long cycles, robots moving far back and forward.
+                let mut state = swaps.len() as u64 * 0x9E37_79B9_7F4A_7C15 + 1;
+                for k in (1..n).rev() {
+                    state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                    order.swap(k, (state >> 33) as usize % (k + 1));
+                }
+            }
+            for limit in [0, usize::MAX] {
+                let mut c = columns(n);
+                c.permute_within(&order, limit);
+                for (j, &from) in order.iter().enumerate() {
+                    let from = from as usize;
+                    prop_assert_eq!(c.positions[j], Vec2::new(from as f32, -(from as f32)));
+                    prop_assert_eq!(c.states[j].personal, from as f32);
+                    prop_assert_eq!(c.own[j].energy, from as f32);
+                    prop_assert_eq!(c.own[j].hindered, from.is_multiple_of(2));
+                    prop_assert_eq!(c.broadcast[j].signal.intensity, from as f32);
+                    prop_assert_eq!(c.ids[j], RobotId(from as u32));
+                    prop_assert_eq!(c.slots[from], Slot(j as u32));
+                }
+            }
         }
     }
 }
