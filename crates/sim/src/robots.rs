@@ -78,6 +78,11 @@ pub(crate) struct Columns<B: Behaviour> {
 /// order (`permute_in_window`); beyond it, robots move along the permutation's cycles.
 const PERMUTE_WINDOW: usize = 1 << 16;
 
+/// Robots from which the re-sort rewrites the columns in one pass: below, the columns stay in the
+/// caches and the cycles cost less (measured on extractor-large, serial: 0.08 against 0.13 ms at
+/// 10,000 robots, equal at 100,000, 10.5 against 7.8 ms at 300,000).
+const PERMUTE_IN_ONE_PASS_FROM: usize = 1 << 17;
+
 /// One ring a column, for [`permute_in_window`].
 #[derive(Clone, Debug)]
 struct Rings<B: Behaviour> {
@@ -126,12 +131,14 @@ impl<B: Behaviour> Columns<B> {
     }
 
     /// Re-orders the slots by `order` (slot `j` receives the robot of slot `order[j]`). Between
-    /// two re-sorts robots drift only a little in the order, so when none moves back by
-    /// [`PERMUTE_WINDOW`] slots or more, each column is rewritten in one pass in slot order, the
-    /// values still to be moved kept in a ring; otherwise (the first sort of a run) each robot's
-    /// data moves once along the cycles of the permutation.
+    /// two re-sorts robots drift only a little in the order, so for many robots, when none moves
+    /// back by [`PERMUTE_WINDOW`] slots or more, each column is rewritten in one pass in slot
+    /// order, the values still to be moved kept in a ring; otherwise (few robots, or the first
+    /// sort of a run) each robot's data moves once along the cycles of the permutation. Both
+    /// give the same columns.
     pub fn permute(&mut self, order: &[u32]) {
-        self.permute_within(order, PERMUTE_WINDOW);
+        let limit = if order.len() >= PERMUTE_IN_ONE_PASS_FROM { PERMUTE_WINDOW } else { 0 };
+        self.permute_within(order, limit);
     }
 
     /// [`Columns::permute`] with rings of fewer than `limit` entries.
