@@ -96,25 +96,52 @@ pub(crate) fn indices_where<T: Sync, O: Copy + Send>(
     });
 }
 
+/// The slots whose flag is not 0, in ascending order, into `out` (cleared first): eight flags at
+/// a time on one thread, where few are set; by [`indices_where`] on rayon's pool with `parallel`
+/// from [`INDICES_PARALLEL_FROM`] flags.
+pub(crate) fn flagged_slots(flags: &[u8], parallel: bool, out: &mut Vec<Slot>) {
+    if parallel && flags.len() >= INDICES_PARALLEL_FROM {
+        indices_where(flags, |&flag| flag != 0, Slot, true, out);
+        return;
+    }
+    out.clear();
+    let mut chunks = flags.chunks_exact(8);
+    let mut first = 0u32;
+    let mut push_set = |chunk: &[u8], first: u32| {
+        out.extend((first..).zip(chunk).filter(|(_, flag)| **flag != 0).map(|(slot, _)| Slot(slot)));
+    };
+    for chunk in &mut chunks {
+        if chunk.iter().fold(0u8, |any, &flag| any | flag) != 0 {
+            push_set(chunk, first);
+        }
+        first += 8;
+    }
+    push_set(chunks.remainder(), first);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn the_indices_found_in_parts_are_those_of_one_pass() {
-        // Sizes around the parallel threshold and the ranges' cuts, with every kind of pattern:
-        // none kept, all kept, the first and last only, every third.
+        // Sizes around the parallel threshold, the ranges' cuts and the flags' words, with every
+        // kind of pattern: none kept, all kept, the first and last only, every third.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().expect("a pool");
-        for n in [0, 1, 100, INDICES_PARALLEL_FROM - 1, INDICES_PARALLEL_FROM, 70_001, 100_000] {
+        for n in [0, 1, 7, 8, 9, 100, INDICES_PARALLEL_FROM - 1, INDICES_PARALLEL_FROM, 70_001, 100_000] {
             let patterns: [&dyn Fn(usize) -> bool; 4] =
                 [&|_| false, &|_| true, &|i| i == 0 || i + 1 == n, &|i| i % 3 == 1];
             for keep in patterns {
                 let items: Vec<bool> = (0..n).map(keep).collect();
+                let flags: Vec<u8> = items.iter().map(|&b| b as u8 * 3).collect();
                 let expected: Vec<Slot> = (0..n as u32).filter(|&i| items[i as usize]).map(Slot).collect();
                 for parallel in [false, true] {
                     let mut out = vec![Slot(7); 3];
                     pool.install(|| indices_where(&items, |&b| b, Slot, parallel, &mut out));
                     assert_eq!(out, expected, "{n} items, parallel {parallel}");
+                    out.push(Slot(7));
+                    pool.install(|| flagged_slots(&flags, parallel, &mut out));
+                    assert_eq!(out, expected, "{n} flags, parallel {parallel}");
                 }
             }
         }

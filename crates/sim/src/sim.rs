@@ -66,9 +66,9 @@ pub struct Simulation<B: Behaviour = Extractor> {
     physics: PhysicsModel,
     plans: Vec<Plan<B::Scratch>>,
     requests: Vec<MoveRequest>,
-    /// Whether each robot takes part in this step's exchange ([`Behaviour::takes_part`]), and
-    /// the slots of those that do.
-    takes_part: Vec<bool>,
+    /// Whether each robot takes part in this step's exchange ([`Behaviour::takes_part`]: 1, else
+    /// 0), and the slots of those that do.
+    takes_part: Vec<u8>,
     taking_part: Vec<Slot>,
     step: u64,
     swarm: SwarmMetrics,
@@ -175,7 +175,7 @@ impl<B: Behaviour> Simulation<B> {
             physics,
             plans: vec![Plan::default(); n],
             requests: vec![MoveRequest::default(); n],
-            takes_part: vec![false; n],
+            takes_part: vec![0; n],
             taking_part: Vec::new(),
             step: 0,
             swarm: SwarmMetrics::default(),
@@ -333,7 +333,7 @@ impl<B: Behaviour> Simulation<B> {
             // Plan, move request, the exchange's flag, the physics' arrays, the re-sort's bit.
             scratch: size_of::<Plan<B::Scratch>>()
                 + size_of::<MoveRequest>()
-                + size_of::<bool>()
+                + size_of::<u8>()
                 + self.physics.bytes_per_robot()
                 + 1
                 + if senses_in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
@@ -418,9 +418,9 @@ impl<B: Behaviour> Simulation<B> {
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
         };
-        type Outputs<'a, S> = ((&'a mut Plan<S>, &'a mut MoveRequest), &'a mut bool);
+        type Outputs<'a, S> = ((&'a mut Plan<S>, &'a mut MoveRequest), &'a mut u8);
         let f = |(i, ((plan, request), takes_part)): (usize, Outputs<'_, B::Scratch>)| {
-            *takes_part = ctx.plan(i, plan, request);
+            *takes_part = ctx.plan(i, plan, request) as u8;
         };
         let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
         if self.parallel {
@@ -437,7 +437,7 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     fn exchange(&mut self) {
-        crate::ids::indices_where(&self.takes_part, |&yes| yes, Slot, self.parallel, &mut self.taking_part);
+        crate::ids::flagged_slots(&self.takes_part, self.parallel, &mut self.taking_part);
         let Simulation { scenario, world, behaviour, robots, plans, metrics, parallel, taking_part, .. } = self;
         let mut view =
             ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own, taking_part, parallel: *parallel };
@@ -688,7 +688,7 @@ mod tests {
                 1 => plan.activity = unload,
                 _ => plan.scratch.load_mine = NO_MINE,
             }
-            serial.takes_part[k] = plan.scratch.load_mine != NO_MINE || plan.activity == unload;
+            serial.takes_part[k] = (plan.scratch.load_mine != NO_MINE || plan.activity == unload) as u8;
         }
         let mut parallel = serial.clone();
         serial.parallel = false;
