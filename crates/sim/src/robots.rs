@@ -412,7 +412,7 @@ mod tests {
             let mut order = drifting(n, &swaps, drift);
             if shuffle {
                 // Any permutation: long cycles, robots moving far back and forward.
-                let mut state = swaps.len() as u64 * 0x9E37_79B9_7F4A_7C15 + 1;
+                let mut state = (swaps.len() as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
                 for k in (1..n).rev() {
                     state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
                     order.swap(k, (state >> 33) as usize % (k + 1));
