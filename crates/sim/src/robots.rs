@@ -143,7 +143,11 @@ impl<B: Behaviour> Columns<B> {
 
     /// [`Columns::permute`] with rings of fewer than `limit` entries.
     fn permute_within(&mut self, order: &[u32], limit: usize) {
-        let back = order.iter().enumerate().map(|(j, &from)| j.saturating_sub(from as usize)).max().unwrap_or(0);
+        // The largest move back, read only when a ring may be used.
+        let back = match limit {
+            0 => usize::MAX,
+            _ => order.iter().enumerate().map(|(j, &from)| j.saturating_sub(from as usize)).max().unwrap_or(0),
+        };
         if back < limit {
             let window = (back + 1).next_power_of_two();
             self.permute_in_window(order, window);
