@@ -34,7 +34,7 @@ pub struct Motion {
 /// Lines 7–9 for a moving action: `repulsion` is eq. 2 over the repulsive signals (from
 /// [`crate::SignalSummary::repulsion`]), `to_obstacle` the vector to the nearest obstacle point
 /// within the safety distance. Features switch lines 7 and 8 off.
-#[inline]
+#[inline(always)]
 pub fn motion(
     params: &ModelParams,
     features: &Features,

@@ -8,7 +8,9 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::altruism::{PerceivedSignal, SignalSummary, altruism_vector};
+use crate::lanes::{LANES, Lane, Vec2Lanes, f32x8, mask_bits};
 use crate::params::{Eq1, Line4, ModelParams};
+use wide::CmpEq;
 
 /// Index of a primitive behaviour in the caller's task set (see [`crate::TaskSet`]).
 pub type TaskId = u8;
@@ -132,38 +134,237 @@ pub struct Decision {
 
 /// Lines 2–3: the triggered non-survival task of largest `Int` (ties: the first listed).
 pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
-    scan(candidates, Activity::Idle).strongest
+    let scan = scan_lanes::<f32, _>(candidates, NOT_A_TASK);
+    scan.strongest.found.then(|| &candidates[scan.strongest.index as usize])
 }
 
-/// What lines 1–3 need of the candidates, read in one pass.
-struct Scan<'a> {
-    /// Line 1: the first triggered survival function.
-    survival: Option<&'a Candidate>,
-    /// The current task, when it is a triggered primitive behaviour.
-    current: Option<&'a Candidate>,
-    /// Lines 2–3: the strongest triggered primitive behaviour (ties: the first listed).
-    strongest: Option<&'a Candidate>,
+/// [`TaskLanes::current`]'s value for an activity that is not a primitive behaviour.
+pub const NOT_A_TASK: f32 = -1.0;
+
+/// One candidate in lanes ([`crate::lanes`]): its static description, and in each lane its `Cond`,
+/// `Int` and goal vector.
+#[derive(Clone, Copy, Debug)]
+pub struct TaskLanes<L: Lane> {
+    /// Which behaviour.
+    pub task: TaskId,
+    /// A function for survival.
+    pub survival: bool,
+    /// A motion task.
+    pub motion: bool,
+    /// `Cond(task)` in each lane.
+    pub triggered: L::Mask,
+    /// `Int(task)` in each lane.
+    pub intensity: L,
+    /// `V_task` in each lane.
+    pub goal: Vec2Lanes<L>,
 }
 
-fn scan(candidates: &[Candidate], current: Activity) -> Scan<'_> {
-    let current_id = match current {
-        Activity::Task(id) => Some(id),
-        _ => None,
-    };
-    let mut out = Scan { survival: None, current: None, strongest: None };
-    for c in candidates.iter().filter(|c| c.triggered) {
-        if c.survival {
-            out.survival = out.survival.or(Some(c));
-            continue;
-        }
-        if out.current.is_none() && current_id == Some(c.task) {
-            out.current = Some(c);
-        }
-        if out.strongest.is_none_or(|b| b.intensity < c.intensity) {
-            out.strongest = Some(c);
+/// A candidate as [`scan_lanes`] reads it: a [`Candidate`] is one lane of [`TaskLanes`].
+pub trait AsTaskLanes<L: Lane> {
+    /// `Cond` in each lane.
+    fn triggered(&self) -> L::Mask;
+    /// The whole candidate.
+    fn task_lanes(&self) -> TaskLanes<L>;
+}
+
+impl AsTaskLanes<f32> for Candidate {
+    #[inline(always)]
+    fn triggered(&self) -> bool {
+        self.triggered
+    }
+    #[inline(always)]
+    fn task_lanes(&self) -> TaskLanes<f32> {
+        self.into()
+    }
+}
+
+impl<L: Lane> AsTaskLanes<L> for TaskLanes<L> {
+    #[inline(always)]
+    fn triggered(&self) -> L::Mask {
+        self.triggered
+    }
+    #[inline(always)]
+    fn task_lanes(&self) -> TaskLanes<L> {
+        *self
+    }
+}
+
+impl From<&Candidate> for TaskLanes<f32> {
+    #[inline(always)]
+    fn from(c: &Candidate) -> Self {
+        TaskLanes {
+            task: c.task,
+            survival: c.survival,
+            motion: c.motion,
+            triggered: c.triggered,
+            intensity: c.intensity,
+            goal: c.goal.into(),
         }
     }
+}
+
+impl<L: Lane> TaskLanes<L> {
+    /// The current activity as [`scan_lanes`] takes it: the task id, or [`NOT_A_TASK`].
+    #[inline(always)]
+    pub fn current(activity: Activity) -> f32 {
+        match activity {
+            Activity::Task(id) => id as f32,
+            Activity::Altruism | Activity::Idle => NOT_A_TASK,
+        }
+    }
+}
+
+/// One candidate picked in each lane by [`scan_lanes`] (`found` false: none).
+#[derive(Clone, Copy, Debug)]
+pub struct PickLanes<L: Lane> {
+    /// A candidate was picked.
+    pub found: L::Mask,
+    /// Its position in the candidates, as a float.
+    pub index: L,
+    /// Its `Int`.
+    pub intensity: L,
+}
+
+impl<L: Lane> PickLanes<L> {
+    #[inline(always)]
+    fn none() -> Self {
+        PickLanes { found: L::mask(false), index: L::splat(0.0), intensity: L::splat(0.0) }
+    }
+
+    #[inline(always)]
+    fn take(&mut self, take: L::Mask, index: L, c: &TaskLanes<L>) {
+        self.found = self.found | take;
+        self.index = L::select(take, index, self.index);
+        self.intensity = L::select(take, c.intensity, self.intensity);
+    }
+}
+
+/// What lines 1–3 need of the candidates, read in one pass, in each lane.
+#[derive(Clone, Copy, Debug)]
+pub struct ScanLanes<L: Lane> {
+    /// Line 1: the first triggered survival function.
+    pub survival: PickLanes<L>,
+    /// The current task, when it is a triggered primitive behaviour.
+    pub current: PickLanes<L>,
+    /// Lines 2–3: the strongest triggered primitive behaviour (ties: the first listed).
+    pub strongest: PickLanes<L>,
+}
+
+/// The scan of lines 1–3 over `candidates` (in their order), with `current` the current task's id
+/// as a float ([`NOT_A_TASK`] for none).
+#[inline(always)]
+pub fn scan_lanes<L: Lane, C: AsTaskLanes<L>>(candidates: &[C], current: L) -> ScanLanes<L> {
+    let mut out = ScanLanes { survival: PickLanes::none(), current: PickLanes::none(), strongest: PickLanes::none() };
+    for (index, c) in candidates.iter().enumerate() {
+        // A candidate triggered in no lane takes nothing (and most are not, most of the time).
+        if !L::any(c.triggered()) {
+            continue;
+        }
+        let c = c.task_lanes();
+        let index = L::splat(index as f32);
+        if c.survival {
+            let take = c.triggered & L::not(out.survival.found);
+            out.survival.take(take, index, &c);
+            continue;
+        }
+        let is_current = c.triggered & L::not(out.current.found) & current.eq(L::splat(c.task as f32));
+        out.current.found = out.current.found | is_current;
+        out.current.index = L::select(is_current, index, out.current.index);
+        let stronger = c.triggered & (L::not(out.strongest.found) | out.strongest.intensity.lt(c.intensity));
+        out.strongest.take(stronger, index, &c);
+    }
     out
+}
+
+/// Lines 1–3 in each lane: a survival function, else `task_n` and `F`.
+#[derive(Clone, Copy, Debug)]
+pub struct TaskChoice<L: Lane> {
+    /// Line 1 decided (`index` is a survival function, `intensity` its `Int`).
+    pub survival: L::Mask,
+    /// `task_n` exists (always, when `survival`).
+    pub chosen: L::Mask,
+    /// `task_n`'s position in the candidates, as a float.
+    pub index: L,
+    /// `F` (line 3), or the survival function's `Int`.
+    pub intensity: L,
+}
+
+/// Lines 1–3 from the scan: survival functions first; then, reading lines 2–3, the current task
+/// stays (with `F = P`) unless a triggered task is stronger than `P`, and with no triggered task at
+/// all `F = P`.
+#[inline(always)]
+pub fn lines_1_to_3<L: Lane>(scan: &ScanLanes<L>, personal: L) -> TaskChoice<L> {
+    let ScanLanes { survival, current, strongest: best } = scan;
+    // (Some(m), Some(c)) if Int(m) ≤ P: c with P; (Some(m), _): m with Int(m); (None, Some(c)): c with P.
+    let keep_current = current.found & (L::not(best.found) | best.intensity.le(personal));
+    let index = L::select(keep_current, current.index, best.index);
+    let f = L::select(best.found & L::not(keep_current), best.intensity, personal);
+    let s = survival.found;
+    TaskChoice {
+        survival: s,
+        chosen: s | best.found | current.found,
+        index: L::select(s, survival.index, index),
+        intensity: L::select(s, survival.intensity, f),
+    }
+}
+
+impl TaskChoice<f32x8> {
+    /// Each lane's choice.
+    #[inline(always)]
+    pub fn lanes(&self) -> [TaskChoice<f32>; LANES] {
+        let (survival, chosen) = (mask_bits(self.survival), mask_bits(self.chosen));
+        let (index, intensity) = (self.index.as_array_ref(), self.intensity.as_array_ref());
+        std::array::from_fn(|l| TaskChoice {
+            survival: survival >> l & 1 != 0,
+            chosen: chosen >> l & 1 != 0,
+            index: index[l],
+            intensity: intensity[l],
+        })
+    }
+}
+
+/// What lines 1–6 use of the chosen candidate: its id, whether it is a motion, and its goal
+/// vector (zero for a static action).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChosenTask {
+    /// Its id.
+    pub task: TaskId,
+    /// A motion.
+    pub motion: bool,
+    /// `V_task` for a motion, else zero.
+    pub goal: Vec2,
+}
+
+impl ChosenTask {
+    /// Candidate `c`, as [`select`] uses it.
+    #[inline(always)]
+    pub fn of(c: &Candidate) -> ChosenTask {
+        ChosenTask { task: c.task, motion: c.motion, goal: if c.motion { c.goal } else { Vec2::ZERO } }
+    }
+
+    /// In each lane, the candidate at `choice`'s index (`None` past the end of `candidates`).
+    #[inline(always)]
+    pub fn of_lanes(choice: &TaskChoice<f32x8>, candidates: &[TaskLanes<f32x8>]) -> [Option<ChosenTask>; LANES] {
+        let zero = f32x8::ZERO;
+        let (mut task, mut x, mut y, mut motion, mut found) = (zero, zero, zero, zero, zero);
+        for (k, c) in candidates.iter().enumerate() {
+            let here = choice.index.cmp_eq(f32x8::splat(k as f32));
+            task = here.blend(f32x8::splat(c.task as f32), task);
+            found |= here;
+            if c.motion {
+                (x, y, motion) = (here.blend(c.goal.x, x), here.blend(c.goal.y, y), motion | here);
+            }
+        }
+        let (task, x, y) = (task.as_array_ref(), x.as_array_ref(), y.as_array_ref());
+        let (motion, found) = (mask_bits(motion), mask_bits(found));
+        std::array::from_fn(|l| {
+            (found >> l & 1 != 0).then(|| ChosenTask {
+                task: task[l] as TaskId,
+                motion: motion >> l & 1 != 0,
+                goal: Vec2::new(x[l], y[l]),
+            })
+        })
+    }
 }
 
 /// Line 6's test: altruism wins exactly when `α·|I_max| > (1 − α)·F`.
@@ -174,7 +375,7 @@ pub fn altruism_wins(alpha: f32, strongest_signal: f32, intensity: f32) -> bool 
 /// Algorithm 1, lines 1–6.
 ///
 /// `altruism_enabled` switches lines 4–6 off (the corridor study's types 1 and 2).
-#[inline]
+#[inline(always)]
 pub fn select(
     state: &SelectionState,
     candidates: &[Candidate],
@@ -182,21 +383,44 @@ pub fn select(
     params: &ModelParams,
     altruism_enabled: bool,
 ) -> Decision {
-    let Scan { survival, current, strongest: best } = scan(candidates, state.current);
+    let scan = scan_lanes::<f32, _>(candidates, TaskLanes::<f32>::current(state.current));
+    let choice = lines_1_to_3(&scan, state.personal);
+    let chosen = candidates.get(choice.index as usize).map(ChosenTask::of);
+    select_after_lines_1_to_3(state, &choice, chosen, signals, params, altruism_enabled)
+}
+
+/// Algorithm 1 from lines 1–3's outcome on: the survival function or lines 4–6, else `task_n`
+/// ([`select`] is [`scan_lanes`], [`lines_1_to_3`] and this, in one lane).
+#[inline(always)]
+pub fn select_after_lines_1_to_3(
+    state: &SelectionState,
+    choice: &TaskChoice<f32>,
+    chosen: Option<ChosenTask>,
+    signals: &SignalSummary,
+    params: &ModelParams,
+    altruism_enabled: bool,
+) -> Decision {
+    let task_decision = |c: ChosenTask, line| Decision {
+        activity: Activity::Task(c.task),
+        goal: c.goal,
+        motion: c.motion,
+        followed: None,
+        call: None,
+        intensity: choice.intensity,
+        line,
+    };
+    let chosen = chosen.filter(|_| choice.chosen);
 
     // Line 1: survival functions first, in priority order.
-    if let Some(c) = survival {
-        return task_decision(c, c.intensity, Line::Survival);
+    if let Some(c) = chosen
+        && choice.survival
+    {
+        return task_decision(c, Line::Survival);
     }
 
-    // Lines 2–3. Reading: the current task is a candidate only while its own `Cond` holds and it
-    // is a primitive behaviour; otherwise the strongest triggered task is `task_n`.
-    let (task_n, f) = match (best, current) {
-        (Some(m), Some(c)) if m.intensity <= state.personal => (Some(c), state.personal),
-        (Some(m), _) => (Some(m), m.intensity),
-        (None, Some(c)) => (Some(c), state.personal),
-        (None, None) => (None, state.personal),
-    };
+    // Lines 2–3 ([`lines_1_to_3`]). Reading: the current task is a candidate only while its own
+    // `Cond` holds and it is a primitive behaviour; otherwise the strongest triggered task is `task_n`.
+    let f = choice.intensity;
 
     if altruism_enabled {
         // Line 4: keep the altruistic task while its signal keeps the sign of its variation.
@@ -217,29 +441,17 @@ pub fn select(
         }
     }
 
-    match task_n {
-        Some(c) => task_decision(c, f, Line::Task),
-        None => Decision {
-            activity: Activity::Idle,
-            goal: Vec2::ZERO,
-            motion: false,
-            followed: None,
-            call: None,
-            intensity: f,
-            line: Line::Task,
-        },
+    if let Some(c) = chosen {
+        return task_decision(c, Line::Task);
     }
-}
-
-fn task_decision(c: &Candidate, intensity: f32, line: Line) -> Decision {
     Decision {
-        activity: Activity::Task(c.task),
-        goal: if c.motion { c.goal } else { Vec2::ZERO },
-        motion: c.motion,
+        activity: Activity::Idle,
+        goal: Vec2::ZERO,
+        motion: false,
         followed: None,
         call: None,
-        intensity,
-        line,
+        intensity: f,
+        line: Line::Task,
     }
 }
 
