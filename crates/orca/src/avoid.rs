@@ -7,7 +7,9 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
-use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+use altruist_model::lanes::{LANES, f32x8};
+use altruist_model::selection::TaskLanes;
+use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics};
 use altruist_sim::raster::Raster;
 use altruist_sim::scenario::Scenario;
@@ -307,6 +309,19 @@ impl Behaviour for Orca {
         let perception: ExtractorPerception =
             self.extractor.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch);
         perception
+    }
+
+    const EVALUATES_IN_LANES: bool = true;
+
+    fn evaluate_lanes<R>(
+        &self,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, Self>,
+        rngs: &mut [Pcg32; LANES],
+        scratch: &mut [ExtractorScratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (Option<R>, u32) {
+        self.extractor.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 
     fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {

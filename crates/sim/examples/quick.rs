@@ -1,5 +1,6 @@
 //! A quick look at a built-in scenario:
-//! `cargo run --release -p altruist-sim --example quick -- NAME STEPS [ROBOTS] [serial]`.
+//! `cargo run --release -p altruist-sim --example quick -- NAME STEPS [ROBOTS] [serial] [scalar]`
+//! (`scalar`: every robot sensed alone, the reference of the SIMD lanes).
 use altruist_sim::{Scenario, Simulation};
 
 fn main() {
@@ -20,6 +21,9 @@ fn main() {
     let build_secs = built.elapsed().as_secs_f64();
     if std::env::args().nth(4).as_deref() == Some("serial") {
         sim.set_parallel(false);
+    }
+    if std::env::args().nth(5).as_deref() == Some("scalar") {
+        sim.set_sensing_in_lanes(false);
     }
     let t = std::time::Instant::now();
     sim.run(steps, &mut ());

@@ -9,6 +9,7 @@
 //! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`] and a
 //! per-robot scalar reference agree to the bit.
 
+use altruist_model::lanes::LANE_INDEX;
 use glam::Vec2;
 use wide::{CmpEq, CmpLe, CmpLt, f32x8};
 
@@ -17,9 +18,6 @@ use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::nearest_image;
 use crate::robots::{Columns, RobotState};
-
-/// The lane index, `[0, 1, …, 7]`, as floats.
-const LANE_INDEX: [f32; LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
 
 /// Up to [`LANES`] robots of one row of grid cells sensing together: lane `l` is the robot in grid
 /// slot `first + l`.

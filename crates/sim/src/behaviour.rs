@@ -11,7 +11,8 @@
 
 use std::fmt::Debug;
 
-use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet};
+use altruist_model::lanes::LANE_INDEX;
+use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, selection::TaskLanes};
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
@@ -48,6 +49,31 @@ pub struct Sensing<'a, B: Behaviour> {
     pub own: &'a B::State,
     /// The other robots around it, as published at the end of the last step.
     pub neighbours: Neighbours<'a, B>,
+}
+
+/// Up to [`LANES`] robots of consecutive slots, for [`Behaviour::evaluate_lanes`]: each slice
+/// holds one entry per robot, robot `l` in lane `l`.
+pub struct LaneRobots<'a, B: Behaviour> {
+    /// Their ids.
+    pub robot_ids: &'a [RobotId],
+    /// Their centres.
+    pub positions: &'a [Vec2],
+    /// The step's part of their states.
+    pub states: &'a [RobotState],
+    /// The behaviour's part.
+    pub own: &'a [B::State],
+}
+
+impl<B: Behaviour> LaneRobots<'_, B> {
+    /// How many robots (at most [`LANES`]).
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// No robots.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
 }
 
 /// One neighbour as a robot senses it.
@@ -243,6 +269,11 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// (default: false)
     const SENSES_IN_BATCHES: bool = false;
 
+    /// Whether the step perceives and evaluates eight robots of consecutive slots at once,
+    /// [`Behaviour::evaluate_lanes`], and runs lines 1–3 of Algorithm 1 over them in SIMD lanes.
+    /// (default: false)
+    const EVALUATES_IN_LANES: bool = false;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
 
@@ -271,6 +302,25 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
     /// then receives for it. (default: nothing)
     fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self>, _scratch: &mut [Self::Scratch]) {}
+
+    /// With [`Behaviour::EVALUATES_IN_LANES`]: [`Behaviour::perceive`] and then the task set's
+    /// `evaluate` for up to [`LANES`] robots at once, lane `l` for robot `l` of `robots`, handed
+    /// to `then` (one [`TaskLanes`] per candidate, in `evaluate`'s order). Each lane must get, to
+    /// the bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
+    /// leave `scratch[l]` as `perceive` would. Returns what `then` returns and the bits of the
+    /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
+    /// calls `perceive` and `evaluate` for those robots one by one. (default: every lane left,
+    /// `then` not called)
+    fn evaluate_lanes<R>(
+        &self,
+        _env: &Env<'_>,
+        _robots: &LaneRobots<'_, Self>,
+        _rngs: &mut [Pcg32; LANES],
+        _scratch: &mut [Self::Scratch; LANES],
+        _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (Option<R>, u32) {
+        (None, u32::MAX)
+    }
 
     /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
     /// (a robot out of energy). (default: may move)
@@ -346,17 +396,11 @@ pub(crate) const fn senses_in_batches<B: Behaviour>() -> bool {
     B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES
 }
 
-/// The SIMD vector of the lane scan ([`Neighbours::for_each_lanes_within`]): eight `f32` lanes,
-/// from the `wide` crate (SSE2 pairs on x86-64 without AVX, NEON on AArch64, plain arrays
-/// elsewhere); every operation is the lane-wise IEEE one, so a lane gives what the scalar code
-/// gives.
-pub use wide::f32x8;
-
-/// The width of the lane scan.
-pub const LANES: usize = 8;
-
-/// The lanes' index, `[0, 1, …, 7]`, as floats (to mask the lanes past the end of a range).
-const LANE_INDEX: [f32; LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+/// The SIMD vector of the lane scans ([`Neighbours::for_each_lanes_within`], the sensing in lanes):
+/// eight `f32` lanes, from the `wide` crate (SSE2 pairs on x86-64 without AVX, NEON on AArch64,
+/// plain arrays elsewhere); every operation is the lane-wise IEEE one, so a lane gives what the
+/// scalar code gives. The width of the lanes, [`LANES`], is the model's.
+pub use altruist_model::lanes::{LANES, f32x8};
 
 /// The sum of eight lanes in the lane scan's one fixed tree: `(l0 + l4) + (l2 + l6)` plus
 /// `(l1 + l5) + (l3 + l7)`, i.e. lanes `l` and `l + 4`, then `+ 2`, then `+ 1`. A behaviour that

@@ -2,16 +2,22 @@
 //! recharge. Their mines, energy, load, totals and activity names live here; the primitive
 //! behaviours themselves are the model's [`ExtractorTasks`].
 
+use altruist_model::lanes::{LANES, Lane, Vec2Lanes, f32x8};
+use altruist_model::selection::TaskLanes;
 use altruist_model::{
     Activity, Candidate, Decision, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
     Motion,
-    extractor::{explore_heading, extractor_interaction, random_heading},
+    extractor::{
+        ExtractorSenses, explore_heading, explore_turn_angle, extractor_interaction, random_heading, turned_heading,
+        unit_at_angle_lanes,
+    },
 };
 use glam::Vec2;
 use rand_pcg::Pcg32;
 use serde::{Deserialize, Serialize};
+use wide::CmpNe;
 
-use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, Moved, Sensing};
+use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 use crate::exact::ExactSum;
 use crate::ids::Slot;
 use crate::metrics::{Merge, SwarmMetrics};
@@ -165,10 +171,49 @@ impl Extractor {
     }
 }
 
+/// What a robot sees of the mines: the nearest usable one within perception range (its distance
+/// and the vector to it), the usable mine it stands in, and whether it stands in an empty one.
+struct MinesSeen {
+    sighting: Option<(f32, Vec2)>,
+    at_mine: u32,
+    in_empty_mine: bool,
+}
+
+/// Whether an explorer's heading this step is a reaction: to a wall that cut its last step, or
+/// (under `robots.robot_reaction = "new-heading"`) to a robot that blocked its last move.
+#[inline(always)]
+fn reacts(scenario: &Scenario, s: &RobotState, own: &ExtractorState) -> bool {
+    s.activity == Activity::Task(ExtractorTask::Explore.id())
+        && (s.wall_cut || (own.hindered && scenario.robots.robot_reaction == RobotReaction::NewHeading))
+}
+
+#[inline(always)]
+fn mines_seen(world: &World, perception_range: f32, p: Vec2) -> MinesSeen {
+    let mut sighting: Option<(f32, Vec2)> = None;
+    let mut at_mine = NO_MINE;
+    let mut in_empty_mine = false;
+    for &k in world.mines_near(p) {
+        let m = &world.mines[k as usize];
+        let offset = m.position - p;
+        let d = offset.length();
+        if d <= m.radius {
+            if m.volume > 0.0 {
+                at_mine = k;
+            } else {
+                in_empty_mine = true;
+            }
+        }
+        if m.volume > 0.0 && d <= perception_range + m.radius && sighting.is_none_or(|(best, _)| d < best) {
+            sighting = Some((d, offset));
+        }
+    }
+    MinesSeen { sighting, at_mine, in_empty_mine }
+}
+
 impl Extractor {
     /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`] without the
     /// neighbour queries, which the extractor does not make; wrappers such as `altruist_orca::Orca` call it).
-    #[inline]
+    #[inline(always)]
     pub fn perceive_at(
         &self,
         env: &Env<'_>,
@@ -182,47 +227,31 @@ impl Extractor {
         let r = &sc.robots;
 
         // The mines and the base.
-        let mut sighting: Option<(f32, Vec2)> = None;
-        let mut at_mine = NO_MINE;
-        let mut in_empty_mine = false;
-        for &k in world.mines_near(p) {
-            let m = &world.mines[k as usize];
-            let offset = m.position - p;
-            let d = offset.length();
-            if d <= m.radius {
-                if m.volume > 0.0 {
-                    at_mine = k;
-                } else {
-                    in_empty_mine = true;
-                }
-            }
-            if m.volume > 0.0 && d <= r.perception_range + m.radius && sighting.is_none_or(|(best, _)| d < best) {
-                sighting = Some((d, offset));
-            }
-        }
+        let MinesSeen { sighting, at_mine, in_empty_mine } = mines_seen(world, r.perception_range, p);
         let (to_base, base_distance) = world.base_signal_at(p);
         let at_base = p.distance(world.base.position) <= world.base.radius;
         let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
 
         // The explore heading: a correlated random walk, with the wall reaction after a cut step and
         // the robot reaction after a move another robot blocked.
-        let exploring = s.activity == Activity::Task(ExtractorTask::Explore.id());
         let turn = sc.extractor.explore_turn;
-        let heading = if exploring && s.wall_cut {
-            match r.wall_reaction {
-                WallReaction::NewHeading => random_heading(rng),
-                WallReaction::Reflect => match world.raster.nearest_obstacle(p, r.radius + r.speed) {
-                    Some(to_wall) if to_wall.length_squared() > 0.0 => {
-                        let n = to_wall.normalize();
-                        let reflected = own.heading - 2.0 * own.heading.dot(n) * n;
-                        explore_heading(reflected, turn, rng)
-                    }
-                    _ => random_heading(rng),
-                },
-                WallReaction::Keep => explore_heading(own.heading, turn, rng),
+        let heading = if reacts(sc, s, own) {
+            if s.wall_cut {
+                match r.wall_reaction {
+                    WallReaction::NewHeading => random_heading(rng),
+                    WallReaction::Reflect => match world.raster.nearest_obstacle(p, r.radius + r.speed) {
+                        Some(to_wall) if to_wall.length_squared() > 0.0 => {
+                            let n = to_wall.normalize();
+                            let reflected = own.heading - 2.0 * own.heading.dot(n) * n;
+                            explore_heading(reflected, turn, rng)
+                        }
+                        _ => random_heading(rng),
+                    },
+                    WallReaction::Keep => explore_heading(own.heading, turn, rng),
+                }
+            } else {
+                random_heading(rng)
             }
-        } else if exploring && own.hindered && r.robot_reaction == RobotReaction::NewHeading {
-            random_heading(rng)
         } else {
             explore_heading(own.heading, turn, rng)
         };
@@ -263,6 +292,115 @@ impl Extractor {
     pub fn takes_part_in_exchange(activity: Activity, scratch: &ExtractorScratch) -> bool {
         scratch.load_mine != NO_MINE || activity == Activity::Task(ExtractorTask::Unload.id())
     }
+
+    /// [`Behaviour::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
+    /// (up to [`LANES`] of each; for wrappers, as `altruist_orca::Orca`): [`Extractor::perceive_at`]
+    /// and the task set's `evaluate` for eight robots at once, the mines and the explore turn's
+    /// draws robot by robot, the turn, the base, the energy and the candidates in lanes. Explorers
+    /// whose heading is a reaction (to a wall or a robot) are left to `perceive`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn evaluate_lanes_at<R>(
+        &self,
+        env: &Env<'_>,
+        positions: &[Vec2],
+        states: &[RobotState],
+        own: &[ExtractorState],
+        rngs: &mut [Pcg32; LANES],
+        scratch: &mut [ExtractorScratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (Option<R>, u32) {
+        let (sc, world) = (env.scenario, env.world);
+        let r = &sc.robots;
+        let n = positions.len();
+        let mut left = 0u32;
+        let last = n.saturating_sub(1);
+        let mut lane = [[0.0f32; LANES]; 12];
+        let mut flags = [[false; LANES]; 3];
+        let mut angles = [0.0f32; LANES];
+        for l in 0..LANES {
+            let k = l.min(last);
+            let (p, s, own) = (positions[k], &states[k], &own[k]);
+            if l < n && reacts(sc, s, own) {
+                left |= 1 << l;
+            }
+            let seen = mines_seen(world, r.perception_range, p);
+            // Explore's turn: drawn here, turned in lanes below.
+            if l < n && left >> l & 1 == 0 {
+                angles[l] = explore_turn_angle(sc.extractor.explore_turn, &mut rngs[l]);
+            }
+            scratch[l] = ExtractorScratch {
+                heading: own.heading,
+                in_empty_mine: seen.in_empty_mine,
+                at_mine: seen.at_mine,
+                load_mine: NO_MINE,
+                extracted: 0.0,
+            };
+            let (d, offset) = seen.sighting.unwrap_or((0.0, Vec2::ZERO));
+            let recharging = matches!(
+                s.activity,
+                Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
+            );
+            let (to_base, base_distance) =
+                if world.base_signal_is_straight() { (Vec2::ZERO, 0.0) } else { world.base_signal_at(p) };
+            for (column, v) in lane.iter_mut().zip([
+                p.x,
+                p.y,
+                own.energy,
+                own.load,
+                own.heading.x,
+                own.heading.y,
+                d,
+                offset.x,
+                offset.y,
+                to_base.x,
+                to_base.y,
+                base_distance,
+            ]) {
+                column[l] = v;
+            }
+            for (column, v) in flags.iter_mut().zip([recharging, seen.at_mine != NO_MINE, seen.sighting.is_some()]) {
+                column[l] = v;
+            }
+        }
+        let [x, y, energy, load, hx, hy, d, ox, oy, bx, by, bd] = lane.map(f32x8::from);
+        let heading = turned_heading(Vec2Lanes::new(hx, hy), unit_at_angle_lanes(f32x8::from(angles)));
+        let (heading_x, heading_y) = (heading.x.as_array_ref(), heading.y.as_array_ref());
+        for (l, s) in scratch.iter_mut().enumerate() {
+            s.heading = Vec2::new(heading_x[l], heading_y[l]);
+        }
+        let mask = |bits: [bool; LANES]| f32x8::from(bits.map(|b| if b { 1.0f32 } else { 0.0 })).cmp_ne(f32x8::ZERO);
+        let [recharging, at_mine, sees_mine] = flags.map(mask);
+        let p = Vec2Lanes::new(x, y);
+        let base = world.base.position;
+        let (to_base, base_distance) = if world.base_signal_is_straight() {
+            let straight = Vec2Lanes::new(f32x8::splat(base.x) - p.x, f32x8::splat(base.y) - p.y);
+            (straight.normalize_or_zero(), straight.length())
+        } else {
+            (Vec2Lanes::new(bx, by), bd)
+        };
+        let from_base = Vec2Lanes::new(p.x - f32x8::splat(base.x), p.y - f32x8::splat(base.y));
+        let at_base = from_base.length().le(f32x8::splat(world.base.radius));
+        let energy_to_base = base_distance * f32x8::splat(r.energy_per_distance)
+            + base_distance / f32x8::splat(r.speed) * f32x8::splat(r.energy_per_step);
+        let closeness = (f32x8::ONE - d / f32x8::splat(r.perception_range + 1e-6)).clamp(f32x8::ZERO, f32x8::ONE);
+        let senses = ExtractorSenses {
+            recharging,
+            energy,
+            energy_max: f32x8::splat(r.energy_max),
+            energy_to_base,
+            load,
+            load_max: f32x8::splat(r.load_max),
+            at_base,
+            to_base,
+            at_mine,
+            sees_mine,
+            closeness: sees_mine.blend(closeness, f32x8::ZERO),
+            to_mine: Vec2Lanes::select(sees_mine, Vec2Lanes::new(ox, oy).normalize_or_zero(), Vec2Lanes::zero()),
+            heading,
+        };
+        (Some(then(&self.tasks.evaluate_lanes(&senses))), left)
+    }
 }
 
 impl Behaviour for Extractor {
@@ -272,6 +410,8 @@ impl Behaviour for Extractor {
     type Scratch = ExtractorScratch;
     type Metrics = Metrics;
     type Tally = ExtractorTally;
+
+    const EVALUATES_IN_LANES: bool = true;
 
     fn tasks(&self) -> &ExtractorTasks {
         &self.tasks
@@ -288,7 +428,7 @@ impl Behaviour for Extractor {
         (Activity::Task(ExtractorTask::Explore.id()), own)
     }
 
-    #[inline]
+    #[inline(always)]
     fn perceive(
         &self,
         env: &Env<'_>,
@@ -297,6 +437,18 @@ impl Behaviour for Extractor {
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
         self.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch)
+    }
+
+    #[inline]
+    fn evaluate_lanes<R>(
+        &self,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, Self>,
+        rngs: &mut [Pcg32; LANES],
+        scratch: &mut [ExtractorScratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (Option<R>, u32) {
+        self.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 
     fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {

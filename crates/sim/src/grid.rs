@@ -310,7 +310,7 @@ impl NeighbourGrid {
 
     /// Calls `f(robot_index, position, distance²)` for every robot within `radius` of `p`
     /// (the robot at `p` itself included, if it is in the grid).
-    #[inline]
+    #[inline(always)]
     pub fn for_each_within(&self, p: Vec2, radius: f32, mut f: impl FnMut(u32, Vec2, f32)) {
         self.any_within(p, radius, |robot, q, d2| {
             f(robot, q, d2);
@@ -320,7 +320,7 @@ impl NeighbourGrid {
 
     /// Whether `pred(robot_index, position, distance²)` holds for some robot within `radius` of
     /// `p`, asked in the order of [`NeighbourGrid::for_each_within`] and stopping at the first yes.
-    #[inline]
+    #[inline(always)]
     pub fn any_within(&self, p: Vec2, radius: f32, mut pred: impl FnMut(u32, Vec2, f32) -> bool) -> bool {
         let r2 = radius * radius;
         let (x0, y0) = self.cell_coords(p - radius);

@@ -46,8 +46,8 @@ pub mod world;
 
 pub use batch::{CandidateLanes, SenseBatch};
 pub use behaviour::{
-    Behaviour, Effects, Env, ExchangeRobots, LANES, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing, f32x8,
-    lane_sum,
+    Behaviour, Effects, Env, ExchangeRobots, LANES, LaneRobots, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing,
+    f32x8, lane_sum,
 };
 pub use extractor::{
     ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics, NO_MINE,

@@ -392,7 +392,7 @@ fn commit_round(
 }
 
 impl Physics for ContinuousDiscs {
-    #[inline]
+    #[inline(always)]
     fn aim<R: Rng>(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
@@ -868,7 +868,7 @@ impl PhysicsModel {
 }
 
 impl Physics for PhysicsModel {
-    #[inline]
+    #[inline(always)]
     fn aim<R: Rng>(&self, world: &World, robots: &RobotParams, from: Vec2, displacement: Vec2, rng: &mut R) -> Aim {
         each_physics!(self, p => p.aim(world, robots, from, displacement, rng))
     }

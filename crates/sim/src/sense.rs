@@ -3,17 +3,22 @@
 //! `motion`) into a plan and a move request. Robots read only what the previous step published, so
 //! they may be visited in any order and on any thread.
 
+use altruist_model::lanes::LANE_INDEX;
+use altruist_model::lanes::{LANES, f32x8};
+use altruist_model::selection::{ChosenTask, TaskLanes, lines_1_to_3, scan_lanes, select_after_lines_1_to_3};
 use altruist_model::{
-    Activity, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
+    Activity, Decision, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
 };
 use glam::Vec2;
 use rand::Rng;
+use rand_pcg::Pcg32;
+use wide::{CmpLe, CmpLt};
 
-use crate::behaviour::{Behaviour, BySlot, Env, Neighbours, Sensing, senses_in_batches};
+use crate::behaviour::{Behaviour, BySlot, Env, LaneRobots, Neighbours, Sensing, senses_in_batches};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
-use crate::robots::{Broadcast, Columns};
+use crate::robots::{Broadcast, Columns, RobotState};
 use crate::seeding::{StepPriorities, robot_rng};
 
 /// A robot's decision for this step, handed from sensing to the update (scratch, reused).
@@ -78,15 +83,257 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     #[inline]
     pub fn plan(&self, i: usize, out_plan: &mut Plan<B::Scratch>, out_request: &mut MoveRequest) -> bool {
         let sc = self.env.scenario;
+        let robots = self.robots;
+        let robot_id = robots.ids[i];
+        let mut rng = robot_rng(sc.seed, self.env.step, robot_id.0);
+        let (summary, overlaps) = self.sense_signals(i, &mut rng);
+        self.plan_sensed(i, &mut rng, &summary, overlaps, out_plan, out_request)
+    }
+
+    /// [`SenseContext::plan`] once the signals are sensed: what the behaviour perceives,
+    /// Algorithm 1 and the physics' target.
+    #[inline(always)]
+    fn plan_sensed(
+        &self,
+        i: usize,
+        rng: &mut Pcg32,
+        summary: &SignalSummary,
+        overlaps: u32,
+        out_plan: &mut Plan<B::Scratch>,
+        out_request: &mut MoveRequest,
+    ) -> bool {
+        let sc = self.env.scenario;
+        // What the behaviour perceives, and Algorithm 1, lines 1–6.
+        let sensing = self.sensing(i);
+        let mut scratch = if senses_in_batches::<B>() {
+            self.batch_scratch[self.slot_of_robot[i] as usize]
+        } else {
+            B::Scratch::default()
+        };
+        let perception = self.behaviour.perceive(&self.env, &sensing, rng, &mut scratch);
+        let mut candidates = B::Candidates::default();
+        self.behaviour.tasks().evaluate(&perception, candidates.as_mut());
+        let s = sensing.state;
+        let decision =
+            select(&self.selection_state(s), candidates.as_ref(), summary, &sc.model, self.altruism_enabled());
+        self.finish(&sensing, rng, summary, overlaps, &decision, scratch, out_plan, out_request)
+    }
+
+    /// [`SenseContext::plan`] for the robots of slots `first..first + plans.len()` (at most
+    /// [`LANES`]): their signals sensed in SIMD lanes where they lie close together
+    /// ([`SenseContext::sense_signals_lanes`]), and their perception, candidates and lines 1–3 too
+    /// when the behaviour evaluates in lanes ([`Behaviour::evaluate_lanes`]); to the bit what
+    /// `plan` gives each robot.
+    #[inline]
+    pub fn plan_lanes(
+        &self,
+        first: usize,
+        plans: &mut [Plan<B::Scratch>],
+        requests: &mut [MoveRequest],
+        takes_part: &mut [u8],
+    ) {
+        let sc = self.env.scenario;
+        let robots = self.robots;
+        let n = plans.len();
+        let range = first..first + n;
+        let mut rngs: [Pcg32; LANES] = std::array::from_fn(|l| {
+            let robot_id = robots.ids[(first + l).min(range.end - 1)];
+            robot_rng(sc.seed, self.env.step, robot_id.0)
+        });
+        let mut summaries = [SignalSummary::default(); LANES];
+        let mut overlaps = [0u32; LANES];
+        if !self.sense_signals_lanes(first, n, &mut rngs, &mut summaries, &mut overlaps) {
+            for l in 0..n {
+                (summaries[l], overlaps[l]) = self.sense_signals(first + l, &mut rngs[l]);
+            }
+        }
+        let lane_robots = LaneRobots {
+            robot_ids: &robots.ids[range.clone()],
+            positions: &robots.positions[range.clone()],
+            states: &robots.states[range.clone()],
+            own: &robots.own[range.clone()],
+        };
+        let mut scratch: [B::Scratch; LANES] = [B::Scratch::default(); LANES];
+        let (choices, left) = if B::EVALUATES_IN_LANES {
+            let state = |l: usize| &robots.states[(first + l).min(range.end - 1)];
+            let current =
+                f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| TaskLanes::<f32>::current(state(l).activity)));
+            let personal = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| state(l).personal));
+            self.behaviour.evaluate_lanes(&self.env, &lane_robots, &mut rngs, &mut scratch, |candidates| {
+                let choice = lines_1_to_3(&scan_lanes(candidates, current), personal);
+                (choice.lanes(), ChosenTask::of_lanes(&choice, candidates))
+            })
+        } else {
+            (None, u32::MAX)
+        };
+        for l in 0..n {
+            let i = first + l;
+            let (choice, chosen) = match &choices {
+                Some((choices, chosen)) if left >> l & 1 == 0 => (choices[l], chosen[l]),
+                _ => {
+                    takes_part[l] =
+                        self.plan_sensed(i, &mut rngs[l], &summaries[l], overlaps[l], &mut plans[l], &mut requests[l])
+                            as u8;
+                    continue;
+                }
+            };
+            let sensing = self.sensing(i);
+            let decision = select_after_lines_1_to_3(
+                &self.selection_state(sensing.state),
+                &choice,
+                chosen,
+                &summaries[l],
+                &sc.model,
+                self.altruism_enabled(),
+            );
+            takes_part[l] = self.finish(
+                &sensing,
+                &mut rngs[l],
+                &summaries[l],
+                overlaps[l],
+                &decision,
+                scratch[l],
+                &mut plans[l],
+                &mut requests[l],
+            ) as u8;
+        }
+    }
+
+    /// [`SenseContext::sense_signals`] for the robots of slots `first..first + n` at once, when
+    /// they lie close together in a bounded world: the rows of grid cells around them are read
+    /// once, each candidate measured from the `n` robots in SIMD lanes. Every robot sees its
+    /// neighbours in the order of its own query (ascending grid slots), with the same offsets and
+    /// `d²` to the bit. Returns false, having done nothing, when it does not apply.
+    #[inline(always)]
+    fn sense_signals_lanes(
+        &self,
+        first: usize,
+        n: usize,
+        rngs: &mut [Pcg32; LANES],
+        summaries: &mut [SignalSummary; LANES],
+        overlaps: &mut [u32; LANES],
+    ) -> bool {
+        let sc = self.env.scenario;
+        let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
+        if self.periodic || !features.signals {
+            return false;
+        }
+        let robots = self.robots;
+        let positions = &robots.positions[first..first + n];
+        let (mut lo, mut hi) = (positions[0], positions[0]);
+        for &p in &positions[1..] {
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+        let range = r.signal_range;
+        // Robots in consecutive slots lie along a row of cells (the step re-sorts them into cell
+        // order): one scan of the box around them reads each candidate once, where their own
+        // queries would read it up to three times. Spread ones are scanned one by one.
+        let spread = hi - lo;
+        if spread.x > LANE_SCAN_WIDTH * range || spread.y > LANE_SCAN_HEIGHT * range {
+            return false;
+        }
+        let mut followed_source = [None; LANES];
+        for l in 0..n {
+            let s = &robots.states[first + l];
+            followed_source[l] = s.followed.map(|f| f.source);
+            summaries[l] = match model.ties {
+                Ties::Random => SignalSummary::with_random_ties(rngs[l].next_u64()),
+                _ => SignalSummary::default(),
+            };
+        }
+        let px = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| positions[l.min(n - 1)].x));
+        let py = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| positions[l.min(n - 1)].y));
+        let valid = f32x8::from(LANE_INDEX).cmp_lt(f32x8::splat(n as f32));
+        let r2 = f32x8::splat(range * range);
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let solid = self.physics.solid();
+        let (broadcast, ids) = (&robots.broadcast, &robots.ids);
+        let (slot_positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
+        self.grid.for_each_block_range((lo, hi), range, false, |slots, _| {
+            for k in slots {
+                let q = slot_positions[k];
+                let (dx, dy) = (f32x8::splat(q.x) - px, f32x8::splat(q.y) - py);
+                let d2 = dx * dx + dy * dy;
+                let mut bits = (d2.cmp_le(r2) & valid).move_mask() as u32;
+                let j = entries[k];
+                let own_lane = (j as usize).wrapping_sub(first);
+                if own_lane < n {
+                    bits &= !(1 << own_lane);
+                }
+                if bits == 0 {
+                    continue;
+                }
+                let (dx, dy, d2) = (dx.to_array(), dy.to_array(), d2.to_array());
+                let b = broadcast[j as usize];
+                while bits != 0 {
+                    let l = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    if solid && j as usize > first + l && d2[l] < contact2 {
+                        overlaps[l] += 1;
+                    }
+                    if b.emitting {
+                        summaries[l].add(
+                            PerceivedSignal {
+                                source: ids[j as usize].0,
+                                offset: Vec2::new(dx[l], dy[l]),
+                                signal: b.signal,
+                            },
+                            followed_source[l],
+                            model.k_altruism,
+                            model.min_signal_distance,
+                        );
+                    }
+                }
+            }
+        });
+        true
+    }
+
+    /// Whether lines 4–6 run.
+    #[inline(always)]
+    fn altruism_enabled(&self) -> bool {
+        let features = &self.env.scenario.features;
+        features.signals && features.altruism_goal
+    }
+
+    /// What Algorithm 1 knows of the robot.
+    #[inline(always)]
+    fn selection_state(&self, s: &RobotState) -> SelectionState {
+        SelectionState {
+            current: s.activity,
+            followed: s.followed,
+            personal: s.personal,
+            altruism_blocked: s.altruism_blocked,
+            calling: s.emitting && s.signal.is_attractive(),
+        }
+    }
+
+    /// The robot in slot `i` as its behaviour senses it.
+    #[inline(always)]
+    fn sensing(&self, i: usize) -> Sensing<'_, B> {
+        let robots = self.robots;
+        let p = robots.positions[i];
+        let neighbours = Neighbours {
+            grid: self.grid,
+            robots,
+            by_slot: self.by_slot,
+            me: i as u32,
+            origin: p,
+            periodic: self.periodic,
+        };
+        Sensing { robot_id: robots.ids[i], position: p, state: &robots.states[i], own: &robots.own[i], neighbours }
+    }
+
+    /// The signals the robot in slot `i` senses, and its overlaps (the invariant: no robot closer
+    /// than a diameter; no robot can touch an obstacle, since every start position and accepted
+    /// target is checked free). Draws line 5's tie salt from `rng` under that reading.
+    #[inline(always)]
+    fn sense_signals(&self, i: usize, rng: &mut Pcg32) -> (SignalSummary, u32) {
+        let sc = self.env.scenario;
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
         let robots = self.robots;
         let p = robots.positions[i];
         let s = &robots.states[i];
-        let robot_id = robots.ids[i];
-        let mut rng = robot_rng(sc.seed, self.env.step, robot_id.0);
-
-        // Sense the signals (and check the invariant: no robot closer than a diameter; no robot can
-        // touch an obstacle, since every start position and accepted target is checked free).
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let followed_source = s.followed.map(|f| f.source);
         // Line 5's ties at random: a key per emitter, seeded by one draw from the robot's generator
@@ -121,29 +368,28 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         } else {
             grid.for_each_within(p, range, |j, q, d2| visit.visit(j, q - p, d2));
         }
-        let NeighbourVisit { summary, overlaps, .. } = visit;
+        (visit.summary, visit.overlaps)
+    }
 
-        // What the behaviour perceives, and Algorithm 1, lines 1–6.
-        let neighbours =
-            Neighbours { grid: self.grid, robots, by_slot: self.by_slot, me, origin: p, periodic: self.periodic };
-        let sensing = Sensing { robot_id, position: p, state: s, own: &robots.own[i], neighbours };
-        let mut scratch = if senses_in_batches::<B>() {
-            self.batch_scratch[self.slot_of_robot[i] as usize]
-        } else {
-            B::Scratch::default()
-        };
-        let perception = self.behaviour.perceive(&self.env, &sensing, &mut rng, &mut scratch);
-        let mut candidates = B::Candidates::default();
-        self.behaviour.tasks().evaluate(&perception, candidates.as_mut());
-        let state = SelectionState {
-            current: s.activity,
-            followed: s.followed,
-            personal: s.personal,
-            altruism_blocked: s.altruism_blocked,
-            calling: s.emitting && s.signal.is_attractive(),
-        };
-        let decision = select(&state, candidates.as_ref(), &summary, model, features.signals && features.altruism_goal);
-        let may_move = self.behaviour.decided(&sensing, &decision, &mut scratch);
+    /// After lines 1–6: the behaviour's hooks, lines 7–9 and the physics' target, into the plan
+    /// and the move request; returns whether the robot takes part in the exchange.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn finish(
+        &self,
+        sensing: &Sensing<'_, B>,
+        rng: &mut Pcg32,
+        summary: &SignalSummary,
+        overlaps: u32,
+        decision: &Decision,
+        mut scratch: B::Scratch,
+        out_plan: &mut Plan<B::Scratch>,
+        out_request: &mut MoveRequest,
+    ) -> bool {
+        let sc = self.env.scenario;
+        let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
+        let (p, s) = (sensing.position, sensing.state);
+        let may_move = self.behaviour.decided(sensing, decision, &mut scratch);
         let takes_part = self.behaviour.takes_part(decision.activity, &scratch);
 
         let mut plan = Plan {
@@ -169,18 +415,18 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             };
             let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
             plan.side = m.side;
-            self.behaviour.steered(&decision, &m, &mut plan.scratch);
+            self.behaviour.steered(decision, &m, &mut plan.scratch);
             let mut displacement = m.velocity.clamp_length_max(1.0) * r.speed;
             if displacement.length_squared() > 0.0 {
-                displacement = self.behaviour.avoid(&self.env, &sensing, &decision, displacement, &mut plan.scratch);
+                displacement = self.behaviour.avoid(&self.env, sensing, decision, displacement, &mut plan.scratch);
             }
             if displacement.length_squared() > 0.0 {
-                let aim = self.physics.aim(self.env.world, r, p, displacement, &mut rng);
+                let aim = self.physics.aim(self.env.world, r, p, displacement, rng);
                 plan.wall_cut = aim.wall_cut;
                 request.target = aim.target;
                 request.wants_move = aim.target != p;
                 if request.wants_move {
-                    request.priority = self.priorities.of(robot_id.0);
+                    request.priority = self.priorities.of(sensing.robot_id.0);
                 }
             }
         }
@@ -189,6 +435,12 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         takes_part
     }
 }
+
+/// [`SenseContext::sense_signals_lanes`] scans a batch at once when its robots lie within a box
+/// of this many signal ranges across…
+const LANE_SCAN_WIDTH: f32 = 16.0;
+/// …and of this many down.
+const LANE_SCAN_HEIGHT: f32 = 2.0;
 
 /// What a robot reads of one neighbour: the overlap check and the neighbour's published signal.
 /// A method, not a closure shared by the two query paths, so that each inlines it.

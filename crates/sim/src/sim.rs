@@ -74,6 +74,8 @@ pub struct Simulation<B: Behaviour = Extractor> {
     swarm: SwarmMetrics,
     metrics: B::Metrics,
     parallel: bool,
+    /// Sense in SIMD lanes where the behaviour can ([`Behaviour::EVALUATES_IN_LANES`]).
+    lanes: bool,
     sort_every: u32,
     /// How many times the robots were re-ordered (their ids, the signal grid's keys, moved to
     /// other slots): a grid rebuilt on the same count may keep its slots.
@@ -181,6 +183,7 @@ impl<B: Behaviour> Simulation<B> {
             swarm: SwarmMetrics::default(),
             metrics: B::Metrics::default(),
             parallel: n >= 4096,
+            lanes: true,
             sort_every: DEFAULT_SORT_EVERY,
             reorders: 0,
             scenario: scenario.clone(),
@@ -198,6 +201,13 @@ impl<B: Behaviour> Simulation<B> {
     /// results are the same to the bit. (default: parallel from 4,096 robots)
     pub fn set_parallel(&mut self, parallel: bool) {
         self.parallel = parallel;
+    }
+
+    /// Senses eight robots at a time in SIMD lanes, where the behaviour can
+    /// ([`Behaviour::EVALUATES_IN_LANES`]), or every robot alone: the scalar reference. Results do
+    /// not depend on it. (default: true)
+    pub fn set_sensing_in_lanes(&mut self, lanes: bool) {
+        self.lanes = lanes;
     }
 
     /// Re-sorts the robots in memory into grid-cell order every `every` steps (0: never), for
@@ -418,11 +428,37 @@ impl<B: Behaviour> Simulation<B> {
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
         };
+        let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
+        // Eight robots at a time where it pays: a behaviour that evaluates in lanes, or signals to
+        // sense in a bounded world (`SenseContext::sense_signals_lanes`).
+        let signals_in_lanes = self.scenario.features.signals && !self.physics.periodic();
+        if self.lanes && (B::EVALUATES_IN_LANES || signals_in_lanes) {
+            type Chunks<'a, S> = ((&'a mut [Plan<S>], &'a mut [MoveRequest]), &'a mut [u8]);
+            let f = |(k, ((plans, requests), takes_part)): (usize, Chunks<'_, B::Scratch>)| {
+                ctx.plan_lanes(k * LANES, plans, requests, takes_part);
+            };
+            if self.parallel {
+                plans
+                    .par_chunks_mut(LANES)
+                    .zip(requests.par_chunks_mut(LANES))
+                    .zip(takes_part.par_chunks_mut(LANES))
+                    .with_min_len(64)
+                    .enumerate()
+                    .for_each(f);
+            } else {
+                plans
+                    .chunks_mut(LANES)
+                    .zip(requests.chunks_mut(LANES))
+                    .zip(takes_part.chunks_mut(LANES))
+                    .enumerate()
+                    .for_each(f);
+            }
+            return;
+        }
         type Outputs<'a, S> = ((&'a mut Plan<S>, &'a mut MoveRequest), &'a mut u8);
         let f = |(i, ((plan, request), takes_part)): (usize, Outputs<'_, B::Scratch>)| {
             *takes_part = ctx.plan(i, plan, request) as u8;
         };
-        let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
         if self.parallel {
             plans
                 .par_iter_mut()
@@ -665,6 +701,26 @@ mod tests {
                 assert_eq!(fast.robots.states, plain.robots.states, "{} at step {step}", s.name);
             }
         }
+    }
+
+    #[test]
+    fn the_lanes_count_the_overlaps_that_robots_sensed_alone_count() {
+        // Robots of slots 0..8 pulled together (one batch, scanned at once), six of them in a row
+        // 0.3 apart: 12 pairs closer than a diameter.
+        let s = Scenario::builtin("extractor").unwrap();
+        let overlaps = |lanes: bool| {
+            let mut sim = Simulation::new(&s).unwrap();
+            sim.set_sensing_in_lanes(lanes);
+            let p0 = sim.robots.positions[0];
+            for k in 1..8 {
+                let gap = if k < 6 { 0.3 } else { 2.0 };
+                sim.robots.positions[k] = p0 + Vec2::new(gap * k as f32, 0.0);
+            }
+            sim.step(&mut ());
+            sim.metrics().overlaps
+        };
+        assert_eq!(overlaps(false), 12);
+        assert_eq!(overlaps(true), 12);
     }
 
     #[test]

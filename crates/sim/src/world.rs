@@ -211,6 +211,13 @@ impl World {
         }
     }
 
+    /// Whether [`World::base_signal_at`] is the straight line to the base everywhere (no map
+    /// field of distances: a beacon).
+    #[inline]
+    pub fn base_signal_is_straight(&self) -> bool {
+        self.base_distance.is_empty()
+    }
+
     /// The mines that may lie within perception range of `p`.
     #[inline]
     pub fn mines_near(&self, p: Vec2) -> &[u32] {

@@ -29,8 +29,14 @@ fn bits(f: &Frame) -> Vec<u64> {
 }
 
 fn run(scenario: &Scenario, steps: u64, parallel: bool) -> Vec<Vec<u64>> {
+    run_sensing(scenario, steps, parallel, true)
+}
+
+/// [`run`], sensing eight robots at a time in SIMD lanes (`lanes`) or each robot alone.
+fn run_sensing(scenario: &Scenario, steps: u64, parallel: bool, lanes: bool) -> Vec<Vec<u64>> {
     let mut sim = Simulation::new(scenario).unwrap();
     sim.set_parallel(parallel);
+    sim.set_sensing_in_lanes(lanes);
     let mut trace = Vec::new();
     for _ in 0..steps {
         sim.step(&mut ());
@@ -70,6 +76,44 @@ fn parallel_step_equals_serial_step_to_the_bit() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
     let three = pool.install(|| run(&s, 40, true));
     assert!(three == serial);
+}
+
+#[test]
+fn sensing_in_lanes_equals_each_robot_sensed_alone_to_the_bit() {
+    use altruist_sim::{PhysicsKind, RobotReaction, WallReaction};
+    let extractor = Scenario::builtin("extractor").unwrap();
+    // Every explore heading a reaction (left by the lanes to the robot-by-robot hooks), the ties
+    // by id (no draw before the turn), no signals (the lanes' scan not used).
+    let mut reacting = extractor.clone();
+    reacting.robots.wall_reaction = WallReaction::Reflect;
+    reacting.robots.robot_reaction = RobotReaction::NewHeading;
+    reacting.model.ties = altruist_sim::model::Ties::LowestId;
+    let mut silent = extractor.clone();
+    silent.features.signals = false;
+    let mut large = Scenario::builtin("extractor-large").unwrap();
+    large.set_robot_count(3000);
+    let corridor = Scenario::builtin("corridor").unwrap();
+    let mut corridor_pixel = corridor.clone();
+    corridor_pixel.world.physics = PhysicsKind::Pixel;
+    for (name, s, steps) in [
+        ("extractor", &extractor, 1500),
+        ("reacting", &reacting, 600),
+        ("silent", &silent, 300),
+        ("extractor-large-3000", &large, 60),
+        ("corridor", &corridor, 400),
+        ("corridor-pixel", &corridor_pixel, 300),
+    ] {
+        let alone = run_sensing(s, steps, false, false);
+        for parallel in [false, true] {
+            let lanes = run_sensing(s, steps, parallel, true);
+            for (k, (a, b)) in alone.iter().zip(&lanes).enumerate() {
+                assert!(a == b, "{name}, parallel {parallel}: step {} differs", k + 1);
+            }
+        }
+        // The run did something the lanes decide: robots left the start task.
+        let last = alone.last().unwrap();
+        assert_ne!(last, &alone[0], "{name} stood still");
+    }
 }
 
 #[test]
