@@ -407,7 +407,7 @@ fn sin_cos_kernel<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T
 /// The unit vector at `angle`, `(cos, sin)`: [`Vec2::from_angle`] to the bit, cheaper for
 /// `|angle| ≤ π/4` (every explore turn at the default `explore_turn`). There libm's `sincosf`
 /// evaluates two minimax polynomials in `f64` (FreeBSD's `__kernel_sindf` and `__kernel_cosdf`,
-/// [`sin_cos_kernel`]) after a range check and a call; this evaluates them inline. Other angles,
+/// `sin_cos_kernel`) after a range check and a call; this evaluates them inline. Other angles,
 /// and NaN, go through `from_angle`.
 #[inline]
 pub fn unit_at_angle(angle: f32) -> Vec2 {
