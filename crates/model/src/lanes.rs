@@ -229,7 +229,7 @@ impl Vec2Lanes<f32x8> {
     /// Lane `lane`'s vector.
     #[inline(always)]
     pub fn lane(&self, lane: usize) -> glam::Vec2 {
-        glam::Vec2::new(self.x.to_array()[lane], self.y.to_array()[lane])
+        glam::Vec2::new(self.x.as_array_ref()[lane], self.y.as_array_ref()[lane])
     }
 }
 

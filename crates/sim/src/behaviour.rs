@@ -307,7 +307,8 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// `evaluate` for up to [`LANES`] robots at once, lane `l` for robot `l` of `robots`, handed
     /// to `then` (one [`TaskLanes`] per candidate, in `evaluate`'s order). Each lane must get, to
     /// the bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
-    /// leave `scratch[l]` as `perceive` would. Returns what `then` returns and the bits of the
+    /// leave `scratch[l]` (which holds what the robot sensed in its batch, with
+    /// [`Behaviour::SENSES_IN_BATCHES`], else the default) as `perceive` would. Returns what `then` returns and the bits of the
     /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
     /// calls `perceive` and `evaluate` for those robots one by one. (default: every lane left,
     /// `then` not called)

@@ -153,7 +153,14 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             states: &robots.states[range.clone()],
             own: &robots.own[range.clone()],
         };
-        let mut scratch: [B::Scratch; LANES] = [B::Scratch::default(); LANES];
+        // What each robot sensed in its batch, as `perceive` receives it.
+        let mut scratch: [B::Scratch; LANES] = std::array::from_fn(|l| {
+            if senses_in_batches::<B>() && l < n {
+                self.batch_scratch[self.slot_of_robot[first + l] as usize]
+            } else {
+                B::Scratch::default()
+            }
+        });
         let (choices, left) = if B::EVALUATES_IN_LANES {
             let state = |l: usize| &robots.states[(first + l).min(range.end - 1)];
             let current =
