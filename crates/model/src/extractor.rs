@@ -196,14 +196,7 @@ impl TaskSet for ExtractorTasks {
             heading: p.heading.into(),
         };
         for (slot, c) in out.iter_mut().zip(self.evaluate_lanes(&senses)) {
-            *slot = Candidate {
-                task: c.task,
-                survival: c.survival,
-                motion: c.motion,
-                triggered: c.triggered,
-                intensity: c.intensity,
-                goal: c.goal.into(),
-            };
+            *slot = c.into();
         }
     }
 }

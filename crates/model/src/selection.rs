@@ -203,6 +203,20 @@ impl From<&Candidate> for TaskLanes<f32> {
     }
 }
 
+impl From<TaskLanes<f32>> for Candidate {
+    #[inline(always)]
+    fn from(c: TaskLanes<f32>) -> Self {
+        Candidate {
+            task: c.task,
+            survival: c.survival,
+            motion: c.motion,
+            triggered: c.triggered,
+            intensity: c.intensity,
+            goal: c.goal.into(),
+        }
+    }
+}
+
 impl<L: Lane> TaskLanes<L> {
     /// The current activity as [`scan_lanes`] takes it: the task id, or [`NOT_A_TASK`].
     #[inline(always)]
