@@ -470,7 +470,6 @@ mod tests {
     }
     use crate::altruism::SignalSummary;
     use crate::params::ModelParams;
-    use crate::selection::TaskLanes;
     use crate::selection::select;
     use rand::SeedableRng;
     use wide::CmpEq;
@@ -645,7 +644,7 @@ mod tests {
             };
             let in_lanes = tasks.evaluate_lanes(&senses);
             let personal = f32x8::from(robots.map(|((_, personal), ..)| personal));
-            let current = f32x8::from(perceptions.map(|p| TaskLanes::<f32x8>::current(p.current)));
+            let current = f32x8::from(perceptions.map(|p| crate::selection::current_task(p.current)));
             let choice = crate::selection::lines_1_to_3(&crate::selection::scan_lanes(&in_lanes, current), personal);
             let (choices, chosen) = (choice.lanes(), crate::selection::ChosenTask::of_lanes(&choice, &in_lanes));
             for l in 0..LANES {

@@ -138,7 +138,7 @@ pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
     scan.strongest.found.then(|| &candidates[scan.strongest.index as usize])
 }
 
-/// [`TaskLanes::current`]'s value for an activity that is not a primitive behaviour.
+/// [`current_task`]'s value for an activity that is not a primitive behaviour.
 pub const NOT_A_TASK: f32 = -1.0;
 
 /// One candidate in lanes ([`crate::lanes`]): its static description, and in each lane its `Cond`,
@@ -217,14 +217,12 @@ impl From<TaskLanes<f32>> for Candidate {
     }
 }
 
-impl<L: Lane> TaskLanes<L> {
-    /// The current activity as [`scan_lanes`] takes it: the task id, or [`NOT_A_TASK`].
-    #[inline(always)]
-    pub fn current(activity: Activity) -> f32 {
-        match activity {
-            Activity::Task(id) => id as f32,
-            Activity::Altruism | Activity::Idle => NOT_A_TASK,
-        }
+/// The current activity as [`scan_lanes`] takes it: the task id, or [`NOT_A_TASK`].
+#[inline(always)]
+pub fn current_task(activity: Activity) -> f32 {
+    match activity {
+        Activity::Task(id) => id as f32,
+        Activity::Altruism | Activity::Idle => NOT_A_TASK,
     }
 }
 
@@ -397,7 +395,7 @@ pub fn select(
     params: &ModelParams,
     altruism_enabled: bool,
 ) -> Decision {
-    let scan = scan_lanes::<f32, _>(candidates, TaskLanes::<f32>::current(state.current));
+    let scan = scan_lanes::<f32, _>(candidates, current_task(state.current));
     let choice = lines_1_to_3(&scan, state.personal);
     let chosen = candidates.get(choice.index as usize).map(ChosenTask::of);
     select_after_lines_1_to_3(state, &choice, chosen, signals, params, altruism_enabled)

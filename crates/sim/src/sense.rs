@@ -5,7 +5,7 @@
 
 use altruist_model::lanes::LANE_INDEX;
 use altruist_model::lanes::{LANES, f32x8};
-use altruist_model::selection::{ChosenTask, TaskLanes, lines_1_to_3, scan_lanes, select_after_lines_1_to_3};
+use altruist_model::selection::{ChosenTask, current_task, lines_1_to_3, scan_lanes, select_after_lines_1_to_3};
 use altruist_model::{
     Activity, Decision, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
 };
@@ -163,8 +163,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         });
         let (choices, left) = if B::EVALUATES_IN_LANES {
             let state = |l: usize| &robots.states[(first + l).min(range.end - 1)];
-            let current =
-                f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| TaskLanes::<f32>::current(state(l).activity)));
+            let current = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| current_task(state(l).activity)));
             let personal = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| state(l).personal));
             self.behaviour.evaluate_lanes(&self.env, &lane_robots, &mut rngs, &mut scratch, |candidates| {
                 let choice = lines_1_to_3(&scan_lanes(candidates, current), personal);
@@ -241,12 +240,8 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         }
         let mut followed_source = [None; LANES];
         for l in 0..n {
-            let s = &robots.states[first + l];
-            followed_source[l] = s.followed.map(|f| f.source);
-            summaries[l] = match model.ties {
-                Ties::Random => SignalSummary::with_random_ties(rngs[l].next_u64()),
-                _ => SignalSummary::default(),
-            };
+            followed_source[l] = robots.states[first + l].followed.map(|f| f.source);
+            summaries[l] = self.empty_summary(&mut rngs[l]);
         }
         let px = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| positions[l.min(n - 1)].x));
         let py = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| positions[l.min(n - 1)].y));
@@ -343,12 +338,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let s = &robots.states[i];
         let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
         let followed_source = s.followed.map(|f| f.source);
-        // Line 5's ties at random: a key per emitter, seeded by one draw from the robot's generator
-        // (drawn only under that reading, so `ties = "lowest-id"` leaves the generator's stream alone).
-        let summary = match model.ties {
-            Ties::Random if features.signals => SignalSummary::with_random_ties(rng.next_u64()),
-            _ => SignalSummary::default(),
-        };
+        let summary = self.empty_summary(rng);
         let sense_signals = features.signals;
         let (broadcast, ids) = (&robots.broadcast, &robots.ids);
         let me = i as u32;
@@ -376,6 +366,18 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             grid.for_each_within(p, range, |j, q, d2| visit.visit(j, q - p, d2));
         }
         (visit.summary, visit.overlaps)
+    }
+
+    /// A robot's summary before it senses any signal. Line 5's ties at random: a key per emitter,
+    /// seeded by one draw from the robot's generator (drawn only under that reading and with
+    /// signals, so `ties = "lowest-id"` leaves the generator's stream alone).
+    #[inline(always)]
+    fn empty_summary(&self, rng: &mut Pcg32) -> SignalSummary {
+        let sc = self.env.scenario;
+        match sc.model.ties {
+            Ties::Random if sc.features.signals => SignalSummary::with_random_ties(rng.next_u64()),
+            _ => SignalSummary::default(),
+        }
     }
 
     /// After lines 1–6: the behaviour's hooks, lines 7–9 and the physics' target, into the plan
