@@ -29,7 +29,7 @@
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
 
 use altruist_model::Features;
-use altruist_sim::{Behaviour, MapSpec, Metrics, PhysicsKind, Scenario, Simulation, StartSpec};
+use altruist_sim::{Behaviour, MapSpec, Metrics, Scenario, Simulation, StartSpec};
 use serde::Serialize;
 
 use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, knob_bool, to_json, unknown_knob};
@@ -60,9 +60,9 @@ pub fn corridor_scenario(length: u32, width: u32) -> Scenario {
     s
 }
 
-/// The calibrated corridor scenario.
+/// The calibrated corridor scenario, on the paper's pixel world (the built-in `corridor`).
 pub fn calibrated_scenario() -> Scenario {
-    corridor_scenario(CORRIDOR_LENGTH, CORRIDOR_WIDTH)
+    altruist_sim::scenario::corridor()
 }
 
 /// Puts the start disc over the first `start_length` cells and the first mine 1.5 cells from the
@@ -303,10 +303,11 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
     )?;
     let knobs = Knobs::parse(&prepared.knobs)?;
     let mut base = prepared.scenario;
-    // On the pixel world the corridor has its own calibrated length, unless the map was set.
+    // Each physics has its own calibrated length, unless the map was set.
     let map_set = ctx.opts.overrides.iter().any(|o| o.trim_start().starts_with("world.map"));
-    if base.world.physics == PhysicsKind::Pixel && !map_set {
-        base.world.map = MapSpec::Corridor { length: CORRIDOR_LENGTH_PIXEL, width: CORRIDOR_WIDTH };
+    if !map_set && let MapSpec::Corridor { width, .. } = base.world.map {
+        base.world.map =
+            MapSpec::Corridor { length: altruist_sim::scenario::corridor_length(base.world.physics), width };
     }
     if base.world.map != calibrated.world.map || knobs.start_length.is_some() {
         place_on_corridor(&mut base, knobs.start_length.unwrap_or(CORRIDOR_START));
@@ -553,16 +554,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn calibrated_corridor_is_the_builtin_with_its_length() {
-        // The built-in differs only by the corridor's length (and so the mine's x): setting
-        // CORRIDOR_LENGTH in the simulator's scenario.rs to ours makes them equal.
+    fn calibrated_corridor_is_the_builtin_on_the_pixel_world() {
         let c = calibrated_scenario();
-        let mut b = Scenario::builtin("corridor").unwrap();
-        b.world.map = c.world.map.clone();
-        b.world.mines[0].position = c.world.mines[0].position;
-        assert_eq!(b, c);
-        assert_eq!(c.world.map, MapSpec::Corridor { length: CORRIDOR_LENGTH, width: CORRIDOR_WIDTH });
-        assert_eq!(c.world.mines[0].position, [CORRIDOR_LENGTH as f32 - 0.5, 2.5]);
+        assert_eq!(Scenario::builtin("corridor").unwrap(), c);
+        assert_eq!(c.world.physics, altruist_sim::PhysicsKind::Pixel);
+        assert_eq!(c.world.map, MapSpec::Corridor { length: CORRIDOR_LENGTH_PIXEL, width: CORRIDOR_WIDTH });
+        assert_eq!(c.world.mines[0].position, [CORRIDOR_LENGTH_PIXEL as f32 - 0.5, 2.5]);
+        assert_eq!(corridor_scenario(CORRIDOR_LENGTH_PIXEL, CORRIDOR_WIDTH), c);
         assert_eq!(c.world.start.position, [9.0, 2.5]);
         assert_eq!(c.world.start.radius, 8.0);
     }

@@ -173,6 +173,8 @@ impl Passage {
         s.description = "One-lane passage between two bays (§2.3, Fig. 2b)".into();
         s.steps = HORIZON;
         s.world.map = MapSpec::Ascii { rows: self.rows(), cell_size: 1.0 };
+        // The paper's world by default (`--physics continuous` for discs).
+        s.world.physics = altruist_sim::PhysicsKind::Pixel;
         s.world.base_signal = BaseSignal::Gradient;
         s.world.base = BaseSpec { position: [2.5, self.y], radius: 1.5 };
         s.world.mines = match situation {

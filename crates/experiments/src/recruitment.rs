@@ -122,6 +122,8 @@ pub fn base_scenario() -> Scenario {
     s.steps = HORIZON;
     let f = FIELD as f32;
     s.world.map = MapSpec::Ascii { rows: vec![".".repeat(FIELD as usize); FIELD as usize], cell_size: 1.0 };
+    // The paper's world by default (`--physics continuous` for discs).
+    s.world.physics = PhysicsKind::Pixel;
     s.world.base_signal = BaseSignal::Beacon;
     s.world.base = BaseSpec { position: [2.0, 2.0], radius: 1.5 };
     s.world.mines = vec![MineSpec { position: [f / 2.0, f / 2.0], radius: 1.5, volume: 1e6, max_rate: 100.0 }];

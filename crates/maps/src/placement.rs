@@ -660,6 +660,7 @@ pub fn scenario_for_map(
         },
         physics: scenario.world.physics,
         pixel_speed: scenario.world.pixel_speed,
+        pixel_moves: scenario.world.pixel_moves,
     };
     scenario.validate().map_err(|err| PlacementError::Invalid(err.to_string()))?;
     Ok(scenario)

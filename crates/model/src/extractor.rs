@@ -88,9 +88,10 @@ pub struct ExtractorParams {
     pub recharge_below: f32,
     /// Standard deviation of the explore heading's turn per step, in radians. (default: 0.1)
     pub explore_turn: f32,
-    /// Option for line 8: an explorer that slides along an obstacle takes the sliding direction as
-    /// its new heading; `false` keeps the heading (the sliding vector acts on the motion only, as
-    /// Algorithm 1 writes it). (default: false)
+    /// Line 8 reading: an explorer that slides along an obstacle takes the sliding direction as
+    /// its new heading, so that it goes on around the obstacle ("robots efficiently explore the
+    /// environment, slide around obstacles", §4.2); `false` keeps the heading into the obstacle.
+    /// (default: true)
     pub slide_heading: bool,
 }
 
@@ -103,7 +104,7 @@ impl Default for ExtractorParams {
             energy_margin: 1.5,
             recharge_below: 0.9,
             explore_turn: 0.1,
-            slide_heading: false,
+            slide_heading: true,
         }
     }
 }

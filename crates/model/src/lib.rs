@@ -55,12 +55,12 @@ pub use extractor::{
     ExtractorEvents, ExtractorParams, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
 };
 pub use motion::{Motion, cap_altruism, combine, motion};
-pub use params::{Eq1, Features, Line4, ModelParams, ParamError, Ties};
+pub use params::{Eq1, Features, Line4, ModelParams, ParamError, Push, Ties};
 pub use presets::{ROBOT_TYPES, RobotType};
 pub use satisfaction::{Interaction, empathy, interactive_update, satisfaction};
 pub use selection::{Activity, Candidate, Decision, Followed, Line, SelectionState, TaskId, altruism_wins, select};
 pub use signal::{Signal, sign_of_variation};
-pub use sliding::{SlideSide, sliding_vector};
+pub use sliding::{SlideParams, SlideSide, sliding_vector};
 pub use surface::{dissatisfaction_at, dissatisfaction_grid, signal_spread};
 pub use task::{Outcome, PersonalRule, TaskInfo, TaskSet, activity_name, personal_rule_of, personal_update};
 

@@ -3,7 +3,7 @@
 use glam::Vec2;
 
 use crate::params::{Features, ModelParams};
-use crate::sliding::{SlideSide, sliding_vector};
+use crate::sliding::{SlideParams, SlideSide, sliding_vector};
 
 /// "In practice, this vector `V_alt` is shorter than `V_goal`" (§3.2): `V_alt` scaled down, if
 /// needed, to `cap·|V_goal|`.
@@ -53,15 +53,7 @@ pub fn motion(
     // robot into the obstacle.
     let (obstacle, side) = if features.sliding {
         let drive = params.gamma_goal * goal + params.gamma_altruism * altruism;
-        sliding_vector(
-            drive,
-            to_obstacle,
-            params.obstacle_safety_distance,
-            params.obstacle_push,
-            params.gamma_obstacle,
-            side,
-            params.slide_boost,
-        )
+        sliding_vector(drive, to_obstacle, &SlideParams::of(params), side)
     } else {
         (Vec2::ZERO, 0)
     };

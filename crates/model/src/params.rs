@@ -68,6 +68,9 @@ pub struct ModelParams {
     pub obstacle_safety_distance: f32,
     /// Gain of the push away from an obstacle inside the safety distance (line 8, reading). (default: 0.3)
     pub obstacle_push: f32,
+    /// When line 8's push acts: [`Push::Sliding`], while the robot slides (its drive points into
+    /// the obstacle), or [`Push::Always`], at every step inside the safety distance. (default: "sliding")
+    pub push: Push,
     /// §2.3: a robot that follows a rising call relays it, emitting `I = I_p/2`; `false` makes
     /// followers silent (for the recruitment study). (default: true)
     pub relay_calls: bool,
@@ -93,6 +96,16 @@ pub struct ModelParams {
     /// Reading of §4.1 "no interaction": `false`, a robot whose `I` relaxes toward 0 is silent;
     /// `true`, it keeps emitting the relaxing `I` while it is not 0. (default: false)
     pub emit_relaxing: bool,
+}
+
+/// When line 8's push away from an obstacle acts (see [`ModelParams::push`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Push {
+    /// While the robot slides: its drive points into the obstacle (Fig. 3a's situation).
+    Sliding,
+    /// At every step inside the safety distance, whatever the drive.
+    Always,
 }
 
 /// Line 4's comparison (see [`ModelParams::line4`]).
@@ -140,6 +153,7 @@ impl Default for ModelParams {
             min_signal_distance: 0.5,
             obstacle_safety_distance: 1.0,
             obstacle_push: 0.3,
+            push: Push::Sliding,
             relay_calls: true,
             line4: Line4::Sign,
             trap_rule: false,

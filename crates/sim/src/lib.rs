@@ -62,8 +62,8 @@ pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, P
 pub use raster::{Raster, RasterError};
 pub use robots::{RobotState, RobotsView};
 pub use scenario::{
-    BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelSpeed, RobotParams, RobotReaction, Scenario, StartSpec,
-    StepParams, WallReaction, WorldSpec,
+    BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelMoves, PixelSpeed, RobotParams, RobotReaction, Scenario,
+    StartSpec, StepParams, WallReaction, WorldSpec,
 };
 pub use sim::{DEFAULT_SORT_EVERY, MemoryPerRobot, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
-use crate::scenario::{PixelSpeed, RobotParams};
+use crate::scenario::{PixelMoves, PixelSpeed, RobotParams};
 use crate::world::World;
 
 /// Where a robot asks to go this step (slot by slot).
@@ -556,10 +556,11 @@ pub fn wrap(p: Vec2, extent: Vec2) -> Vec2 {
 /// obstacle cells, is not made (`wall_cut`; the physics does not slide, as in
 /// [`ContinuousDiscs`]). Conflicts are resolved in the synchronous step: each cell asked for goes
 /// to the robot of highest seeded priority (ties by id) among those that ask for it; the others
-/// are blocked by a robot. The winner moves when the cell is empty, or when its occupant moves out
-/// in the same step (a line of robots moves as one); a swap or a cycle of robots does not move.
+/// are blocked by a robot. The winner moves when the cell was empty at `t − 1`
+/// ([`PixelMoves::Synchronous`]), or also when its occupant moves out in the same step
+/// ([`PixelMoves::Chain`]: a line of robots moves as one; a swap or a cycle does not move).
 /// "Blocked by a robot" is therefore "its target cell was taken": by a robot of higher priority,
-/// or by a robot that stays.
+/// or by a robot standing there.
 ///
 /// Occupancy is one bit a cell, kept up to date move by move; moves are integer cell offsets; only
 /// the requests for a contested cell are sorted by priority.
@@ -569,6 +570,7 @@ pub struct PixelGrid {
     height: u32,
     inv_cell: f32,
     speed: PixelSpeed,
+    moves: PixelMoves,
     /// One bit a cell: a robot stands there.
     occupied: Vec<u64>,
     /// One bit a cell: a robot asked for it this step (scratch, cleared after).
@@ -622,8 +624,8 @@ pub fn octant_offset(d: Vec2) -> (i64, i64) {
 }
 
 impl PixelGrid {
-    /// The pixel world over `world`'s map for `robots`, moves by `speed`'s rule.
-    pub fn new(world: &World, robots: &RobotParams, speed: PixelSpeed) -> PixelGrid {
+    /// The pixel world over `world`'s map for `robots`, moves by `speed`'s and `moves`' rules.
+    pub fn new(world: &World, robots: &RobotParams, speed: PixelSpeed, moves: PixelMoves) -> PixelGrid {
         let (width, height) = (world.raster.width(), world.raster.height());
         let words = (width as usize * height as usize).div_ceil(64);
         let n = robots.count as usize;
@@ -632,6 +634,7 @@ impl PixelGrid {
             height,
             inv_cell: 1.0 / world.raster.cell_size(),
             speed,
+            moves,
             occupied: vec![0; words],
             claimed: vec![0; words],
             contested: vec![0; words],
@@ -771,6 +774,30 @@ impl Physics for PixelGrid {
         for c in &self.order {
             Self::set(&mut self.claimed, c.to as usize, false);
             Self::set(&mut self.contested, c.to as usize, false);
+        }
+        if self.moves == PixelMoves::Synchronous {
+            // A winner moves when its cell was empty at `t − 1`. The winners' cells are distinct
+            // and were empty, so the moves do not depend on each other: the movers are read off
+            // the occupancy as it was, then moved.
+            let occupied = &self.occupied;
+            let movers = partition(&mut self.order, |c| !Self::get(occupied, c.to as usize));
+            for c in &self.order[..movers] {
+                Self::set(&mut self.occupied, c.from as usize, false);
+            }
+            for c in &self.order[..movers] {
+                Self::set(&mut self.occupied, c.to as usize, true);
+                let i = c.slot as usize;
+                positions[i] = requests[i].target;
+                let m = &mut self.outcomes[i];
+                m.pending = false;
+                m.accepted = true;
+            }
+            for c in &self.order[movers..] {
+                let m = &mut self.outcomes[c.slot as usize];
+                m.blocked_by_robot = true;
+                m.stuck = true;
+            }
+            return;
         }
         // A winner moves once its cell is empty. Only its winner may enter a cell, so a cell once
         // empty stays empty for it: the robots that move are those whose line of occupants ends
@@ -929,6 +956,10 @@ mod pixel_tests {
 
     /// A pixel world on `rows` (first row at the top) with `count` robots.
     fn world(rows: &[&str], count: u32, speed: PixelSpeed) -> (World, RobotParams, PixelGrid) {
+        world_with(rows, count, speed, PixelMoves::Synchronous)
+    }
+
+    fn world_with(rows: &[&str], count: u32, speed: PixelSpeed, moves: PixelMoves) -> (World, RobotParams, PixelGrid) {
         let mut s = Scenario::builtin("extractor").expect("built in");
         s.world.map = MapSpec::Ascii { rows: rows.iter().map(|r| r.to_string()).collect(), cell_size: 1.0 };
         s.world.mines.clear();
@@ -939,7 +970,7 @@ mod pixel_tests {
         s.robots.count = count;
         let raster = crate::Raster::from_ascii(rows, 1.0).expect("map");
         let world = World::new(&s, raster).expect("world");
-        let physics = PixelGrid::new(&world, &s.robots, speed);
+        let physics = PixelGrid::new(&world, &s.robots, speed, moves);
         (world, s.robots, physics)
     }
 
@@ -951,7 +982,18 @@ mod pixel_tests {
         targets: &[Option<(u32, u32)>],
         priorities: &[u64],
     ) -> (Vec<MoveOutcome>, Vec<Vec2>) {
-        let (world, robots, mut physics) = world(rows, cells.len() as u32, PixelSpeed::WholeCell);
+        resolve_with(PixelMoves::Synchronous, rows, cells, targets, priorities)
+    }
+
+    /// [`resolve`] under the rule `moves`.
+    fn resolve_with(
+        moves: PixelMoves,
+        rows: &[&str],
+        cells: &[(u32, u32)],
+        targets: &[Option<(u32, u32)>],
+        priorities: &[u64],
+    ) -> (Vec<MoveOutcome>, Vec<Vec2>) {
+        let (world, robots, mut physics) = world_with(rows, cells.len() as u32, PixelSpeed::WholeCell, moves);
         let centre = |(x, y): (u32, u32)| world.raster.cell_centre(x, y);
         let mut positions: Vec<Vec2> = cells.iter().map(|&c| centre(c)).collect();
         let requests: Vec<MoveRequest> = targets
@@ -990,18 +1032,49 @@ mod pixel_tests {
     }
 
     #[test]
-    fn a_cell_held_by_a_robot_that_stays_blocks_and_a_line_moves_as_one() {
+    fn a_cell_held_by_a_robot_that_stays_blocks_under_both_rules() {
         // Robot 1 at (2, 1) stays: robot 0 from (1, 1) is blocked by it.
-        let (out, pos) = resolve(&OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), None], &[3, 0]);
-        assert!(out[0].blocked_by_robot && !out[0].accepted && !out[1].accepted);
-        assert_eq!(pos[0], Vec2::new(1.5, 1.5));
-        // A line of three moving right, the last one first in priority: all three move.
-        let (out, pos) =
-            resolve(&OPEN, &[(0, 1), (1, 1), (2, 1)], &[Some((1, 1)), Some((2, 1)), Some((3, 1))], &[9, 5, 1]);
+        for moves in [PixelMoves::Synchronous, PixelMoves::Chain] {
+            let (out, pos) = resolve_with(moves, &OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), None], &[3, 0]);
+            assert!(out[0].blocked_by_robot && !out[0].accepted && !out[1].accepted, "{moves:?}");
+            assert_eq!(pos[0], Vec2::new(1.5, 1.5));
+        }
+    }
+
+    #[test]
+    fn a_line_of_robots_advances_by_its_head_when_synchronous() {
+        // A line of three moving right, the last one first in priority. Synchronously, only the
+        // head's cell was empty at t − 1: it moves; the two behind it are hindered by a robot.
+        let cells = [(0, 1), (1, 1), (2, 1)];
+        let targets = [Some((1, 1)), Some((2, 1)), Some((3, 1))];
+        let (out, pos) = resolve(&OPEN, &cells, &targets, &[9, 5, 1]);
+        assert!(out[2].accepted && !out[2].blocked_by_robot, "{out:?}");
+        assert!(out[..2].iter().all(|m| !m.accepted && m.blocked_by_robot && m.stuck), "{out:?}");
+        assert_eq!(pos, vec![Vec2::new(0.5, 1.5), Vec2::new(1.5, 1.5), Vec2::new(3.5, 1.5)]);
+        // Whatever the priorities: the result does not depend on them when no cell is contested.
+        let (again, pos_again) = resolve(&OPEN, &cells, &targets, &[1, 5, 9]);
+        assert_eq!((again, pos_again), (out, pos));
+        // A robot may enter a cell left empty at t − 1 beside a mover: (0, 0) → (1, 0) while the
+        // robot at (1, 1) goes to (2, 2).
+        let (out, pos) = resolve(&OPEN, &[(0, 0), (1, 1)], &[Some((1, 0)), Some((2, 2))], &[1, 2]);
+        assert!(out.iter().all(|m| m.accepted && !m.blocked_by_robot), "{out:?}");
+        assert_eq!(pos, vec![Vec2::new(1.5, 0.5), Vec2::new(2.5, 2.5)]);
+    }
+
+    #[test]
+    fn a_line_moves_as_one_under_the_chain_rule() {
+        let (out, pos) = resolve_with(
+            PixelMoves::Chain,
+            &OPEN,
+            &[(0, 1), (1, 1), (2, 1)],
+            &[Some((1, 1)), Some((2, 1)), Some((3, 1))],
+            &[9, 5, 1],
+        );
         assert!(out.iter().all(|m| m.accepted && !m.blocked_by_robot), "{out:?}");
         assert_eq!(pos, vec![Vec2::new(1.5, 1.5), Vec2::new(2.5, 1.5), Vec2::new(3.5, 1.5)]);
         // The same line whose head is held by a robot that stays: nobody moves.
-        let (out, _) = resolve(
+        let (out, _) = resolve_with(
+            PixelMoves::Chain,
             &OPEN,
             &[(0, 1), (1, 1), (2, 1), (3, 1)],
             &[Some((1, 1)), Some((2, 1)), Some((3, 1)), None],
@@ -1012,16 +1085,19 @@ mod pixel_tests {
 
     #[test]
     fn robots_do_not_swap_or_rotate_through_each_other() {
-        let (out, _) = resolve(&OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), Some((1, 1))], &[1, 2]);
-        assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot));
-        // A cycle of four in a 2 × 2 block.
-        let (out, _) = resolve(
-            &OPEN,
-            &[(1, 0), (2, 0), (2, 1), (1, 1)],
-            &[Some((2, 0)), Some((2, 1)), Some((1, 1)), Some((1, 0))],
-            &[1, 2, 3, 4],
-        );
-        assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot));
+        for moves in [PixelMoves::Synchronous, PixelMoves::Chain] {
+            let (out, _) = resolve_with(moves, &OPEN, &[(1, 1), (2, 1)], &[Some((2, 1)), Some((1, 1))], &[1, 2]);
+            assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot));
+            // A cycle of four in a 2 × 2 block.
+            let (out, _) = resolve_with(
+                moves,
+                &OPEN,
+                &[(1, 0), (2, 0), (2, 1), (1, 1)],
+                &[Some((2, 0)), Some((2, 1)), Some((1, 1)), Some((1, 0))],
+                &[1, 2, 3, 4],
+            );
+            assert!(out.iter().all(|m| !m.accepted && m.blocked_by_robot), "{moves:?}");
+        }
     }
 
     #[test]

@@ -34,7 +34,7 @@ pub struct RobotParams {
     /// Volume unloaded per step at the base. (default: 0.25)
     pub unload_rate: f32,
     /// What an exploring robot does when a step would take it into a wall (reading, see MODEL.md).
-    /// (default: "new-heading")
+    /// (default: "reflect")
     pub wall_reaction: WallReaction,
     /// What an exploring robot does after another robot blocked its move (reading, see MODEL.md).
     /// (default: "keep")
@@ -56,7 +56,7 @@ impl Default for RobotParams {
             load_max: 1.0,
             extraction_rate: 0.05,
             unload_rate: 0.25,
-            wall_reaction: WallReaction::NewHeading,
+            wall_reaction: WallReaction::Reflect,
             robot_reaction: RobotReaction::Keep,
         }
     }
@@ -196,9 +196,13 @@ pub struct WorldSpec {
     #[serde(default)]
     pub physics: PhysicsKind,
     /// On the pixel world, how a displacement shorter than a cell becomes a move (reading, see
-    /// MODEL.md, "Pixel world"). (default: "whole-cell")
+    /// MODEL.md, "Pixel world"). (default: "probabilistic")
     #[serde(default)]
     pub pixel_speed: PixelSpeed,
+    /// On the pixel world, which cells a robot may enter in a step (reading, see MODEL.md, "Pixel
+    /// world"). (default: "synchronous")
+    #[serde(default)]
+    pub pixel_moves: PixelMoves,
 }
 
 /// How a robot of the pixel world turns its displacement (`V` clipped to 1, times
@@ -206,13 +210,27 @@ pub struct WorldSpec {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PixelSpeed {
-    /// Every non-zero displacement moves the robot one cell, to the neighbour in its direction:
-    /// the paper's iteration moves a pixel one pixel ("1 robot = 1 pixel", Fig. 5).
-    #[default]
+    /// Every non-zero displacement moves the robot one cell, to the neighbour in its direction,
+    /// whatever its size.
     WholeCell,
     /// The robot moves one cell in its direction with probability `min(1, |d| / cell side)`,
-    /// drawn from the robot's seeded generator, else stays: the mean speed is `|d|` per step.
+    /// drawn from the robot's seeded generator, else stays: the mean speed is `|d|` per step, so
+    /// that the size of line 9's `V` sets the speed ("plotted with its velocity vector", Fig. 5).
+    #[default]
     Probabilistic,
+}
+
+/// Which cells a robot of the pixel world may enter in a step (`world.pixel_moves`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PixelMoves {
+    /// Every robot decides from the state at `t − 1`: a cell occupied at `t − 1` blocks, so the
+    /// robot behind a robot that moves away waits one iteration and is hindered (§2.3's chain).
+    #[default]
+    Synchronous,
+    /// A robot may enter a cell that its occupant leaves in the same iteration: a line of robots
+    /// advances as one (a swap or a cycle does not move).
+    Chain,
 }
 
 /// How moves are executed (see `altruist_sim::physics`).
@@ -445,17 +463,26 @@ pub fn extractor() -> Scenario {
             ],
             start: StartSpec { position: [136.0, 50.0], radius: 8.0, positions: Vec::new() },
             physics: PhysicsKind::Continuous,
-            pixel_speed: PixelSpeed::WholeCell,
+            pixel_speed: PixelSpeed::Probabilistic,
+            pixel_moves: PixelMoves::Synchronous,
         },
         step: StepParams::default(),
         orca: crate::orca::OrcaParams::default(),
     }
 }
 
-/// The corridor of §4.2 (Fig. 6): 30 robots at the left end of a long one-lane-wide passage, a
-/// mine at the right end. The geometry is calibrated in `docs/REPRODUCTION.md`.
+/// The corridor of §4.2 (Fig. 6) on the paper's pixel world: 30 robots at the left end of a long
+/// passage three cells wide, a mine at the right end. The length is calibrated in
+/// `docs/REPRODUCTION.md`; [`corridor_on`] gives it on either physics.
 pub fn corridor() -> Scenario {
-    let (length, width) = (CORRIDOR_LENGTH, CORRIDOR_WIDTH);
+    corridor_on(PhysicsKind::Pixel)
+}
+
+/// The corridor of §4.2 on `physics`, with that physics' calibrated length
+/// ([`CORRIDOR_LENGTH_PIXEL`] or [`CORRIDOR_LENGTH`]).
+pub fn corridor_on(physics: PhysicsKind) -> Scenario {
+    let length = corridor_length(physics);
+    let width = CORRIDOR_WIDTH;
     let mid = 1.0 + width as f32 / 2.0;
     Scenario {
         version: SCENARIO_VERSION,
@@ -468,6 +495,7 @@ pub fn corridor() -> Scenario {
         extractor: ExtractorParams::default(),
         robots: RobotParams {
             count: 30,
+            signal_range: CORRIDOR_SIGNAL_RANGE,
             energy_max: 1e9,
             energy_per_step: 0.0,
             energy_per_distance: 0.0,
@@ -483,20 +511,33 @@ pub fn corridor() -> Scenario {
                 radius: CORRIDOR_START as f32 / 2.0,
                 positions: Vec::new(),
             },
-            physics: PhysicsKind::Continuous,
-            pixel_speed: PixelSpeed::WholeCell,
+            physics,
+            pixel_speed: PixelSpeed::Probabilistic,
+            pixel_moves: PixelMoves::Synchronous,
         },
         step: StepParams::default(),
         orca: crate::orca::OrcaParams::default(),
     }
 }
 
-/// Free length of the built-in corridor, cells: calibrated so that the corridor study's `random`
-/// robots take about 226 iterations (docs/REPRODUCTION.md).
+/// The calibrated corridor length on `physics` (the periodic world has the continuous one).
+pub fn corridor_length(physics: PhysicsKind) -> u32 {
+    match physics {
+        PhysicsKind::Pixel => CORRIDOR_LENGTH_PIXEL,
+        PhysicsKind::Continuous | PhysicsKind::Periodic => CORRIDOR_LENGTH,
+    }
+}
+
+/// Free length of the corridor on the continuous physics, cells: calibrated so that the corridor
+/// study's `random` robots take about 226 iterations (docs/REPRODUCTION.md).
 pub const CORRIDOR_LENGTH: u32 = 31;
-/// Free length of the corridor on the pixel world (`world.physics = "pixel"`), cells, calibrated
-/// the same way: `random` alone, 2000 runs at seed 2000, mean 226.8 (docs/REPRODUCTION.md).
+/// Free length of the corridor on the pixel world, cells, calibrated the same way, on `random`
+/// alone (docs/REPRODUCTION.md).
 pub const CORRIDOR_LENGTH_PIXEL: u32 = 103;
+/// Range of the robots' signals in the corridor, cells: a few robots' widths, so that a signal
+/// reaches beyond the adjacent robot and a chain of repulsions passes from robot to robot
+/// (Fig. 2b; reading, docs/MODEL.md).
+pub const CORRIDOR_SIGNAL_RANGE: f32 = 3.0;
 /// Free width of the built-in corridor, cells.
 pub const CORRIDOR_WIDTH: u32 = 3;
 /// Length of the corridor's left end where the robots start, cells.
@@ -540,7 +581,8 @@ pub fn extractor_large(count: u32) -> Scenario {
                 positions: Vec::new(),
             },
             physics: PhysicsKind::Continuous,
-            pixel_speed: PixelSpeed::WholeCell,
+            pixel_speed: PixelSpeed::Probabilistic,
+            pixel_moves: PixelMoves::Synchronous,
         },
         ..extractor()
     }

@@ -165,7 +165,9 @@ impl<B: Behaviour> Simulation<B> {
         let physics = match scenario.world.physics {
             PhysicsKind::Continuous => PhysicsModel::Continuous(ContinuousDiscs::new(&world, r, grid_cell)),
             PhysicsKind::Periodic => PhysicsModel::Periodic(PeriodicPoints::new(&world, r)),
-            PhysicsKind::Pixel => PhysicsModel::Pixel(PixelGrid::new(&world, r, scenario.world.pixel_speed)),
+            PhysicsKind::Pixel => {
+                PhysicsModel::Pixel(PixelGrid::new(&world, r, scenario.world.pixel_speed, scenario.world.pixel_moves))
+            }
         };
         let mut sim = Simulation {
             behaviour,
