@@ -60,7 +60,8 @@ pub enum Command {
     /// List or show the built-in scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
-    /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha; or orca (ORCA beside them).
+    /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha, extractor; or orca (ORCA
+    /// beside them).
     Experiment(ExperimentArgs),
     /// The live viewer in the browser.
     Serve(ServeArgs),
@@ -210,7 +211,8 @@ pub struct WebArgs {
 /// `altruist experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// corridor (§4.2), deadlock (§2.3, Fig. 2b), recruitment (§2.3, Fig. 2a) or alpha (§5).
+    /// corridor (§4.2), deadlock (§2.3, Fig. 2b), recruitment (§2.3, Fig. 2a), alpha (§5), extractor
+    /// (§4.2's claims on the extractor) or orca.
     pub name: String,
     /// Runs per robot type or arm (default: the experiment's own, e.g. 500 for corridor).
     #[arg(long, allow_negative_numbers = true)]

@@ -47,6 +47,13 @@ const CASES: &[(&str, &[&str], &str, Format)] = &[
     ("### alpha: summary.json", &["experiment", "alpha", "--runs", "2", "--out", "out"], "summary.json", Format::Json),
     ("### orca: runs.csv", &["experiment", "orca", "--runs", "2", "--out", "out"], "runs.csv", Format::Csv),
     ("### orca: summary.json", &["experiment", "orca", "--runs", "2", "--out", "out"], "summary.json", Format::Json),
+    ("### extractor: runs.csv", &["experiment", "extractor", "--runs", "2", "--out", "out"], "runs.csv", Format::Csv),
+    (
+        "### extractor: summary.json",
+        &["experiment", "extractor", "--runs", "2", "--out", "out"],
+        "summary.json",
+        Format::Json,
+    ),
 ];
 
 /// Fields every experiment's summary has, documented once above the sections, and the parts of

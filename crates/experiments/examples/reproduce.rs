@@ -69,7 +69,7 @@ const ROWS: &[Row] = &[
     row(
         "sliding: boost and heading",
         "slide at full speed on a kept side; explorers take the sliding direction",
-        &["model.slide_boost=true", "extractor.slide_heading=true"],
+        &["model.slide_boost=true", "extractor.slide_heading=tangent"],
     ),
     row("eq. 1: direction", "the altruism vector's direction at full speed", &["model.eq1=direction"]),
     row("ties: lowest id", "equal signals: the lowest emitter id", &["model.ties=lowest-id"]),

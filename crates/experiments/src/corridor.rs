@@ -118,8 +118,8 @@ pub struct Readings {
     pub eq1: altruist_model::Eq1,
     /// Sliding at full speed on the kept side, `model.slide_boost`. (default: false)
     pub slide_boost: bool,
-    /// Explorers take the sliding direction as heading, `extractor.slide_heading`. (default: false)
-    pub slide_heading: bool,
+    /// What an explorer's heading does after it slid, `extractor.slide_heading`. (default: "tangent")
+    pub slide_heading: altruist_model::SlideHeading,
     /// Ties between equal signals, `model.ties`. (default: "random")
     pub ties: altruist_model::Ties,
     /// An explorer blocked by a robot, `robots.robot_reaction`. (default: "keep")

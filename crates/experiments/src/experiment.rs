@@ -30,7 +30,7 @@ use crate::output::{OutputError, Table, write_runs_csv, write_summary_json};
 use crate::overrides::{OverrideError, apply_set, split_assignment};
 use crate::runner::{Progress, RunError, run_batch};
 use crate::stats::StatsError;
-use crate::{alpha, corridor, deadlock, orca, recruitment};
+use crate::{alpha, corridor, deadlock, extractor, orca, recruitment};
 
 /// A caller's own scenario modifier, applied after the `KEY=VALUE` overrides.
 pub type Modifier = Arc<dyn Fn(Scenario) -> Result<Scenario, String> + Send + Sync>;
@@ -182,7 +182,7 @@ pub struct ExperimentInfo {
 }
 
 /// The experiments, in the paper's order of appearance in the issue.
-pub const EXPERIMENTS: [ExperimentInfo; 5] = [
+pub const EXPERIMENTS: [ExperimentInfo; 6] = [
     ExperimentInfo {
         name: "corridor",
         default_runs: 500,
@@ -208,6 +208,11 @@ pub const EXPERIMENTS: [ExperimentInfo; 5] = [
         default_runs: 40,
         description: "not in the paper: the extractor's delivered volume at 2000 steps, paper's robots against ORCA and ORCA with signals (α = 0, 0.1, …, 1)",
     },
+    ExperimentInfo {
+        name: "extractor",
+        default_runs: 10,
+        description: "§4.2: the extractor's exploration along walls, recruitment by relayed calls, repulsion from empty mines and delivered volume, with and without signals, on both physics",
+    },
 ];
 
 /// The experiments' names.
@@ -232,6 +237,7 @@ pub fn run(name: &str, opts: &ExperimentOptions) -> Result<ExperimentReport, Exp
         "recruitment" => recruitment::run(&ctx),
         "alpha" => alpha::run(&ctx),
         "orca" => orca::run(&ctx),
+        "extractor" => extractor::run(&ctx),
         _ => Err(ExperimentError::Unknown(name.into())),
     }
 }

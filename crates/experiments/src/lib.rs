@@ -8,7 +8,8 @@
 //! - [`output`]: `runs.csv` and `summary.json`, each written whole, and text tables;
 //! - [`experiment`]: the paper's experiments behind one entry point, [`experiment::run`]
 //!   (`altruist experiment NAME`): [`corridor`] (§4.2, Fig. 6), [`deadlock`] (§2.3, Fig. 2b),
-//!   [`recruitment`] (§2.3, Fig. 2a) and [`alpha`] (§5); [`overrides`] applies `--set KEY=VALUE`;
+//!   [`recruitment`] (§2.3, Fig. 2a), [`alpha`] (§5) and [`extractor`] (§4.2's claims on the
+//!   extractor); [`overrides`] applies `--set KEY=VALUE`;
 //! - [`sweep`]: grids over any scenario keys × seeded runs (`altruist sweep`), in shards that merge
 //!   byte for byte;
 //! - [`series`]: a run's metrics per step and every robot's trajectory, as observers;
@@ -46,6 +47,7 @@ mod arrow_ipc;
 pub mod corridor;
 pub mod deadlock;
 pub mod experiment;
+pub mod extractor;
 pub mod measures;
 pub mod orca;
 pub mod output;

@@ -116,7 +116,7 @@ fn corridor_overrides_and_knobs() {
 #[test]
 fn bad_names_and_run_counts_are_refused() {
     let e = experiment::run("nope", &opts(5, None, &[])).unwrap_err();
-    assert!(e.to_string().contains("corridor, deadlock, recruitment, alpha, orca"), "{e}");
+    assert!(e.to_string().contains("corridor, deadlock, recruitment, alpha, orca, extractor"), "{e}");
     assert!(matches!(experiment::run("corridor", &opts(1, None, &[])), Err(ExperimentError::TooFewRuns)));
 }
 
@@ -171,6 +171,27 @@ fn recruitment_relays_recruit_more_followers() {
     let recruited: Vec<f64> = arms.iter().map(|a| a["mean_recruited"].as_f64().unwrap()).collect();
     assert!(recruited[0] > recruited[1] && recruited[1] > 0.0, "{recruited:?}");
     assert_eq!(recruited[2], 0.0, "no signal, no recruit");
+}
+
+#[test]
+fn extractor_runs_the_set_physics_with_and_without_signals() {
+    // Two arms when the physics is set; steps 300 let robots find a mine (the base is ~120 units
+    // from the mines at 0.5 a step), and without signals nobody follows a call.
+    let r = experiment::run("extractor", &opts(2, Some(2), &["world.physics=pixel", "steps=300"])).unwrap();
+    let arms = r.summary["arms"].as_array().unwrap();
+    let names: Vec<&str> = arms.iter().map(|a| a["arm"].as_str().unwrap()).collect();
+    assert_eq!(names, ["pixel/signals", "pixel/no-signals"]);
+    assert_eq!(r.runs.rows().len(), 4);
+    let share = arms[0]["free_near_share"].as_f64().unwrap();
+    assert!(share > 0.0 && share < 0.5, "{share}");
+    assert_eq!(arms[1]["via_relay"]["mean"], 0.0);
+    assert_eq!(arms[1]["direct"]["mean"], 0.0);
+    assert!(column(&r, "overlaps").iter().all(|v| *v == Value::UInt(0)));
+    for claim in ["explorers_not_piled", "signals_deliver_1_5x", "recruitment_seen", "empty_mine_repels"] {
+        assert!(r.summary["claims"][claim].is_boolean(), "{claim}");
+    }
+    let e = experiment::run("extractor", &opts(2, None, &["features.signals=false"])).unwrap_err();
+    assert!(matches!(e, ExperimentError::Controlled { .. }), "{e}");
 }
 
 #[test]

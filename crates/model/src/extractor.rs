@@ -88,11 +88,23 @@ pub struct ExtractorParams {
     pub recharge_below: f32,
     /// Standard deviation of the explore heading's turn per step, in radians. (default: 0.1)
     pub explore_turn: f32,
-    /// Line 8 reading: an explorer that slides along an obstacle takes the sliding direction as
-    /// its new heading, so that it goes on around the obstacle ("robots efficiently explore the
-    /// environment, slide around obstacles", §4.2); `false` keeps the heading into the obstacle.
-    /// (default: true)
-    pub slide_heading: bool,
+    /// What an explorer's heading does after line 8 slid it along an obstacle (reading, see
+    /// MODEL.md). (default: "tangent")
+    pub slide_heading: SlideHeading,
+}
+
+/// What an explorer's heading does after line 8 slid it along an obstacle
+/// (`extractor.slide_heading`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlideHeading {
+    /// The walk met the obstacle: the explorer reacts as one whose step a wall cut does
+    /// (`robots.wall_reaction`), at its next step, having slid on in this one.
+    WallReaction,
+    /// The heading becomes the direction the robot slid in (along the obstacle).
+    Tangent,
+    /// The heading is kept, into the obstacle.
+    Keep,
 }
 
 impl Default for ExtractorParams {
@@ -104,7 +116,7 @@ impl Default for ExtractorParams {
             energy_margin: 1.5,
             recharge_below: 0.9,
             explore_turn: 0.1,
-            slide_heading: true,
+            slide_heading: SlideHeading::Tangent,
         }
     }
 }

@@ -52,7 +52,7 @@ pub mod task;
 
 pub use altruism::{PerceivedSignal, SignalSummary, altruism_sum, altruism_vector};
 pub use extractor::{
-    ExtractorEvents, ExtractorParams, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
+    ExtractorEvents, ExtractorParams, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting, SlideHeading,
 };
 pub use motion::{Motion, cap_altruism, combine, motion};
 pub use params::{Eq1, Features, Line4, ModelParams, ParamError, Push, Ties};

@@ -29,6 +29,8 @@ pub struct Motion {
     pub velocity: Vec2,
     /// The sliding side to remember.
     pub side: SlideSide,
+    /// Line 8 slid the robot: its drive pointed into an obstacle within the safety distance.
+    pub slid: bool,
 }
 
 /// Lines 7–9 for a moving action: `repulsion` is eq. 2 over the repulsive signals (from
@@ -51,15 +53,15 @@ pub fn motion(
     };
     // Line 8: the sliding acts on the goal with the signal drive added, so that neither pushes the
     // robot into the obstacle.
-    let (obstacle, side) = if features.sliding {
+    let (obstacle, side, slid) = if features.sliding {
         let drive = params.gamma_goal * goal + params.gamma_altruism * altruism;
         sliding_vector(drive, to_obstacle, &SlideParams::of(params), side)
     } else {
-        (Vec2::ZERO, 0)
+        (Vec2::ZERO, 0, false)
     };
     // Line 9.
     let velocity = combine(params, goal, obstacle, altruism);
-    Motion { goal, obstacle, altruism, velocity, side }
+    Motion { goal, obstacle, altruism, velocity, side, slid }
 }
 
 #[cfg(test)]

@@ -53,19 +53,20 @@ impl SlideParams {
 /// Without the boost `V_obs` is the plain projection plus the push (while sliding, or at every step
 /// near the obstacle under [`Push::Always`]).
 ///
-/// Returns `V_obs` and the side to remember for the next step.
+/// Returns `V_obs`, the side to remember for the next step, and whether the robot slides (its
+/// drive points into the obstacle, whose normal part `V_obs` cancels).
 pub fn sliding_vector(
     weighted_goal: Vec2,
     to_obstacle: Option<Vec2>,
     p: &SlideParams,
     side: SlideSide,
-) -> (Vec2, SlideSide) {
+) -> (Vec2, SlideSide, bool) {
     let Some(to_obstacle) = to_obstacle else {
-        return (Vec2::ZERO, 0);
+        return (Vec2::ZERO, 0, false);
     };
     let distance = to_obstacle.length();
     if distance >= p.safety_distance || distance <= f32::EPSILON || p.gamma_obstacle <= 0.0 {
-        return (Vec2::ZERO, if distance >= p.safety_distance { 0 } else { side });
+        return (Vec2::ZERO, if distance >= p.safety_distance { 0 } else { side }, false);
     }
     // Unit normal pointing from the obstacle to the robot.
     let normal = -to_obstacle / distance;
@@ -92,7 +93,7 @@ pub fn sliding_vector(
     if sliding || p.push_rule == Push::Always {
         correction += normal * p.push * (1.0 - distance / p.safety_distance);
     }
-    (correction / p.gamma_obstacle, side)
+    (correction / p.gamma_obstacle, side, sliding)
 }
 
 #[cfg(test)]
@@ -170,9 +171,9 @@ mod tests {
         // Push::Always: 0.4·(1 − 0.5) = 0.2 along the normal (−1, 0), sliding or not.
         let p =
             SlideParams { safety_distance: 1.0, push: 0.4, push_rule: Push::Always, gamma_obstacle: 1.0, boost: false };
-        let (v_obs, _) = sliding_vector(-Vec2::X, to, &p, 0);
-        assert!((v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6);
-        let (v_obs, _) = sliding_vector(Vec2::Y, to, &p, 0);
-        assert!((v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6);
+        let (v_obs, _, sliding) = sliding_vector(-Vec2::X, to, &p, 0);
+        assert!((v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6 && !sliding);
+        let (v_obs, _, sliding) = sliding_vector(Vec2::Y, to, &p, 0);
+        assert!((v_obs - Vec2::new(-0.2, 0.0)).length() < 1e-6 && !sliding);
     }
 }

@@ -830,6 +830,7 @@ pub(crate) mod lane_tests {
                 load: 0.0,
                 mine: NO_MINE,
                 hindered: false,
+                slid: false,
             })
             .collect();
         let mut columns = Columns::new(positions, states, own);

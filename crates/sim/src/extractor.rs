@@ -6,7 +6,7 @@ use altruist_model::lanes::{LANES, Lane, Vec2Lanes, f32x8};
 use altruist_model::selection::TaskLanes;
 use altruist_model::{
     Activity, Candidate, Decision, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
-    Motion,
+    Motion, SlideHeading,
     extractor::{
         ExtractorSenses, explore_heading, explore_turn_angle, extractor_interaction, random_heading, turned_heading,
         unit_at_angle_lanes,
@@ -66,6 +66,8 @@ pub struct ExtractorState {
     pub mine: u32,
     /// Another robot blocked its last move (for `robots.robot_reaction`).
     pub hindered: bool,
+    /// Line 8 slid it along an obstacle last step, exploring (for `extractor.slide_heading`).
+    pub slid: bool,
 }
 
 /// What an extractor's sensing hands on to the exchange and the update.
@@ -81,6 +83,8 @@ pub struct ExtractorScratch {
     pub load_mine: u32,
     /// Material it extracted this step.
     pub extracted: f32,
+    /// Line 8 slid it along an obstacle this step, exploring, and its walk reacts next step.
+    pub slid: bool,
 }
 
 impl Default for ExtractorScratch {
@@ -91,6 +95,7 @@ impl Default for ExtractorScratch {
             at_mine: NO_MINE,
             load_mine: NO_MINE,
             extracted: 0.0,
+            slid: false,
         }
     }
 }
@@ -184,7 +189,7 @@ struct MinesSeen {
 #[inline(always)]
 fn reacts(scenario: &Scenario, s: &RobotState, own: &ExtractorState) -> bool {
     s.activity == Activity::Task(ExtractorTask::Explore.id())
-        && (s.wall_cut || (own.hindered && scenario.robots.robot_reaction == RobotReaction::NewHeading))
+        && (s.wall_cut || own.slid || (own.hindered && scenario.robots.robot_reaction == RobotReaction::NewHeading))
 }
 
 #[inline(always)]
@@ -232,14 +237,19 @@ impl Extractor {
         let at_base = p.distance(world.base.position) <= world.base.radius;
         let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
 
-        // The explore heading: a correlated random walk, with the wall reaction after a cut step and
-        // the robot reaction after a move another robot blocked.
+        // The explore heading: a correlated random walk, with the wall reaction after a cut step
+        // (or a slid one, `extractor.slide_heading`) and the robot reaction after a move another
+        // robot blocked.
         let turn = sc.extractor.explore_turn;
         let heading = if reacts(sc, s, own) {
-            if s.wall_cut {
+            if s.wall_cut || own.slid {
                 match r.wall_reaction {
                     WallReaction::NewHeading => random_heading(rng),
-                    WallReaction::Reflect => match world.raster.nearest_obstacle(p, r.radius + r.speed) {
+                    // The wall is within a step (a cut step) or line 8's safety distance (a slid one).
+                    WallReaction::Reflect => match world
+                        .raster
+                        .nearest_obstacle(p, (r.radius + r.speed).max(sc.model.obstacle_safety_distance))
+                    {
                         Some(to_wall) if to_wall.length_squared() > 0.0 => {
                             let n = to_wall.normalize();
                             let reflected = own.heading - 2.0 * own.heading.dot(n) * n;
@@ -255,7 +265,8 @@ impl Extractor {
         } else {
             explore_heading(own.heading, turn, rng)
         };
-        *scratch = ExtractorScratch { heading, in_empty_mine, at_mine, load_mine: NO_MINE, extracted: 0.0 };
+        *scratch =
+            ExtractorScratch { heading, in_empty_mine, at_mine, load_mine: NO_MINE, extracted: 0.0, slid: false };
 
         ExtractorPerception {
             current: s.activity,
@@ -335,6 +346,7 @@ impl Extractor {
                 at_mine: seen.at_mine,
                 load_mine: NO_MINE,
                 extracted: 0.0,
+                slid: false,
             };
             let (d, offset) = seen.sighting.unwrap_or((0.0, Vec2::ZERO));
             let recharging = matches!(
@@ -424,6 +436,7 @@ impl Behaviour for Extractor {
             load: 0.0,
             mine: NO_MINE,
             hindered: false,
+            slid: false,
         };
         (Activity::Task(ExtractorTask::Explore.id()), own)
     }
@@ -461,13 +474,18 @@ impl Behaviour for Extractor {
     }
 
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
-        // Option `extractor.slide_heading`: an explorer that slides along an obstacle takes the
-        // sliding direction as its new heading, so that the random walk goes on along the wall.
-        if self.tasks.params.slide_heading
-            && decision.activity == Activity::Task(ExtractorTask::Explore.id())
-            && motion.obstacle != Vec2::ZERO
-        {
-            scratch.heading = motion.velocity.normalize_or(scratch.heading);
+        // `extractor.slide_heading`: what an explorer that slid along an obstacle does with its heading.
+        if decision.activity != Activity::Task(ExtractorTask::Explore.id()) {
+            return;
+        }
+        match self.tasks.params.slide_heading {
+            // The walk met the obstacle: the wall reaction at the next step, as after a cut step.
+            SlideHeading::WallReaction => scratch.slid = motion.slid,
+            // The heading becomes the direction it slid in.
+            SlideHeading::Tangent if motion.obstacle != Vec2::ZERO => {
+                scratch.heading = motion.velocity.normalize_or(scratch.heading);
+            }
+            SlideHeading::Tangent | SlideHeading::Keep => {}
         }
     }
 
@@ -539,6 +557,7 @@ impl Behaviour for Extractor {
 
         own.heading = scratch.heading;
         own.hindered = robot.hindered;
+        own.slid = scratch.slid;
         let p = robot.position;
         let world = env.world;
         own.mine = world
@@ -677,23 +696,36 @@ mod tests {
     }
 
     #[test]
-    fn the_slide_heading_option_turns_an_explorer_along_the_wall() {
+    fn the_slide_heading_reading_reflects_tangents_or_keeps_the_heading() {
         // Robot 1 at x = 11.3 faces the wall column at x = 12 (0.7 away, inside the safety distance
         // 1.0) and heads into it at 45°: with sliding on, the plain projection leaves the +y part.
-        // Without the option the heading stays (1, 1)/√2; with it, it becomes the sliding direction.
         let heading = Vec2::new(1.0, 1.0).normalize();
-        let run = |slide_heading: bool| {
+        let run = |slide_heading: SlideHeading, steps: usize| {
             let mut sim = open_pair(vec![[2.0, 1.0], [11.3, 3.0]], [Vec2::Y, heading], |s| {
                 s.features.sliding = true;
+                s.robots.wall_reaction = WallReaction::Reflect;
                 s.extractor.slide_heading = slide_heading;
             });
-            sim.step(&mut ());
-            (sim.robots().own(1).heading, sim.robots().position(1))
+            for _ in 0..steps {
+                sim.step(&mut ());
+            }
+            (sim.robots().own(1).heading, sim.robots().position(1), sim.robots().own(1).slid)
         };
-        let (kept, p) = run(false);
-        assert!(kept.distance(heading) < 1e-6, "{kept}");
+        // Kept: the heading stays (1, 1)/√2, the robot slides along the wall.
+        let (kept, p, slid) = run(SlideHeading::Keep, 1);
+        assert!(kept.distance(heading) < 1e-6 && !slid, "{kept}");
         assert!(p.y > 3.0 && p.x <= 11.3 + 1e-6, "slid along the wall to {p}");
-        let (aligned, _) = run(true);
+        // Tangent: the heading becomes the sliding direction.
+        let (aligned, _, _) = run(SlideHeading::Tangent, 1);
         assert!(aligned.y > 0.9 && aligned.x < 0.0, "heading along the wall, pushed off it: {aligned}");
+        // The wall reaction: it slides on this step, heading kept, and remembers that it slid...
+        let (first, p, slid) = run(SlideHeading::WallReaction, 1);
+        assert!(first.distance(heading) < 1e-6 && slid, "{first} {slid}");
+        assert!(p.y > 3.0 && p.x <= 11.3 + 1e-6, "slid along the wall to {p}");
+        // ...then reflects on the wall's normal (−1, 0), to (−1, 1)/√2 turned by the walk's draw
+        // (0.1 rad of sd, so within 0.5 rad).
+        let (reflected, _, _) = run(SlideHeading::WallReaction, 2);
+        let mirror = Vec2::new(-1.0, 1.0).normalize();
+        assert!(reflected.angle_to(mirror).abs() < 0.5, "{reflected}");
     }
 }

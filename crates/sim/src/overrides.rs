@@ -100,16 +100,19 @@ mod tests {
     }
 
     #[test]
-    fn every_reading_is_a_key_with_the_literal_default() {
-        use altruist_model::{Eq1, Line4, Ties};
+    fn every_reading_is_a_key_with_the_argued_default() {
+        use crate::{PixelMoves, PixelSpeed, WallReaction};
+        use altruist_model::{Eq1, Line4, Push, SlideHeading, Ties};
         let s = Scenario::builtin("corridor").unwrap();
         let m = &s.model;
         assert_eq!(
-            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties),
-            (Line4::Sign, false, Eq1::Velocity, false, Ties::Random)
+            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties, m.push),
+            (Line4::Sign, false, Eq1::Velocity, false, Ties::Random, Push::Sliding)
         );
-        assert!(!s.extractor.slide_heading);
+        assert_eq!(s.extractor.slide_heading, SlideHeading::Tangent);
         assert_eq!(s.robots.robot_reaction, crate::RobotReaction::Keep);
+        assert_eq!(s.robots.wall_reaction, WallReaction::Reflect);
+        assert_eq!((s.world.pixel_speed, s.world.pixel_moves), (PixelSpeed::Probabilistic, PixelMoves::Synchronous));
         let mut t = s.clone();
         for set in [
             "model.line4=continuity",
@@ -117,18 +120,25 @@ mod tests {
             "model.eq1=direction",
             "model.slide_boost=true",
             "model.ties=lowest-id",
-            "extractor.slide_heading=true",
+            "model.push=always",
+            "extractor.slide_heading=wall-reaction",
             "robots.robot_reaction=new-heading",
+            "robots.wall_reaction=new-heading",
+            "world.pixel_speed=whole-cell",
+            "world.pixel_moves=chain",
         ] {
             t = apply_set(&t, set).unwrap();
         }
         let m = &t.model;
         assert_eq!(
-            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties),
-            (Line4::Continuity, true, Eq1::Direction, true, Ties::LowestId)
+            (m.line4, m.trap_rule, m.eq1, m.slide_boost, m.ties, m.push),
+            (Line4::Continuity, true, Eq1::Direction, true, Ties::LowestId, Push::Always)
         );
-        assert!(t.extractor.slide_heading);
+        assert_eq!(t.extractor.slide_heading, SlideHeading::WallReaction);
         assert_eq!(t.robots.robot_reaction, crate::RobotReaction::NewHeading);
+        assert_eq!(t.robots.wall_reaction, WallReaction::NewHeading);
+        assert_eq!((t.world.pixel_speed, t.world.pixel_moves), (PixelSpeed::WholeCell, PixelMoves::Chain));
+        assert!(apply_set(&s, "extractor.slide_heading=true").is_err(), "the old boolean is refused");
         let e = apply_set(&s, "model.line4=s").unwrap_err();
         assert!(e.to_string().starts_with("--set `model.line4=s`"), "{e}");
         assert!(apply_set(&s, "model.ties=first").is_err());

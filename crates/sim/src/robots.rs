@@ -383,6 +383,7 @@ mod tests {
                 load: 0.0,
                 mine: NO_MINE,
                 hindered: k.is_multiple_of(2),
+                slid: k % 3 == 0,
             })
             .collect();
         let mut c = Columns::new(positions, states, own);

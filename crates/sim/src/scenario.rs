@@ -530,10 +530,10 @@ pub fn corridor_length(physics: PhysicsKind) -> u32 {
 
 /// Free length of the corridor on the continuous physics, cells: calibrated so that the corridor
 /// study's `random` robots take about 226 iterations (docs/REPRODUCTION.md).
-pub const CORRIDOR_LENGTH: u32 = 31;
+pub const CORRIDOR_LENGTH: u32 = 53;
 /// Free length of the corridor on the pixel world, cells, calibrated the same way, on `random`
 /// alone (docs/REPRODUCTION.md).
-pub const CORRIDOR_LENGTH_PIXEL: u32 = 103;
+pub const CORRIDOR_LENGTH_PIXEL: u32 = 92;
 /// Range of the robots' signals in the corridor, cells: a few robots' widths, so that a signal
 /// reaches beyond the adjacent robot and a chain of repulsions passes from robot to robot
 /// (Fig. 2b; reading, docs/MODEL.md).
