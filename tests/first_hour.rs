@@ -168,9 +168,9 @@ fn enums_are_spelled_in_text_as_in_toml_and_json() {
     let dir = tempfile::tempdir().unwrap();
     let (code, stdout, stderr) = run(dir.path(), &["experiment", "corridor", "--runs", "2", "--out", "c"]);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(stdout.contains("wall reaction new-heading,"), "{stdout}");
+    assert!(stdout.contains("wall reaction reflect,"), "{stdout}");
     let (_, shown, _) = run(dir.path(), &["scenario", "show", "corridor"]);
-    assert!(shown.contains("wall_reaction = \"new-heading\""), "{shown}");
+    assert!(shown.contains("wall_reaction = \"reflect\""), "{shown}");
 }
 
 #[test]

@@ -26,12 +26,14 @@ fn results(mut v: Value) -> Value {
 fn the_corridor_on_pixels_reaches_the_mine() {
     let v = json(&["run", "-s", "corridor", "--physics", "pixel", "--steps", "400", "--json"]);
     assert_eq!(v["provenance"]["scenario"]["world"]["physics"], "pixel");
-    assert_eq!(v["provenance"]["scenario"]["world"]["pixel_speed"], "whole-cell");
+    assert_eq!(v["provenance"]["scenario"]["world"]["pixel_speed"], "probabilistic");
+    assert_eq!(v["provenance"]["scenario"]["world"]["pixel_moves"], "synchronous");
     assert_eq!(v["provenance"]["overrides"], serde_json::json!(["steps=400", "world.physics=pixel"]));
     assert_eq!(v["robots"].as_u64(), Some(30));
-    // 13 cells from the start's right end to the mine's disc, one cell a step at best.
+    // 73 cells from the start's right end (x = 17) to the mine's disc (x = 90), one cell a step
+    // at best.
     let first = v["first_arrival"].as_u64().expect("a robot reached the mine");
-    assert!((13..400).contains(&first), "first arrival at {first}");
+    assert!((73..400).contains(&first), "first arrival at {first}");
     assert_eq!(v["overlaps"].as_u64(), Some(0));
     assert!(v["activities"]["load-container"].as_u64().unwrap() + v["activities"]["altruism"].as_u64().unwrap() > 0);
     // The flag is the key.

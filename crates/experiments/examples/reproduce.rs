@@ -1,7 +1,8 @@
-//! Every number of `docs/REPRODUCTION.md`, in one run: the corridor's calibration, the corridor
-//! study and its sensitivity table, the deadlock, recruitment and α experiments. Prints the
-//! tables as Markdown on stdout (each with the command that reruns it) and writes every
-//! experiment's `runs.csv` and `summary.json` under `OUT` (default `reproduce-out/`).
+//! Every number of `docs/REPRODUCTION.md`, in one run: the corridor's calibration on both physics,
+//! the corridor study on both, its sensitivity to each reading the paper leaves open, and the
+//! deadlock, recruitment, extractor and α experiments. Prints the tables as Markdown on stdout
+//! (each with the command that reruns it) and writes every experiment's `runs.csv` and
+//! `summary.json` under `OUT` (default `reproduce-out/`).
 //!
 //! ```text
 //! cargo run --release -p altruist-experiments --example reproduce -- [OUT] [--quick]
@@ -13,100 +14,76 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use altruist_experiments::corridor::{CORRIDOR_LENGTH, Calibration, calibrate};
+use altruist_experiments::corridor::{CORRIDOR_LENGTH, CORRIDOR_LENGTH_PIXEL, Calibration, calibrate};
 use altruist_experiments::experiment::{self, ExperimentOptions, ExperimentReport};
 
 type Error = Box<dyn std::error::Error>;
 
-/// One row of the corridor's sensitivity table.
+/// One row of the corridor's sensitivity table: a reading changed from its default.
 struct Row {
     label: &'static str,
     reading: &'static str,
     sets: &'static [&'static str],
-    seed: u64,
-    runs: u64,
 }
 
 const fn row(label: &'static str, reading: &'static str, sets: &'static [&'static str]) -> Row {
-    Row { label, reading, sets, seed: 1, runs: 500 }
+    Row { label, reading, sets }
 }
 
+/// The sensitivity rows (pixel world, 500 runs a type, seed 11, ORCA left out).
 const ROWS: &[Row] = &[
+    row("defaults", "every reading as docs/MODEL.md argues it", &[]),
+    row("speed: whole cell", "any non-zero V moves a whole cell (the old default)", &["world.pixel_speed=whole-cell"]),
+    row("moves: chain", "a line of robots advances as one (the old default)", &["world.pixel_moves=chain"]),
     row(
-        "default",
-        "the model's readings (line 4 as printed, plain sliding, random ties, new heading at a wall, silent relaxation, range 8)",
-        &[],
-    ),
-    row("wall: reflect", "a type-1 robot at a wall reflects its heading", &["robots.wall_reaction=reflect"]),
-    row("wall: keep", "a type-1 robot at a wall keeps its heading", &["robots.wall_reaction=keep"]),
-    row(
-        "wall: reflect, length 54",
-        "reflect, on a corridor recalibrated the same way for it (random alone)",
-        &["robots.wall_reaction=reflect", "world.map.length=54"],
+        "wall: new heading",
+        "a walker at a wall draws a new heading (the old default)",
+        &["robots.wall_reaction=new-heading"],
     ),
     row(
-        "who emits: relaxing robots emit",
-        "a robot whose I relaxes toward 0 keeps emitting it",
-        &["experiment.emit_relaxing=true"],
+        "slide heading: keep",
+        "an explorer keeps its heading into the wall (the old default)",
+        &["extractor.slide_heading=keep"],
     ),
     row(
-        "who emits: slow relaxation",
-        "silent I relaxes at 0.05 per step (default 0.2)",
-        &["model.k_interactive_relax=0.05"],
+        "slide heading: wall reaction",
+        "a slid explorer reacts as at a cut step (one wall rule for every type)",
+        &["extractor.slide_heading=wall-reaction"],
     ),
-    row("who emits: instant relaxation", "silent I drops to 0 at once", &["model.k_interactive_relax=1"]),
-    row(
-        "line 4: trap rule",
-        "an altruistic task also ends when its move was blocked (an option)",
-        &["experiment.trap_rule=true"],
-    ),
-    row("line 4: continuity", "line 4 compares S, the sign with continuity", &["model.line4=continuity"]),
-    row(
-        "line 4: continuity and trap rule",
-        "the readings before issue #12 for line 4",
-        &["model.line4=continuity", "model.trap_rule=true"],
-    ),
-    row(
-        "sliding: boost and heading",
-        "slide at full speed on a kept side; explorers take the sliding direction",
-        &["model.slide_boost=true", "extractor.slide_heading=tangent"],
-    ),
+    row("push: always", "line 8's push at every step near a wall (the old default)", &["model.push=always"]),
+    row("signal range 8", "the old corridor range", &["robots.signal_range=8"]),
+    row("signal range 2", "signals reach the adjacent robots only", &["robots.signal_range=2"]),
+    row("signal range 5", "", &["robots.signal_range=5"]),
     row("eq. 1: direction", "the altruism vector's direction at full speed", &["model.eq1=direction"]),
-    row("ties: lowest id", "equal signals: the lowest emitter id", &["model.ties=lowest-id"]),
+    row("start area 24", "the robots start spread over the first 24 cells (16)", &["experiment.start_length=24"]),
+    row("line 4: continuity", "line 4 compares S, the sign with continuity", &["model.line4=continuity"]),
+    row("who emits: relaxing", "a robot whose I relaxes toward 0 keeps emitting it", &["model.emit_relaxing=true"]),
     row(
-        "robot reaction: new heading, length 57",
-        "an explorer blocked by a robot draws a new heading, on a corridor recalibrated for it",
-        &["robots.robot_reaction=new-heading", "world.map.length=57"],
+        "robot reaction: new heading",
+        "an explorer blocked by a robot draws a new heading",
+        &["robots.robot_reaction=new-heading"],
     ),
-    row("signal range 2", "signals reach only the adjacent robots", &["robots.signal_range=2"]),
-    row("signal range 4", "", &["robots.signal_range=4"]),
-    row("signal range 16", "", &["robots.signal_range=16"]),
-    row("width 2", "corridor 2 cells wide: the start area cannot hold 30 robots", &["world.map.width=2"]),
-    row("width 4", "corridor 4 cells wide (start and mine re-centred)", &["world.map.width=4"]),
-    row("width 5", "", &["world.map.width=5"]),
-    row("radius 0.35", "robots 0.7 across (default 0.9)", &["robots.radius=0.35"]),
-    row("radius 0.4", "", &["robots.radius=0.4"]),
-    row("radius 0.5", "robots 1.0 across", &["robots.radius=0.5"]),
-    row(
-        "start area 20",
-        "start area over the first 20 cells (reference for the next row)",
-        &["experiment.start_length=20"],
-    ),
-    row(
-        "radius 0.5, start area 20",
-        "robots 1.0 across: 30 of them do not fit the 16-cell start area",
-        &["robots.radius=0.5", "experiment.start_length=20"],
-    ),
-    row(
-        "explore turn 0.3",
-        "not in READING.md: the random walk's turn per step, 0.3 rad (default 0.1)",
-        &["extractor.explore_turn=0.3"],
-    ),
-    row("explore turn 1", "", &["extractor.explore_turn=1"]),
-    Row { label: "seed 2", reading: "the default, other seeds", sets: &[], seed: 2, runs: 500 },
-    Row { label: "seed 3", reading: "", sets: &[], seed: 3, runs: 500 },
-    Row { label: "2000 runs", reading: "statistical power: four times the runs", sets: &[], seed: 1, runs: 2000 },
+    row("safety distance 0.5", "line 8 acts only within half a cell", &["model.obstacle_safety_distance=0.5"]),
 ];
+
+/// Markdown of a calibration on the physics `physics` around `chosen`.
+fn calibration(md: &mut String, physics: &str, lengths: &[u32], chosen: u32, runs: u64) -> Result<(), Error> {
+    let set = format!("world.physics={physics}");
+    let list: Vec<String> = lengths.iter().map(u32::to_string).collect();
+    writeln!(md, "\n#### Calibration on the {physics} world (random alone, seed 2000, {runs} runs a length)\n")?;
+    writeln!(
+        md,
+        "`cargo run --release -p altruist-experiments --example calibrate_corridor -- --runs {runs} --seed 2000 --set {set} {}`\n",
+        list.join(" ")
+    )?;
+    writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
+    for Calibration { length, summary: s, timeouts, .. } in calibrate(lengths, runs, 2000, None, &[set])? {
+        let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
+        let mark = if length == chosen { " **(chosen)**" } else { "" };
+        writeln!(md, "| {length}{mark} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
+    }
+    Ok(())
+}
 
 fn main() -> Result<(), Error> {
     let mut out = PathBuf::from("reproduce-out");
@@ -121,73 +98,52 @@ fn main() -> Result<(), Error> {
     let scale = |runs: u64| if quick { (runs / 10).max(2) } else { runs };
     let mut md = String::new();
 
-    // 1. Calibration (random alone).
-    writeln!(md, "### Calibration (random type alone, seed 2000, {} runs per length)\n", scale(2000))?;
-    writeln!(
-        md,
-        "`cargo run --release -p altruist-experiments --example calibrate_corridor -- --runs 2000 --seed 2000 30 31 32 33 34`\n"
-    )?;
-    writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
-    for Calibration { length, summary: s, timeouts, .. } in
-        calibrate(&[30, 31, 32, 33, 34], scale(2000), 2000, None, &[])?
-    {
-        let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
-        let mark = if length == CORRIDOR_LENGTH { " **(chosen)**" } else { "" };
-        writeln!(md, "| {length}{mark} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
-    }
-    let sets = ["robots.wall_reaction=reflect".to_string()];
-    writeln!(md, "\nThe same for `--set robots.wall_reaction=reflect` (for the sensitivity table only):\n")?;
-    writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
-    for Calibration { length, summary: s, timeouts, .. } in calibrate(&[52, 54, 56], scale(2000), 2000, None, &sets)? {
-        let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
-        writeln!(md, "| {length} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
-    }
+    // 1. Calibration (random alone) on both physics.
+    calibration(&mut md, "pixel", &[90, 91, 92, 93, 94], CORRIDOR_LENGTH_PIXEL, scale(2000))?;
+    calibration(&mut md, "continuous", &[51, 52, 53, 54, 55], CORRIDOR_LENGTH, scale(2000))?;
 
-    // 2. The corridor study, timed, and the same on one thread.
-    let opts = ExperimentOptions { runs: Some(scale(500)), ..ExperimentOptions::default() };
-    let t = Instant::now();
-    let corridor = experiment::run("corridor", &opts)?;
-    let wall = t.elapsed().as_secs_f64();
-    save(&corridor, &out.join("corridor"))?;
-    let t = Instant::now();
-    let one = experiment::run("corridor", &ExperimentOptions { threads: Some(1), ..opts.clone() })?;
-    let wall_one = t.elapsed().as_secs_f64();
-    let same = one.summary == corridor.summary && one.runs.to_csv() == corridor.runs.to_csv();
-    writeln!(
-        md,
-        "\n### Corridor study\n\n`altruist experiment corridor --runs 500 --json` \
-                  (`cargo run --release -p altruist-experiments --example experiment -- corridor --runs 500 --json`)\n"
-    )?;
-    corridor_table(&mut md, &corridor)?;
-    writeln!(
-        md,
-        "\nWall time of the study (4 × {} runs, release): {wall:.2} s on the default threads, {wall_one:.2} s on one; \
-         `--threads 1` gives {} `summary.json` and `runs.csv`.",
-        scale(500),
-        if same { "the same" } else { "**different**" }
-    )?;
-
-    // 3. Sensitivity.
-    writeln!(md, "\n### Corridor sensitivity\n")?;
-    writeln!(
-        md,
-        "| reading changed | random mean [95 % CI] | sliding % | altruism-goal % | repulsion % | means | timeouts | order | command |\n\
-         |---|---|---|---|---|---|---|---|---|"
-    )?;
-    for r in ROWS {
-        let o = ExperimentOptions {
-            runs: Some(scale(r.runs)),
-            seed: r.seed,
-            overrides: r.sets.iter().map(|s| s.to_string()).collect(),
+    // 2. The corridor study on both physics, at the issue's command; one thread gives the same.
+    for physics in ["pixel", "continuous"] {
+        let opts = ExperimentOptions {
+            runs: Some(scale(2000)),
+            seed: 11,
+            overrides: vec![format!("world.physics={physics}")],
             ..ExperimentOptions::default()
         };
-        let mut cmd = String::from("`altruist experiment corridor");
-        if r.runs != 500 {
-            write!(cmd, " --runs {}", r.runs)?;
-        }
-        if r.seed != 1 {
-            write!(cmd, " --seed {}", r.seed)?;
-        }
+        let t = Instant::now();
+        let corridor = experiment::run("corridor", &opts)?;
+        let wall = t.elapsed().as_secs_f64();
+        save(&corridor, &out.join(format!("corridor-{physics}")))?;
+        let flag = if physics == "pixel" { String::new() } else { " --physics continuous".into() };
+        writeln!(md, "\n#### Corridor study, {physics} world ({wall:.1} s)\n")?;
+        writeln!(md, "`altruist experiment corridor --runs 2000 --seed 11{flag}`\n")?;
+        corridor_table(&mut md, &corridor)?;
+    }
+    let few = ExperimentOptions { runs: Some(scale(200)), seed: 11, ..ExperimentOptions::default() };
+    let (a, b) = (
+        experiment::run("corridor", &few)?,
+        experiment::run("corridor", &ExperimentOptions { threads: Some(1), ..few.clone() })?,
+    );
+    let same = a.summary == b.summary && a.runs.to_csv() == b.runs.to_csv();
+    writeln!(
+        md,
+        "\n`--threads 1` gives {} `summary.json` and `runs.csv` as the default threads ({} runs a type).",
+        if same { "the same" } else { "**different**" },
+        scale(200)
+    )?;
+
+    // 3. Sensitivity, on the pixel world.
+    writeln!(md, "\n#### Corridor sensitivity (pixel world, {} runs a type, seed 11, ORCA left out)\n", scale(500))?;
+    writeln!(
+        md,
+        "| reading changed | random mean [95 % CI] | sliding % | altruism-goal % | repulsion % | means | order | command |\n\
+         |---|---|---|---|---|---|---|---|"
+    )?;
+    for r in ROWS {
+        let mut overrides: Vec<String> = r.sets.iter().map(|s| s.to_string()).collect();
+        overrides.push("experiment.orca=false".into());
+        let o = ExperimentOptions { runs: Some(scale(500)), seed: 11, overrides, ..ExperimentOptions::default() };
+        let mut cmd = String::from("`altruist experiment corridor --seed 11 --set experiment.orca=false");
         for s in r.sets {
             write!(cmd, " --set {s}")?;
         }
@@ -195,7 +151,7 @@ fn main() -> Result<(), Error> {
         let label = if r.reading.is_empty() { r.label.to_string() } else { format!("{} — {}", r.label, r.reading) };
         match experiment::run("corridor", &o) {
             Ok(rep) => {
-                save(&rep, &out.join("sensitivity").join(r.label.replace([' ', ':', ','], "_")))?;
+                save(&rep, &out.join("sensitivity").join(r.label.replace([' ', ':', ',', '.'], "_")))?;
                 let ty = rep.summary["types"].as_array().cloned().unwrap_or_default();
                 let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
                 let imp = |t: &serde_json::Value| {
@@ -207,10 +163,9 @@ fn main() -> Result<(), Error> {
                     )
                 };
                 let means: Vec<String> = ty.iter().map(|t| format!("{:.0}", f(&t["mean"]))).collect();
-                let timeouts: Vec<String> = ty.iter().map(|t| t["timeouts"].to_string()).collect();
                 writeln!(
                     md,
-                    "| {label} | {:.1} [{:.1}, {:.1}] | {} | {} | {} | {} | {} | {} | {cmd} |",
+                    "| {label} | {:.1} [{:.1}, {:.1}] | {} | {} | {} | {} | {} | {cmd} |",
                     f(&ty[0]["mean"]),
                     f(&ty[0]["ci95_low"]),
                     f(&ty[0]["ci95_high"]),
@@ -218,26 +173,26 @@ fn main() -> Result<(), Error> {
                     imp(&ty[2]),
                     imp(&ty[3]),
                     means.join(" / "),
-                    timeouts.join("/"),
                     if rep.summary["order_as_paper"] == true { "yes" } else { "no" },
                 )?;
             }
-            Err(e) => writeln!(md, "| {label} | not measurable: {e} | | | | | | | {cmd} |")?,
+            Err(e) => writeln!(md, "| {label} | not measurable: {e} | | | | | | {cmd} |")?,
         }
     }
 
-    // 4. The other experiments.
+    // 4. The other experiments, on both physics where they run on either.
     for (name, sets, runs) in [
         ("deadlock", &[][..], 200),
-        ("deadlock", &["experiment.bay_width=9"][..], 200),
-        ("deadlock", &["experiment.lane=6", "experiment.per_side=2"][..], 200),
+        ("deadlock", &["world.physics=continuous"][..], 200),
         ("recruitment", &[][..], 200),
+        ("recruitment", &["world.physics=continuous"][..], 200),
+        ("extractor", &[][..], 10),
         ("alpha", &[][..], 40),
-        ("alpha", &[][..], 200),
-        ("alpha", &["robots.count=100"][..], 40),
+        ("alpha", &["world.physics=pixel"][..], 40),
     ] {
         let o = ExperimentOptions {
             runs: Some(scale(runs)),
+            seed: 11,
             overrides: sets.iter().map(|s: &&str| s.to_string()).collect(),
             ..ExperimentOptions::default()
         };
@@ -247,8 +202,12 @@ fn main() -> Result<(), Error> {
         let tag = if sets.is_empty() { format!("{name}-{runs}") } else { format!("{name}-{}", sets.join("-")) };
         save(&rep, &out.join(tag))?;
         let set_args: String = sets.iter().map(|s| format!(" --set {s}")).collect();
-        writeln!(md, "\n### {name}{set_args} ({} runs per arm, {wall:.1} s)\n", scale(runs))?;
-        writeln!(md, "`altruist experiment {name} --runs {runs}{set_args}`\n\n```text\n{}```", rep.text_table)?;
+        writeln!(md, "\n#### {name}{set_args} ({} runs per arm, {wall:.1} s)\n", scale(runs))?;
+        writeln!(
+            md,
+            "`altruist experiment {name} --runs {runs} --seed 11{set_args}`\n\n```text\n{}```",
+            rep.text_table
+        )?;
     }
     print!("{md}");
     Ok(())

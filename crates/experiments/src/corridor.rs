@@ -26,7 +26,9 @@
 //!   altruistic move was blocked (an option; the default, `false`, is line 4 as printed).
 //!
 //! and `experiment.start_length=N`, the length of the start area in cells (default
-//! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots.
+//! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots;
+//! `experiment.orca=false` leaves out the fifth type, ORCA (not in the paper), which costs more
+//! than the four paper types together.
 
 use altruist_model::Features;
 use altruist_sim::{Behaviour, MapSpec, Metrics, Scenario, Simulation, StartSpec};
@@ -84,23 +86,25 @@ pub(crate) struct Knobs {
     emit_relaxing: Option<bool>,
     trap_rule: Option<bool>,
     start_length: Option<u32>,
+    orca: bool,
 }
 
 impl Knobs {
     fn parse(knobs: &[(String, String)]) -> Result<Knobs, ExperimentError> {
-        let (mut emit_relaxing, mut trap_rule, mut start_length) = (None, None, None);
+        let (mut emit_relaxing, mut trap_rule, mut start_length, mut orca) = (None, None, None, true);
         for (k, v) in knobs {
             match k.as_str() {
                 "emit_relaxing" => emit_relaxing = Some(knob_bool("corridor", k, v)?),
+                "orca" => orca = knob_bool("corridor", k, v)?,
                 "trap_rule" => trap_rule = Some(knob_bool("corridor", k, v)?),
                 "start_length" => match v.parse::<u32>() {
                     Ok(n) if n >= 1 => start_length = Some(n),
                     _ => return Err(unknown_knob("corridor", k, v, "start_length=N with N ≥ 1 cells")),
                 },
-                _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length")),
+                _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length, orca")),
             }
         }
-        Ok(Knobs { emit_relaxing, trap_rule, start_length })
+        Ok(Knobs { emit_relaxing, trap_rule, start_length, orca })
     }
 }
 
@@ -294,7 +298,7 @@ pub(crate) fn run_types(ctx: &Context<'_>, base: &Scenario) -> Result<Vec<Vec<(u
 
 /// The corridor's base scenario: the calibrated one with the overrides; a changed corridor keeps
 /// the start at its left end and the mine at its right end.
-pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), ExperimentError> {
+pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings, Knobs), ExperimentError> {
     let calibrated = calibrated_scenario();
     let prepared = ctx.prepare(
         "corridor",
@@ -318,15 +322,19 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings), Experim
     if let Some(v) = knobs.trap_rule {
         base.model.trap_rule = v;
     }
-    Ok((base.clone(), Readings::of(&base)))
+    Ok((base.clone(), Readings::of(&base), knobs))
 }
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
-    let (base, readings) = prepare(ctx)?;
+    let (base, readings, knobs) = prepare(ctx)?;
     let mut outcomes = run_types(ctx, &base)?;
     // Not in the paper: ORCA as a fifth type, on the same seeds (`orca.rs`).
-    outcomes.push(crate::orca::corridor_runs(ctx, &base)?);
-    let all_types = crate::orca::corridor_types(&ROBOT_TYPES);
+    let all_types = if knobs.orca {
+        outcomes.push(crate::orca::corridor_runs(ctx, &base)?);
+        crate::orca::corridor_types(&ROBOT_TYPES)
+    } else {
+        ROBOT_TYPES.to_vec()
+    };
 
     let times: Vec<Vec<f64>> = outcomes.iter().map(|o| o.iter().map(|(_, a)| a.time).collect()).collect();
     let mut types = Vec::new();
@@ -517,7 +525,7 @@ pub fn calibrate(
         ..Default::default()
     };
     let ctx = Context { runs, opts: &opts };
-    let (base, _) = prepare(&ctx)?;
+    let (base, _, _) = prepare(&ctx)?;
     let start = match base.world.start.radius {
         r if r > 0.0 => (2.0 * r).round() as u32,
         _ => CORRIDOR_START,
@@ -569,7 +577,8 @@ mod tests {
     fn the_reading_knobs_set_the_model_switches() {
         let knobs = [("trap_rule".to_string(), "true".to_string()), ("emit_relaxing".into(), "true".into())];
         let k = Knobs::parse(&knobs).unwrap();
-        assert_eq!((k.trap_rule, k.emit_relaxing), (Some(true), Some(true)));
+        assert_eq!((k.trap_rule, k.emit_relaxing, k.orca), (Some(true), Some(true), true));
+        assert!(!Knobs::parse(&[("orca".to_string(), "false".to_string())]).unwrap().orca);
         assert_eq!(Knobs::parse(&[]).unwrap().trap_rule, None, "an absent knob leaves --set model.* alone");
         let mut s = altruist_sim::scenario::corridor();
         s.model.trap_rule = true;

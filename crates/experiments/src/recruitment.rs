@@ -126,7 +126,10 @@ pub fn base_scenario() -> Scenario {
     s.world.physics = PhysicsKind::Pixel;
     s.world.base_signal = BaseSignal::Beacon;
     s.world.base = BaseSpec { position: [2.0, 2.0], radius: 1.5 };
-    s.world.mines = vec![MineSpec { position: [f / 2.0, f / 2.0], radius: 1.5, volume: 1e6, max_rate: 100.0 }];
+    // The mine on a cell's centre, so that on the pixel world its disc holds the 9 cells around it
+    // (on a cell corner it would hold 4, and the 5th robot could never arrive).
+    let centre = f / 2.0 + 0.5;
+    s.world.mines = vec![MineSpec { position: [centre, centre], radius: 1.5, volume: 1e6, max_rate: 100.0 }];
     s.robots.count = ROBOTS;
     s.robots.energy_max = 1e9;
     s.robots.energy_per_step = 0.0;

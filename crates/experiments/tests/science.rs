@@ -85,25 +85,53 @@ fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
 }
 
 #[test]
-fn on_the_pixel_corridor_each_signal_type_beats_random_beyond_its_interval() {
-    // The pixel world's calibrated corridor (103 cells), 40 runs a type at seed 11: the mean of
-    // altruism-goal and of repulsion lies below the lower end of random's 95 % interval, and each
-    // one's improvement interval over random excludes 0.
+fn on_the_pixel_corridor_random_is_calibrated_and_every_paper_type_beats_it() {
+    // The paper's world by default: the pixel corridor (92 cells), 40 runs a type at seed 11,
+    // ORCA left out. Random's mean lies within 10 % of the paper's 226 iterations; the mean of
+    // each of the other three types lies below the lower end of random's 95 % interval, and
+    // each one's improvement interval over random excludes 0. (The paper's order among the three
+    // does not hold under the default readings: docs/REPRODUCTION.md.)
     use altruist_experiments::experiment::{self, ExperimentOptions};
     let opts = ExperimentOptions {
         runs: Some(40),
         seed: SEED,
-        overrides: vec!["world.physics=pixel".into()],
+        overrides: vec!["experiment.orca=false".into()],
         ..ExperimentOptions::default()
     };
     let report = experiment::run("corridor", &opts).unwrap();
-    assert_eq!(report.summary["geometry"]["map"]["length"], 103);
+    assert_eq!(report.summary["geometry"]["map"]["length"], 92);
     let types = report.summary["types"].as_array().unwrap();
+    assert_eq!(types.len(), 4, "ORCA left out");
+    let random = types[0]["mean"].as_f64().unwrap();
+    assert!((random - 226.0).abs() <= 22.6, "random {random}");
     let random_low = types[0]["ci95_low"].as_f64().unwrap();
-    for t in &types[2..4] {
+    for t in &types[1..4] {
         let (name, mean) = (t["name"].as_str().unwrap(), t["mean"].as_f64().unwrap());
         assert!(mean < random_low, "{name}: mean {mean} not below random's interval from {random_low}");
         assert!(t["improvement_ci95_low"].as_f64().unwrap() > 0.0, "{name}: {t}");
         assert_eq!(t["timeouts"], 0, "{name}");
     }
+}
+
+#[test]
+fn a_line_that_waits_for_the_cell_ahead_is_hindered_and_emits() {
+    // The synchronous pixel step: in the corridor, robots behind robots that move on wait, are
+    // hindered, and emit a falling signal, so repulsion is heard (Fig. 2b). Under the chain rule a
+    // line advances as one and fewer robots are hindered.
+    let hindered_steps = |moves: altruist_sim::PixelMoves| {
+        let mut s = calibrated_scenario();
+        s.world.pixel_moves = moves;
+        s.seed = run_seed(SEED, 0);
+        let mut sim = Simulation::new(&s).unwrap();
+        let mut emitting = 0u64;
+        for _ in 0..100 {
+            sim.step(&mut ());
+            emitting += sim.frame().robots.iter().filter(|r| r.emitting && r.signal.intensity < 0.0).count() as u64;
+        }
+        emitting
+    };
+    let (synchronous, chain) =
+        (hindered_steps(altruist_sim::PixelMoves::Synchronous), hindered_steps(altruist_sim::PixelMoves::Chain));
+    assert!(synchronous > 0, "repulsive signals emitted");
+    assert!(synchronous > chain, "synchronous {synchronous} against chain {chain}");
 }

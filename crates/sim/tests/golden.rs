@@ -50,12 +50,14 @@ fn cases() -> Vec<(&'static str, Scenario, u64)> {
     let corridor = Scenario::builtin("corridor").expect("built in");
     let mut large = Scenario::builtin("extractor-large").expect("built in");
     large.set_robot_count(10_000);
-    let mut corridor_pixel = corridor.clone();
-    corridor_pixel.world.physics = altruist_sim::PhysicsKind::Pixel;
+    let corridor_continuous = altruist_sim::scenario::corridor_on(altruist_sim::PhysicsKind::Continuous);
+    let mut extractor_pixel = extractor.clone();
+    extractor_pixel.world.physics = altruist_sim::PhysicsKind::Pixel;
     vec![
         ("extractor", extractor, 2_000),
+        ("extractor-pixel", extractor_pixel, 1_000),
         ("corridor", corridor, 400),
-        ("corridor-pixel", corridor_pixel, 400),
+        ("corridor-continuous", corridor_continuous, 400),
         ("extractor-large-10000", large, 300),
     ]
 }
