@@ -24,6 +24,35 @@ impl PhysicsArg {
     }
 }
 
+/// `--robot-type`: which robots (the scenario key `robots.type`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RobotTypeArg {
+    /// A random walk: no sliding, no signals (§4.2).
+    Random,
+    /// Sliding along obstacles (§4.2).
+    Sliding,
+    /// Sliding, signals, and the altruism vector as goal behaviour (§4.2).
+    AltruismGoal,
+    /// The full architecture, also the repulsive signals (§4.2; the built-ins' robots).
+    Repulsion,
+    /// ORCA collision avoidance toward the task's goal (not in the paper).
+    Orca,
+}
+
+impl RobotTypeArg {
+    /// The `--set` assignment it stands for.
+    pub fn assignment(self) -> String {
+        let kind = match self {
+            RobotTypeArg::Random => altruist_sim::RobotKind::Random,
+            RobotTypeArg::Sliding => altruist_sim::RobotKind::Sliding,
+            RobotTypeArg::AltruismGoal => altruist_sim::RobotKind::AltruismGoal,
+            RobotTypeArg::Repulsion => altruist_sim::RobotKind::Repulsion,
+            RobotTypeArg::Orca => altruist_sim::RobotKind::Orca,
+        };
+        format!("robots.type={kind}")
+    }
+}
+
 /// What `--help` adds under the commands: the bare command and the exit codes.
 const AFTER_HELP: &str = "\
 With no command, altruist runs the main job: the `extractor` scenario (50 robots) for 2,000 steps
@@ -82,6 +111,12 @@ pub enum Command {
     },
     /// A parameter sweep: a grid over any scenario keys × seeded runs; shards; Slurm scripts.
     Sweep(SweepArgs),
+    /// Recheck a results folder against the SHA-256 digests its summary.json and manifests
+    /// record: exit 0 when every file matches, 1 on a mismatch, 2 when nothing can be checked.
+    Verify {
+        /// A folder written by run --out, experiment or sweep (or a shard's folder).
+        dir: PathBuf,
+    },
 }
 
 /// `altruist sweep`.
@@ -99,6 +134,10 @@ pub struct SweepArgs {
     pub scenario: Option<String>,
     #[command(flatten)]
     pub map: MapArgs,
+    /// Which robots: the same as `--set robots.type=...`, applied to the base scenario before the `--set`s (default:
+    /// the scenario's, the paper's full architecture for the built-ins).
+    #[arg(long, value_enum)]
+    pub robot_type: Option<RobotTypeArg>,
     /// Change a parameter of the base scenario, e.g. model.k_altruism=1.5 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -178,6 +217,10 @@ pub struct ServeArgs {
     /// A built-in scenario name or a scenario TOML file (built-in or inline maps).
     #[arg(long, default_value = "extractor")]
     pub scenario: String,
+    /// Which robots: the same as `--set robots.type=...` (default: the
+    /// scenario's; the viewer runs the paper's four types, not orca).
+    #[arg(long, value_enum)]
+    pub robot_type: Option<RobotTypeArg>,
     /// Address to listen on; anything but loopback is reachable from other machines.
     #[arg(long, default_value = "127.0.0.1")]
     pub host: String,
@@ -269,6 +312,10 @@ pub struct RunArgs {
     /// (default: the scenario's, continuous for the built-ins).
     #[arg(long, value_enum)]
     pub physics: Option<PhysicsArg>,
+    /// Which robots: the same as `--set robots.type=...`, applied before the `--set`s (default:
+    /// the scenario's, the paper's full architecture for the built-ins).
+    #[arg(long, value_enum)]
+    pub robot_type: Option<RobotTypeArg>,
     /// Print one JSON object on stdout instead of the human summary.
     #[arg(long)]
     pub json: bool,

@@ -126,8 +126,10 @@ pub fn execute(plan: &ExperimentPlan, limits: &Limits) -> anyhow::Result<()> {
     }
     // runs.csv, summary.json and the chart appear together, or none does.
     let set = altruist_io::Transaction::begin()?;
-    altruist_experiments::write_outputs(&report, &plan.out)?;
+    // summary.json last: it records the digests of the files beside it.
+    altruist_experiments::write_runs_csv(&plan.out, &report.runs)?;
     write_chart(&report, &plan.out)?;
+    altruist_experiments::write_summary_json(&plan.out, &report.summary)?;
     let written = crate::run::commit(set)?;
     if plan.json {
         println!("{}", serde_json::to_string(&report.summary)?);

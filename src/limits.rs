@@ -11,7 +11,8 @@ use crate::plan::InputError;
 #[derive(Debug, Args, Default, Clone)]
 pub struct LimitArgs {
     /// Refuse work whose estimated memory is above SIZE (e.g. 512M, 4G, 1.5G; bytes without a
-    /// unit). Default: half of this machine's memory.
+    /// unit). Default: the tightest of the process's limits (RLIMIT_AS, RLIMIT_DATA, its cgroup's
+    /// memory.max) and the available memory, less a quarter.
     #[arg(long, global = true, value_name = "SIZE")]
     pub max_memory: Option<String>,
     /// Refuse a run or experiment whose estimated time is above DURATION (e.g. 90s, 10m, 2h, 1d;
@@ -47,20 +48,6 @@ pub struct Limits {
 
 fn bad(message: String) -> anyhow::Error {
     InputError(message).into()
-}
-
-/// The machine's physical memory, in bytes (4 GiB where it cannot be read).
-pub fn machine_memory() -> u64 {
-    #[cfg(unix)]
-    {
-        // SAFETY: sysconf only reads system configuration.
-        #[allow(unsafe_code)]
-        let (pages, page) = unsafe { (libc::sysconf(libc::_SC_PHYS_PAGES), libc::sysconf(libc::_SC_PAGESIZE)) };
-        if pages > 0 && page > 0 {
-            return (pages as u64).saturating_mul(page as u64);
-        }
-    }
-    4 << 30
 }
 
 /// `512M`, `4G`, `1.5GB`, `100000`: bytes (K, M, G, T are powers of 1024).
@@ -136,7 +123,10 @@ impl Limits {
                 Some(bytes) => (bytes, false),
                 None => return Err(bad(format!("--max-memory {text}: expected a size such as 512M or 4G"))),
             },
-            None => (machine_memory() / 2, true),
+            None => {
+                let budget = altruist_io::budget::default_budget();
+                (budget.bytes, true)
+            }
         };
         let max_time = match &a.max_time {
             Some(text) => match parse_duration(text) {
@@ -152,7 +142,8 @@ impl Limits {
     pub fn check_memory(&self, what: &str, bytes: u64) -> anyhow::Result<()> {
         if bytes > self.max_memory {
             let limit = if self.default_memory {
-                format!("the limit of {} (half of this machine's memory)", human_bytes(self.max_memory))
+                let budget = altruist_io::budget::default_budget();
+                format!("the budget of {} from {}", human_bytes(self.max_memory), budget.source)
             } else {
                 format!("--max-memory {}", human_bytes(self.max_memory))
             };

@@ -77,6 +77,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Some(Command::Sweep(args)) => sweep::execute(&args, &limits),
+        Some(Command::Verify { dir }) => verify(&dir, ui),
         Some(Command::Experiment(args)) => {
             experiment::execute(&experiment::ExperimentPlan::from_args(&args, ui, &limits)?, &limits)
         }
@@ -97,6 +98,23 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             print!("{}", s.to_toml_string());
             Ok(())
         }
+    }
+}
+
+/// `altruist verify DIR`: every recorded digest rechecked.
+fn verify(dir: &std::path::Path, ui: Ui) -> anyhow::Result<()> {
+    match altruist_io::verify_dir(dir) {
+        Ok(v) => {
+            if !ui.quiet {
+                println!("{}: {} files match their SHA-256", dir.display(), v.checked.len());
+                for file in &v.unrecorded {
+                    println!("  not recorded (not checked): {}", file.display());
+                }
+            }
+            Ok(())
+        }
+        Err(e @ altruist_io::VerifyError::Unreadable { .. }) => Err(InputError(e.to_string()).into()),
+        Err(e) => Err(anyhow::anyhow!("verify: {e}")),
     }
 }
 
@@ -121,7 +139,7 @@ fn report_run(mut plan: RunPlan, ui: Ui) -> anyhow::Result<()> {
     }
     // Every file of the run appears together, or none does.
     let set = altruist_io::Transaction::begin()?;
-    let (_, summary, _) = run::with_threads(plan.threads, || run::execute(&plan))?;
+    let (summary, _) = run::with_threads(plan.threads, || run::execute(&plan))?;
     if plan.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else if !ui.quiet {
@@ -129,7 +147,9 @@ fn report_run(mut plan: RunPlan, ui: Ui) -> anyhow::Result<()> {
     }
     if let Some(out) = &plan.out {
         let path = out.join("summary.json");
-        run::write_whole(&path, run::summary_json(&summary)?.as_bytes())?;
+        // With the digests of the files written beside it, and its own (`altruist verify`).
+        let text = altruist_io::digest::seal_summary(out, "summary.json", &run::summary_json(&summary)?)?;
+        run::write_whole(&path, text.as_bytes())?;
     }
     let written = run::commit(set)?;
     if !plan.json && !ui.quiet {

@@ -43,7 +43,7 @@ pub struct RunPlan {
     /// What the scenario was given as (name or file, and `--map FILE`).
     pub source: String,
     /// Every override applied, as `KEY=VALUE`: `--seed`, `--steps`, `--robots`, `--alpha`,
-    /// `--physics`, then `--set`, in that order.
+    /// `--physics`, `--robot-type`, then `--set`, in that order.
     pub overrides: Vec<String>,
     /// Metrics time series (CSV).
     pub series: Option<PathBuf>,
@@ -242,7 +242,8 @@ impl RunPlan {
             overrides.push(format!("model.alpha={alpha}"));
         }
         let physics = args.physics.map(|p| p.assignment().to_string());
-        for assignment in physics.iter().chain(&args.set) {
+        let robot_type = args.robot_type.map(|t| t.assignment());
+        for assignment in physics.iter().chain(&robot_type).chain(&args.set) {
             scenario = apply_set(&scenario, assignment)?;
             overrides.push(assignment.clone());
         }
@@ -257,7 +258,7 @@ impl RunPlan {
         } else if args.map.map_image.is_some() || args.map.unknown_free {
             return Err(bad("--map-image and --unknown-free go with --map FILE"));
         }
-        scenario.validate().map_err(|e| bad(e.to_string()))?;
+        scenario.validate().map_err(|e| bad(altruist_sim::explain::param_error(&e, &scenario)))?;
         let pictures = Pictures::from_args(&args.pictures)?;
         let every = match args.every {
             None => 1,

@@ -3,8 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use altruist_orca::Orca;
 use altruist_render::{GifOptions, GifRecorder, SnapshotOptions, SnapshotSeries, SurfaceOptions};
-use altruist_sim::{ACTIVITY_NAMES, Metrics, MetricsLog, Observer, Simulation};
+use altruist_sim::{ACTIVITY_NAMES, ExtractorRobots, Metrics, MetricsLog, Observer, RobotKind, Simulation};
 use serde::Serialize;
 
 use altruist_experiments::provenance::Provenance;
@@ -65,12 +66,27 @@ const CALIBRATION_STEPS: u64 = 1000;
 
 /// Builds and runs the simulation of `plan`, writing the pictures it asks for. Returns the
 /// simulation, its summary and the files written.
-pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<PathBuf>)> {
+pub fn execute(plan: &RunPlan) -> anyhow::Result<(RunSummary, Vec<PathBuf>)> {
+    let refused = |e: altruist_sim::SimError| crate::plan::InputError(crate::suggest::sim_error(&e, &plan.scenario));
+    if plan.scenario.robots.robot_type.is_some_and(RobotKind::is_orca) {
+        let built = match &plan.raster {
+            Some(raster) => Orca::simulation_on(&plan.scenario, raster.clone()),
+            None => Orca::simulation(&plan.scenario),
+        };
+        return execute_on(plan, built.map_err(refused)?);
+    }
     let built = match &plan.raster {
         Some(raster) => Simulation::with_raster(&plan.scenario, raster.clone()),
         None => Simulation::new(&plan.scenario),
     };
-    let mut sim = built.map_err(|e| crate::plan::InputError(crate::suggest::sim_error(&e, &plan.scenario)))?;
+    execute_on(plan, built.map_err(refused)?)
+}
+
+/// Runs the built simulation `sim` of `plan` (the paper's robots or ORCA's).
+fn execute_on<B: ExtractorRobots>(
+    plan: &RunPlan,
+    mut sim: Simulation<B>,
+) -> anyhow::Result<(RunSummary, Vec<PathBuf>)> {
     sim.set_sort_every(plan.sort_every);
     if plan.serial {
         sim.set_parallel(false);
@@ -156,7 +172,7 @@ pub fn execute(plan: &RunPlan) -> anyhow::Result<(Simulation, RunSummary, Vec<Pa
     if let (Some(dir), Some(log)) = (&pictures.charts, &log) {
         written.extend(altruist_render::write_run_charts(&log.steps, dir)?);
     }
-    Ok((sim, summary, written))
+    Ok((summary, written))
 }
 
 fn summarise(

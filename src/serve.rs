@@ -5,7 +5,18 @@ use crate::plan::{InputError, load_scenario};
 
 /// Checks the arguments, binds, prints the address, and serves until Ctrl-C.
 pub fn execute(args: &ServeArgs, limits: &crate::limits::Limits) -> anyhow::Result<()> {
-    let (scenario, raster) = load_scenario(&args.scenario, limits)?;
+    let (mut scenario, raster) = load_scenario(&args.scenario, limits)?;
+    if let Some(robot_type) = args.robot_type {
+        scenario = crate::plan::apply_set(&scenario, &robot_type.assignment())?;
+    }
+    if scenario.robots.robot_type.is_some_and(altruist_sim::RobotKind::is_orca) {
+        return Err(InputError(
+            "--robot-type orca: the viewer runs the paper's four types (random, sliding, altruism-goal, \
+             repulsion); run ORCA robots with `altruist run --robot-type orca`"
+                .into(),
+        )
+        .into());
+    }
     let mut config = altruist_viewer::ServeConfig::new(scenario);
     if let Some(raster) = raster {
         config = config.with_raster(raster);

@@ -80,7 +80,8 @@ impl SweepJob {
             }
             scenario.steps = steps;
         }
-        for assignment in file.set.iter().chain(&a.set) {
+        let robot_type = a.robot_type.map(|t| t.assignment());
+        for assignment in robot_type.iter().chain(&file.set).chain(&a.set) {
             let (key, _) = altruist_sim::overrides::split_assignment(assignment).map_err(|e| bad(e.to_string()))?;
             if key == "seed" {
                 return Err(bad(format!("--set `{assignment}`: run i of every point is seeded from --seed and i")));
@@ -187,9 +188,10 @@ pub fn execute(a: &SweepArgs, limits: &crate::limits::Limits) -> anyhow::Result<
             println!("  wrote {}", path.display());
         }
         None => {
+            // The charts before summary.json, which records their digests.
+            let charts = write_charts(&sweep::summary(&job.plan, &result.records), &job.out)?;
             let summary = sweep::write_outputs(&job.plan, &result.records, &job.out).map_err(classify)?;
             sweep::write_timing(&result, job.threads, &job.out).map_err(classify)?;
-            let charts = write_charts(&summary, &job.out)?;
             if job.json {
                 println!("{}", serde_json::to_string(&summary)?);
             } else {
@@ -214,8 +216,9 @@ pub fn execute(a: &SweepArgs, limits: &crate::limits::Limits) -> anyhow::Result<
 
 fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
     let (plan, records) = sweep::merge(dirs).map_err(classify)?;
-    let summary = sweep::write_outputs(&plan, &records, out).map_err(classify)?;
-    let charts = write_charts(&summary, out)?;
+    // The charts before summary.json, which records their digests.
+    let charts = write_charts(&sweep::summary(&plan, &records), out)?;
+    sweep::write_outputs(&plan, &records, out).map_err(classify)?;
     println!("sweep {}: merged {} runs of {} points", plan.hash(), records.len(), plan.points().len());
     for name in ["runs.csv", "summary.json"] {
         println!("  wrote {}", out.join(name).display());

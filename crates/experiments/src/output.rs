@@ -279,6 +279,9 @@ pub fn write_runs_csv(dir: &Path, table: &Table) -> Result<PathBuf, OutputError>
 pub fn write_summary_json<T: Serialize + ?Sized>(dir: &Path, summary: &T) -> Result<PathBuf, OutputError> {
     let mut text = serde_json::to_string_pretty(summary)?;
     text.push('\n');
+    // The digests of the files this process wrote beside it, and its own (`altruist verify`).
+    fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let text = altruist_io::digest::seal_summary(dir, SUMMARY_JSON, &text).map_err(io_err(dir))?;
     write_into(dir, SUMMARY_JSON, text.as_bytes())
 }
 

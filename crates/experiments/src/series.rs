@@ -23,7 +23,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 
-use altruist_sim::{ACTIVITY_NAMES, Metrics, Observer, Simulation, activity_index};
+use altruist_sim::{ACTIVITY_NAMES, ExtractorRobots, Metrics, Observer, Simulation, activity_index};
 
 use crate::output::{OutputError, write_atomic};
 
@@ -57,7 +57,7 @@ impl SeriesRecorder {
     }
 
     /// Records `sim`'s metrics now, whatever the step (e.g. step 0).
-    pub fn record(&mut self, sim: &Simulation) {
+    pub fn record<B: ExtractorRobots>(&mut self, sim: &Simulation<B>) {
         self.rows.push(*sim.metrics());
     }
 
@@ -109,8 +109,8 @@ impl SeriesRecorder {
     }
 }
 
-impl Observer for SeriesRecorder {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: ExtractorRobots> Observer<B> for SeriesRecorder {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         if sim.step_count().is_multiple_of(self.every) {
             self.record(sim);
         }
@@ -161,7 +161,7 @@ pub struct TrajectoryBatch {
 
 impl TrajectoryBatch {
     /// The robots of `sim` now, from its frame.
-    pub fn of(sim: &Simulation) -> TrajectoryBatch {
+    pub fn of<B: ExtractorRobots>(sim: &Simulation<B>) -> TrajectoryBatch {
         let frame = sim.frame();
         let n = frame.robots.len();
         let mut b = TrajectoryBatch {
@@ -235,7 +235,7 @@ impl TrajectoryWriter {
     }
 
     /// Writes the robots of `sim` now, whatever the step (e.g. step 0).
-    pub fn record(&mut self, sim: &Simulation) {
+    pub fn record<B: ExtractorRobots>(&mut self, sim: &Simulation<B>) {
         if self.error.is_some() {
             return;
         }
@@ -282,8 +282,8 @@ impl Drop for TrajectoryWriter {
     }
 }
 
-impl Observer for TrajectoryWriter {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: ExtractorRobots> Observer<B> for TrajectoryWriter {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         if sim.step_count().is_multiple_of(self.every) {
             self.record(sim);
         }

@@ -209,11 +209,29 @@ fn run_one(plan: &SweepPlan, g: u64) -> Result<RunRecord, SweepError> {
     let seed = run_seed(plan.spec().seed, run);
     let mut scenario = plan.points()[point].clone();
     scenario.seed = seed;
-    let built = match plan.raster() {
-        Some(r) => Simulation::with_raster(&scenario, r.clone()),
-        None => Simulation::new(&scenario),
+    let failed = |e: altruist_sim::SimError| SweepError::Sim { point, run, seed, message: e.to_string() };
+    let m = if scenario.robots.robot_type.is_some_and(altruist_sim::RobotKind::is_orca) {
+        let built = match plan.raster() {
+            Some(r) => altruist_orca::Orca::simulation_on(&scenario, r.clone()),
+            None => altruist_orca::Orca::simulation(&scenario),
+        };
+        run_to_end(plan, &scenario, built.map_err(failed)?)
+    } else {
+        let built = match plan.raster() {
+            Some(r) => Simulation::with_raster(&scenario, r.clone()),
+            None => Simulation::new(&scenario),
+        };
+        run_to_end(plan, &scenario, built.map_err(failed)?)
     };
-    let mut sim = built.map_err(|e| SweepError::Sim { point, run, seed, message: e.to_string() })?;
+    Ok(RunRecord { point, run, seed, values: m })
+}
+
+/// Steps `sim` (the paper's robots or ORCA's) to the horizon or the stop condition; its measures.
+fn run_to_end<B: altruist_sim::ExtractorRobots>(
+    plan: &SweepPlan,
+    scenario: &altruist_sim::Scenario,
+    mut sim: Simulation<B>,
+) -> Vec<Value> {
     // Runs are the parallel unit; the result is the same to the bit either way.
     sim.set_parallel(false);
     let thresholds: Vec<f64> = plan
@@ -242,8 +260,7 @@ fn run_one(plan: &SweepPlan, g: u64) -> Result<RunRecord, SweepError> {
     }
     let m = *sim.metrics();
     let mut next_threshold = reached.into_iter();
-    let values = plan.measures().iter().map(|k| value_of(*k, &m, &mut next_threshold)).collect();
-    Ok(RunRecord { point, run, seed, values })
+    plan.measures().iter().map(|k| value_of(*k, &m, &mut next_threshold)).collect()
 }
 
 fn value_of(measure: Measure, m: &Metrics, reached: &mut impl Iterator<Item = Option<u64>>) -> Value {
@@ -488,6 +505,7 @@ pub fn write_timing(result: &SweepResult, threads: Option<usize>, dir: &Path) ->
     };
     let mut text = serde_json::to_string_pretty(&t).map_err(OutputError::Json)?;
     text.push('\n');
+    let text = altruist_io::digest::seal_json(&text);
     let path = dir.join("timing.json");
     write_atomic(&path, text.as_bytes())?;
     Ok(path)
@@ -509,6 +527,22 @@ pub struct ShardManifest {
     pub rows: String,
     /// The whole sweep, so that a merge needs nothing else.
     pub spec: SweepSpec,
+    /// SHA-256 of the rows file, header included (absent in manifests of older versions, which
+    /// `merge` refuses).
+    #[serde(default)]
+    pub rows_sha256: Option<String>,
+    /// The first 16 hex digits of the SHA-256 of each row (its line without the newline), in
+    /// order: what names the row that changed.
+    #[serde(default)]
+    pub row_sha256: Vec<String>,
+    /// The manifest's own seal ([`altruist_io::digest::seal_json`]), written after the rest.
+    #[serde(default, skip_serializing)]
+    pub self_sha256: Option<String>,
+}
+
+/// The digest of one row, as the manifest records it.
+fn row_digest(line: &str) -> String {
+    altruist_io::digest::sha256_hex(line.as_bytes())[..16].to_owned()
 }
 
 /// File names of shard `s`: its manifest and its rows.
@@ -535,10 +569,22 @@ pub fn write_shard(plan: &SweepPlan, s: Shard, records: &[RunRecord], dir: &Path
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let (manifest, rows) = shard_files(s);
     let (start, end) = s.range(plan.total_runs());
-    write_atomic(&dir.join(&rows), runs_table(plan, records)?.to_csv().as_bytes())?;
-    let m = ShardManifest { plan_hash: plan.hash().to_owned(), shard: s, start, end, rows, spec: plan.spec().clone() };
+    let csv = runs_table(plan, records)?.to_csv();
+    write_atomic(&dir.join(&rows), csv.as_bytes())?;
+    let m = ShardManifest {
+        plan_hash: plan.hash().to_owned(),
+        shard: s,
+        start,
+        end,
+        rows,
+        spec: plan.spec().clone(),
+        rows_sha256: Some(altruist_io::digest::sha256_hex(csv.as_bytes())),
+        row_sha256: csv.lines().skip(1).map(row_digest).collect(),
+        self_sha256: None,
+    };
     let mut text = serde_json::to_string_pretty(&m).map_err(OutputError::Json)?;
     text.push('\n');
+    let text = altruist_io::digest::seal_json(&text);
     let path = dir.join(manifest);
     write_atomic(&path, text.as_bytes())?;
     Ok(path)
@@ -549,6 +595,29 @@ fn read_rows(plan: &SweepPlan, dir: &Path, m: &ShardManifest) -> Result<Vec<RunR
     let path = dir.join(&m.rows);
     let text = std::fs::read_to_string(&path).map_err(io(&path))?;
     let bad = |line: usize, why: &str| SweepError::Merge(format!("{}:{line}: {why}", path.display()));
+    let shard = format!("shard {}/{}", m.shard.index, m.shard.count);
+    let Some(want) = &m.rows_sha256 else {
+        return Err(SweepError::Merge(format!(
+            "{shard}: its manifest records no rows_sha256 (written by an older altruist): run the shard again"
+        )));
+    };
+    if altruist_io::digest::sha256_hex(text.as_bytes()) != *want {
+        // Name the row that changed, when the rows' own digests tell.
+        let changed =
+            text.lines().skip(1).enumerate().find(|(k, line)| m.row_sha256.get(*k) != Some(&row_digest(line)));
+        return Err(SweepError::Merge(match changed {
+            Some((k, _)) => format!(
+                "{shard}: {}:{}: row {} (global run {}) differs from what the shard wrote (SHA-256 mismatch)",
+                path.display(),
+                k + 2,
+                k + 1,
+                m.start + k as u64
+            ),
+            None => {
+                format!("{shard}: {}: the file differs from what the shard wrote (SHA-256 mismatch)", path.display())
+            }
+        }));
+    }
     let mut lines = text.lines();
     let header = runs_table(plan, &[])?.to_csv();
     if lines.next() != header.lines().next() {

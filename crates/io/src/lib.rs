@@ -23,8 +23,11 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
+pub mod budget;
+pub mod digest;
 mod read;
 mod write;
 
+pub use digest::{Verified, VerifyError, verify_dir};
 pub use read::{MAX_MAP_FILE_BYTES, MAX_SCENARIO_FILE_BYTES, read_capped, read_head, regular_file_len};
 pub use write::{Cleaned, TempFile, Transaction, WriteError, clean_stale, interrupt, write_atomic};

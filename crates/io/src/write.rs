@@ -66,6 +66,8 @@ struct Registry {
     next: u64,
     /// Folders created for the open transaction's files, removed again (when empty) if it fails.
     created: Vec<PathBuf>,
+    /// Every destination this process wrote (in place or deferred), for [`written_into`].
+    written: Vec<PathBuf>,
 }
 
 static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
@@ -75,6 +77,7 @@ static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
     deferred: None,
     next: 0,
     created: Vec::new(),
+    written: Vec::new(),
 });
 
 fn registry() -> MutexGuard<'static, Registry> {
@@ -162,6 +165,9 @@ impl TempFile {
             if reg.interrupted {
                 return Err(WriteError::Interrupted);
             }
+            if !reg.written.contains(&self.dest) {
+                reg.written.push(self.dest.clone());
+            }
             if let Some(deferred) = &mut reg.deferred {
                 deferred.push((self.tmp.clone(), self.dest.clone()));
                 return Ok(false);
@@ -210,6 +216,20 @@ impl Drop for TempFile {
             reg.live.retain(|p| *p != self.tmp);
         }
     }
+}
+
+/// Every file this process wrote into `dir`, in the order first written: `(where its bytes are
+/// now, its destination)` — the temporary name while the open transaction has not committed it.
+pub(crate) fn written_into(dir: &Path) -> Vec<(PathBuf, PathBuf)> {
+    let reg = registry();
+    reg.written
+        .iter()
+        .filter(|d| folder_of(d) == dir)
+        .map(|d| {
+            let pending = reg.deferred.as_ref().and_then(|p| p.iter().rev().find(|(_, dest)| dest == d));
+            (pending.map_or_else(|| d.clone(), |(tmp, _)| tmp.clone()), d.clone())
+        })
+        .collect()
 }
 
 /// Writes `contents` to `dest` whole: a temporary file beside it, flushed to disk, renamed over

@@ -123,7 +123,7 @@ impl GifRecorder {
 
     /// Adds the simulation's current state as a frame, whatever the step (e.g. step 0 before the
     /// run, or the last step after it); a step already written is not written again.
-    pub fn capture(&mut self, sim: &Simulation) -> Result<(), RenderError> {
+    pub fn capture<B: altruist_sim::ExtractorRobots>(&mut self, sim: &Simulation<B>) -> Result<(), RenderError> {
         if self.last_step == Some(sim.step_count()) {
             return Ok(());
         }
@@ -195,8 +195,8 @@ impl GifRecorder {
     }
 }
 
-impl Observer for GifRecorder {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: altruist_sim::ExtractorRobots> Observer<B> for GifRecorder {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         let every = self.options.every.max(1);
         if self.error.is_none() && sim.step_count().is_multiple_of(every) {
             // The error is kept and returned by `finish`.

@@ -68,8 +68,8 @@ impl SnapshotSeries {
     }
 }
 
-impl Observer for SnapshotSeries {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: altruist_sim::ExtractorRobots> Observer<B> for SnapshotSeries {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         if self.error.is_none()
             && sim.step_count().is_multiple_of(self.every)
             && let Err(e) = self.write(&sim.frame(), &sim.world().raster)

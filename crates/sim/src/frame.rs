@@ -129,8 +129,8 @@ impl Recorder {
     }
 }
 
-impl Observer for Recorder {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: crate::ExtractorRobots> Observer<B> for Recorder {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         if sim.step_count().is_multiple_of(self.every) {
             self.frames.push(sim.frame());
         }
@@ -144,8 +144,8 @@ pub struct MetricsLog {
     pub steps: Vec<Metrics>,
 }
 
-impl Observer for MetricsLog {
-    fn on_step(&mut self, sim: &Simulation) {
+impl<B: crate::ExtractorRobots> Observer<B> for MetricsLog {
+    fn on_step(&mut self, sim: &Simulation<B>) {
         self.steps.push(*sim.metrics());
     }
 }

@@ -24,6 +24,7 @@ pub mod batch;
 pub mod behaviour;
 pub mod capacity;
 pub mod exact;
+pub mod explain;
 pub mod extractor;
 pub mod frame;
 pub mod grid;
@@ -36,6 +37,7 @@ pub mod palette;
 pub mod physics;
 mod placement;
 pub mod raster;
+mod robot_kind;
 mod robots;
 pub mod scenario;
 pub mod seeding;
@@ -60,12 +62,13 @@ pub use metrics::{Merge, SwarmMetrics};
 pub use orca::OrcaParams;
 pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};
+pub use robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};
 pub use robots::{RobotState, RobotsView};
 pub use scenario::{
     BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelSpeed, RobotParams, RobotReaction, Scenario, StartSpec,
     StepParams, WallReaction, WorldSpec,
 };
-pub use sim::{DEFAULT_SORT_EVERY, MemoryPerRobot, Simulation};
+pub use sim::{DEFAULT_SORT_EVERY, ExtractorRobots, MemoryPerRobot, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};
 
 pub use altruist_model as model;

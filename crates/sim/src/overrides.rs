@@ -45,6 +45,21 @@ pub fn split_assignment(assignment: &str) -> Result<(&str, &str), OverrideError>
 /// Applies one `KEY=VALUE` override to `scenario` and validates the result.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> Result<Scenario, OverrideError> {
     let (key, value) = split_assignment(assignment)?;
+    if key == "robots.type" {
+        // Optional (absent from the serialised scenario), and it sets the features too.
+        let name = value.trim_matches('"');
+        let Some(kind) = crate::RobotKind::from_name(name) else {
+            return Err(err(
+                assignment,
+                format!("unknown robot type `{name}`: expected one of {}", crate::RobotKind::names()),
+            ));
+        };
+        let mut s = scenario.clone();
+        s.robots.robot_type = Some(kind);
+        s.features = kind.features();
+        s.validate().map_err(|e| err(assignment, e.to_string()))?;
+        return Ok(s);
+    }
     let mut root = toml::Value::try_from(scenario).map_err(|e| err(assignment, e.to_string()))?;
     let mut slot = &mut root;
     for part in key.split('.') {
@@ -135,6 +150,31 @@ mod tests {
     }
 
     #[test]
+    fn robot_type_sets_the_features_and_survives_a_round_trip() {
+        let s = Scenario::builtin("corridor").unwrap();
+        assert_eq!(s.robots.robot_type, None);
+        assert!(!s.to_toml_string().contains("type = "), "no key without a type");
+        let t = apply_set(&s, "robots.type=sliding").unwrap();
+        assert_eq!(t.robots.robot_type, Some(crate::RobotKind::Sliding));
+        assert_eq!(t.features, altruist_model::RobotType::Sliding.features());
+        assert_eq!(Scenario::from_toml_str(&t.to_toml_string()).unwrap(), t);
+        let o = apply_set(&s, "robots.type=orca").unwrap();
+        assert_eq!(o.features, crate::ORCA_FEATURES);
+        // A file with the type and no [features]: the type's; with a [features] that differs: refused.
+        let text = s.to_toml_string();
+        let without: String = {
+            let mut t: toml::Table = toml::from_str(&text).unwrap();
+            t.remove("features");
+            t.get_mut("robots").unwrap().as_table_mut().unwrap().insert("type".into(), "random".into());
+            toml::to_string(&t).unwrap()
+        };
+        assert_eq!(Scenario::from_toml_str(&without).unwrap().features, altruist_model::RobotType::Random.features());
+        let both = text.replace("[robots]\n", "[robots]\ntype = \"random\"\n");
+        let e = Scenario::from_toml_str(&both).unwrap_err();
+        assert!(e.message.starts_with("robots.type = \"random\" sets the features"), "{}", e.message);
+    }
+
+    #[test]
     fn refusals_say_why() {
         let s = Scenario::builtin("corridor").unwrap();
         let e = apply_set(&s, "robots.radius").unwrap_err();
@@ -147,6 +187,11 @@ mod tests {
         assert!(e.message.contains("no element 3"), "{e}");
         let e = apply_set(&s, "model.alpha=2").unwrap_err();
         assert!(e.message.contains("out of range"), "{e}");
+        let e = apply_set(&s, "robots.type=flying").unwrap_err();
+        assert_eq!(
+            e.message,
+            "unknown robot type `flying`: expected one of random, sliding, altruism-goal, repulsion, orca"
+        );
         let e = apply_set(&s, "robots.wall_reaction=bounce").unwrap_err();
         assert!(e.to_string().starts_with("--set `robots.wall_reaction=bounce`"), "{e}");
     }

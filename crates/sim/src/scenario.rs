@@ -39,6 +39,11 @@ pub struct RobotParams {
     /// What an exploring robot does after another robot blocked its move (reading, see MODEL.md).
     /// (default: "keep")
     pub robot_reaction: RobotReaction,
+    /// Which robots: `random`, `sliding`, `altruism-goal`, `repulsion` (§4.2's types, which set
+    /// `[features]`) or `orca` (ORCA robots, not in the paper); absent, the paper's robots with
+    /// `[features]` as given (see [`crate::RobotKind`]). (default: absent)
+    #[serde(rename = "type", skip_serializing_if = "Option::is_none")]
+    pub robot_type: Option<crate::RobotKind>,
 }
 
 impl Default for RobotParams {
@@ -58,6 +63,7 @@ impl Default for RobotParams {
             unload_rate: 0.25,
             wall_reaction: WallReaction::NewHeading,
             robot_reaction: RobotReaction::Keep,
+            robot_type: None,
         }
     }
 }
@@ -608,9 +614,13 @@ pub struct ScenarioParseError {
 impl Scenario {
     /// Parses a scenario from TOML text (unknown keys refused) and checks its values.
     pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioParseError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((0, 0), |span| line_column(text, span.start));
             ScenarioParseError { line, column, message: one_line(e.message()) }
+        })?;
+        crate::robot_kind::settle(&mut scenario, text).map_err(|message| {
+            let (line, column) = locate_key(text, "robots.type");
+            ScenarioParseError { line, column, message }
         })?;
         scenario.validate().map_err(|e| {
             let key = match &e {
@@ -618,7 +628,7 @@ impl Scenario {
                 _ => String::new(),
             };
             let (line, column) = locate_key(text, &key);
-            ScenarioParseError { line, column, message: e.to_string() }
+            ScenarioParseError { line, column, message: crate::explain::param_error(&e, &scenario) }
         })?;
         Ok(scenario)
     }

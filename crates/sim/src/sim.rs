@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use crate::SimError;
 use crate::batch::SenseBatch;
 use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES, senses_in_batches};
-use crate::extractor::Extractor;
+use crate::extractor::{Extractor, ExtractorState, Metrics};
 use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
 use crate::grid::NeighbourGrid;
 use crate::ids::{RobotId, Slot};
@@ -93,7 +93,9 @@ impl Simulation<Extractor> {
     pub fn with_raster(scenario: &Scenario, raster: Raster) -> Result<Simulation, SimError> {
         Simulation::with_behaviour_on(scenario, raster, Extractor::new(scenario))
     }
+}
 
+impl<B: ExtractorRobots> Simulation<B> {
     /// The state at the end of the last step, robots in id order.
     pub fn frame(&self) -> Frame {
         let robots = self.robots.view();
@@ -134,6 +136,12 @@ impl Simulation<Extractor> {
         }
     }
 }
+
+/// Robots that are extractor robots of §4.1 to the outside (their state and metrics): the paper's
+/// and ORCA's. Frames, pictures and series are drawn from any of them.
+pub trait ExtractorRobots: Behaviour<State = ExtractorState, Metrics = Metrics> {}
+
+impl<B: Behaviour<State = ExtractorState, Metrics = Metrics>> ExtractorRobots for B {}
 
 impl<B: Behaviour> Simulation<B> {
     /// A simulation of `scenario` with robots of `behaviour`, on the scenario's built-in map.
