@@ -22,7 +22,8 @@ pub fn execute(args: &WebArgs) -> anyhow::Result<()> {
     let wasm_file = wasm_path(args);
     let wasm = std::fs::read(&wasm_file).map_err(|e| {
         InputError(format!(
-            "{}: cannot read the simulator's module: {e}; build it with scripts/build-web.sh or pass --wasm FILE",
+            "{}: cannot read the simulator's module: {e}; build it first with `bash scripts/build-web.sh` \
+             (in the source tree), or pass --wasm FILE",
             wasm_file.display()
         ))
     })?;

@@ -127,7 +127,7 @@ fn extractor_tiles_beyond_2_pow_28_cells_are_refused() {
     // Was: `tiles_x = 256, tiles_y = 256` (allowed by docs/SCENARIOS.md) and
     // `--set world.map.tiles_x=65536` took over 4.2 GB after 20 s, still growing.
     let d = Scratch::new("hostile-tiles");
-    let limit = "1 ≤ tiles_x·tiles_y ≤ 16777 (2^28 cells)";
+    let limit = "tiles; at most 16,777 (2^28 cells)";
     refused(&d.0, &["run", "--set", "world.map.tiles_x=65536"], limit);
     refused(&d.0, &["run", "--set", "world.map.tiles_x=256", "--set", "world.map.tiles_y=256"], limit);
     let text = scenario_on("x")
@@ -166,7 +166,8 @@ fn robots_that_cannot_fit_are_refused_before_placement() {
     // Was: over 20 s before "room for only 189" (10^6 robots: 8.7 s).
     let d = Scratch::new("hostile-robots");
     for count in ["5000000", "1000000", "16777216"] {
-        let out = refused(&d.0, &["run", "--robots", count], "has room for at most");
+        // --max-memory above the test's own 100 MB limit: the start area's room is what refuses.
+        let out = refused(&d.0, &["--max-memory", "8G", "run", "--robots", count], "has room for at most");
         assert!(out.stderr.contains(&format!("not {count};")), "{}", out.stderr);
     }
     refused(&d.0, &["run", "--robots", "16777217"], "robots.count = 16777217 is out of range");

@@ -87,10 +87,10 @@ fn under_an_address_space_limit_nothing_aborts() {
 
 #[test]
 fn max_memory_still_overrides_the_default() {
-    let out = Command::new(altruist_path()).args(["--max-memory", "1M", "run", "--steps", "1"]).output().unwrap();
+    let out = Command::new(altruist_path()).args(["--max-memory", "10K", "run", "--steps", "1"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("above --max-memory 1 MB"),
+        String::from_utf8_lossy(&out.stderr).contains("above --max-memory 10 KB"),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );

@@ -83,7 +83,8 @@ fn json_names(v: &serde_json::Value, out: &mut BTreeSet<String>) {
         serde_json::Value::Object(map) => {
             for (k, x) in map {
                 out.insert(k.clone());
-                if k != "provenance" {
+                // `files` is keyed by the names of the files beside it, documented as files.
+                if k != "provenance" && k != "files" {
                     json_names(x, out);
                 }
             }

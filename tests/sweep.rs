@@ -224,6 +224,8 @@ fn identical_runs_give_identical_summaries_apart_from_timing() {
         let mut v: Value = serde_json::from_str(&read(&dir.join("summary.json"))).unwrap();
         assert!(v["timing"]["wall_seconds"].as_f64().unwrap() >= 0.0);
         v.as_object_mut().unwrap().remove("timing");
+        // The file's own digest covers the timing too.
+        v.as_object_mut().unwrap().remove("self_sha256");
         texts.push(serde_json::to_string_pretty(&v).unwrap());
         let p = &v["provenance"];
         assert_eq!(p["altruist_version"], env!("CARGO_PKG_VERSION"));

@@ -25,6 +25,10 @@ pub fn grouped(n: u64) -> String {
 /// A value as the user wrote it: a float that came from an `f32` in its shortest `f32` form
 /// (`1.1`, not `1.100000023841858`), a whole number without a fraction.
 pub fn quoted(value: f64) -> String {
+    if value.fract() == 0.0 && value.abs() < 9.0e15 {
+        // Whole numbers (counts, steps) exactly, also above f32's 2^24.
+        return format!("{}", value as i64);
+    }
     let narrow = value as f32;
     if f64::from(narrow) == value || (narrow.is_finite() && f64::from(narrow).to_bits() == value.to_bits()) {
         narrow.to_string()
@@ -72,11 +76,6 @@ pub fn param_error(e: &ParamError, scenario: &Scenario) -> String {
             scenario.world.start.positions.len(),
             scenario.robots.count
         ),
-        ("robots.count", _) if *value > 1.0 => format!(
-            "robots.count = {} is out of range: allowed ≤ {}",
-            grouped(u64::from(scenario.robots.count)),
-            grouped(crate::scenario::MAX_ROBOTS.into())
-        ),
         _ => format!("{name} = {} is out of range: allowed {allowed}", quoted(*value)),
     }
 }
@@ -99,6 +98,7 @@ mod tests {
         assert_eq!(quoted(f64::from(1.1f32)), "1.1");
         assert_eq!(quoted(262_144.0), "262144");
         assert_eq!(quoted(-0.5), "-0.5");
+        assert_eq!(quoted(16_777_217.0), "16777217");
     }
 
     #[test]
@@ -112,7 +112,7 @@ mod tests {
             ("extractor", "model.k_personal=1.5", "model.k_personal = 1.5 is out of range"),
             ("extractor", "model.gamma_goal=-0.3", "model.gamma_goal = -0.3 is out of range: allowed ≥ 0"),
             ("extractor", "robots.count=0", "robots.count = 0 is out of range: allowed ≥ 1"),
-            ("extractor", "robots.count=20000000", "robots.count = 20,000,000 is out of range: allowed ≤ 16,777,216"),
+            ("extractor", "robots.count=16777217", "robots.count = 16777217 is out of range: allowed ≤ 16777216"),
             ("extractor", "steps=0", "steps = 0 is out of range: allowed ≥ 1"),
             ("extractor", "robots.speed=-2.5", "robots.speed = -2.5 is out of range: allowed > 0"),
             ("extractor", "robots.energy_per_step=-0.1", "robots.energy_per_step = -0.1 is out of range: allowed ≥ 0"),
