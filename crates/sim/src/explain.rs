@@ -105,7 +105,11 @@ mod tests {
     fn every_range_error_of_a_scenario_quotes_the_value_given() {
         // Each validate() refusal, with the value the user typed in the message.
         let cases = [
-            ("extractor", "world.map.tiles_x=512", "world.map.tiles_x × tiles_y = 512 × 1 = 512 tiles; at most"),
+            (
+                "extractor",
+                "world.map.tiles_x=20000",
+                "world.map.tiles_x × tiles_y = 20000 × 1 = 20,000 tiles; at most 16,777",
+            ),
             ("extractor", "world.map.tiles_x=0", "world.map.tiles_x × tiles_y = 0 × 1: each must be at least 1"),
             ("corridor", "world.map.width=100000000", "world.map.length × width = "),
             ("extractor", "model.alpha=1.1", "model.alpha = 1.1 is out of range: allowed 0 ≤ alpha ≤ 1"),
