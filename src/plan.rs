@@ -66,6 +66,9 @@ pub struct Pictures {
     pub gif: Option<(PathBuf, u64)>,
     /// Charts folder.
     pub charts: Option<PathBuf>,
+    /// Snapshot and surface of the first step with the most robots at one mine, not of the last
+    /// (the main job's, so that its pictures show recruitment).
+    pub at_busiest_mine: bool,
 }
 
 impl Pictures {
@@ -77,6 +80,7 @@ impl Pictures {
             surface: Some(dir.join("surface.png")),
             gif: Some((dir.join("run.gif"), 10)),
             charts: Some(dir.to_path_buf()),
+            at_busiest_mine: true,
         }
     }
 
@@ -122,6 +126,7 @@ impl Pictures {
             surface: a.surface.clone(),
             gif: a.gif.clone().map(|g| (g, a.gif_every as u64)),
             charts: a.charts.clone(),
+            at_busiest_mine: false,
         })
     }
 }

@@ -115,8 +115,9 @@ fn execute_on<B: ExtractorRobots>(
     if let Some(t) = &mut trajectories {
         t.record(&sim);
     }
+    let mut busiest = pictures.at_busiest_mine.then(BusiestMine::default);
     // Only the steps are timed, not the observers that draw pictures or write files.
-    let mut observers = ((&mut log, (&mut gif, &mut series)), (&mut metrics_series, &mut trajectories));
+    let mut observers = ((&mut log, (&mut gif, &mut series)), ((&mut metrics_series, &mut trajectories), &mut busiest));
     let mut stepping = std::time::Duration::ZERO;
     let steps = plan.scenario.steps;
     let began = Instant::now();
@@ -151,7 +152,7 @@ fn execute_on<B: ExtractorRobots>(
     if let Some(t) = trajectories {
         written.push(t.finish()?);
     }
-    let frame = sim.frame();
+    let frame = busiest.and_then(|b| b.frame).unwrap_or_else(|| sim.frame());
     let raster = &sim.world().raster;
     if let Some(path) = &pictures.snapshot {
         let options = SnapshotOptions { signal_rings: true, ..SnapshotOptions::default() };
@@ -173,6 +174,31 @@ fn execute_on<B: ExtractorRobots>(
         written.extend(altruist_render::write_run_charts(&log.steps, dir)?);
     }
     Ok((summary, written))
+}
+
+/// The frame of the first step with the most robots at one mine (the main job's pictures, so that
+/// they show recruitment: "neighbor robots are attracted, and by propagation they attract remote
+/// robots", §4.2).
+#[derive(Default)]
+struct BusiestMine {
+    /// Most robots seen at one mine so far.
+    most: usize,
+    /// The frame of the step that first had them.
+    frame: Option<altruist_sim::Frame>,
+}
+
+impl<B: ExtractorRobots> Observer<B> for BusiestMine {
+    fn on_step(&mut self, sim: &Simulation<B>) {
+        let mines = &sim.world().mines;
+        let robots = sim.robots();
+        let positions = robots.positions();
+        let at = |m: &altruist_sim::Mine| positions.iter().filter(|p| p.distance(m.position) <= m.radius).count();
+        let most = mines.iter().map(at).max().unwrap_or(0);
+        if most > self.most {
+            self.most = most;
+            self.frame = Some(sim.frame());
+        }
+    }
 }
 
 fn summarise(

@@ -135,3 +135,68 @@ fn a_line_that_waits_for_the_cell_ahead_is_hindered_and_emits() {
     assert!(synchronous > 0, "repulsive signals emitted");
     assert!(synchronous > chain, "synchronous {synchronous} against chain {chain}");
 }
+
+/// Entries of the robots other than robot 0 into the disc of an empty mine, over `steps` steps
+/// of `runs` runs of the recruitment field whose mine holds nothing, with robot 0 placed in it.
+fn entries_into_an_empty_mine(runs: u64, steps: u64, features: altruist_model::Features) -> u64 {
+    use altruist_experiments::recruitment::{base_scenario, scenario};
+    let mut base = base_scenario();
+    base.world.mines[0].volume = 0.0;
+    base.features = features;
+    let mine = base.world.mines[0];
+    let centre = altruist_model::Vec2::from(mine.position);
+    let mut entries = 0;
+    for i in 0..runs {
+        let s = scenario(&base, run_seed(SEED, i));
+        let mut sim = Simulation::new(&s).unwrap();
+        let inside = |sim: &Simulation| -> Vec<bool> {
+            sim.robots().by_id().map(|(p, _, _)| p.distance(centre) <= mine.radius).collect()
+        };
+        let mut was = inside(&sim);
+        for _ in 0..steps {
+            sim.step(&mut ());
+            let now = inside(&sim);
+            entries += now.iter().zip(&was).skip(1).filter(|&(n, w)| *n && !*w).count() as u64;
+            was = now;
+        }
+        assert_eq!(sim.metrics().overlaps, 0);
+    }
+    entries
+}
+
+#[test]
+fn an_empty_mine_repels_arriving_robots_through_the_signals() {
+    // §4.2: "If a mine is empty or saturated, the robots close to it emit a decreasing
+    // interactive satisfaction which repel new arriving robots." On the pixel field of the
+    // recruitment study with its mine emptied: robots in the empty mine's disc emit a falling `I`,
+    // so with signals fewer robots enter it than without (8 runs of 600 steps).
+    let with = entries_into_an_empty_mine(8, 600, altruist_model::Features::default());
+    let without = entries_into_an_empty_mine(8, 600, altruist_model::Features { signals: false, ..Default::default() });
+    assert!(without > 0, "explorers do cross the disc without signals");
+    assert!((with as f64) < 0.8 * without as f64, "entries with signals {with}, without {without}");
+}
+
+#[test]
+fn signals_recruit_robots_to_a_loading_robot_beyond_exploring_alone() {
+    // §2.3, Fig. 2a, on the pixel world (the default) and on discs: the 5th robot reaches the
+    // loading robot's mine sooner with signals than without, beyond both intervals (40 runs).
+    use altruist_experiments::experiment::{self, ExperimentOptions};
+    for physics in ["pixel", "continuous"] {
+        let opts = ExperimentOptions {
+            runs: Some(40),
+            seed: SEED,
+            overrides: vec![format!("world.physics={physics}")],
+            ..ExperimentOptions::default()
+        };
+        let report = experiment::run("recruitment", &opts).unwrap();
+        let arms = report.summary["arms"].as_array().unwrap();
+        let fifth = |name: &str| {
+            let arm = arms.iter().find(|a| a["arm"] == name).unwrap();
+            let last = &arm["arrivals"].as_array().unwrap()[3];
+            assert_eq!(last["robot"], 5);
+            (last["time"]["ci95_low"].as_f64().unwrap(), last["time"]["ci95_high"].as_f64().unwrap())
+        };
+        let (relay, alone) = (fifth("relay"), fifth("no-signals"));
+        assert!(relay.1 < alone.0, "{physics}: 5th robot with signals {relay:?}, without {alone:?}");
+    }
+}

@@ -252,7 +252,14 @@ impl Extractor {
                     {
                         Some(to_wall) if to_wall.length_squared() > 0.0 => {
                             let n = to_wall.normalize();
-                            let reflected = own.heading - 2.0 * own.heading.dot(n) * n;
+                            let mut reflected = own.heading - 2.0 * own.heading.dot(n) * n;
+                            // In a corner the mirror of the nearest wall points into the other one:
+                            // reflected on both, the walk turns back.
+                            let probe = p + reflected.normalize_or_zero() * (r.radius + r.speed);
+                            let (x, y) = world.raster.cell_of(probe);
+                            if world.raster.is_blocked(x, y) {
+                                reflected = -own.heading;
+                            }
                             explore_heading(reflected, turn, rng)
                         }
                         _ => random_heading(rng),
@@ -693,6 +700,37 @@ mod tests {
             }
             assert!(arrived && loaded, "robots reached a mine and loaded within the run");
         }
+    }
+
+    #[test]
+    fn a_walker_heading_into_a_corner_of_the_pixel_world_turns_back() {
+        // A type-1 robot (no sliding) on the bottom-left cell of an open pixel map, heading into
+        // the corner at (−1, −1)/√2: the step is cut; reflected on one wall the heading would
+        // point into the other, so it turns back, to (1, 1)/√2 turned by the walk's draw (0.1 rad
+        // of sd, so within 0.5), and the robot leaves the corner.
+        let rows = vec![".".repeat(12); 8];
+        let mut s = Scenario::builtin("extractor").unwrap();
+        s.world.map = crate::MapSpec::Ascii { rows, cell_size: 1.0 };
+        s.world.physics = crate::PhysicsKind::Pixel;
+        s.world.mines.clear();
+        s.world.base = crate::BaseSpec { position: [11.5, 7.5], radius: 0.5 };
+        s.robots.count = 1;
+        s.world.start.positions = vec![[0.5, 0.5]];
+        s.features = altruist_model::RobotType::Random.features();
+        s.world.pixel_speed = crate::PixelSpeed::WholeCell;
+        let mut sim = Simulation::new(&s).unwrap();
+        let mut own = *sim.robots().own(0);
+        own.heading = Vec2::new(-1.0, -1.0).normalize();
+        sim.set_robot_own(0, own);
+        sim.step(&mut ());
+        assert_eq!(sim.robots().position(0), Vec2::new(0.5, 0.5), "the step into the corner is cut");
+        sim.step(&mut ());
+        let back = sim.robots().own(0).heading;
+        assert!(back.angle_to(Vec2::new(1.0, 1.0).normalize()).abs() < 0.5, "{back}");
+        for _ in 0..3 {
+            sim.step(&mut ());
+        }
+        assert_ne!(sim.robots().position(0), Vec2::new(0.5, 0.5), "it left the corner");
     }
 
     #[test]
