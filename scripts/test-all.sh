@@ -27,6 +27,8 @@ fi
 # The simulator's .wasm, which the static-site test (tests/web_site.rs) serves to Chromium.
 bash scripts/build-web.sh --locked
 
+# Every package of the lock file, for every target: tests/layering.rs reads `cargo metadata --offline`.
+cargo fetch --locked --quiet
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked

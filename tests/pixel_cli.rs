@@ -94,6 +94,8 @@ fn the_corridor_study_runs_on_pixels() {
     let discs = json(&[
         "experiment",
         "corridor",
+        "--physics",
+        "continuous",
         "--runs",
         "20",
         "--seed",

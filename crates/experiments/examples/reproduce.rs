@@ -189,6 +189,8 @@ fn main() -> Result<(), Error> {
         ("extractor", &[][..], 10),
         ("alpha", &[][..], 40),
         ("alpha", &["world.physics=pixel"][..], 40),
+        ("alpha", &["robots.count=100"][..], 40),
+        ("orca", &[][..], 20),
     ] {
         let o = ExperimentOptions {
             runs: Some(scale(runs)),

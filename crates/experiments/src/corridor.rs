@@ -128,6 +128,12 @@ pub struct Readings {
     pub ties: altruist_model::Ties,
     /// An explorer blocked by a robot, `robots.robot_reaction`. (default: "keep")
     pub robot_reaction: altruist_sim::RobotReaction,
+    /// When line 8's push acts, `model.push`. (default: "sliding")
+    pub push: altruist_model::Push,
+    /// Sub-cell speed on the pixel world, `world.pixel_speed`. (default: "probabilistic")
+    pub pixel_speed: altruist_sim::PixelSpeed,
+    /// Which cells a pixel robot may enter, `world.pixel_moves`. (default: "synchronous")
+    pub pixel_moves: altruist_sim::PixelMoves,
 }
 
 impl Default for Readings {
@@ -149,6 +155,9 @@ impl Readings {
             slide_heading: s.extractor.slide_heading,
             ties: m.ties,
             robot_reaction: s.robots.robot_reaction,
+            push: m.push,
+            pixel_speed: s.world.pixel_speed,
+            pixel_moves: s.world.pixel_moves,
         }
     }
 

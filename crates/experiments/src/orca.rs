@@ -243,6 +243,8 @@ mod tests {
         let passage = Passage::new(LANE, PER_SIDE, BAY_WIDTH);
         let goals: Vec<Goal> = passage.robots(Situation::HeadOn).iter().map(|(_, g)| *g).collect();
         let mut s = passage.scenario(Situation::HeadOn);
+        // ORCA's own world: discs in continuous space.
+        s.world.physics = altruist_sim::PhysicsKind::Continuous;
         s.seed = run_seed(1, 0);
         s.features = features;
         let mut sim = build_orca(&s, "head-on", 0, s.seed).unwrap();

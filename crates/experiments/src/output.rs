@@ -418,11 +418,16 @@ mod tests {
         let s = Summary { experiment: "corridor", runs: 500, mean: 0.1 + 0.2, zeta: None, alpha: vec![0.7] };
         let path = write_summary_json(&dir.0, &s).unwrap();
         let text = fs::read_to_string(&path).unwrap();
+        // The fields in their order, then the digests of the files beside it (none) and the seal.
+        let (fields, sealed) = text.split_once("\n  \"files\"").expect("files listed after the fields");
         assert_eq!(
-            text,
+            fields,
             "{\n  \"experiment\": \"corridor\",\n  \"runs\": 500,\n  \"mean\": 0.30000000000000004,\n  \
-             \"zeta\": null,\n  \"alpha\": [\n    0.7\n  ]\n}\n"
+             \"zeta\": null,\n  \"alpha\": [\n    0.7\n  ],"
         );
+        assert!(sealed.starts_with(": {},\n  \"self_sha256\": \""), "{sealed}");
+        assert!(text.ends_with("\"\n}\n"), "{text}");
+        altruist_io::digest::check_seal(&text).expect("the seal matches the text");
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["mean"].as_f64(), Some(0.1 + 0.2));
         assert_eq!(entries(&dir.0), [SUMMARY_JSON]);

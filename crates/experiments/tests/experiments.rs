@@ -135,7 +135,9 @@ fn a_modifier_changes_the_base_scenario() {
 
 #[test]
 fn deadlock_head_on_and_pushing_chain_without_signals_never_move() {
-    let r = experiment::run("deadlock", &opts(3, None, &["steps=300"])).unwrap();
+    // On discs (on the pixel world, one robot a cell in a one-cell lane, the chains release less:
+    // docs/REPRODUCTION.md, §2).
+    let r = experiment::run("deadlock", &opts(3, None, &["world.physics=continuous", "steps=300"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
     assert_eq!(arms.len(), 12, "the paper's two arms and ORCA's two, in each of the three situations");
     let arm = |situation: &str, name: &str| {
@@ -217,7 +219,12 @@ fn outputs_are_written_whole() {
     assert!(text.starts_with("type,run,seed,first_arrival,time,timeout,overlaps\n"), "{text}");
     assert_eq!(text.lines().count(), 1 + 10);
     // Compared as text: serde_json's default float parser is not always correctly rounded.
-    assert_eq!(std::fs::read_to_string(&json).unwrap(), format!("{}\n", json_text(&r)));
+    // The summary as serialised, then the digests of the files beside it and its seal.
+    let written = std::fs::read_to_string(&json).unwrap();
+    let body = json_text(&r);
+    let fields = body.strip_suffix("\n}").unwrap();
+    assert!(written.starts_with(&format!("{fields},\n  \"files\": {{")), "{written}");
+    altruist_io::digest::check_seal(&written).expect("sealed");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,8 +1,9 @@
 //! Tests that pin the science (issue #12): at a fixed seed and a modest number of runs, fast in
 //! debug. "Two altruists holding each other": both in the altruistic task, each following the
 //! other, both blocked, without a break for at least `HOLD_STEPS` (100) steps at the end of a run.
-//! Under the default readings (line 4 as printed, no trap rule) no corridor run ends so; head-on
-//! deadlock runs do (see `head_on_holds_at_default_alpha_by_reading_of_line_4`).
+//! Under the default readings (line 4 as printed, no trap rule) no corridor run and no head-on
+//! deadlock run ends so; under the continuity reading of line 4 head-on runs do (see
+//! `head_on_holds_at_default_alpha_by_reading_of_line_4`).
 
 use altruist_experiments::corridor::{ROBOT_TYPES, calibrated_scenario};
 use altruist_experiments::deadlock::{
@@ -43,6 +44,9 @@ fn head_on_holds(runs: u64, edit: impl Fn(&mut Scenario)) -> Vec<u32> {
     (0..runs)
         .map(|i| {
             let mut s = passage.scenario(Situation::HeadOn);
+            // The holds of issue #12 were found on discs; on the pixel world the chains rarely
+            // get as far as holding each other (docs/REPRODUCTION.md, §2).
+            s.world.physics = altruist_sim::PhysicsKind::Continuous;
             s.seed = run_seed(SEED, i);
             s.steps = 800;
             edit(&mut s);
@@ -64,11 +68,11 @@ fn no_corridor_run_at_default_alpha_ends_with_two_altruists_holding_each_other()
 
 #[test]
 fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
-    // 12 head-on runs of 800 steps with signals, α = 0.7. Found (issue #12, item 5): line 4 as
-    // printed does not by itself free two altruists holding each other — a saturated signal ends the
-    // task at line 4, but line 6 gives the same altruism back at α = 0.7 — though it leaves fewer
-    // runs held than the continuity reading; the trap rule leaves none in these 12 runs (over 200
-    // runs of 2000 steps it leaves some: docs/REPRODUCTION.md, §0).
+    // 12 head-on runs of 800 steps with signals, α = 0.7, on discs. Under the default readings
+    // (line 4 as printed) no run ends with two altruists holding each other (READING.md: "test that
+    // no such trap survives at the default α"); with line 4 comparing `S` (the continuity
+    // reading) a saturated signal keeps its sign for ever and 8 of the 12 runs end so. The trap
+    // rule frees them under either reading.
     let held = |line4: Line4, trap: bool| {
         let holds = head_on_holds(12, |s| {
             assert_eq!(s.model.alpha, 0.7);
@@ -78,8 +82,8 @@ fn head_on_holds_at_default_alpha_by_reading_of_line_4() {
         holds.iter().filter(|&&h| h > 0).count()
     };
     let (sign, continuity) = (held(Line4::Sign, false), held(Line4::Continuity, false));
-    assert!(sign >= 1, "line 4 as printed alone leaves holds: {sign}");
-    assert!(continuity > sign, "continuity {continuity} vs sign {sign}");
+    assert_eq!(sign, 0, "line 4 as printed leaves holds");
+    assert!(continuity >= 4, "the continuity reading holds in {continuity} of 12");
     assert_eq!(held(Line4::Sign, true), 0);
     assert_eq!(held(Line4::Continuity, true), 0);
 }
@@ -136,16 +140,18 @@ fn a_line_that_waits_for_the_cell_ahead_is_hindered_and_emits() {
     assert!(synchronous > chain, "synchronous {synchronous} against chain {chain}");
 }
 
-/// Entries of the robots other than robot 0 into the disc of an empty mine, over `steps` steps
-/// of `runs` runs of the recruitment field whose mine holds nothing, with robot 0 placed in it.
-fn entries_into_an_empty_mine(runs: u64, steps: u64, features: altruist_model::Features) -> u64 {
+/// Entries of robots into the disc of an empty mine while another robot stood in it at the step
+/// before (so that one could emit), and the steps at which some robot stood in it, over `steps`
+/// steps of `runs` runs of the recruitment field whose mine holds nothing, robot 0 placed in it.
+fn entries_into_an_occupied_empty_mine(runs: u64, steps: u64, features: altruist_model::Features) -> (u64, u64) {
     use altruist_experiments::recruitment::{base_scenario, scenario};
     let mut base = base_scenario();
     base.world.mines[0].volume = 0.0;
+    base.robots.count = 60;
     base.features = features;
     let mine = base.world.mines[0];
     let centre = altruist_model::Vec2::from(mine.position);
-    let mut entries = 0;
+    let (mut entries, mut occupied) = (0, 0);
     for i in 0..runs {
         let s = scenario(&base, run_seed(SEED, i));
         let mut sim = Simulation::new(&s).unwrap();
@@ -156,24 +162,38 @@ fn entries_into_an_empty_mine(runs: u64, steps: u64, features: altruist_model::F
         for _ in 0..steps {
             sim.step(&mut ());
             let now = inside(&sim);
-            entries += now.iter().zip(&was).skip(1).filter(|&(n, w)| *n && !*w).count() as u64;
+            let before = was.iter().filter(|&&w| w).count();
+            if before > 0 {
+                occupied += 1;
+                entries += now.iter().zip(&was).filter(|&(n, w)| *n && !*w).count() as u64;
+            }
             was = now;
         }
         assert_eq!(sim.metrics().overlaps, 0);
     }
-    entries
+    (entries, occupied)
 }
 
 #[test]
 fn an_empty_mine_repels_arriving_robots_through_the_signals() {
     // §4.2: "If a mine is empty or saturated, the robots close to it emit a decreasing
     // interactive satisfaction which repel new arriving robots." On the pixel field of the
-    // recruitment study with its mine emptied: robots in the empty mine's disc emit a falling `I`,
-    // so with signals fewer robots enter it than without (8 runs of 600 steps).
-    let with = entries_into_an_empty_mine(8, 600, altruist_model::Features::default());
-    let without = entries_into_an_empty_mine(8, 600, altruist_model::Features { signals: false, ..Default::default() });
-    assert!(without > 0, "explorers do cross the disc without signals");
-    assert!((with as f64) < 0.8 * without as f64, "entries with signals {with}, without {without}");
+    // recruitment study with its mine emptied (robot 0 placed in it): while a robot stands in the
+    // empty mine, and so emits a falling `I`, fewer robots enter it per such step with signals
+    // than without (64 runs of 600 steps, 60 robots on the field).
+    let (with, with_steps) = entries_into_an_occupied_empty_mine(64, 600, altruist_model::Features::default());
+    let (without, without_steps) = entries_into_an_occupied_empty_mine(
+        64,
+        600,
+        altruist_model::Features { signals: false, ..altruist_model::Features::default() },
+    );
+    assert!(without > 0 && with_steps > 0 && without_steps > 0, "{without} {with_steps} {without_steps}");
+    let (rate_with, rate_without) = (with as f64 / with_steps as f64, without as f64 / without_steps as f64);
+    eprintln!("entries while occupied: with signals {with}/{with_steps}, without {without}/{without_steps}");
+    assert!(
+        rate_with < 0.7 * rate_without,
+        "entries a step while occupied: with signals {with}/{with_steps}, without {without}/{without_steps}"
+    );
 }
 
 #[test]
@@ -198,5 +218,24 @@ fn signals_recruit_robots_to_a_loading_robot_beyond_exploring_alone() {
         };
         let (relay, alone) = (fifth("relay"), fifth("no-signals"));
         assert!(relay.1 < alone.0, "{physics}: 5th robot with signals {relay:?}, without {alone:?}");
+    }
+}
+
+#[test]
+fn explorers_do_not_pile_on_walls_on_either_world() {
+    // §4.2: "robots efficiently explore the environment, slide around obstacles". The default
+    // extractor scenario, 10 runs an arm at seed 11, both physics, with and without signals:
+    // the share of explorer samples within 1 unit of a wall or the map's edge is at most twice
+    // the share of the free area that lies that close (7.5 %). Before the readings of issue #27,
+    // 63 % of them lay there at seed 1 (ratio about 8).
+    use altruist_experiments::experiment::{self, ExperimentOptions};
+    let opts = ExperimentOptions { runs: Some(10), seed: SEED, ..ExperimentOptions::default() };
+    let report = experiment::run("extractor", &opts).unwrap();
+    let arms = report.summary["arms"].as_array().unwrap();
+    assert_eq!(arms.len(), 4, "two physics, with and without signals");
+    for arm in arms {
+        let ratio = arm["pile_up_ratio"]["mean"].as_f64().unwrap();
+        assert!(ratio <= 2.0, "{}: pile-up ratio {ratio}", arm["arm"]);
+        assert!(ratio > 0.5, "{}: explorers do meet walls ({ratio})", arm["arm"]);
     }
 }

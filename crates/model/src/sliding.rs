@@ -112,7 +112,11 @@ mod tests {
         boost: bool,
     ) -> (Vec2, SlideSide) {
         let p = SlideParams { safety_distance: safety, push, push_rule: Push::Sliding, gamma_obstacle: gamma, boost };
-        slide(goal, to, &p, side)
+        let (v_obs, side, sliding) = sliding_vector(goal, to, &p, side);
+        // Sliding is "the drive points into the obstacle within the safety distance".
+        let into = to.is_some_and(|o| o.length() < safety && o.length() > f32::EPSILON && goal.dot(o) > 0.0);
+        assert_eq!(sliding, into && gamma > 0.0, "goal {goal}, to {to:?}");
+        (v_obs, side)
     }
 
     #[test]

@@ -441,8 +441,9 @@ mod tests {
 
     #[test]
     fn a_robot_alone_goes_at_its_preferred_velocity_and_slows_for_one_in_its_way() {
-        let mut s = altruist_sim::scenario::corridor();
+        let mut s = altruist_sim::scenario::corridor_on(altruist_sim::PhysicsKind::Continuous);
         s.world.map = altruist_sim::MapSpec::Corridor { length: 40, width: 9 };
+        s.world.mines[0].position = [39.5, 5.5];
         let raster = builtin_raster(&s.world.map).unwrap().unwrap();
         let orca = Orca::new(&s, &raster);
         let env = Env { scenario: &s, world: &World::new(&s, raster.clone()).unwrap(), step: 0 };

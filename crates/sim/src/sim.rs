@@ -610,7 +610,10 @@ mod tests {
         // same contact queries, and every robot must end in the same state, to the bit. Without
         // signals the sensing step also asks the contact grid (for the contact check only).
         for signals in [true, false] {
-            let mut scenario = Scenario::builtin("corridor").expect("built in");
+            let mut scenario = crate::scenario::corridor_on(crate::PhysicsKind::Continuous);
+            // A signal range of 8: the signal grid's cells are then wide enough for a contact
+            // grid of its own (with the corridor's 3 the signal grid is fine enough itself).
+            scenario.robots.signal_range = 8.0;
             scenario.features.signals = signals;
             let mut with = Simulation::new(&scenario).expect("builds");
             assert!(with.discs().has_contact_grid(), "the corridor should use a contact grid");
@@ -691,7 +694,7 @@ mod tests {
         // Dense jams (the corridor, all four robot types) and the open extractor: the resolution
         // with its shortcuts (lists, refusals for good, remembered blockers) against the plain
         // rounds, to the bit.
-        let corridor = Scenario::builtin("corridor").expect("built in");
+        let corridor = crate::scenario::corridor_on(crate::PhysicsKind::Continuous);
         let mut cases = vec![Scenario::builtin("extractor").expect("built in")];
         for (sliding, signals, repulsion) in [(false, false, false), (true, false, false), (true, true, true)] {
             let mut s = corridor.clone();

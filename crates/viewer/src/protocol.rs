@@ -1086,6 +1086,7 @@ mod tests {
     #[test]
     fn a_pixel_world_frame_says_so_in_its_flags_and_keeps_its_layout() {
         let mut s = Scenario::builtin("corridor").unwrap();
+        s.world.physics = altruist_sim::PhysicsKind::Continuous;
         let discs = encode_frame(&Simulation::new(&s).unwrap().frame(), 1, false);
         s.world.physics = altruist_sim::PhysicsKind::Pixel;
         let sim = Simulation::new(&s).unwrap();

@@ -272,7 +272,7 @@ async fn parameters_apply_live_or_on_reset() {
     let s = c.next_state().await;
     assert_eq!(s["scenario"], "corridor");
     assert_eq!(s["robots"], 30);
-    assert_eq!(s["world"]["width"], altruist_sim::scenario::CORRIDOR_LENGTH + 2);
+    assert_eq!(s["world"]["width"], altruist_sim::scenario::CORRIDOR_LENGTH_PIXEL + 2);
     c.frame_until(|h| h.robots == 30).await;
 
     // A scenario file's text.
@@ -290,7 +290,7 @@ async fn parameters_apply_live_or_on_reset() {
     assert_eq!(e["code"], "scenario");
     assert!(e["message"].as_str().unwrap().contains("2:"), "{e}");
     let file = sc.to_toml_string().replace(
-        &format!("kind = \"corridor\"\nlength = {}\nwidth = 3", altruist_sim::scenario::CORRIDOR_LENGTH),
+        &format!("kind = \"corridor\"\nlength = {}\nwidth = 3", altruist_sim::scenario::CORRIDOR_LENGTH_PIXEL),
         "kind = \"file\"\nfile = \"map.yaml\"",
     );
     assert!(file.contains("map.yaml"), "the map table was rewritten: {file}");
