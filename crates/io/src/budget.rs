@@ -99,7 +99,10 @@ fn rlimit(resource: i32) -> Option<u64> {
     // SAFETY: getrlimit writes one `rlimit` through a valid pointer.
     #[allow(unsafe_code)]
     let ok = unsafe { libc::getrlimit(resource as _, &mut limit) } == 0;
-    (ok && limit.rlim_cur != libc::RLIM_INFINITY).then_some(limit.rlim_cur as u64)
+    // `rlim_t` is `u64` here but not on every Unix.
+    #[allow(clippy::unnecessary_cast)]
+    let current = limit.rlim_cur as u64;
+    (ok && limit.rlim_cur != libc::RLIM_INFINITY).then_some(current)
 }
 
 /// The memory limits of the cgroups named in `proc_self_cgroup` (the text of /proc/self/cgroup),
