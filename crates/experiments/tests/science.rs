@@ -227,7 +227,8 @@ fn explorers_do_not_pile_on_walls_on_either_world() {
     // extractor scenario, 10 runs an arm at seed 11, both physics, with and without signals:
     // the share of explorer samples within 1 unit of a wall or the map's edge is at most twice
     // the share of the free area that lies that close (7.5 %). Before the readings of issue #27,
-    // 63 % of them lay there at seed 1 (ratio about 8).
+    // 63 % of them lay there at seed 1 (ratio about 8). The bound is tight on pixels: 1.94 and
+    // 1.98 here, 2.01 and 1.99 at seed 1 (docs/REPRODUCTION.md, §4).
     use altruist_experiments::experiment::{self, ExperimentOptions};
     let opts = ExperimentOptions { runs: Some(10), seed: SEED, ..ExperimentOptions::default() };
     let report = experiment::run("extractor", &opts).unwrap();
