@@ -137,7 +137,7 @@ fn a_modifier_changes_the_base_scenario() {
 fn deadlock_head_on_and_pushing_chain_without_signals_never_move() {
     // On discs (on the pixel world, one robot a cell in a one-cell lane, the chains release less:
     // docs/REPRODUCTION.md, §2).
-    let r = experiment::run("deadlock", &opts(3, None, &["world.physics=continuous", "steps=300"])).unwrap();
+    let r = experiment::run("deadlock", &opts(3, None, &["world.physics=continuous", "steps=600"])).unwrap();
     let arms = r.summary["arms"].as_array().unwrap();
     assert_eq!(arms.len(), 12, "the paper's two arms and ORCA's two, in each of the three situations");
     let arm = |situation: &str, name: &str| {
