@@ -59,10 +59,11 @@ def test_runs_dataframe_equals_runs_csv_value_for_value(corridor_cli, corridor_p
 
 def test_summary_equals_summary_json(corridor_cli, corridor_py):
     _, _, summary = corridor_cli
-    # The command line adds what produced its file (version, commit, resolved scenario); the
-    # results themselves must be equal, field for field.
-    assert "provenance" in summary
-    results = {k: v for k, v in summary.items() if k != "provenance"}
+    # The command line adds what produced its file (version, commit, resolved scenario) and the
+    # digests of the files beside it with its own seal; the results themselves must be equal,
+    # field for field.
+    assert "provenance" in summary and "files" in summary and len(summary["self_sha256"]) == 64
+    results = {k: v for k, v in summary.items() if k not in ("provenance", "files", "self_sha256")}
     assert corridor_py.summary == results
     assert corridor_py.name == "corridor"
     assert "random" in corridor_py.table.lower() or "type" in corridor_py.table.lower()
