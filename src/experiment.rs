@@ -40,7 +40,7 @@ impl ExperimentPlan {
         }
         crate::limits::check_threads(a.threads)?;
         if let Some(runs) = a.runs {
-            let bytes = runs.saturating_mul(crate::limits::MAX_ARMS * crate::limits::BYTES_PER_EXPERIMENT_RUN);
+            let bytes = altruist_experiments::limits::experiment_bytes(runs);
             limits.check_memory(&format!("{runs} runs per arm"), bytes)?;
         }
         let base = if a.scenario.is_some() || a.map.map.is_some() {

@@ -24,16 +24,7 @@ pub struct LimitArgs {
 /// An estimate above this, with no `--max-time`, gets a warning (10 minutes).
 pub const WARN_AFTER_SECONDS: f64 = 600.0;
 
-/// `--threads` may be at most this many times the cores.
-pub const THREADS_PER_CORE: usize = 4;
-
-/// Bytes an experiment holds per run of one arm, with margin: the run's result, its row of the
-/// table and of the CSV text.
-pub const BYTES_PER_EXPERIMENT_RUN: u64 = 1024;
-
-/// Most arms of an experiment (`orca`: the paper's robots, pure ORCA, and the hybrid for α from 0
-/// to 1 by 0.1).
-pub const MAX_ARMS: u64 = 13;
+use altruist_experiments::limits::human_bytes;
 
 /// The checked limits.
 #[derive(Debug, Clone, Copy)]
@@ -90,18 +81,6 @@ pub fn parse_duration(text: &str) -> Option<f64> {
     };
     let value: f64 = number.trim().parse().ok()?;
     (value.is_finite() && value > 0.0).then_some(value * scale)
-}
-
-/// Bytes for people: `3.6 GB`, `512 MB`, `900 KB`, `12 bytes`.
-pub fn human_bytes(bytes: u64) -> String {
-    let b = bytes as f64;
-    match bytes {
-        0..1_000 => format!("{bytes} bytes"),
-        1_000..1_000_000 => format!("{:.0} KB", b / 1e3),
-        1_000_000..1_000_000_000 => format!("{:.0} MB", b / 1e6),
-        1_000_000_000..1_000_000_000_000 => format!("{:.1} GB", b / 1e9),
-        _ => format!("{:.1} TB", b / 1e12),
-    }
 }
 
 /// Seconds for people: `40 s`, `12 minutes`, `3.5 hours`, `145 days`, `3e6 years`.
@@ -176,21 +155,10 @@ impl Limits {
     }
 }
 
-/// The most `--threads` accepted: [`THREADS_PER_CORE`] × the cores.
-pub fn max_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get()) * THREADS_PER_CORE
-}
-
-/// Refuses a thread count above [`max_threads`].
+/// Refuses a thread count above `altruist_experiments::limits::max_threads` (the library's check, quoted as a flag).
 pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
-    let most = max_threads();
-    match threads {
-        Some(n) if n > most => Err(bad(format!(
-            "--threads {n}: at most {most} ({THREADS_PER_CORE} × the {} cores of this machine)",
-            most / THREADS_PER_CORE
-        ))),
-        _ => Ok(()),
-    }
+    altruist_experiments::limits::check_threads(threads)
+        .map_err(|e| bad(format!("--threads {}: {e}", threads.unwrap_or_default())))
 }
 
 /// How long the first steps of a run are timed before the whole is estimated.
@@ -255,7 +223,9 @@ mod tests {
         assert!(l.check_time("x", 59.0, "b").is_ok());
         let e = l.check_time("the run", 3600.0, "from 20 steps").unwrap_err().to_string();
         assert_eq!(e, "the run would take about 60 minutes (from 20 steps), above --max-time 60 s");
-        assert!(check_threads(Some(max_threads())).is_ok());
-        assert!(check_threads(Some(max_threads() + 1)).is_err());
+        let most = altruist_experiments::limits::max_threads();
+        assert!(check_threads(Some(most)).is_ok());
+        let e = check_threads(Some(most + 1)).unwrap_err().to_string();
+        assert_eq!(e, format!("--threads {}: at most {most} (4 × the {} cores of this machine)", most + 1, most / 4));
     }
 }

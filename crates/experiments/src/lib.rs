@@ -48,6 +48,7 @@ pub mod corridor;
 pub mod deadlock;
 pub mod experiment;
 pub mod extractor;
+pub mod limits;
 pub mod measures;
 pub mod orca;
 pub mod output;

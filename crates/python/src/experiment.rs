@@ -2,6 +2,7 @@
 //! numbers as the command line, the per-run table handed over column by column.
 
 use altruist_experiments::experiment::{self, ExperimentError, ExperimentOptions};
+use altruist_experiments::limits;
 use altruist_experiments::{Table, Value};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -128,6 +129,16 @@ pub fn run_experiment<'py>(
     }
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads=0: expected at least 1 thread"));
+    }
+    // The command line's limits, from the same library: too many threads, or more runs than the
+    // process's memory holds, are refused before anything runs (the interpreter lives on).
+    if let Err(e) = limits::check_threads(threads) {
+        return Err(PyValueError::new_err(format!("threads={}: {e}", threads.unwrap_or_default())));
+    }
+    if let Some(runs) = runs
+        && let Err(e) = limits::check_experiment_memory(runs, &limits::default_budget())
+    {
+        return Err(PyValueError::new_err(format!("runs={runs}: {e}")));
     }
     let assignments = overrides
         .iter()

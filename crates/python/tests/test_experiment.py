@@ -3,7 +3,10 @@
 import csv
 import json
 import math
+import os
+import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -98,3 +101,30 @@ def test_experiment_errors_are_value_errors():
     with pytest.raises(ValueError, match=r"unknown parameter `model\.alhpa`"):
         altruist.experiment("corridor", runs=2, model__alhpa=0.3)
     assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha", "orca", "extractor"]
+
+
+def test_a_refused_experiment_raises_value_error_and_the_interpreter_lives_on():
+    # The command line's limits, from the same library: the thread count...
+    with pytest.raises(ValueError, match=r"^threads=1000000: at most \d+ \(4 × the \d+ cores of this machine\)$"):
+        altruist.experiment("corridor", runs=10, threads=10**6)
+    # ...and the memory of 10^12 runs, under an address-space limit of 2 GiB (issue 29): a
+    # ValueError naming the limit, where the runs used to abort the interpreter.
+    prlimit = shutil.which("prlimit")
+    assert prlimit, "prlimit (util-linux) is on every Debian machine"
+    code = (
+        "import altruist\n"
+        "try:\n"
+        "    altruist.experiment('corridor', runs=10**12)\n"
+        "except ValueError as e:\n"
+        "    print('refused:', e)\n"
+        "print('alive')\n"
+    )
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    out = subprocess.run(
+        [prlimit, "--as=2147483648", sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[-1] == "alive", out.stdout
+    assert lines[0].startswith("refused: runs=1000000000000: 1000000000000 runs per arm would take about "), lines
+    assert "of memory, above the budget of" in lines[0] and "RLIMIT_AS" in lines[0], lines

@@ -116,7 +116,9 @@ def experiment(
         An :class:`ExperimentResult` whose ``runs`` is a ``pandas.DataFrame``.
 
     Raises:
-        ValueError: an unknown experiment, fewer than 2 runs, 0 threads, a bad override.
+        ValueError: an unknown experiment, fewer than 2 runs, 0 threads, a bad override; more
+            threads than the command line takes, or more runs than this process's memory holds
+            (the command line's limits, from the same library).
     """
     import pandas as pd
 
