@@ -14,7 +14,7 @@
 //! ```
 
 /// The memory budget of this process, and the type it comes in (from `altruist-io`).
-pub use altruist_io::budget::{Budget, default_budget};
+pub use altruist_io::budget::{Budget, default_budget, human_bytes};
 
 /// Threads may be at most this many times the cores.
 pub const THREADS_PER_CORE: usize = 4;
@@ -79,18 +79,6 @@ pub fn check_experiment_memory(runs: u64, budget: &Budget) -> Result<(), LimitEr
         return Err(LimitError::Memory { runs, bytes, limit });
     }
     Ok(())
-}
-
-/// Bytes for people: `3.6 GB`, `512 MB`, `900 KB`, `12 bytes`.
-pub fn human_bytes(bytes: u64) -> String {
-    let b = bytes as f64;
-    match bytes {
-        0..1_000 => format!("{bytes} bytes"),
-        1_000..1_000_000 => format!("{:.0} KB", b / 1e3),
-        1_000_000..1_000_000_000 => format!("{:.0} MB", b / 1e6),
-        1_000_000_000..1_000_000_000_000 => format!("{:.1} GB", b / 1e9),
-        _ => format!("{:.1} TB", b / 1e12),
-    }
 }
 
 #[cfg(test)]

@@ -607,6 +607,16 @@ fn partition<T: Copy>(v: &mut [T], mut first: impl FnMut(&T) -> bool) -> usize {
     k
 }
 
+/// The claim `c` moves its robot to its target cell.
+#[inline]
+fn accept(outcomes: &mut [MoveOutcome], positions: &mut [Vec2], requests: &[MoveRequest], c: Claim) {
+    let i = c.slot as usize;
+    positions[i] = requests[i].target;
+    let m = &mut outcomes[i];
+    m.pending = false;
+    m.accepted = true;
+}
+
 /// `tan(π/8)`: a component counts in the octant of a vector when it is at least this fraction of
 /// the other.
 const TAN_PI_8: f32 = 0.414_213_57;
@@ -778,55 +788,45 @@ impl Physics for PixelGrid {
         if self.moves == PixelMoves::Synchronous {
             // A winner moves when its cell was empty at `t − 1`. The winners' cells are distinct
             // and were empty, so the moves do not depend on each other: the movers are read off
-            // the occupancy as it was, then moved.
+            // the occupancy as it was, then moved; the others are left in `order`.
             let occupied = &self.occupied;
             let movers = partition(&mut self.order, |c| !Self::get(occupied, c.to as usize));
             for c in &self.order[..movers] {
                 Self::set(&mut self.occupied, c.from as usize, false);
             }
-            for c in &self.order[..movers] {
+            for &c in &self.order[..movers] {
                 Self::set(&mut self.occupied, c.to as usize, true);
-                let i = c.slot as usize;
-                positions[i] = requests[i].target;
-                let m = &mut self.outcomes[i];
-                m.pending = false;
-                m.accepted = true;
+                accept(&mut self.outcomes, positions, requests, c);
             }
-            for c in &self.order[movers..] {
-                let m = &mut self.outcomes[c.slot as usize];
-                m.blocked_by_robot = true;
-                m.stuck = true;
-            }
-            return;
-        }
-        // A winner moves once its cell is empty. Only its winner may enter a cell, so a cell once
-        // empty stays empty for it: the robots that move are those whose line of occupants ends
-        // at an empty cell, whatever the order of the passes. Each pass goes the other way
-        // through the claims left, so that a line is usually resolved in a pass or two.
-        loop {
-            let before = self.order.len();
-            let mut kept = 0;
-            for k in 0..before {
-                let c = self.order[k];
-                if Self::get(&self.occupied, c.to as usize) {
-                    self.order[kept] = c;
-                    kept += 1;
-                } else {
-                    Self::set(&mut self.occupied, c.from as usize, false);
-                    Self::set(&mut self.occupied, c.to as usize, true);
-                    let i = c.slot as usize;
-                    positions[i] = requests[i].target;
-                    let m = &mut self.outcomes[i];
-                    m.pending = false;
-                    m.accepted = true;
+            self.order.drain(..movers);
+        } else {
+            // A winner moves once its cell is empty. Only its winner may enter a cell, so a cell
+            // once empty stays empty for it: the robots that move are those whose line of
+            // occupants ends at an empty cell, whatever the order of the passes. Each pass goes
+            // the other way through the claims left, so that a line is usually resolved in a pass
+            // or two.
+            loop {
+                let before = self.order.len();
+                let mut kept = 0;
+                for k in 0..before {
+                    let c = self.order[k];
+                    if Self::get(&self.occupied, c.to as usize) {
+                        self.order[kept] = c;
+                        kept += 1;
+                    } else {
+                        Self::set(&mut self.occupied, c.from as usize, false);
+                        Self::set(&mut self.occupied, c.to as usize, true);
+                        accept(&mut self.outcomes, positions, requests, c);
+                    }
                 }
+                self.order.truncate(kept);
+                if kept == before || kept == 0 {
+                    break;
+                }
+                self.order.reverse();
             }
-            self.order.truncate(kept);
-            if kept == before || kept == 0 {
-                break;
-            }
-            self.order.reverse();
         }
+        // The claims left did not move: blocked by a robot.
         for c in &self.order {
             let m = &mut self.outcomes[c.slot as usize];
             m.blocked_by_robot = true;
