@@ -9,12 +9,10 @@ use glam::Vec2;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use crate::lanes::{LANES, Lane, Vec2Lanes, f32x8};
 use crate::params::{ParamError, check_range};
 use crate::satisfaction::Interaction;
-use crate::selection::{Activity, Candidate, TaskId, TaskLanes};
+use crate::selection::{Activity, Candidate, TaskId};
 use crate::task::{PersonalRule, TaskInfo, TaskSet};
-use wide::f64x4;
 
 /// The extractor robots' primitive behaviours; the discriminant is the [`TaskId`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -60,7 +58,7 @@ impl ExtractorTask {
     }
 }
 
-const INFO: [TaskInfo; 7] = [
+pub(crate) const INFO: [TaskInfo; 7] = [
     TaskInfo { name: "recharge", survival: true, motion: false, personal: PersonalRule::Static },
     TaskInfo { name: "move-to-base", survival: true, motion: true, personal: PersonalRule::Progress },
     TaskInfo { name: "explore", survival: false, motion: true, personal: PersonalRule::Relaxation },
@@ -184,113 +182,48 @@ impl TaskSet for ExtractorTasks {
         &INFO
     }
 
+    /// `Cond`, `Int` and the goal vector of the seven behaviours (Fig. 4, as `READING.md` reads
+    /// it); `Int` is clamped to `[0, 1]`.
     #[inline]
     fn evaluate(&self, p: &ExtractorPerception, out: &mut [Candidate]) {
+        let q = &self.params;
         let (sees_mine, closeness, to_mine) = match p.mine {
             Some(m) => (true, m.closeness, m.offset.normalize_or_zero()),
             None => (false, 0.0, Vec2::ZERO),
         };
-        let senses = ExtractorSenses::<f32> {
-            recharging: matches!(
-                p.current,
-                Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
-            ),
-            energy: p.energy,
-            energy_max: p.energy_max,
-            energy_to_base: p.energy_to_base,
-            load: p.load,
-            load_max: p.load_max,
-            at_base: p.at_base,
-            to_base: p.to_base.into(),
-            at_mine: p.at_mine,
-            sees_mine,
-            closeness,
-            to_mine: to_mine.into(),
-            heading: p.heading.into(),
-        };
-        for (slot, c) in out.iter_mut().zip(self.evaluate_lanes(&senses)) {
-            *slot = c.into();
-        }
-    }
-}
-
-/// What an extractor robot perceives, in lanes ([`crate::lanes`]): [`ExtractorPerception`] with
-/// the mine sighting as a mask, its closeness and the unit vector to it.
-#[derive(Clone, Copy, Debug)]
-pub struct ExtractorSenses<L: Lane> {
-    /// The current task is recharge or move-to-base.
-    pub recharging: L::Mask,
-    /// Energy `E`.
-    pub energy: L,
-    /// `E_max`.
-    pub energy_max: L,
-    /// The energy the way back to the base needs.
-    pub energy_to_base: L,
-    /// Volume in the container, `V`.
-    pub load: L,
-    /// `V_max`.
-    pub load_max: L,
-    /// Inside the base.
-    pub at_base: L::Mask,
-    /// Unit direction to the base.
-    pub to_base: Vec2Lanes<L>,
-    /// At a mine that is not empty.
-    pub at_mine: L::Mask,
-    /// A usable mine is perceived.
-    pub sees_mine: L::Mask,
-    /// Its [`MineSighting::closeness`] (0 when none).
-    pub closeness: L,
-    /// The unit vector to it (zero when none).
-    pub to_mine: Vec2Lanes<L>,
-    /// The explore heading (unit).
-    pub heading: Vec2Lanes<L>,
-}
-
-impl ExtractorTasks {
-    /// `Cond`, `Int` and the goal vector of the seven behaviours (Fig. 4, as `READING.md` reads
-    /// it), in lanes; [`TaskSet::evaluate`] is this in one lane.
-    #[inline(always)]
-    pub fn evaluate_lanes<L: Lane>(&self, p: &ExtractorSenses<L>) -> [TaskLanes<L>; 7] {
-        let q = &self.params;
-        let (zero, one) = (L::splat(0.0), L::splat(1.0));
-        let has_load = p.load.gt(zero);
-        let full = p.load.ge(p.load_max);
-        let put = |task: ExtractorTask, triggered: L::Mask, intensity: L, goal: Vec2Lanes<L>| {
+        let recharging = matches!(
+            p.current,
+            Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
+        );
+        let has_load = p.load > 0.0;
+        let full = p.load >= p.load_max;
+        let recharge =
+            p.at_base && p.energy < p.energy_max && (recharging || p.energy < q.recharge_below * p.energy_max);
+        let move_to_base = !p.at_base && p.energy < q.energy_margin * p.energy_to_base;
+        let far = q.mine_intensity_far;
+        let fill = if p.load_max > 0.0 { p.load / p.load_max } else { 1.0 };
+        let empty = q.return_intensity_empty;
+        use ExtractorTask::*;
+        let rows = [
+            (Recharge, recharge, 1.0, Vec2::ZERO),
+            (MoveToBase, move_to_base, 1.0, p.to_base),
+            (Explore, true, q.explore_intensity, p.heading),
+            (MoveToMine, sees_mine && !p.at_mine && !full, far + (1.0 - far) * closeness, to_mine),
+            (LoadContainer, p.at_mine && !full, 1.0, Vec2::ZERO),
+            (ReturnToBase, has_load && !p.at_base && (full || !p.at_mine), empty + (1.0 - empty) * fill, p.to_base),
+            (Unload, p.at_base && has_load, 1.0, Vec2::ZERO),
+        ];
+        for (slot, (task, triggered, intensity, goal)) in out.iter_mut().zip(rows) {
             let info = INFO[task as usize];
-            TaskLanes {
+            *slot = Candidate {
                 task: task.id(),
                 survival: info.survival,
                 motion: info.motion,
                 triggered,
-                intensity: intensity.clamp(zero, one),
+                intensity: intensity.clamp(0.0, 1.0),
                 goal,
-            }
-        };
-        let below_max = p.energy.lt(p.energy_max);
-        let recharge = p.at_base & below_max & (p.recharging | p.energy.lt(L::splat(q.recharge_below) * p.energy_max));
-        let move_to_base = L::not(p.at_base) & p.energy.lt(L::splat(q.energy_margin) * p.energy_to_base);
-        let far = L::splat(q.mine_intensity_far);
-        let fill = L::select(p.load_max.gt(zero), p.load / p.load_max, one);
-        let empty = L::splat(q.return_intensity_empty);
-        [
-            put(ExtractorTask::Recharge, recharge, one, Vec2Lanes::zero()),
-            put(ExtractorTask::MoveToBase, move_to_base, one, p.to_base),
-            put(ExtractorTask::Explore, L::mask(true), L::splat(q.explore_intensity), p.heading),
-            put(
-                ExtractorTask::MoveToMine,
-                p.sees_mine & L::not(p.at_mine) & L::not(full),
-                far + (one - far) * p.closeness,
-                p.to_mine,
-            ),
-            put(ExtractorTask::LoadContainer, p.at_mine & L::not(full), one, Vec2Lanes::zero()),
-            put(
-                ExtractorTask::ReturnToBase,
-                has_load & L::not(p.at_base) & (full | L::not(p.at_mine)),
-                empty + (one - empty) * fill,
-                p.to_base,
-            ),
-            put(ExtractorTask::Unload, p.at_base & has_load, one, Vec2Lanes::zero()),
-        ]
+            };
+        }
     }
 }
 
@@ -327,7 +260,7 @@ pub fn extractor_interaction(e: &ExtractorEvents) -> Interaction {
 #[inline(always)]
 pub fn explore_heading<R: Rng + ?Sized>(heading: Vec2, turn: f32, rng: &mut R) -> Vec2 {
     let angle = explore_turn_angle(turn, rng);
-    turned_heading::<f32>(heading.into(), unit_at_angle(angle).into()).into()
+    turned_heading(heading, unit_at_angle(angle))
 }
 
 /// Explore's random turn: the sum of two uniforms on `[−a, a]`, which has standard deviation
@@ -339,18 +272,11 @@ pub fn explore_turn_angle<R: Rng + ?Sized>(turn: f32, rng: &mut R) -> f32 {
 }
 
 /// The last heading (normalised; `+x` when zero) turned by the unit vector `unit`
-/// ([`explore_heading`]'s last step, in lanes).
+/// ([`explore_heading`]'s last step).
 #[inline(always)]
-pub fn turned_heading<L: Lane>(heading: Vec2Lanes<L>, unit: Vec2Lanes<L>) -> Vec2Lanes<L> {
-    let length_squared = heading.length_squared();
-    let rcp = L::splat(1.0) / length_squared.sqrt();
-    let some = length_squared.gt(L::splat(0.0));
-    let h = Vec2Lanes::new(
-        L::select(some, heading.x * rcp, L::splat(1.0)),
-        L::select(some, heading.y * rcp, L::splat(0.0)),
-    );
-    // glam's `rotate`: (u.x·h.x − u.y·h.y, u.y·h.x + u.x·h.y).
-    Vec2Lanes::new(unit.x * h.x - unit.y * h.y, unit.y * h.x + unit.x * h.y)
+pub fn turned_heading(heading: Vec2, unit: Vec2) -> Vec2 {
+    let h = if heading.length_squared() > 0.0 { heading.normalize() } else { Vec2::X };
+    unit.rotate(h)
 }
 
 /// A uniform draw on `[−a, a]` (`a ≥ 0`): rand's `random_range(-a..=a)` for `f32` to the bit —
@@ -363,33 +289,10 @@ pub fn symmetric_uniform<R: Rng + ?Sized>(a: f32, rng: &mut R) -> f32 {
     unit * (high - low) + low
 }
 
-/// [`unit_at_angle`] in eight lanes, to the bit: the polynomials in `f64` lanes, the lanes outside
-/// their range one by one.
-#[inline]
-pub fn unit_at_angle_lanes(angle: f32x8) -> Vec2Lanes<f32x8> {
-    let a = angle.to_array();
-    let (mut cos, mut sin) = ([0.0f32; LANES], [0.0f32; LANES]);
-    for half in 0..2 {
-        let x = f64x4::from(std::array::from_fn::<f64, 4, _>(|k| a[4 * half + k] as f64));
-        let (c, s) = sin_cos_kernel(x, f64x4::splat);
-        for k in 0..4 {
-            (cos[4 * half + k], sin[4 * half + k]) = (c.as_array_ref()[k] as f32, s.as_array_ref()[k] as f32);
-        }
-    }
-    for l in 0..LANES {
-        let magnitude = a[l].to_bits() & 0x7fff_ffff;
-        if !(0x3980_0000..=0x3f49_0fda).contains(&magnitude) {
-            let v = unit_at_angle(a[l]);
-            (cos[l], sin[l]) = (v.x, v.y);
-        }
-    }
-    Vec2Lanes::new(f32x8::from(cos), f32x8::from(sin))
-}
-
 /// FreeBSD's `__kernel_cosdf` and `__kernel_sindf` at `x` (`|x| ≤ π/4`): `(cos x, sin x)` in
 /// `f64`, in one lane (`f64`) or four (`f64x4`); `k` makes a constant.
 #[inline(always)]
-fn sin_cos_kernel<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>>(
+pub(crate) fn sin_cos_kernel<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>>(
     x: T,
     k: impl Fn(f64) -> T,
 ) -> (T, T) {
@@ -485,7 +388,6 @@ mod tests {
     use crate::params::ModelParams;
     use crate::selection::select;
     use rand::SeedableRng;
-    use wide::CmpEq;
 
     fn base_perception() -> ExtractorPerception {
         ExtractorPerception {
@@ -577,114 +479,6 @@ mod tests {
             // at most 2·0.35·1.2247 ≈ 0.857 rad of turn
             assert!(n.angle_to(h).abs() <= 0.86);
             h = n;
-        }
-    }
-
-    /// The glam formulas the explore heading had before it was written in lanes.
-    fn glam_explore_heading(heading: Vec2, unit: Vec2) -> Vec2 {
-        let h = if heading.length_squared() > 0.0 { heading.normalize() } else { Vec2::X };
-        unit.rotate(h)
-    }
-
-    proptest::proptest! {
-        /// The turn in lanes is glam's `normalize` and `rotate` to the bit, in every lane.
-        #[test]
-        fn the_turn_in_lanes_is_glams_to_the_bit(
-            hx in proptest::array::uniform8(-3.0f32..3.0),
-            hy in proptest::array::uniform8(-3.0f32..3.0),
-            angles in proptest::array::uniform8(-1.2f32..1.2),
-            zero_lane in 0usize..8,
-        ) {
-            let (mut hx, mut hy) = (hx, hy);
-            (hx[zero_lane], hy[zero_lane]) = (0.0, 0.0);
-            let units = unit_at_angle_lanes(f32x8::from(angles));
-            let turned = turned_heading(Vec2Lanes::new(f32x8::from(hx), f32x8::from(hy)), units);
-            for l in 0..LANES {
-                let unit = unit_at_angle(angles[l]);
-                proptest::prop_assert_eq!(units.lane(l), unit);
-                let want = glam_explore_heading(Vec2::new(hx[l], hy[l]), unit);
-                let got = turned.lane(l);
-                proptest::prop_assert_eq!((got.x.to_bits(), got.y.to_bits()), (want.x.to_bits(), want.y.to_bits()));
-            }
-        }
-
-        /// Fig. 4's candidates and lines 1–3 in eight lanes give, lane by lane, what `evaluate`
-        /// and `select` give each robot alone.
-        #[test]
-        fn the_candidates_and_lines_1_to_3_in_lanes_are_each_robots(
-            robots in proptest::array::uniform8((
-                (0u8..9, proptest::prop_oneof![proptest::strategy::Just(0.3f32), proptest::strategy::Just(1.0), -1.0f32..1.0]),
-                (0.0f32..120.0, 0.0f32..40.0, proptest::prop_oneof![proptest::strategy::Just(0.0f32), proptest::strategy::Just(1.0), 0.0f32..1.2]),
-                (proptest::bool::ANY, proptest::bool::ANY, proptest::option::of((-6.0f32..6.0, -6.0f32..6.0, 0.0f32..1.0))),
-                (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
-            )),
-        ) {
-            let tasks = ExtractorTasks::default();
-            let perceptions = robots.map(|((current, _), (energy, to_base, load), (at_base, at_mine, mine), (bx, by, hx, hy))| {
-                ExtractorPerception {
-                    current: ExtractorTask::from_id(current).map_or(Activity::Altruism, |t| Activity::Task(t.id())),
-                    energy,
-                    energy_max: 100.0,
-                    energy_to_base: to_base,
-                    load,
-                    load_max: 1.0,
-                    at_base,
-                    to_base: Vec2::new(bx, by),
-                    at_mine,
-                    mine: mine.map(|(x, y, closeness)| MineSighting { offset: Vec2::new(x, y), closeness }),
-                    heading: Vec2::new(hx, hy),
-                }
-            });
-            let lane = |f: &dyn Fn(&ExtractorPerception) -> f32| f32x8::from(perceptions.each_ref().map(f));
-            let mask = |f: &dyn Fn(&ExtractorPerception) -> bool| {
-                f32x8::from(perceptions.each_ref().map(|p| if f(p) { 1.0f32 } else { 0.0 })).cmp_eq(f32x8::ONE)
-            };
-            let to_mine = |p: &ExtractorPerception| p.mine.map_or(Vec2::ZERO, |m| m.offset.normalize_or_zero());
-            let senses = ExtractorSenses {
-                recharging: mask(&|p| matches!(p.current, Activity::Task(0 | 1))),
-                energy: lane(&|p| p.energy),
-                energy_max: f32x8::splat(100.0),
-                energy_to_base: lane(&|p| p.energy_to_base),
-                load: lane(&|p| p.load),
-                load_max: f32x8::ONE,
-                at_base: mask(&|p| p.at_base),
-                to_base: Vec2Lanes::new(lane(&|p| p.to_base.x), lane(&|p| p.to_base.y)),
-                at_mine: mask(&|p| p.at_mine),
-                sees_mine: mask(&|p| p.mine.is_some()),
-                closeness: lane(&|p| p.mine.map_or(0.0, |m| m.closeness)),
-                to_mine: Vec2Lanes::new(lane(&|p| to_mine(p).x), lane(&|p| to_mine(p).y)),
-                heading: Vec2Lanes::new(lane(&|p| p.heading.x), lane(&|p| p.heading.y)),
-            };
-            let in_lanes = tasks.evaluate_lanes(&senses);
-            let personal = f32x8::from(robots.map(|((_, personal), ..)| personal));
-            let current = f32x8::from(perceptions.map(|p| crate::selection::current_task(p.current)));
-            let choice = crate::selection::lines_1_to_3(&crate::selection::scan_lanes(&in_lanes, current), personal);
-            let (choices, chosen) = (choice.lanes(), crate::selection::ChosenTask::of_lanes(&choice, &in_lanes));
-            for l in 0..LANES {
-                let p = &perceptions[l];
-                let mut alone = [Candidate::default(); 7];
-                tasks.evaluate(p, &mut alone);
-                for (c, lanes) in alone.iter().zip(&in_lanes) {
-                    let triggered = crate::lanes::mask_bits(lanes.triggered) >> l & 1 != 0;
-                    proptest::prop_assert_eq!(
-                        (c.task, c.survival, c.motion, c.triggered, c.intensity.to_bits()),
-                        (lanes.task, lanes.survival, lanes.motion, triggered, lanes.intensity.as_array_ref()[l].to_bits())
-                    );
-                    proptest::prop_assert_eq!(c.goal, Vec2::new(lanes.goal.x.as_array_ref()[l], lanes.goal.y.as_array_ref()[l]));
-                }
-                let state = crate::selection::SelectionState {
-                    current: p.current,
-                    followed: None,
-                    personal: robots[l].0.1,
-                    altruism_blocked: false,
-                    calling: false,
-                };
-                let params = ModelParams::default();
-                let none = SignalSummary::default();
-                let want = select(&state, &alone, &none, &params, true);
-                let got = crate::selection::select_after_lines_1_to_3(&state, &choices[l], chosen[l], &none, &params, true);
-                proptest::prop_assert_eq!(got, want);
-            }
         }
     }
 }

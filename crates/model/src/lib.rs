@@ -39,7 +39,7 @@
 
 pub mod altruism;
 pub mod extractor;
-pub mod lanes;
+pub mod fast;
 pub mod motion;
 pub mod params;
 pub mod presets;

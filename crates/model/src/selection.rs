@@ -8,9 +8,7 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::altruism::{PerceivedSignal, SignalSummary, altruism_vector};
-use crate::lanes::{LANES, Lane, Vec2Lanes, f32x8, mask_bits};
 use crate::params::{Eq1, Line4, ModelParams};
-use wide::CmpEq;
 
 /// Index of a primitive behaviour in the caller's task set (see [`crate::TaskSet`]).
 pub type TaskId = u8;
@@ -132,211 +130,8 @@ pub struct Decision {
     pub line: Line,
 }
 
-/// Lines 2–3: the triggered non-survival task of largest `Int` (ties: the first listed).
-pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
-    let scan = scan_lanes::<f32, _>(candidates, NOT_A_TASK);
-    scan.strongest.found.then(|| &candidates[scan.strongest.index as usize])
-}
-
-/// [`current_task`]'s value for an activity that is not a primitive behaviour.
-pub const NOT_A_TASK: f32 = -1.0;
-
-/// One candidate in lanes ([`crate::lanes`]): its static description, and in each lane its `Cond`,
-/// `Int` and goal vector.
-#[derive(Clone, Copy, Debug)]
-pub struct TaskLanes<L: Lane> {
-    /// Which behaviour.
-    pub task: TaskId,
-    /// A function for survival.
-    pub survival: bool,
-    /// A motion task.
-    pub motion: bool,
-    /// `Cond(task)` in each lane.
-    pub triggered: L::Mask,
-    /// `Int(task)` in each lane.
-    pub intensity: L,
-    /// `V_task` in each lane.
-    pub goal: Vec2Lanes<L>,
-}
-
-/// A candidate as [`scan_lanes`] reads it: a [`Candidate`] is one lane of [`TaskLanes`].
-pub trait AsTaskLanes<L: Lane> {
-    /// `Cond` in each lane.
-    fn triggered(&self) -> L::Mask;
-    /// The whole candidate.
-    fn task_lanes(&self) -> TaskLanes<L>;
-}
-
-impl AsTaskLanes<f32> for Candidate {
-    #[inline(always)]
-    fn triggered(&self) -> bool {
-        self.triggered
-    }
-    #[inline(always)]
-    fn task_lanes(&self) -> TaskLanes<f32> {
-        self.into()
-    }
-}
-
-impl<L: Lane> AsTaskLanes<L> for TaskLanes<L> {
-    #[inline(always)]
-    fn triggered(&self) -> L::Mask {
-        self.triggered
-    }
-    #[inline(always)]
-    fn task_lanes(&self) -> TaskLanes<L> {
-        *self
-    }
-}
-
-impl From<&Candidate> for TaskLanes<f32> {
-    #[inline(always)]
-    fn from(c: &Candidate) -> Self {
-        TaskLanes {
-            task: c.task,
-            survival: c.survival,
-            motion: c.motion,
-            triggered: c.triggered,
-            intensity: c.intensity,
-            goal: c.goal.into(),
-        }
-    }
-}
-
-impl From<TaskLanes<f32>> for Candidate {
-    #[inline(always)]
-    fn from(c: TaskLanes<f32>) -> Self {
-        Candidate {
-            task: c.task,
-            survival: c.survival,
-            motion: c.motion,
-            triggered: c.triggered,
-            intensity: c.intensity,
-            goal: c.goal.into(),
-        }
-    }
-}
-
-/// The current activity as [`scan_lanes`] takes it: the task id, or [`NOT_A_TASK`].
-#[inline(always)]
-pub fn current_task(activity: Activity) -> f32 {
-    match activity {
-        Activity::Task(id) => id as f32,
-        Activity::Altruism | Activity::Idle => NOT_A_TASK,
-    }
-}
-
-/// One candidate picked in each lane by [`scan_lanes`] (`found` false: none).
-#[derive(Clone, Copy, Debug)]
-pub struct PickLanes<L: Lane> {
-    /// A candidate was picked.
-    pub found: L::Mask,
-    /// Its position in the candidates, as a float.
-    pub index: L,
-    /// Its `Int`.
-    pub intensity: L,
-}
-
-impl<L: Lane> PickLanes<L> {
-    #[inline(always)]
-    fn none() -> Self {
-        PickLanes { found: L::mask(false), index: L::splat(0.0), intensity: L::splat(0.0) }
-    }
-
-    #[inline(always)]
-    fn take(&mut self, take: L::Mask, index: L, c: &TaskLanes<L>) {
-        self.found = self.found | take;
-        self.index = L::select(take, index, self.index);
-        self.intensity = L::select(take, c.intensity, self.intensity);
-    }
-}
-
-/// What lines 1–3 need of the candidates, read in one pass, in each lane.
-#[derive(Clone, Copy, Debug)]
-pub struct ScanLanes<L: Lane> {
-    /// Line 1: the first triggered survival function.
-    pub survival: PickLanes<L>,
-    /// The current task, when it is a triggered primitive behaviour.
-    pub current: PickLanes<L>,
-    /// Lines 2–3: the strongest triggered primitive behaviour (ties: the first listed).
-    pub strongest: PickLanes<L>,
-}
-
-/// The scan of lines 1–3 over `candidates` (in their order), with `current` the current task's id
-/// as a float ([`NOT_A_TASK`] for none).
-#[inline(always)]
-pub fn scan_lanes<L: Lane, C: AsTaskLanes<L>>(candidates: &[C], current: L) -> ScanLanes<L> {
-    let mut out = ScanLanes { survival: PickLanes::none(), current: PickLanes::none(), strongest: PickLanes::none() };
-    for (index, c) in candidates.iter().enumerate() {
-        // A candidate triggered in no lane takes nothing (and most are not, most of the time).
-        if !L::any(c.triggered()) {
-            continue;
-        }
-        let c = c.task_lanes();
-        let index = L::splat(index as f32);
-        if c.survival {
-            let take = c.triggered & L::not(out.survival.found);
-            out.survival.take(take, index, &c);
-            continue;
-        }
-        let is_current = c.triggered & L::not(out.current.found) & current.eq(L::splat(c.task as f32));
-        out.current.found = out.current.found | is_current;
-        out.current.index = L::select(is_current, index, out.current.index);
-        let stronger = c.triggered & (L::not(out.strongest.found) | out.strongest.intensity.lt(c.intensity));
-        out.strongest.take(stronger, index, &c);
-    }
-    out
-}
-
-/// Lines 1–3 in each lane: a survival function, else `task_n` and `F`.
-#[derive(Clone, Copy, Debug)]
-pub struct TaskChoice<L: Lane> {
-    /// Line 1 decided (`index` is a survival function, `intensity` its `Int`).
-    pub survival: L::Mask,
-    /// `task_n` exists (always, when `survival`).
-    pub chosen: L::Mask,
-    /// `task_n`'s position in the candidates, as a float.
-    pub index: L,
-    /// `F` (line 3), or the survival function's `Int`.
-    pub intensity: L,
-}
-
-/// Lines 1–3 from the scan: survival functions first; then, reading lines 2–3, the current task
-/// stays (with `F = P`) unless a triggered task is stronger than `P`, and with no triggered task at
-/// all `F = P`.
-#[inline(always)]
-pub fn lines_1_to_3<L: Lane>(scan: &ScanLanes<L>, personal: L) -> TaskChoice<L> {
-    let ScanLanes { survival, current, strongest: best } = scan;
-    // (Some(m), Some(c)) if Int(m) ≤ P: c with P; (Some(m), _): m with Int(m); (None, Some(c)): c with P.
-    let keep_current = current.found & (L::not(best.found) | best.intensity.le(personal));
-    let index = L::select(keep_current, current.index, best.index);
-    let f = L::select(best.found & L::not(keep_current), best.intensity, personal);
-    let s = survival.found;
-    TaskChoice {
-        survival: s,
-        chosen: s | best.found | current.found,
-        index: L::select(s, survival.index, index),
-        intensity: L::select(s, survival.intensity, f),
-    }
-}
-
-impl TaskChoice<f32x8> {
-    /// Each lane's choice.
-    #[inline(always)]
-    pub fn lanes(&self) -> [TaskChoice<f32>; LANES] {
-        let (survival, chosen) = (mask_bits(self.survival), mask_bits(self.chosen));
-        let (index, intensity) = (self.index.as_array_ref(), self.intensity.as_array_ref());
-        std::array::from_fn(|l| TaskChoice {
-            survival: survival >> l & 1 != 0,
-            chosen: chosen >> l & 1 != 0,
-            index: index[l],
-            intensity: intensity[l],
-        })
-    }
-}
-
-/// What lines 1–6 use of the chosen candidate: its id, whether it is a motion, and its goal
-/// vector (zero for a static action).
+/// What lines 1–6 use of a candidate: its id, whether it is a motion, and its goal vector (zero
+/// for a static action).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChosenTask {
     /// Its id.
@@ -353,30 +148,52 @@ impl ChosenTask {
     pub fn of(c: &Candidate) -> ChosenTask {
         ChosenTask { task: c.task, motion: c.motion, goal: if c.motion { c.goal } else { Vec2::ZERO } }
     }
+}
 
-    /// In each lane, the candidate at `choice`'s index (`None` past the end of `candidates`).
-    #[inline(always)]
-    pub fn of_lanes(choice: &TaskChoice<f32x8>, candidates: &[TaskLanes<f32x8>]) -> [Option<ChosenTask>; LANES] {
-        let zero = f32x8::ZERO;
-        let (mut task, mut x, mut y, mut motion, mut found) = (zero, zero, zero, zero, zero);
-        for (k, c) in candidates.iter().enumerate() {
-            let here = choice.index.cmp_eq(f32x8::splat(k as f32));
-            task = here.blend(f32x8::splat(c.task as f32), task);
-            found |= here;
-            if c.motion {
-                (x, y, motion) = (here.blend(c.goal.x, x), here.blend(c.goal.y, y), motion | here);
-            }
+/// The outcome of lines 1–3: the task to perform unless altruism replaces it, and `F`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskChoice {
+    /// Line 1 decided: `task` is the first triggered survival function.
+    pub survival: bool,
+    /// `task_n` (or the survival function); `None` when no task is triggered.
+    pub task: Option<ChosenTask>,
+    /// `F` (line 3), or the survival function's `Int`.
+    pub intensity: f32,
+}
+
+/// Line 2: `task_m`, the triggered non-survival task of largest `Int` (ties: the first listed).
+pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
+    let mut task_m: Option<&Candidate> = None;
+    for c in candidates.iter().filter(|c| c.triggered && !c.survival) {
+        if task_m.is_none_or(|m| m.intensity < c.intensity) {
+            task_m = Some(c);
         }
-        let (task, x, y) = (task.as_array_ref(), x.as_array_ref(), y.as_array_ref());
-        let (motion, found) = (mask_bits(motion), mask_bits(found));
-        std::array::from_fn(|l| {
-            (found >> l & 1 != 0).then(|| ChosenTask {
-                task: task[l] as TaskId,
-                motion: motion >> l & 1 != 0,
-                goal: Vec2::new(x[l], y[l]),
-            })
-        })
     }
+    task_m
+}
+
+/// Algorithm 1, lines 1–3: a survival function, else `task_n` and `F`.
+///
+/// Reading of lines 2–3: the current task `task_c` stays (with `F = P`) only while it is a
+/// primitive behaviour whose `Cond` holds; otherwise `task_m` is `task_n`, with `F = Int(task_m)`.
+pub fn lines_1_to_3(candidates: &[Candidate], current: Activity, personal: f32) -> TaskChoice {
+    // Line 1: "if survival function triggered": the first listed has priority (subsumption).
+    if let Some(survival) = candidates.iter().find(|c| c.survival && c.triggered) {
+        return TaskChoice { survival: true, task: Some(ChosenTask::of(survival)), intensity: survival.intensity };
+    }
+    // Line 2: task_m ← the triggered task of largest Int.
+    let task_m = strongest_task(candidates);
+    let task_c = match current {
+        Activity::Task(id) => candidates.iter().find(|c| c.triggered && !c.survival && c.task == id),
+        Activity::Altruism | Activity::Idle => None,
+    };
+    // Line 3: if Int(task_m) > P then task_n = task_m, F = Int(task_m); else task_n = task_c, F = P.
+    let (task_n, f) = match (task_m, task_c) {
+        (Some(m), Some(c)) if m.intensity <= personal => (Some(c), personal),
+        (Some(m), _) => (Some(m), m.intensity),
+        (None, c) => (c, personal),
+    };
+    TaskChoice { survival: false, task: task_n.map(ChosenTask::of), intensity: f }
 }
 
 /// Line 6's test: altruism wins exactly when `α·|I_max| > (1 − α)·F`.
@@ -384,7 +201,7 @@ pub fn altruism_wins(alpha: f32, strongest_signal: f32, intensity: f32) -> bool 
     alpha * strongest_signal.abs() > (1.0 - alpha) * intensity
 }
 
-/// Algorithm 1, lines 1–6.
+/// Algorithm 1, lines 1–6: [`lines_1_to_3`], then [`lines_4_to_6`].
 ///
 /// `altruism_enabled` switches lines 4–6 off (the corridor study's types 1 and 2).
 #[inline(always)]
@@ -395,47 +212,40 @@ pub fn select(
     params: &ModelParams,
     altruism_enabled: bool,
 ) -> Decision {
-    let scan = scan_lanes::<f32, _>(candidates, current_task(state.current));
-    let choice = lines_1_to_3(&scan, state.personal);
-    let chosen = candidates.get(choice.index as usize).map(ChosenTask::of);
-    select_after_lines_1_to_3(state, &choice, chosen, signals, params, altruism_enabled)
+    let choice = lines_1_to_3(candidates, state.current, state.personal);
+    lines_4_to_6(state, &choice, signals, params, altruism_enabled)
 }
 
-/// Algorithm 1 from lines 1–3's outcome on: the survival function or lines 4–6, else `task_n`
-/// ([`select`] is [`scan_lanes`], [`lines_1_to_3`] and this, in one lane).
+/// Algorithm 1 from lines 1–3's outcome on: the survival function (line 1), or lines 4–6, else
+/// `task_n`.
 #[inline(always)]
-pub fn select_after_lines_1_to_3(
+pub fn lines_4_to_6(
     state: &SelectionState,
-    choice: &TaskChoice<f32>,
-    chosen: Option<ChosenTask>,
+    choice: &TaskChoice,
     signals: &SignalSummary,
     params: &ModelParams,
     altruism_enabled: bool,
 ) -> Decision {
+    let f = choice.intensity;
     let task_decision = |c: ChosenTask, line| Decision {
         activity: Activity::Task(c.task),
         goal: c.goal,
         motion: c.motion,
         followed: None,
         call: None,
-        intensity: choice.intensity,
+        intensity: f,
         line,
     };
-    let chosen = chosen.filter(|_| choice.chosen);
 
-    // Line 1: survival functions first, in priority order.
-    if let Some(c) = chosen
-        && choice.survival
+    // Line 1: a survival function; "if motion task then compute V_goal".
+    if choice.survival
+        && let Some(c) = choice.task
     {
         return task_decision(c, Line::Survival);
     }
 
-    // Lines 2–3 ([`lines_1_to_3`]). Reading: the current task is a candidate only while its own
-    // `Cond` holds and it is a primitive behaviour; otherwise the strongest triggered task is `task_n`.
-    let f = choice.intensity;
-
     if altruism_enabled {
-        // Line 4: keep the altruistic task while its signal keeps the sign of its variation.
+        // Line 4: "if task_c is altruism and sign(ΔI_c(t)) = sign(ΔI_c(t − T)) then continue task_c".
         if state.current == Activity::Altruism
             && !(params.trap_rule && state.altruism_blocked)
             && let (Some(followed), Some(seen)) = (state.followed, signals.followed)
@@ -443,8 +253,9 @@ pub fn select_after_lines_1_to_3(
         {
             return altruism_decision(seen, f, params, Line::Continue);
         }
-        // Lines 5–6.
+        // Line 5: I_max = Max(|I_1|, |I_2|, …) (a calling robot reads repulsions only).
         let strongest = if state.calling { &signals.strongest_repulsive } else { &signals.strongest };
+        // Line 6: "if α·|I_max| > (1 − α)·F then V_goal = ϑ_{I_max}".
         if let Some(strongest) = strongest
             && strongest.signal.sign != 0.0
             && altruism_wins(params.alpha, strongest.signal.intensity, f)
@@ -453,17 +264,18 @@ pub fn select_after_lines_1_to_3(
         }
     }
 
-    if let Some(c) = chosen {
-        return task_decision(c, Line::Task);
-    }
-    Decision {
-        activity: Activity::Idle,
-        goal: Vec2::ZERO,
-        motion: false,
-        followed: None,
-        call: None,
-        intensity: f,
-        line: Line::Task,
+    // Line 6, else: task_c = task_n; "if task_c is a motion then V_goal = V_task_c".
+    match choice.task {
+        Some(c) => task_decision(c, Line::Task),
+        None => Decision {
+            activity: Activity::Idle,
+            goal: Vec2::ZERO,
+            motion: false,
+            followed: None,
+            call: None,
+            intensity: f,
+            line: Line::Task,
+        },
     }
 }
 

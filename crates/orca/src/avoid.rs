@@ -7,8 +7,8 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
-use altruist_model::lanes::{LANES, f32x8};
-use altruist_model::selection::TaskLanes;
+use altruist_model::fast::lanes::{LANES, f32x8};
+use altruist_model::fast::selection::TaskLanes;
 use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics};
 use altruist_sim::raster::Raster;

@@ -9,7 +9,7 @@
 //! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`] and a
 //! per-robot scalar reference agree to the bit.
 
-use altruist_model::lanes::LANE_INDEX;
+use altruist_model::fast::lanes::LANE_INDEX;
 use glam::Vec2;
 use wide::{CmpEq, CmpLe, CmpLt, f32x8};
 

@@ -11,8 +11,8 @@
 
 use std::fmt::Debug;
 
-use altruist_model::lanes::LANE_INDEX;
-use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, selection::TaskLanes};
+use altruist_model::fast::lanes::LANE_INDEX;
+use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, fast::selection::TaskLanes};
 use glam::Vec2;
 use rand_pcg::Pcg32;
 
@@ -401,7 +401,7 @@ pub(crate) const fn senses_in_batches<B: Behaviour>() -> bool {
 /// eight `f32` lanes, from the `wide` crate (SSE2 pairs on x86-64 without AVX, NEON on AArch64,
 /// plain arrays elsewhere); every operation is the lane-wise IEEE one, so a lane gives what the
 /// scalar code gives. The width of the lanes, [`LANES`], is the model's.
-pub use altruist_model::lanes::{LANES, f32x8};
+pub use altruist_model::fast::lanes::{LANES, f32x8};
 
 /// The sum of eight lanes in the lane scan's one fixed tree: `(l0 + l4) + (l2 + l6)` plus
 /// `(l1 + l5) + (l3 + l7)`, i.e. lanes `l` and `l + 4`, then `+ 2`, then `+ 1`. A behaviour that

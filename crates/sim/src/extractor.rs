@@ -2,15 +2,13 @@
 //! recharge. Their mines, energy, load, totals and activity names live here; the primitive
 //! behaviours themselves are the model's [`ExtractorTasks`].
 
-use altruist_model::lanes::{LANES, Lane, Vec2Lanes, f32x8};
-use altruist_model::selection::TaskLanes;
+use altruist_model::fast::extractor::{ExtractorSenses, turned_heading_lanes, unit_at_angle_lanes};
+use altruist_model::fast::lanes::{LANES, Lane, Vec2Lanes, f32x8};
+use altruist_model::fast::selection::TaskLanes;
 use altruist_model::{
     Activity, Candidate, Decision, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
     Motion, SlideHeading,
-    extractor::{
-        ExtractorSenses, explore_heading, explore_turn_angle, extractor_interaction, random_heading, turned_heading,
-        unit_at_angle_lanes,
-    },
+    extractor::{explore_heading, explore_turn_angle, extractor_interaction, random_heading},
 };
 use glam::Vec2;
 use rand_pcg::Pcg32;
@@ -383,7 +381,7 @@ impl Extractor {
             }
         }
         let [x, y, energy, load, hx, hy, d, ox, oy, bx, by, bd] = lane.map(f32x8::from);
-        let heading = turned_heading(Vec2Lanes::new(hx, hy), unit_at_angle_lanes(f32x8::from(angles)));
+        let heading = turned_heading_lanes(Vec2Lanes::new(hx, hy), unit_at_angle_lanes(f32x8::from(angles)));
         let (heading_x, heading_y) = (heading.x.as_array_ref(), heading.y.as_array_ref());
         for (l, s) in scratch.iter_mut().enumerate() {
             s.heading = Vec2::new(heading_x[l], heading_y[l]);

@@ -3,9 +3,10 @@
 //! `motion`) into a plan and a move request. Robots read only what the previous step published, so
 //! they may be visited in any order and on any thread.
 
-use altruist_model::lanes::LANE_INDEX;
-use altruist_model::lanes::{LANES, f32x8};
-use altruist_model::selection::{ChosenTask, current_task, lines_1_to_3, scan_lanes, select_after_lines_1_to_3};
+use altruist_model::fast::lanes::LANE_INDEX;
+use altruist_model::fast::lanes::{LANES, f32x8};
+use altruist_model::fast::selection::{current_task, lines_1_to_3_lanes, scan_lanes};
+use altruist_model::selection::lines_4_to_6;
 use altruist_model::{
     Activity, Decision, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
 };
@@ -166,16 +167,15 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             let current = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| current_task(state(l).activity)));
             let personal = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| state(l).personal));
             self.behaviour.evaluate_lanes(&self.env, &lane_robots, &mut rngs, &mut scratch, |candidates| {
-                let choice = lines_1_to_3(&scan_lanes(candidates, current), personal);
-                (choice.lanes(), ChosenTask::of_lanes(&choice, candidates))
+                lines_1_to_3_lanes(&scan_lanes(candidates, current), personal).lanes(candidates)
             })
         } else {
             (None, u32::MAX)
         };
         for l in 0..n {
             let i = first + l;
-            let (choice, chosen) = match &choices {
-                Some((choices, chosen)) if left >> l & 1 == 0 => (choices[l], chosen[l]),
+            let choice = match &choices {
+                Some(choices) if left >> l & 1 == 0 => choices[l],
                 _ => {
                     takes_part[l] =
                         self.plan_sensed(i, &mut rngs[l], &summaries[l], overlaps[l], &mut plans[l], &mut requests[l])
@@ -184,10 +184,9 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 }
             };
             let sensing = self.sensing(i);
-            let decision = select_after_lines_1_to_3(
+            let decision = lines_4_to_6(
                 &self.selection_state(sensing.state),
                 &choice,
-                chosen,
                 &summaries[l],
                 &sc.model,
                 self.altruism_enabled(),

@@ -7,7 +7,7 @@
 //! operations gives the same bits in each lane as in the scalar code.
 //!
 //! ```
-//! use altruist_model::lanes::{Lane, f32x8};
+//! use altruist_model::fast::lanes::{Lane, f32x8};
 //!
 //! fn relu<L: Lane>(x: L) -> L {
 //!     L::select(x.lt(L::splat(0.0)), L::splat(0.0), x)
