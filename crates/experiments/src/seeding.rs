@@ -4,15 +4,7 @@
 //! those two numbers alone: a run can be replayed on its own, and results do not depend on the
 //! number of threads or on the order in which runs finish.
 
-/// SplitMix64's increment, `2⁶⁴/φ` rounded to odd.
-const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
-
-/// SplitMix64's finaliser (Stafford's "Mix13"): a bijection of `u64` with full avalanche.
-pub const fn mix64(z: u64) -> u64 {
-    let z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    let z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub use altruist_model::seeding::{GAMMA, mix64};
 
 /// The seed of run `run_index` of a batch with seed `base_seed`.
 ///

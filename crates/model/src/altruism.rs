@@ -62,10 +62,7 @@ pub struct SignalSummary {
 /// The key that orders emitters for a random tie break: a fixed bijective mix (SplitMix64's
 /// finaliser) of `salt` and `source`, so that every salt gives a different pseudo-random order.
 pub fn tie_key(salt: u64, source: u32) -> u64 {
-    let mut z = salt ^ (source as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    crate::seeding::mix64(salt ^ (source as u64).wrapping_mul(crate::seeding::GAMMA))
 }
 
 impl SignalSummary {

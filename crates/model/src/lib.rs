@@ -44,6 +44,7 @@ pub mod motion;
 pub mod params;
 pub mod presets;
 pub mod satisfaction;
+pub mod seeding;
 pub mod selection;
 pub mod signal;
 pub mod sliding;

@@ -1,17 +1,15 @@
-//! The one seeding module of the workspace: SplitMix64's finaliser, the counter-based generator of
+//! The sim's seeds: SplitMix64 (its one home is the model's `seeding`), the counter-based generator of
 //! a robot at a step, and the seeded move priorities. Everything that derives a seed from another
 //! (robots, placement, runs of an experiment) goes through [`mix`], so the streams of a run are a
 //! pure function of its seed.
 
+use altruist_model::seeding::splitmix64;
 use rand_pcg::Pcg32;
 
-/// SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.
+/// One SplitMix64 step: the model's [`splitmix64`], the output for state `z + 2⁶⁴/φ`.
 #[inline]
-pub fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+pub fn mix(z: u64) -> u64 {
+    splitmix64(z)
 }
 
 /// The generator of robot `robot_id` at step `step` of a run seeded `seed`: a counter-based
