@@ -1,4 +1,4 @@
-//! Aggregation, a behaviour of one's own on `altruist_sim::Simulation` in under 150 lines: robots
+//! Aggregation, a robot of one's own on `altruist_sim::Simulation` (the narrow seam, `Robot`): robots
 //! wander; a robot with two others close by rests there and its `I` rises (§4.1's rule for a
 //! satisfying place), so it calls; wanderers that hear a call answer it through Algorithm 1's
 //! altruism (line 6) and walk to the caller, where they rest too. (Wanderers never signal that
@@ -7,91 +7,48 @@
 //! `cargo run --release --example aggregation -- [STEPS] [signals|silent]`
 
 use altruist_sim::model::{Activity, Candidate, Interaction, PersonalRule, TaskInfo, TaskSet, Vec2};
-use altruist_sim::{
-    Behaviour, Effects, Env, MapSpec, Moved, RobotsView, Scenario, Sensing, Simulation, SwarmMetrics, World,
-};
+use altruist_sim::{MapSpec, Moved, Robot, RobotId, Scenario, Sensing, Simulation, StepRng};
 use rand::RngExt;
-use rand_pcg::Pcg32;
 use std::f32::consts::PI;
 
-const WANDER: u8 = 0;
-const REST: u8 = 1;
-const TASKS: [TaskInfo; 2] = [
-    TaskInfo { name: "wander", survival: false, motion: true, personal: PersonalRule::Relaxation },
-    TaskInfo { name: "rest", survival: false, motion: false, personal: PersonalRule::Static },
-];
+const REST: u8 = 1; // the second task; the first is wander
+const REACH: f32 = 1.5; // a robot rests with two others this close
 
-/// What a robot perceives: its heading and how many robots stand within reach.
-pub struct Seen {
-    heading: Vec2,
-    crowd: u32,
-}
-
-/// The two primitive behaviours.
 #[derive(Clone, Copy, Debug)]
-pub struct Tasks;
+pub struct Aggregation; // robots that gather: the task set and the robot
 
-impl TaskSet for Tasks {
-    type Perception = Seen;
+impl TaskSet for Aggregation {
+    type Perception = (Vec2, u32); // the heading, the robots within reach
     fn tasks(&self) -> &[TaskInfo] {
-        &TASKS
+        const TASKS: &[TaskInfo] =
+            &[TaskInfo::motion("wander", PersonalRule::Relaxation), TaskInfo::action("rest", PersonalRule::Static)];
+        TASKS
     }
-    fn evaluate(&self, seen: &Seen, out: &mut [Candidate]) {
-        out[0] = Candidate {
-            task: WANDER,
-            motion: true,
-            triggered: true,
-            intensity: 0.3,
-            goal: seen.heading,
-            ..Default::default()
-        };
-        out[1] = Candidate { task: REST, triggered: seen.crowd >= 2, intensity: 1.0, ..Default::default() };
+    fn evaluate(&self, &(heading, crowd): &(Vec2, u32), out: &mut [Candidate]) {
+        out[0] = Candidate::motion(0, true, 0.3, heading);
+        out[1] = Candidate::action(REST, crowd >= 2, 1.0);
     }
 }
 
-/// Aggregating robots: `reach` is how close the others must be to rest.
-#[derive(Clone, Copy, Debug)]
-pub struct Aggregation {
-    /// Distance within which a neighbour counts for the crowd.
-    pub reach: f32,
-}
-
-/// Robots resting now (the behaviour's totals).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Resting(pub u32);
-
-impl Behaviour for Aggregation {
-    type Tasks = Tasks;
-    type Candidates = [Candidate; 2];
+impl Robot for Aggregation {
     type State = Vec2; // the wandering heading
-    type Scratch = Vec2; // this step's heading
-    type Metrics = Resting;
-    type Tally = ();
     const SENSES_NEIGHBOURS: bool = true;
-
-    fn tasks(&self) -> &Tasks {
-        &Tasks
+    fn start(&self, _: RobotId, rng: &mut StepRng) -> (Activity, Vec2) {
+        (Activity::Task(0), Vec2::from_angle(rng.random_range(-PI..PI)))
     }
-    fn start(&self, _: &Scenario, _: altruist_sim::RobotId, rng: &mut Pcg32) -> (Activity, Vec2) {
-        (Activity::Task(WANDER), Vec2::from_angle(rng.random_range(-PI..PI)))
-    }
-    fn perceive(&self, _: &Env<'_>, robot: &Sensing<'_, Self>, rng: &mut Pcg32, heading: &mut Vec2) -> Seen {
+    fn perceive(&self, robot: &Sensing<'_, Self>, rng: &mut StepRng, heading: &mut Vec2) -> (Vec2, u32) {
         let mut crowd = 0;
-        robot.neighbours.for_each_within(self.reach, |_| crowd += 1);
+        robot.neighbours.for_each_within(REACH, |_| crowd += 1);
         // A correlated random walk; a new direction after bumping into a wall.
         let turn = if robot.state.wall_cut { rng.random_range(-PI..PI) } else { rng.random_range(-0.2f32..0.2) };
-        *heading = Vec2::from_angle(turn).rotate(*robot.own);
-        Seen { heading: *heading, crowd }
+        *heading = Vec2::from_angle(turn).rotate(*heading);
+        (*heading, crowd)
     }
-    fn update(&self, _: &Env<'_>, robot: &Moved, own: &mut Vec2, heading: &Vec2) -> Effects {
-        *own = *heading;
-        Effects::interaction(match robot.activity {
+    fn update(&self, moved: &Moved, _: &mut Vec2) -> Interaction {
+        match moved.activity {
             Activity::Task(REST) => Interaction::AtExploitableMine, // a satisfying place: I rises
-            _ => robot.rising_call.map_or(Interaction::None, Interaction::Relaying),
-        })
-    }
-    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, m: &mut Resting) {
-        m.0 = robots.states().iter().filter(|s| s.activity == Activity::Task(REST)).count() as u32;
+            _ => moved.rising_call.map_or(Interaction::None, Interaction::Relaying),
+        }
     }
 }
 
@@ -117,9 +74,9 @@ pub fn arena(robots: u32, signals: bool, seed: u64) -> Scenario {
 /// Runs the arena and returns the robots resting at the end.
 pub fn resting_after(steps: u64, signals: bool, seed: u64) -> u32 {
     let scenario = arena(40, signals, seed);
-    let mut sim = Simulation::with_behaviour(&scenario, Aggregation { reach: 1.5 }).expect("builds");
+    let mut sim = Simulation::with_behaviour(&scenario, Aggregation).expect("builds");
     sim.run(steps, &mut ());
-    sim.metrics().0
+    sim.robots().states().iter().filter(|s| s.activity == Activity::Task(REST)).count() as u32
 }
 
 #[allow(dead_code)]

@@ -15,6 +15,7 @@
 //! - the step runs Algorithm 1 with that single task: `V = γ1·V_goal` (no obstacles, no signals,
 //!   `γ1 = 1`), and the bird moves `speed = 0.7` along it, across the wrap.
 
+use altruist_sim::StepRng;
 use altruist_sim::model::{
     Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine,
 };
@@ -25,7 +26,6 @@ use altruist_sim::{
 };
 use glam::Vec2;
 use rand::RngExt;
-use rand_pcg::Pcg32;
 
 /// The workload: how many birds, where, how far they see, how long.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -302,7 +302,7 @@ impl Behaviour for Flocking {
         *last
     }
 
-    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut Pcg32) -> (Activity, Vec2) {
+    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut StepRng) -> (Activity, Vec2) {
         (Activity::Task(0), Vec2::ZERO)
     }
 
@@ -339,7 +339,7 @@ impl Behaviour for Flocking {
         &self,
         _env: &Env<'_>,
         robot: &Sensing<'_, Self>,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         sensed: &mut FlockNeighbourhood,
     ) -> FlockSums {
         // The periodic physics measures a step's displacement to the nearest image (across the

@@ -43,6 +43,18 @@ pub struct Candidate {
     pub goal: Vec2,
 }
 
+impl Candidate {
+    /// A motion task `task` (not a survival function): `Cond`, `Int` and its goal vector `V_task`.
+    pub const fn motion(task: TaskId, triggered: bool, intensity: f32, goal: Vec2) -> Candidate {
+        Candidate { task, survival: false, motion: true, triggered, intensity, goal }
+    }
+
+    /// A static action `task` (not a survival function): `Cond` and `Int`.
+    pub const fn action(task: TaskId, triggered: bool, intensity: f32) -> Candidate {
+        Candidate { task, survival: false, motion: false, triggered, intensity, goal: Vec2::ZERO }
+    }
+}
+
 /// The signal an altruistic robot follows, remembered from one step to the next (line 4).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Followed {

@@ -33,6 +33,18 @@ pub struct TaskInfo {
     pub personal: PersonalRule,
 }
 
+impl TaskInfo {
+    /// A motion task named `name` (not a survival function) whose `P` follows `personal`.
+    pub const fn motion(name: &'static str, personal: PersonalRule) -> TaskInfo {
+        TaskInfo { name, survival: false, motion: true, personal }
+    }
+
+    /// A static action named `name` (not a survival function) whose `P` follows `personal`.
+    pub const fn action(name: &'static str, personal: PersonalRule) -> TaskInfo {
+        TaskInfo { name, survival: false, motion: false, personal }
+    }
+}
+
 /// A set of primitive behaviours. Implement it to give robots behaviours of your own; the
 /// extractor robots of §4.1 are [`crate::extractor::ExtractorTasks`].
 pub trait TaskSet {

@@ -3,9 +3,9 @@
 use std::borrow::Cow;
 
 use altruist_model::{Activity, Decision, ExtractorPerception, ExtractorTask, ExtractorTasks, Motion, TaskSet};
+use altruist_sim::StepRng;
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
-use rand_pcg::Pcg32;
 
 use altruist_model::fast::lanes::{LANES, f32x8};
 use altruist_model::fast::selection::TaskLanes;
@@ -295,7 +295,7 @@ impl Behaviour for Orca {
         self.extractor.tasks()
     }
 
-    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut Pcg32) -> (Activity, ExtractorState) {
+    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, ExtractorState) {
         self.extractor.start(scenario, robot_id, rng)
     }
 
@@ -303,7 +303,7 @@ impl Behaviour for Orca {
         &self,
         env: &Env<'_>,
         robot: &Sensing<'_, Self>,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> <ExtractorTasks as TaskSet>::Perception {
         let perception: ExtractorPerception =
@@ -317,7 +317,7 @@ impl Behaviour for Orca {
         &self,
         env: &Env<'_>,
         robots: &LaneRobots<'_, Self>,
-        rngs: &mut [Pcg32; LANES],
+        rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
     ) -> (Option<R>, u32) {

@@ -287,6 +287,7 @@ mod tests {
                     me: i as u32,
                     origin: columns.positions[i],
                     periodic,
+                    declared: true,
                 };
                 let (mut count, mut acc) = (0, [0.0f32; 6]);
                 nb.for_each_within_by_lane(radius, |_, n| {

@@ -7,14 +7,16 @@
 //! of the world, what happens at the end of a move (energy, material, …), an optional serial
 //! exchange (shared resources, in robot-id order) and its totals.
 //!
-//! The extractor robots of §4.1 are the first implementation ([`crate::Extractor`]).
+//! The extractor robots of §4.1 are the first implementation ([`crate::Extractor`]). A robot that
+//! needs none of the optional hooks implements the narrow [`crate::Robot`] instead, which is a
+//! `Behaviour` with their defaults.
 
 use std::fmt::Debug;
 
+use crate::seeding::StepRng;
 use altruist_model::fast::lanes::LANE_INDEX;
 use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, fast::selection::TaskLanes};
 use glam::Vec2;
-use rand_pcg::Pcg32;
 
 use crate::batch::SenseBatch;
 use crate::grid::NeighbourGrid;
@@ -100,6 +102,9 @@ pub struct Neighbours<'a, B: Behaviour> {
     pub(crate) me: u32,
     pub(crate) origin: Vec2,
     pub(crate) periodic: bool,
+    /// The behaviour declared [`Behaviour::SENSES_NEIGHBOURS`]: without it the grid may be stale,
+    /// and a query fails a debug assertion.
+    pub(crate) declared: bool,
 }
 
 impl<B: Behaviour> Neighbours<'_, B> {
@@ -107,6 +112,7 @@ impl<B: Behaviour> Neighbours<'_, B> {
     /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`] (otherwise the grid may be stale).
     #[inline]
     pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, B::State>)) {
+        debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         let robots = self.robots;
         let mut visit = |j: u32, offset: Vec2, d2: f32| {
             if j != self.me {
@@ -286,7 +292,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
 
     /// The activity and state every robot starts with; `rng` is the run's start stream, drawn in
     /// robot-id order.
-    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut Pcg32) -> (Activity, Self::State);
+    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, Self::State);
 
     /// Sense: what the robot perceives for its task set (the signals are sensed by the step).
     /// `rng` is the robot's generator for this step.
@@ -294,7 +300,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         &self,
         env: &Env<'_>,
         robot: &Sensing<'_, Self>,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         scratch: &mut Self::Scratch,
     ) -> <Self::Tasks as TaskSet>::Perception;
 
@@ -316,7 +322,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         &self,
         _env: &Env<'_>,
         _robots: &LaneRobots<'_, Self>,
-        _rngs: &mut [Pcg32; LANES],
+        _rngs: &mut [StepRng; LANES],
         _scratch: &mut [Self::Scratch; LANES],
         _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
     ) -> (Option<R>, u32) {
@@ -689,6 +695,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
     /// [`Behaviour::SENSES_NEIGHBOURS`].
     #[inline]
     pub fn for_each_lanes_within(&self, radius: f32, mut f: impl FnMut(&NeighbourLanes<'a, B::State>)) {
+        debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         use wide::{CmpEq, CmpLe, CmpLt};
         let (positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
         let r2 = f32x8::splat(radius * radius);
@@ -755,6 +762,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
     /// and reduced with [`lane_sum`] equals the lane scan's to the bit.
     #[inline]
     pub fn for_each_within_by_lane(&self, radius: f32, mut f: impl FnMut(usize, Neighbour<'_, B::State>)) {
+        debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         let (positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
         let r2 = radius * radius;
         let robots = self.robots;
@@ -912,6 +920,7 @@ pub(crate) mod lane_tests {
                     me: i as u32,
                     origin: columns.positions[i],
                     periodic,
+                    declared: true,
                 };
                 let (a, b) = (lanes(&n, radius), scalar(&n, radius));
                 assert_eq!(a, b, "robot {i}, extent {extent}, radius {radius}, periodic {periodic}");

@@ -2,6 +2,7 @@
 //! recharge. Their mines, energy, load, totals and activity names live here; the primitive
 //! behaviours themselves are the model's [`ExtractorTasks`].
 
+use crate::seeding::StepRng;
 use altruist_model::fast::extractor::{ExtractorSenses, turned_heading_lanes, unit_at_angle_lanes};
 use altruist_model::fast::lanes::{LANES, Lane, Vec2Lanes, f32x8};
 use altruist_model::fast::selection::TaskLanes;
@@ -11,7 +12,6 @@ use altruist_model::{
     extractor::{explore_heading, explore_turn_angle, extractor_interaction, random_heading},
 };
 use glam::Vec2;
-use rand_pcg::Pcg32;
 use serde::{Deserialize, Serialize};
 use wide::CmpNe;
 
@@ -223,7 +223,7 @@ impl Extractor {
         p: Vec2,
         s: &RobotState,
         own: &ExtractorState,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
         let (sc, world) = (env.scenario, env.world);
@@ -322,7 +322,7 @@ impl Extractor {
         positions: &[Vec2],
         states: &[RobotState],
         own: &[ExtractorState],
-        rngs: &mut [Pcg32; LANES],
+        rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
     ) -> (Option<R>, u32) {
@@ -434,7 +434,7 @@ impl Behaviour for Extractor {
         &self.tasks
     }
 
-    fn start(&self, scenario: &Scenario, _robot_id: crate::RobotId, rng: &mut Pcg32) -> (Activity, ExtractorState) {
+    fn start(&self, scenario: &Scenario, _robot_id: crate::RobotId, rng: &mut StepRng) -> (Activity, ExtractorState) {
         let own = ExtractorState {
             heading: random_heading(rng),
             energy: scenario.robots.energy_max,
@@ -451,7 +451,7 @@ impl Behaviour for Extractor {
         &self,
         env: &Env<'_>,
         robot: &Sensing<'_, Self>,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
         self.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch)
@@ -462,7 +462,7 @@ impl Behaviour for Extractor {
         &self,
         env: &Env<'_>,
         robots: &LaneRobots<'_, Self>,
-        rngs: &mut [Pcg32; LANES],
+        rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
     ) -> (Option<R>, u32) {

@@ -37,6 +37,7 @@ pub mod palette;
 pub mod physics;
 mod placement;
 pub mod raster;
+pub mod robot;
 mod robot_kind;
 mod robots;
 pub mod scenario;
@@ -62,16 +63,24 @@ pub use metrics::{Merge, SwarmMetrics};
 pub use orca::OrcaParams;
 pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
 pub use raster::{Raster, RasterError};
+pub use robot::{ROBOT_MAX_TASKS, Robot};
 pub use robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};
 pub use robots::{RobotState, RobotsView};
 pub use scenario::{
     BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelMoves, PixelSpeed, RobotParams, RobotReaction, Scenario,
     StartSpec, StepParams, WallReaction, WorldSpec,
 };
+pub use seeding::StepRng;
 pub use sim::{DEFAULT_SORT_EVERY, ExtractorRobots, MemoryPerRobot, Simulation};
 pub use world::{Base, Mine, World, builtin_raster};
 
 pub use altruist_model as model;
+
+/// The workspace README's Rust examples ("As a library", "My first robot"), compiled and run as
+/// this crate's doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
 
 /// Why a simulation could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -89,4 +98,12 @@ pub enum SimError {
     /// The scenario names a map file; load it with `altruist-maps` and use `Simulation::with_raster`.
     #[error("the scenario's map is a file: load it first")]
     MapNotLoaded,
+    /// The behaviour's task set lists more tasks than its candidate buffer holds.
+    #[error("the behaviour lists {tasks} primitive behaviours; its candidate buffer holds {capacity}")]
+    TooManyTasks {
+        /// Tasks listed by the task set.
+        tasks: usize,
+        /// Entries of the candidate buffer.
+        capacity: usize,
+    },
 }

@@ -3,8 +3,44 @@
 //! (robots, placement, runs of an experiment) goes through [`mix`], so the streams of a run are a
 //! pure function of its seed.
 
+use std::convert::Infallible;
+
 use altruist_model::seeding::splitmix64;
+use rand::{Rng, SeedableRng, TryRng};
 use rand_pcg::Pcg32;
+
+/// The generator a robot draws from, at a step ([`robot_rng`]) or at the start: PCG-32 under a
+/// type of the sim's own, so that a behaviour needs no generator crate of its own. It is a `rand`
+/// generator (`rand::Rng`, and `rand::RngExt` for `random_range` and the like).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StepRng(Pcg32);
+
+impl StepRng {
+    /// The generator of a seed (as `rand`'s `SeedableRng::seed_from_u64` for PCG-32).
+    pub fn seed_from_u64(seed: u64) -> StepRng {
+        StepRng(Pcg32::seed_from_u64(seed))
+    }
+}
+
+impl TryRng for StepRng {
+    type Error = Infallible;
+
+    #[inline(always)]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok(self.0.next_u32())
+    }
+
+    #[inline(always)]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(self.0.next_u64())
+    }
+
+    #[inline(always)]
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        self.0.fill_bytes(dst);
+        Ok(())
+    }
+}
 
 /// One SplitMix64 step: the model's [`splitmix64`], the output for state `z + 2⁶⁴/φ`.
 #[inline]
@@ -15,8 +51,8 @@ pub fn mix(z: u64) -> u64 {
 /// The generator of robot `robot_id` at step `step` of a run seeded `seed`: a counter-based
 /// stream, so no generator state is stored per robot and any thread may draw for any robot.
 #[inline]
-pub fn robot_rng(seed: u64, step: u64, robot_id: u32) -> Pcg32 {
-    Pcg32::new(mix(seed ^ mix(step ^ mix(robot_id as u64))), (robot_id as u64) << 1 | 1)
+pub fn robot_rng(seed: u64, step: u64, robot_id: u32) -> StepRng {
+    StepRng(Pcg32::new(mix(seed ^ mix(step ^ mix(robot_id as u64))), (robot_id as u64) << 1 | 1))
 }
 
 /// The priority of robot `robot_id` in the move conflicts of step `step`: a seeded hash, fair

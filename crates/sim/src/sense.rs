@@ -3,6 +3,7 @@
 //! `motion`) into a plan and a move request. Robots read only what the previous step published, so
 //! they may be visited in any order and on any thread.
 
+use crate::seeding::StepRng;
 use altruist_model::fast::lanes::LANE_INDEX;
 use altruist_model::fast::lanes::{LANES, f32x8};
 use altruist_model::fast::selection::{current_task, lines_1_to_3_lanes, scan_lanes};
@@ -12,7 +13,6 @@ use altruist_model::{
 };
 use glam::Vec2;
 use rand::Rng;
-use rand_pcg::Pcg32;
 use wide::{CmpLe, CmpLt};
 
 use crate::behaviour::{Behaviour, BySlot, Env, LaneRobots, Neighbours, Sensing, senses_in_batches};
@@ -97,7 +97,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     fn plan_sensed(
         &self,
         i: usize,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         summary: &SignalSummary,
         overlaps: u32,
         out_plan: &mut Plan<B::Scratch>,
@@ -113,10 +113,13 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         };
         let perception = self.behaviour.perceive(&self.env, &sensing, rng, &mut scratch);
         let mut candidates = B::Candidates::default();
-        self.behaviour.tasks().evaluate(&perception, candidates.as_mut());
+        // One candidate per task (the buffer may be longer: checked when the simulation is built).
+        let tasks = self.behaviour.tasks();
+        let n = tasks.tasks().len();
+        tasks.evaluate(&perception, &mut candidates.as_mut()[..n]);
         let s = sensing.state;
         let decision =
-            select(&self.selection_state(s), candidates.as_ref(), summary, &sc.model, self.altruism_enabled());
+            select(&self.selection_state(s), &candidates.as_ref()[..n], summary, &sc.model, self.altruism_enabled());
         self.finish(&sensing, rng, summary, overlaps, &decision, scratch, out_plan, out_request)
     }
 
@@ -137,7 +140,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let robots = self.robots;
         let n = plans.len();
         let range = first..first + n;
-        let mut rngs: [Pcg32; LANES] = std::array::from_fn(|l| {
+        let mut rngs: [StepRng; LANES] = std::array::from_fn(|l| {
             let robot_id = robots.ids[(first + l).min(range.end - 1)];
             robot_rng(sc.seed, self.env.step, robot_id.0)
         });
@@ -214,7 +217,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         &self,
         first: usize,
         n: usize,
-        rngs: &mut [Pcg32; LANES],
+        rngs: &mut [StepRng; LANES],
         summaries: &mut [SignalSummary; LANES],
         overlaps: &mut [u32; LANES],
     ) -> bool {
@@ -321,6 +324,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             me: i as u32,
             origin: p,
             periodic: self.periodic,
+            declared: B::SENSES_NEIGHBOURS,
         };
         Sensing { robot_id: robots.ids[i], position: p, state: &robots.states[i], own: &robots.own[i], neighbours }
     }
@@ -329,7 +333,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     /// than a diameter; no robot can touch an obstacle, since every start position and accepted
     /// target is checked free). Draws line 5's tie salt from `rng` under that reading.
     #[inline(always)]
-    fn sense_signals(&self, i: usize, rng: &mut Pcg32) -> (SignalSummary, u32) {
+    fn sense_signals(&self, i: usize, rng: &mut StepRng) -> (SignalSummary, u32) {
         let sc = self.env.scenario;
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
         let robots = self.robots;
@@ -371,7 +375,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     /// seeded by one draw from the robot's generator (drawn only under that reading and with
     /// signals, so `ties = "lowest-id"` leaves the generator's stream alone).
     #[inline(always)]
-    fn empty_summary(&self, rng: &mut Pcg32) -> SignalSummary {
+    fn empty_summary(&self, rng: &mut StepRng) -> SignalSummary {
         let sc = self.env.scenario;
         match sc.model.ties {
             Ties::Random if sc.features.signals => SignalSummary::with_random_ties(rng.next_u64()),
@@ -386,7 +390,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     fn finish(
         &self,
         sensing: &Sensing<'_, B>,
-        rng: &mut Pcg32,
+        rng: &mut StepRng,
         summary: &SignalSummary,
         overlaps: u32,
         decision: &Decision,

@@ -4,10 +4,9 @@
 //! sense the published broadcast of step `t` while their new signals are written apart and
 //! published at the end of the step, so the order in which robots are processed cannot matter.
 
+use crate::seeding::StepRng;
 use altruist_model::{Features, ModelParams};
 use glam::Vec2;
-use rand::SeedableRng;
-use rand_pcg::Pcg32;
 use rayon::prelude::*;
 
 use crate::SimError;
@@ -155,13 +154,18 @@ impl<B: Behaviour> Simulation<B> {
     /// A simulation of `scenario` with robots of `behaviour`, on `raster`.
     pub fn with_behaviour_on(scenario: &Scenario, raster: Raster, behaviour: B) -> Result<Simulation<B>, SimError> {
         scenario.validate().map_err(SimError::Param)?;
+        let tasks = altruist_model::TaskSet::tasks(Behaviour::tasks(&behaviour)).len();
+        let capacity = B::Candidates::default().as_ref().len();
+        if tasks > capacity {
+            return Err(SimError::TooManyTasks { tasks, capacity });
+        }
         // Fail fast, before O(robots) work, when the start area cannot hold the robots.
         crate::capacity::check_start_capacity(scenario, &raster)?;
         let world = World::new(scenario, raster)?;
         let r = &scenario.robots;
         let n = r.count as usize;
         let positions = place_robots(scenario, &world)?;
-        let mut rng = Pcg32::seed_from_u64(stream_seed(scenario.seed, START_STREAM));
+        let mut rng = StepRng::seed_from_u64(stream_seed(scenario.seed, START_STREAM));
         let (states, own): (Vec<RobotState>, Vec<B::State>) = (0..n as u32)
             .map(|robot_id| {
                 let (activity, own) = behaviour.start(scenario, RobotId(robot_id), &mut rng);

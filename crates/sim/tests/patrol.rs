@@ -1,41 +1,27 @@
-//! A behaviour defined only here, in a test: patrolling robots that shuttle between two waypoints
-//! across an arena, crossing each other's paths. It runs through `Simulation` with the paper's
+//! A robot defined only here, in a test, on the narrow seam (`Robot`): patrolling robots that
+//! shuttle between two waypoints across an arena, crossing each other's paths. It runs through `Simulation` with the paper's
 //! signals (a robot blocked by another emits a falling `I`, eq. 1 pushes its neighbours away), and
 //! the test asserts what it achieves: every robot keeps patrolling, nobody overlaps, and the
 //! repulsive signals are used.
 
 use altruist_sim::model::{Activity, Candidate, Interaction, PersonalRule, TaskInfo, TaskSet, Vec2};
-use altruist_sim::{
-    Behaviour, Effects, Env, MapSpec, Moved, RobotsView, Scenario, Sensing, Simulation, SwarmMetrics, World,
-};
-use rand_pcg::Pcg32;
+use altruist_sim::{MapSpec, Moved, Robot, RobotId, Scenario, Sensing, Simulation, StepRng};
 
-const PATROL: [TaskInfo; 1] =
-    [TaskInfo { name: "patrol", survival: false, motion: true, personal: PersonalRule::Progress }];
-
-#[derive(Clone, Copy, Debug)]
-struct Tasks;
-
-impl TaskSet for Tasks {
-    type Perception = Vec2;
-    fn tasks(&self) -> &[TaskInfo] {
-        &PATROL
-    }
-    fn evaluate(&self, to_waypoint: &Vec2, out: &mut [Candidate]) {
-        out[0] = Candidate {
-            motion: true,
-            triggered: true,
-            intensity: 0.5,
-            goal: to_waypoint.normalize_or_zero(),
-            ..Default::default()
-        };
-    }
-}
-
-/// Shuttles between `waypoints`; a robot's state is the waypoint it heads for and its legs done.
+/// Shuttles between `waypoints`, heading for the one it has not reached last.
 #[derive(Clone, Copy, Debug)]
 struct Patrol {
     waypoints: [Vec2; 2],
+}
+
+impl TaskSet for Patrol {
+    type Perception = Vec2; // to the waypoint
+    fn tasks(&self) -> &[TaskInfo] {
+        const TASKS: &[TaskInfo] = &[TaskInfo::motion("patrol", PersonalRule::Progress)];
+        TASKS
+    }
+    fn evaluate(&self, to_waypoint: &Vec2, out: &mut [Candidate]) {
+        out[0] = Candidate::motion(0, true, 0.5, to_waypoint.normalize_or_zero());
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,40 +30,31 @@ struct Leg {
     done: u32,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Totals {
-    fewest_legs: u32,
-    repulsive_signals_seen: u64,
-}
-
-impl Behaviour for Patrol {
-    type Tasks = Tasks;
-    type Candidates = [Candidate; 1];
-    type State = Leg;
-    type Scratch = ();
-    type Metrics = Totals;
-    type Tally = ();
-
-    fn tasks(&self) -> &Tasks {
-        &Tasks
-    }
-    fn start(&self, _: &Scenario, robot_id: altruist_sim::RobotId, _: &mut Pcg32) -> (Activity, Leg) {
+impl Robot for Patrol {
+    type State = Leg; // the waypoint it heads for, and the legs it has done
+    fn start(&self, robot_id: RobotId, _: &mut StepRng) -> (Activity, Leg) {
         (Activity::Task(0), Leg { target: robot_id.index() % 2, done: 0 })
     }
-    fn perceive(&self, _: &Env<'_>, robot: &Sensing<'_, Self>, _: &mut Pcg32, _: &mut ()) -> Vec2 {
+    fn perceive(&self, robot: &Sensing<'_, Self>, _: &mut StepRng, _: &mut Leg) -> Vec2 {
         self.waypoints[robot.own.target] - robot.position
     }
-    fn update(&self, _: &Env<'_>, robot: &Moved, leg: &mut Leg, _: &()) -> Effects {
-        if robot.position.distance(self.waypoints[leg.target]) < 2.0 {
+    fn update(&self, moved: &Moved, leg: &mut Leg) -> Interaction {
+        if moved.position.distance(self.waypoints[leg.target]) < 2.0 {
             *leg = Leg { target: 1 - leg.target, done: leg.done + 1 };
         }
-        Effects::interaction(if robot.hindered { Interaction::Hindered } else { Interaction::None })
+        if moved.hindered { Interaction::Hindered } else { Interaction::None }
     }
-    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, t: &mut Totals) {
-        t.fewest_legs = robots.own_states().iter().map(|l| l.done).min().unwrap_or(0);
-        t.repulsive_signals_seen +=
-            robots.states().iter().filter(|s| s.emitting && s.signal.is_repulsive()).count() as u64;
+}
+
+/// Runs `steps` steps; the fewest legs any robot did, and the repulsive signals emitted, summed
+/// over the robots and the steps.
+fn patrol(sim: &mut Simulation<Patrol>, steps: u64) -> (u32, u64) {
+    let mut repulsive = 0;
+    for _ in 0..steps {
+        sim.step(&mut ());
+        repulsive += sim.robots().states().iter().filter(|s| s.emitting && s.signal.is_repulsive()).count() as u64;
     }
+    (sim.robots().own_states().iter().map(|leg| leg.done).min().unwrap_or(0), repulsive)
 }
 
 fn arena(signals: bool) -> Scenario {
@@ -98,17 +75,42 @@ fn arena(signals: bool) -> Scenario {
 
 #[test]
 fn patrolling_robots_of_a_test_file_run_through_the_simulation_with_signals() {
-    let patrol = Patrol { waypoints: [Vec2::new(4.0, 6.0), Vec2::new(36.0, 6.0)] };
-    let mut sim = Simulation::with_behaviour(&arena(true), patrol).expect("builds");
-    sim.run(2000, &mut ());
-    let totals = *sim.metrics();
+    let robot = Patrol { waypoints: [Vec2::new(4.0, 6.0), Vec2::new(36.0, 6.0)] };
+    let mut sim = Simulation::with_behaviour(&arena(true), robot).expect("builds");
+    let (fewest_legs, repulsive_signals) = patrol(&mut sim, 2000);
     // 32 cells a leg at 0.5 a step is about 64 steps unhindered: every robot does several legs.
-    assert!(totals.fewest_legs >= 4, "{totals:?}");
-    assert!(totals.repulsive_signals_seen > 0, "robots crossing head-on are hindered and signal it: {totals:?}");
+    assert!(fewest_legs >= 4, "fewest legs {fewest_legs}");
+    assert!(repulsive_signals > 0, "robots crossing head-on are hindered and signal it");
     assert_eq!(sim.swarm_metrics().overlaps, 0);
     assert_eq!(sim.overlaps_now(), 0);
     // Silent robots still patrol, but never signal.
-    let mut silent = Simulation::with_behaviour(&arena(false), patrol).expect("builds");
-    silent.run(500, &mut ());
-    assert_eq!(silent.metrics().repulsive_signals_seen, 0);
+    let mut silent = Simulation::with_behaviour(&arena(false), robot).expect("builds");
+    assert_eq!(patrol(&mut silent, 500).1, 0);
+}
+
+#[test]
+fn a_robot_that_lists_more_tasks_than_the_seam_holds_is_refused() {
+    #[derive(Clone, Copy, Debug)]
+    struct Many;
+    const TASKS: [TaskInfo; 17] =
+        [TaskInfo { name: "t", survival: false, motion: false, personal: PersonalRule::Static }; 17];
+    impl TaskSet for Many {
+        type Perception = ();
+        fn tasks(&self) -> &[TaskInfo] {
+            &TASKS
+        }
+        fn evaluate(&self, _: &(), _: &mut [Candidate]) {}
+    }
+    impl Robot for Many {
+        type State = ();
+        fn start(&self, _: RobotId, _: &mut StepRng) -> (Activity, ()) {
+            (Activity::Idle, ())
+        }
+        fn perceive(&self, _: &Sensing<'_, Self>, _: &mut StepRng, _: &mut ()) {}
+        fn update(&self, _: &Moved, _: &mut ()) -> Interaction {
+            Interaction::None
+        }
+    }
+    let Err(err) = Simulation::with_behaviour(&arena(true), Many) else { panic!("17 tasks must be refused") };
+    assert_eq!(err.to_string(), "the behaviour lists 17 primitive behaviours; its candidate buffer holds 16");
 }
