@@ -36,7 +36,7 @@ impl Robot for Aggregation {
     fn start(&self, _: RobotId, rng: &mut StepRng) -> (Activity, Vec2) {
         (Activity::Task(0), Vec2::from_angle(rng.random_range(-PI..PI)))
     }
-    fn perceive(&self, robot: &Sensing<'_, Self>, rng: &mut StepRng, heading: &mut Vec2) -> (Vec2, u32) {
+    fn perceive(&self, robot: &Sensing<'_, Self::State>, rng: &mut StepRng, heading: &mut Vec2) -> (Vec2, u32) {
         let mut crowd = 0;
         robot.neighbours.for_each_within(REACH, |_| crowd += 1);
         // A correlated random walk; a new direction after bumping into a wall.

@@ -220,7 +220,7 @@ impl Flocking {
 
     /// The sums over the neighbours in SIMD lanes.
     #[inline]
-    fn sums_in_lanes(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+    fn sums_in_lanes(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
         let z = f32x8::ZERO;
         let (mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z);
         let mut count = 0;
@@ -244,7 +244,7 @@ impl Flocking {
     }
 
     /// The sums one neighbour at a time, added in order: the batches' reference.
-    fn sums_in_order(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+    fn sums_in_order(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
         let mut n = FlockNeighbourhood::default();
         robot.neighbours.for_each_within_by_lane(self.vision, |_, nb| {
             let (o, d2) = (nb.offset, nb.distance_squared);
@@ -258,7 +258,7 @@ impl Flocking {
     }
 
     /// The same sums one neighbour at a time, each added in its lane: the lanes' reference.
-    fn sums_by_lane(&self, robot: &Sensing<'_, Self>, s: &mut FlockSums) {
+    fn sums_by_lane(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
         let mut acc = [[0.0f32; LANES]; 6];
         let mut count = 0;
         robot.neighbours.for_each_within_by_lane(self.vision, |l, n| {
@@ -306,7 +306,7 @@ impl Behaviour for Flocking {
         (Activity::Task(0), Vec2::ZERO)
     }
 
-    fn sense_batch(&self, _env: &Env<'_>, batch: &SenseBatch<'_, Self>, out: &mut [FlockNeighbourhood]) {
+    fn sense_batch(&self, _env: &Env<'_>, batch: &SenseBatch<'_, Self::State>, out: &mut [FlockNeighbourhood]) {
         if self.scan != Scan::Batch {
             return;
         }
@@ -338,7 +338,7 @@ impl Behaviour for Flocking {
     fn perceive(
         &self,
         _env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         rng: &mut StepRng,
         sensed: &mut FlockNeighbourhood,
     ) -> FlockSums {
@@ -361,7 +361,14 @@ impl Behaviour for Flocking {
         Effects::interaction(Interaction::None)
     }
 
-    fn metrics(&self, world: &World, swarm: &SwarmMetrics, _: &(), robots: RobotsView<'_, Self>, m: &mut FlockMetrics) {
+    fn metrics(
+        &self,
+        world: &World,
+        swarm: &SwarmMetrics,
+        _: &(),
+        robots: RobotsView<'_, Self::State>,
+        m: &mut FlockMetrics,
+    ) {
         let side = world.raster.world_size();
         // In id order, so that the sum does not depend on the memory order.
         let (sum, n) = robots.by_id().fold((Vec2::ZERO, 0u32), |(sum, n), (_, s, _)| {

@@ -302,7 +302,7 @@ impl Behaviour for Orca {
     fn perceive(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> <ExtractorTasks as TaskSet>::Perception {
@@ -316,7 +316,7 @@ impl Behaviour for Orca {
     fn evaluate_lanes<R>(
         &self,
         env: &Env<'_>,
-        robots: &LaneRobots<'_, Self>,
+        robots: &LaneRobots<'_, Self::State>,
         rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
@@ -324,7 +324,7 @@ impl Behaviour for Orca {
         self.extractor.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 
-    fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
+    fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         self.extractor.decided_with(robot.own, decision, scratch)
     }
 
@@ -339,7 +339,7 @@ impl Behaviour for Orca {
     fn avoid(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         decision: &Decision,
         displacement: Vec2,
         scratch: &mut ExtractorScratch,
@@ -370,11 +370,10 @@ impl Behaviour for Orca {
         &mut self,
         scenario: &Scenario,
         world: &mut World,
-        robots: &mut ExchangeRobots<'_, Self>,
+        robots: &mut ExchangeRobots<'_, Self::State, Self::Scratch>,
         metrics: &mut Metrics,
     ) {
-        let mut inner = robots.cast::<Extractor>();
-        self.extractor.exchange(scenario, world, &mut inner, metrics);
+        self.extractor.exchange(scenario, world, robots, metrics);
     }
 
     fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut ExtractorState, scratch: &ExtractorScratch) -> Effects {
@@ -396,10 +395,10 @@ impl Behaviour for Orca {
         world: &World,
         swarm: &SwarmMetrics,
         tally: &ExtractorTally,
-        robots: RobotsView<'_, Self>,
+        robots: RobotsView<'_, Self::State>,
         metrics: &mut Metrics,
     ) {
-        self.extractor.metrics(world, swarm, tally, robots.cast(), metrics);
+        self.extractor.metrics(world, swarm, tally, robots, metrics);
     }
 
     fn sanitize(&self, scenario: &Scenario, own: &mut ExtractorState) {

@@ -13,7 +13,7 @@ use altruist_model::fast::lanes::LANE_INDEX;
 use glam::Vec2;
 use wide::{CmpEq, CmpLe, CmpLt, f32x8};
 
-use crate::behaviour::{Behaviour, BySlot, LANES};
+use crate::behaviour::{BySlot, LANES};
 use crate::grid::NeighbourGrid;
 use crate::ids::RobotId;
 use crate::physics::nearest_image;
@@ -22,10 +22,10 @@ use crate::robots::{Columns, RobotState};
 /// Up to [`LANES`] robots of one row of grid cells sensing together: lane `l` is the robot in grid
 /// slot `first + l`.
 #[derive(Clone, Copy, Debug)]
-pub struct SenseBatch<'a, B: Behaviour> {
+pub struct SenseBatch<'a, S> {
     grid: &'a NeighbourGrid,
-    robots: &'a Columns<B>,
-    by_slot: &'a BySlot<B::State>,
+    robots: &'a Columns<S>,
+    by_slot: &'a BySlot<S>,
     periodic: bool,
     first: usize,
     len: usize,
@@ -96,13 +96,13 @@ impl<'a, S> CandidateLanes<'a, S> {
     }
 }
 
-impl<'a, B: Behaviour> SenseBatch<'a, B> {
+impl<'a, S> SenseBatch<'a, S> {
     /// The batch of the robots in grid slots `first..first + len` (`1 ≤ len ≤ LANES`, one row of
     /// cells).
     pub(crate) fn new(
         grid: &'a NeighbourGrid,
-        robots: &'a Columns<B>,
-        by_slot: &'a BySlot<B::State>,
+        robots: &'a Columns<S>,
+        by_slot: &'a BySlot<S>,
         periodic: bool,
         first: usize,
         len: usize,
@@ -141,7 +141,7 @@ impl<'a, B: Behaviour> SenseBatch<'a, B> {
     /// and with the offsets of [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
     /// for that robot alone.
     #[inline]
-    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, B::State>)) {
+    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, S>)) {
         let r2 = f32x8::splat(radius * radius);
         let (xs, ys, entries) = (&self.by_slot.x[..], &self.by_slot.y[..], self.grid.cell_order());
         let (ids, states, by_slot) = (&self.robots.ids[..], &self.robots.states[..], self.by_slot);
@@ -244,7 +244,7 @@ const NOT_LANE: [LaneBits; LANES] = {
 mod tests {
     use super::*;
     use crate::behaviour::Neighbours;
-    use crate::extractor::{Extractor, ExtractorState};
+    use crate::extractor::ExtractorState;
 
     /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
     /// their slot-order copies (the heading shown).
@@ -253,7 +253,7 @@ mod tests {
         extent: Vec2,
         cell: f32,
         seed: u64,
-    ) -> (Columns<Extractor>, NeighbourGrid, BySlot<ExtractorState>) {
+    ) -> (Columns<ExtractorState>, NeighbourGrid, BySlot<ExtractorState>) {
         let (columns, grid) = crate::behaviour::lane_tests::robots(n, extent, cell, seed);
         let mut by_slot = BySlot::default();
         let heading = |_: &RobotState, o: &ExtractorState| o.heading;
@@ -280,7 +280,7 @@ mod tests {
             let (columns, grid, by_slot) = robots(n, extent, cell, extent.x.to_bits() as u64 ^ radius.to_bits() as u64);
             let mut sequential = vec![(0u32, [0u32; 6]); n];
             for (i, want) in sequential.iter_mut().enumerate() {
-                let nb = Neighbours::<Extractor> {
+                let nb = Neighbours::<ExtractorState> {
                     grid: &grid,
                     robots: &columns,
                     by_slot: &by_slot,

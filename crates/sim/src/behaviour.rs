@@ -40,7 +40,7 @@ pub struct Env<'a> {
 }
 
 /// One robot as its behaviour senses it, at the start of the step.
-pub struct Sensing<'a, B: Behaviour> {
+pub struct Sensing<'a, S> {
     /// Its id.
     pub robot_id: RobotId,
     /// Its centre.
@@ -48,14 +48,14 @@ pub struct Sensing<'a, B: Behaviour> {
     /// The step's part of its state.
     pub state: &'a RobotState,
     /// The behaviour's part of its state.
-    pub own: &'a B::State,
+    pub own: &'a S,
     /// The other robots around it, as published at the end of the last step.
-    pub neighbours: Neighbours<'a, B>,
+    pub neighbours: Neighbours<'a, S>,
 }
 
 /// Up to [`LANES`] robots of consecutive slots, for [`Behaviour::evaluate_lanes`]: each slice
 /// holds one entry per robot, robot `l` in lane `l`.
-pub struct LaneRobots<'a, B: Behaviour> {
+pub struct LaneRobots<'a, S> {
     /// Their ids.
     pub robot_ids: &'a [RobotId],
     /// Their centres.
@@ -63,10 +63,10 @@ pub struct LaneRobots<'a, B: Behaviour> {
     /// The step's part of their states.
     pub states: &'a [RobotState],
     /// The behaviour's part.
-    pub own: &'a [B::State],
+    pub own: &'a [S],
 }
 
-impl<B: Behaviour> LaneRobots<'_, B> {
+impl<S> LaneRobots<'_, S> {
     /// How many robots (at most [`LANES`]).
     pub fn len(&self) -> usize {
         self.positions.len()
@@ -94,11 +94,11 @@ pub struct Neighbour<'a, S> {
 }
 
 /// The neighbour queries of one sensing robot (the step's uniform grid; nothing is allocated).
-pub struct Neighbours<'a, B: Behaviour> {
+pub struct Neighbours<'a, S> {
     pub(crate) grid: &'a NeighbourGrid,
-    pub(crate) robots: &'a Columns<B>,
+    pub(crate) robots: &'a Columns<S>,
     /// The robots' positions and behaviour states in `grid`'s slot order.
-    pub(crate) by_slot: &'a BySlot<B::State>,
+    pub(crate) by_slot: &'a BySlot<S>,
     pub(crate) me: u32,
     pub(crate) origin: Vec2,
     pub(crate) periodic: bool,
@@ -107,11 +107,11 @@ pub struct Neighbours<'a, B: Behaviour> {
     pub(crate) declared: bool,
 }
 
-impl<B: Behaviour> Neighbours<'_, B> {
+impl<S> Neighbours<'_, S> {
     /// Calls `f` for every other robot within `radius`, in an order fixed by positions and ids.
     /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`] (otherwise the grid may be stale).
     #[inline]
-    pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, B::State>)) {
+    pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, S>)) {
         debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         let robots = self.robots;
         let mut visit = |j: u32, offset: Vec2, d2: f32| {
@@ -172,28 +172,15 @@ impl Effects {
 
 /// The robots as the serial exchange sees them: by memory slot, with their ids, this step's
 /// activity, and mutable access to the behaviour's state and scratch.
-pub struct ExchangeRobots<'a, B: Behaviour> {
+pub struct ExchangeRobots<'a, S, X> {
     pub(crate) ids: &'a [RobotId],
-    pub(crate) plans: &'a mut [Plan<B::Scratch>],
-    pub(crate) own: &'a mut [B::State],
+    pub(crate) plans: &'a mut [Plan<X>],
+    pub(crate) own: &'a mut [S],
     pub(crate) taking_part: &'a [Slot],
     pub(crate) parallel: bool,
 }
 
-impl<B: Behaviour> ExchangeRobots<'_, B> {
-    /// The same robots as seen by another behaviour with the same per-robot state and scratch,
-    /// borrowed for the call (a behaviour that wraps another, such as `altruist_orca::Orca` around
-    /// the [`Extractor`](crate::Extractor), hands its exchange on).
-    pub fn cast<C: Behaviour<State = B::State, Scratch = B::Scratch>>(&mut self) -> ExchangeRobots<'_, C> {
-        ExchangeRobots {
-            ids: self.ids,
-            plans: &mut *self.plans,
-            own: &mut *self.own,
-            taking_part: self.taking_part,
-            parallel: self.parallel,
-        }
-    }
-
+impl<S, X> ExchangeRobots<'_, S, X> {
     /// The slots of the robots that take part in this step's exchange, by
     /// [`Behaviour::takes_part`], in ascending slot order (listed on the step's threads).
     pub fn taking_part(&self) -> &[Slot] {
@@ -227,12 +214,12 @@ impl<B: Behaviour> ExchangeRobots<'_, B> {
     }
 
     /// Its scratch from sensing.
-    pub fn scratch(&self, slot: Slot) -> &B::Scratch {
+    pub fn scratch(&self, slot: Slot) -> &X {
         &self.plans[slot.index()].scratch
     }
 
     /// Its scratch and its state, to change.
-    pub fn get_mut(&mut self, slot: Slot) -> (&mut B::Scratch, &mut B::State) {
+    pub fn get_mut(&mut self, slot: Slot) -> (&mut X, &mut S) {
         (&mut self.plans[slot.index()].scratch, &mut self.own[slot.index()])
     }
 }
@@ -299,7 +286,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn perceive(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         rng: &mut StepRng,
         scratch: &mut Self::Scratch,
     ) -> <Self::Tasks as TaskSet>::Perception;
@@ -307,7 +294,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// Sense a batch of robots of one row of grid cells at once (with [`Behaviour::SENSES_IN_BATCHES`]):
     /// write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
     /// then receives for it. (default: nothing)
-    fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self>, _scratch: &mut [Self::Scratch]) {}
+    fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self::State>, _scratch: &mut [Self::Scratch]) {}
 
     /// With [`Behaviour::EVALUATES_IN_LANES`]: [`Behaviour::perceive`] and then the task set's
     /// `evaluate` for up to [`LANES`] robots at once, lane `l` for robot `l` of `robots`, handed
@@ -321,7 +308,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn evaluate_lanes<R>(
         &self,
         _env: &Env<'_>,
-        _robots: &LaneRobots<'_, Self>,
+        _robots: &LaneRobots<'_, Self::State>,
         _rngs: &mut [StepRng; LANES],
         _scratch: &mut [Self::Scratch; LANES],
         _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
@@ -331,7 +318,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
 
     /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
     /// (a robot out of energy). (default: may move)
-    fn decided(&self, _robot: &Sensing<'_, Self>, _decision: &Decision, _scratch: &mut Self::Scratch) -> bool {
+    fn decided(&self, _robot: &Sensing<'_, Self::State>, _decision: &Decision, _scratch: &mut Self::Scratch) -> bool {
         true
     }
 
@@ -355,7 +342,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn avoid(
         &self,
         _env: &Env<'_>,
-        _robot: &Sensing<'_, Self>,
+        _robot: &Sensing<'_, Self::State>,
         _decision: &Decision,
         displacement: Vec2,
         _scratch: &mut Self::Scratch,
@@ -370,7 +357,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         &mut self,
         _scenario: &Scenario,
         _world: &mut World,
-        _robots: &mut ExchangeRobots<'_, Self>,
+        _robots: &mut ExchangeRobots<'_, Self::State, Self::Scratch>,
         _metrics: &mut Self::Metrics,
     ) {
     }
@@ -389,7 +376,7 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         world: &World,
         swarm: &SwarmMetrics,
         tally: &Self::Tally,
-        robots: RobotsView<'_, Self>,
+        robots: RobotsView<'_, Self::State>,
         metrics: &mut Self::Metrics,
     );
 
@@ -682,7 +669,7 @@ impl RangeFrame {
     }
 }
 
-impl<'a, B: Behaviour> Neighbours<'a, B> {
+impl<'a, S> Neighbours<'a, S> {
     /// The neighbours within `radius` of the sensing robot in chunks of [`LANES`] SIMD lanes,
     /// rather than one call per neighbour: the grid's contiguous slot ranges that may hold them
     /// (rows of cells, cut to the disc's chord in a periodic world), each scanned eight slots at a
@@ -694,7 +681,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
     /// the same offsets, each with its lane. Only for behaviours with
     /// [`Behaviour::SENSES_NEIGHBOURS`].
     #[inline]
-    pub fn for_each_lanes_within(&self, radius: f32, mut f: impl FnMut(&NeighbourLanes<'a, B::State>)) {
+    pub fn for_each_lanes_within(&self, radius: f32, mut f: impl FnMut(&NeighbourLanes<'a, S>)) {
         debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         use wide::{CmpEq, CmpLe, CmpLt};
         let (positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
@@ -761,7 +748,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
     /// the bit, and the lane `o mod 8` of its offset `o` in its slot range. A sum kept per lane
     /// and reduced with [`lane_sum`] equals the lane scan's to the bit.
     #[inline]
-    pub fn for_each_within_by_lane(&self, radius: f32, mut f: impl FnMut(usize, Neighbour<'_, B::State>)) {
+    pub fn for_each_within_by_lane(&self, radius: f32, mut f: impl FnMut(usize, Neighbour<'_, S>)) {
         debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
         let (positions, entries) = (self.grid.slot_positions(), self.grid.cell_order());
         let r2 = radius * radius;
@@ -808,7 +795,7 @@ impl<'a, B: Behaviour> Neighbours<'a, B> {
 #[cfg(test)]
 pub(crate) mod lane_tests {
     use super::*;
-    use crate::extractor::{Extractor, ExtractorState, NO_MINE};
+    use crate::extractor::{ExtractorState, NO_MINE};
     use altruist_model::Activity;
 
     /// A small deterministic generator for the tests (xorshift64*), uniform in `[0, 1)`.
@@ -821,7 +808,7 @@ pub(crate) mod lane_tests {
 
     /// Robots at random in `extent` with random velocities and headings, in a grid of `cell`,
     /// stored in a shuffled memory order with their ids.
-    pub(crate) fn robots(n: usize, extent: Vec2, cell: f32, seed: u64) -> (Columns<Extractor>, NeighbourGrid) {
+    pub(crate) fn robots(n: usize, extent: Vec2, cell: f32, seed: u64) -> (Columns<ExtractorState>, NeighbourGrid) {
         let mut s = seed | 1;
         let positions: Vec<Vec2> =
             (0..n).map(|_| Vec2::new(uniform(&mut s) * extent.x, uniform(&mut s) * extent.y)).collect();
@@ -859,7 +846,7 @@ pub(crate) mod lane_tests {
         v.map(f32::to_bits)
     }
 
-    fn lanes(n: &Neighbours<'_, Extractor>, radius: f32) -> Sums {
+    fn lanes(n: &Neighbours<'_, ExtractorState>, radius: f32) -> Sums {
         let z = f32x8::ZERO;
         let (mut count, mut acc) = (0, [z; 8]);
         n.for_each_lanes_within(radius, |c| {
@@ -880,7 +867,7 @@ pub(crate) mod lane_tests {
         (count, bits(acc.map(|a| lane_sum(a.to_array()))))
     }
 
-    fn scalar(n: &Neighbours<'_, Extractor>, radius: f32) -> Sums {
+    fn scalar(n: &Neighbours<'_, ExtractorState>, radius: f32) -> Sums {
         let (mut count, mut acc) = (0, [[0.0f32; LANES]; 8]);
         n.for_each_within_by_lane(radius, |l, nb| {
             count += 1;
@@ -913,7 +900,7 @@ pub(crate) mod lane_tests {
             by_slot.copy(grid.cell_order(), columns_, (heading, true), false);
             let mut neighbours_seen = 0u64;
             for i in 0..columns.positions.len() {
-                let n = Neighbours::<Extractor> {
+                let n = Neighbours::<ExtractorState> {
                     grid: &grid,
                     robots: &columns,
                     by_slot: &by_slot,

@@ -450,7 +450,7 @@ impl Behaviour for Extractor {
     fn perceive(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
@@ -461,7 +461,7 @@ impl Behaviour for Extractor {
     fn evaluate_lanes<R>(
         &self,
         env: &Env<'_>,
-        robots: &LaneRobots<'_, Self>,
+        robots: &LaneRobots<'_, Self::State>,
         rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
@@ -469,7 +469,7 @@ impl Behaviour for Extractor {
         self.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 
-    fn decided(&self, robot: &Sensing<'_, Self>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
+    fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         self.decided_with(robot.own, decision, scratch)
     }
 
@@ -498,7 +498,7 @@ impl Behaviour for Extractor {
         &mut self,
         scenario: &Scenario,
         world: &mut World,
-        robots: &mut ExchangeRobots<'_, Self>,
+        robots: &mut ExchangeRobots<'_, Self::State, Self::Scratch>,
         metrics: &mut Metrics,
     ) {
         let r = &scenario.robots;
@@ -590,7 +590,7 @@ impl Behaviour for Extractor {
         world: &World,
         swarm: &SwarmMetrics,
         tally: &ExtractorTally,
-        _robots: RobotsView<'_, Self>,
+        _robots: RobotsView<'_, Self::State>,
         m: &mut Metrics,
     ) {
         let ExtractorTally { carried, at_mines, exhausted, activities } = *tally;

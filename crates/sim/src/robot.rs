@@ -30,7 +30,7 @@
 //!     fn start(&self, _: RobotId, _: &mut StepRng) -> (Activity, u32) {
 //!         (Activity::Task(0), 0)
 //!     }
-//!     fn perceive(&self, _: &Sensing<'_, Self>, _: &mut StepRng, _: &mut u32) {}
+//!     fn perceive(&self, _: &Sensing<'_, Self::State>, _: &mut StepRng, _: &mut u32) {}
 //!     fn update(&self, moved: &Moved, hindered: &mut u32) -> Interaction {
 //!         *hindered += moved.hindered as u32;
 //!         if moved.hindered { Interaction::Hindered } else { Interaction::None }
@@ -81,7 +81,8 @@ pub trait Robot: TaskSet + Clone + Debug + Send + Sync {
     /// What the robot perceives for its task set (the step senses the signals). `next` starts as a
     /// copy of its state and becomes its state at the end of the step, before
     /// [`Robot::update`]: the state its neighbours read changes only between steps.
-    fn perceive(&self, robot: &Sensing<'_, Self>, rng: &mut StepRng, next: &mut Self::State) -> Self::Perception;
+    fn perceive(&self, robot: &Sensing<'_, Self::State>, rng: &mut StepRng, next: &mut Self::State)
+    -> Self::Perception;
 
     /// The end of the robot's step: its state after the move, and which §4.1 rule gives `I`.
     fn update(&self, moved: &Moved, own: &mut Self::State) -> Interaction;
@@ -109,7 +110,7 @@ impl<R: Robot> Behaviour for R {
     fn perceive(
         &self,
         _: &Env<'_>,
-        robot: &Sensing<'_, Self>,
+        robot: &Sensing<'_, Self::State>,
         rng: &mut StepRng,
         next: &mut Option<R::State>,
     ) -> R::Perception {
@@ -127,5 +128,5 @@ impl<R: Robot> Behaviour for R {
         Effects::interaction(Robot::update(self, moved, own))
     }
 
-    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), _: RobotsView<'_, Self>, _: &mut ()) {}
+    fn metrics(&self, _: &World, _: &SwarmMetrics, _: &(), _: RobotsView<'_, Self::State>, _: &mut ()) {}
 }

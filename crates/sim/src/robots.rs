@@ -6,7 +6,6 @@
 use altruist_model::{Activity, Followed, Signal};
 use glam::Vec2;
 
-use crate::behaviour::Behaviour;
 use crate::ids::{RobotId, Slot};
 
 /// What a robot broadcasts, as its neighbours sense it (the front buffer of the signals).
@@ -58,10 +57,10 @@ impl RobotState {
 
 /// The columns of the robots' data, slot by slot.
 #[derive(Clone, Debug)]
-pub(crate) struct Columns<B: Behaviour> {
+pub(crate) struct Columns<S> {
     pub positions: Vec<Vec2>,
     pub states: Vec<RobotState>,
-    pub own: Vec<B::State>,
+    pub own: Vec<S>,
     pub broadcast: Vec<Broadcast>,
     /// The robot id of each slot.
     pub ids: Vec<RobotId>,
@@ -71,7 +70,7 @@ pub(crate) struct Columns<B: Behaviour> {
     sorted: Vec<u64>,
     /// The re-sort's rings of values still to be moved, a column each (scratch; at most
     /// [`PERMUTE_WINDOW`] entries).
-    rings: Rings<B>,
+    rings: Rings<S>,
 }
 
 /// Slots a robot may move back at a re-sort for each column to be rewritten in one pass in slot
@@ -85,22 +84,22 @@ const PERMUTE_IN_ONE_PASS_FROM: usize = 1 << 17;
 
 /// One ring a column, for [`permute_in_window`].
 #[derive(Clone, Debug)]
-struct Rings<B: Behaviour> {
+struct Rings<S> {
     positions: Vec<Vec2>,
     states: Vec<RobotState>,
-    own: Vec<B::State>,
+    own: Vec<S>,
     broadcast: Vec<Broadcast>,
     ids: Vec<RobotId>,
 }
 
-impl<B: Behaviour> Default for Rings<B> {
+impl<S> Default for Rings<S> {
     fn default() -> Self {
         Rings { positions: Vec::new(), states: Vec::new(), own: Vec::new(), broadcast: Vec::new(), ids: Vec::new() }
     }
 }
 
-impl<B: Behaviour> Columns<B> {
-    pub fn new(positions: Vec<Vec2>, states: Vec<RobotState>, own: Vec<B::State>) -> Columns<B> {
+impl<S: Copy + Send + Sync> Columns<S> {
+    pub fn new(positions: Vec<Vec2>, states: Vec<RobotState>, own: Vec<S>) -> Columns<S> {
         let n = positions.len();
         Columns {
             broadcast: vec![Broadcast::default(); n],
@@ -114,12 +113,12 @@ impl<B: Behaviour> Columns<B> {
         }
     }
 
-    pub fn view(&self) -> RobotsView<'_, B> {
+    pub fn view(&self) -> RobotsView<'_, S> {
         self.view_on(false)
     }
 
     /// A view whose [`RobotsView::tally`] runs on rayon's pool when `parallel`.
-    pub fn view_on(&self, parallel: bool) -> RobotsView<'_, B> {
+    pub fn view_on(&self, parallel: bool) -> RobotsView<'_, S> {
         RobotsView {
             positions: &self.positions,
             states: &self.states,
@@ -236,40 +235,25 @@ impl<B: Behaviour> Columns<B> {
 /// Read-only access to the robots. They are stored in memory order, which is not the order of
 /// their ids: look a robot up by id with [`RobotsView::position`], [`RobotsView::state`] and
 /// [`RobotsView::own`], or visit all with [`RobotsView::iter`].
-pub struct RobotsView<'a, B: Behaviour> {
+pub struct RobotsView<'a, S> {
     positions: &'a [Vec2],
     states: &'a [RobotState],
-    own: &'a [B::State],
+    own: &'a [S],
     ids: &'a [RobotId],
     slots: &'a [Slot],
     /// Tallies run on rayon's pool (the simulation steps in parallel).
     parallel: bool,
 }
 
-impl<'a, B: Behaviour> RobotsView<'a, B> {
-    /// The same robots as seen by another behaviour with the same per-robot state (a behaviour
-    /// that wraps another, such as `altruist_orca::Orca` around the [`Extractor`](crate::Extractor)).
-    pub fn cast<C: Behaviour<State = B::State>>(self) -> RobotsView<'a, C> {
-        RobotsView {
-            positions: self.positions,
-            states: self.states,
-            own: self.own,
-            ids: self.ids,
-            slots: self.slots,
-            parallel: self.parallel,
-        }
-    }
-}
-
-impl<B: Behaviour> Clone for RobotsView<'_, B> {
+impl<S> Clone for RobotsView<'_, S> {
     fn clone(&self) -> Self {
         *self
     }
 }
 
-impl<B: Behaviour> Copy for RobotsView<'_, B> {}
+impl<S> Copy for RobotsView<'_, S> {}
 
-impl<'a, B: Behaviour> RobotsView<'a, B> {
+impl<'a, S: Sync> RobotsView<'a, S> {
     /// Number of robots.
     pub fn len(&self) -> usize {
         self.positions.len()
@@ -295,7 +279,7 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
     }
 
     /// The behaviour's state of robot `robot_id` (panics on an unknown id, like indexing).
-    pub fn own(&self, robot_id: impl Into<RobotId>) -> &'a B::State {
+    pub fn own(&self, robot_id: impl Into<RobotId>) -> &'a S {
         &self.own[self.slot(robot_id)]
     }
 
@@ -306,13 +290,13 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
     }
 
     /// Every robot as `(robot_id, state, behaviour's state)`, in memory order.
-    pub fn iter_own(&self) -> impl Iterator<Item = (u32, &'a RobotState, &'a B::State)> + 'a {
+    pub fn iter_own(&self) -> impl Iterator<Item = (u32, &'a RobotState, &'a S)> + 'a {
         let (ids, states, own) = (self.ids, self.states, self.own);
         ids.iter().zip(states).zip(own).map(|((&id, s), o)| (id.0, s, o))
     }
 
     /// Every robot in id order, as `(centre, state, behaviour's state)`.
-    pub fn by_id(&self) -> impl Iterator<Item = (Vec2, &'a RobotState, &'a B::State)> + 'a {
+    pub fn by_id(&self) -> impl Iterator<Item = (Vec2, &'a RobotState, &'a S)> + 'a {
         let (slots, positions, states, own) = (self.slots, self.positions, self.states, self.own);
         slots.iter().map(move |k| (positions[k.index()], &states[k.index()], &own[k.index()]))
     }
@@ -328,7 +312,7 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
     }
 
     /// The behaviour's states in memory order (for bulk use where ids do not matter).
-    pub fn own_states(&self) -> &'a [B::State] {
+    pub fn own_states(&self) -> &'a [S] {
         self.own
     }
 
@@ -344,7 +328,7 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
     /// memory order.
     pub fn tally<T: Default + Send>(
         &self,
-        add: impl Fn(&mut T, &RobotState, &B::State) + Sync,
+        add: impl Fn(&mut T, &RobotState, &S) + Sync,
         merge: impl Fn(T, T) -> T + Sync,
     ) -> T {
         use rayon::prelude::*;
@@ -369,11 +353,11 @@ impl<'a, B: Behaviour> RobotsView<'a, B> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::extractor::{Extractor, ExtractorState, NO_MINE};
+    use crate::extractor::{ExtractorState, NO_MINE};
     use proptest::prelude::*;
 
     /// `n` robots whose every field tells their starting slot.
-    fn columns(n: usize) -> Columns<Extractor> {
+    fn columns(n: usize) -> Columns<ExtractorState> {
         let positions = (0..n).map(|k| Vec2::new(k as f32, -(k as f32))).collect();
         let states = (0..n).map(|k| RobotState { personal: k as f32, ..RobotState::at_rest(Activity::Idle) }).collect();
         let own = (0..n)

@@ -59,7 +59,7 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub env: Env<'a>,
     pub behaviour: &'a B,
     pub physics: &'a P,
-    pub robots: &'a Columns<B>,
+    pub robots: &'a Columns<B::State>,
     /// The signal grid (cells of the signal range), built on the current positions.
     pub grid: &'a NeighbourGrid,
     /// The positions and behaviour states in `grid`'s slot order (empty unless it senses its
@@ -314,7 +314,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
 
     /// The robot in slot `i` as its behaviour senses it.
     #[inline(always)]
-    fn sensing(&self, i: usize) -> Sensing<'_, B> {
+    fn sensing(&self, i: usize) -> Sensing<'_, B::State> {
         let robots = self.robots;
         let p = robots.positions[i];
         let neighbours = Neighbours {
@@ -389,7 +389,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     #[inline(always)]
     fn finish(
         &self,
-        sensing: &Sensing<'_, B>,
+        sensing: &Sensing<'_, B::State>,
         rng: &mut StepRng,
         summary: &SignalSummary,
         overlaps: u32,

@@ -52,7 +52,7 @@ pub struct Simulation<B: Behaviour = Extractor> {
     scenario: Scenario,
     world: World,
     behaviour: B,
-    robots: Columns<B>,
+    robots: Columns<B::State>,
     /// The signal grid: cells of the signal range, rebuilt every step (ordered by id in a cell).
     grid: NeighbourGrid,
     /// The positions and behaviour states in the signal grid's slot order, for a behaviour that
@@ -251,7 +251,7 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     /// The robots.
-    pub fn robots(&self) -> RobotsView<'_, B> {
+    pub fn robots(&self) -> RobotsView<'_, B::State> {
         self.robots.view()
     }
 
@@ -559,7 +559,7 @@ struct Batches<'a, B: Behaviour> {
     env: Env<'a>,
     behaviour: &'a B,
     grid: &'a NeighbourGrid,
-    robots: &'a Columns<B>,
+    robots: &'a Columns<B::State>,
     by_slot: &'a BySlot<B::State>,
     periodic: bool,
     parallel: bool,

@@ -35,7 +35,7 @@ impl Robot for Patrol {
     fn start(&self, robot_id: RobotId, _: &mut StepRng) -> (Activity, Leg) {
         (Activity::Task(0), Leg { target: robot_id.index() % 2, done: 0 })
     }
-    fn perceive(&self, robot: &Sensing<'_, Self>, _: &mut StepRng, _: &mut Leg) -> Vec2 {
+    fn perceive(&self, robot: &Sensing<'_, Self::State>, _: &mut StepRng, _: &mut Leg) -> Vec2 {
         self.waypoints[robot.own.target] - robot.position
     }
     fn update(&self, moved: &Moved, leg: &mut Leg) -> Interaction {
@@ -106,7 +106,7 @@ fn a_robot_that_lists_more_tasks_than_the_seam_holds_is_refused() {
         fn start(&self, _: RobotId, _: &mut StepRng) -> (Activity, ()) {
             (Activity::Idle, ())
         }
-        fn perceive(&self, _: &Sensing<'_, Self>, _: &mut StepRng, _: &mut ()) {}
+        fn perceive(&self, _: &Sensing<'_, Self::State>, _: &mut StepRng, _: &mut ()) {}
         fn update(&self, _: &Moved, _: &mut ()) -> Interaction {
             Interaction::None
         }
