@@ -10,7 +10,7 @@
 //!   and by the hybrid for `α = 0, 0.1, …, 1` (α weighs the hybrid's altruism; pure ORCA has none).
 
 use altruist_model::Features;
-use altruist_orca::Orca;
+use altruist_orca::{Orca, OrcaRobots};
 use altruist_sim::{Scenario, Simulation};
 use serde::Serialize;
 
@@ -35,7 +35,12 @@ pub const ORCA_TYPE: (&str, Features) = ("orca", PURE);
 pub const DEADLOCK_ARMS: [(&str, Features); 2] = [("orca", PURE), ("orca-signals", HYBRID)];
 
 /// Builds an ORCA simulation, attributing a failure to its arm and run.
-pub fn build_orca(scenario: &Scenario, arm: &str, run: u64, seed: u64) -> Result<Simulation<Orca>, ExperimentError> {
+pub fn build_orca(
+    scenario: &Scenario,
+    arm: &str,
+    run: u64,
+    seed: u64,
+) -> Result<Simulation<OrcaRobots>, ExperimentError> {
     Orca::simulation(scenario).map_err(|source| ExperimentError::Sim { arm: arm.into(), run, seed, source })
 }
 

@@ -2,19 +2,17 @@
 
 use std::borrow::Cow;
 
-use altruist_model::{Activity, Decision, ExtractorPerception, ExtractorTask, ExtractorTasks, Motion, TaskSet};
-use altruist_sim::StepRng;
+use altruist_model::{Activity, Decision, ExtractorTask};
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 
-use altruist_model::fast::lanes::{LANES, f32x8};
-use altruist_model::fast::selection::TaskLanes;
-use altruist_sim::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
-use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics};
+use altruist_sim::avoidance::{Avoidance, WithAvoidance};
+use altruist_sim::behaviour::{Env, Moved, Sensing};
+use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState};
 use altruist_sim::raster::Raster;
 use altruist_sim::scenario::Scenario;
-use altruist_sim::world::{World, builtin_raster};
-use altruist_sim::{OrcaParams, RobotId, RobotState, RobotsView, SimError, Simulation, SwarmMetrics};
+use altruist_sim::world::builtin_raster;
+use altruist_sim::{OrcaParams, RobotId, SimError, Simulation};
 
 /// dodgy_2d's vectors are glam 0.29's (ours are 0.34's): the one conversion each way.
 #[inline]
@@ -177,23 +175,30 @@ impl WallRects {
     }
 }
 
-/// The `orca` robot type: the extractor robots of §4.1 whose displacement is ORCA's (see the
-/// module documentation).
+/// ORCA's collision avoidance as a layer over the extractor robots of §4.1 (see the module
+/// documentation): the `orca` robot type is [`OrcaRobots`].
 #[derive(Clone, Debug)]
 pub struct Orca {
-    extractor: Extractor,
     params: OrcaParams,
     walls: WallRects,
 }
 
+/// The `orca` robot type: the extractor robots whose displacement is ORCA's.
+pub type OrcaRobots = WithAvoidance<Extractor, Orca>;
+
 impl Orca {
-    /// The ORCA robots of `scenario` on `raster` (its `orca` parameters).
+    /// ORCA for `scenario` (its `orca` parameters) on `raster`.
     pub fn new(scenario: &Scenario, raster: &Raster) -> Orca {
-        Orca { extractor: Extractor::new(scenario), params: scenario.orca, walls: WallRects::new(raster) }
+        Orca { params: scenario.orca, walls: WallRects::new(raster) }
+    }
+
+    /// The ORCA robots of `scenario` on `raster`.
+    pub fn robots(scenario: &Scenario, raster: &Raster) -> OrcaRobots {
+        WithAvoidance { behaviour: Extractor::new(scenario), avoidance: Orca::new(scenario, raster) }
     }
 
     /// A simulation of the ORCA robots of `scenario` on its built-in map.
-    pub fn simulation(scenario: &Scenario) -> Result<Simulation<Orca>, SimError> {
+    pub fn simulation(scenario: &Scenario) -> Result<Simulation<OrcaRobots>, SimError> {
         match builtin_raster(&scenario.world.map)? {
             Some(raster) => Orca::simulation_on(scenario, raster),
             None => Err(SimError::MapNotLoaded),
@@ -201,9 +206,9 @@ impl Orca {
     }
 
     /// A simulation of the ORCA robots of `scenario` on `raster`.
-    pub fn simulation_on(scenario: &Scenario, raster: Raster) -> Result<Simulation<Orca>, SimError> {
-        let orca = Orca::new(scenario, &raster);
-        Simulation::with_behaviour_on(scenario, raster, orca)
+    pub fn simulation_on(scenario: &Scenario, raster: Raster) -> Result<Simulation<OrcaRobots>, SimError> {
+        let robots = Orca::robots(scenario, &raster);
+        Simulation::with_behaviour_on(scenario, raster, robots)
     }
 
     /// The walls as ORCA sees them.
@@ -281,65 +286,11 @@ fn moving(activity: Activity) -> bool {
     }
 }
 
-impl Behaviour for Orca {
-    type Tasks = ExtractorTasks;
-    type Candidates = <Extractor as Behaviour>::Candidates;
-    type State = ExtractorState;
-    type Scratch = ExtractorScratch;
-    type Metrics = Metrics;
-    type Tally = ExtractorTally;
-
-    const SENSES_NEIGHBOURS: bool = true;
-
-    fn tasks(&self) -> &ExtractorTasks {
-        self.extractor.tasks()
-    }
-
-    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, ExtractorState) {
-        self.extractor.start(scenario, robot_id, rng)
-    }
-
-    fn perceive(
-        &self,
-        env: &Env<'_>,
-        robot: &Sensing<'_, Self::State>,
-        rng: &mut StepRng,
-        scratch: &mut ExtractorScratch,
-    ) -> <ExtractorTasks as TaskSet>::Perception {
-        let perception: ExtractorPerception =
-            self.extractor.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch);
-        perception
-    }
-
-    const EVALUATES_IN_LANES: bool = true;
-
-    fn evaluate_lanes<R>(
-        &self,
-        env: &Env<'_>,
-        robots: &LaneRobots<'_, Self::State>,
-        rngs: &mut [StepRng; LANES],
-        scratch: &mut [ExtractorScratch; LANES],
-        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
-        self.extractor.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
-    }
-
-    fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
-        self.extractor.decided_with(robot.own, decision, scratch)
-    }
-
-    fn takes_part(&self, activity: Activity, scratch: &ExtractorScratch) -> bool {
-        Extractor::takes_part_in_exchange(activity, scratch)
-    }
-
-    fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
-        self.extractor.steered(decision, motion, scratch);
-    }
-
+impl Avoidance<Extractor> for Orca {
     fn avoid(
         &self,
         env: &Env<'_>,
-        robot: &Sensing<'_, Self::State>,
+        robot: &Sensing<'_, ExtractorState>,
         decision: &Decision,
         displacement: Vec2,
         scratch: &mut ExtractorScratch,
@@ -366,43 +317,12 @@ impl Behaviour for Orca {
         v
     }
 
-    fn exchange(
-        &mut self,
-        scenario: &Scenario,
-        world: &mut World,
-        robots: &mut ExchangeRobots<'_, Self::State, Self::Scratch>,
-        metrics: &mut Metrics,
-    ) {
-        self.extractor.exchange(scenario, world, robots, metrics);
-    }
-
-    fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut ExtractorState, scratch: &ExtractorScratch) -> Effects {
-        let mut moved = *robot;
+    fn moved(&self, moved: &mut Moved) {
         // ORCA holds a robot back without the physics refusing its move: for the hybrid's signals,
         // a moving task that did not move is hindered.
         if !moved.moved && moving(moved.activity) {
             moved.hindered = true;
         }
-        self.extractor.update(env, &moved, own, scratch)
-    }
-
-    fn tally(&self, tally: &mut ExtractorTally, state: &RobotState, own: &ExtractorState) {
-        self.extractor.tally(tally, state, own);
-    }
-
-    fn metrics(
-        &self,
-        world: &World,
-        swarm: &SwarmMetrics,
-        tally: &ExtractorTally,
-        robots: RobotsView<'_, Self::State>,
-        metrics: &mut Metrics,
-    ) {
-        self.extractor.metrics(world, swarm, tally, robots, metrics);
-    }
-
-    fn sanitize(&self, scenario: &Scenario, own: &mut ExtractorState) {
-        self.extractor.sanitize(scenario, own);
     }
 }
 
@@ -445,7 +365,8 @@ mod tests {
         s.world.mines[0].position = [39.5, 5.5];
         let raster = builtin_raster(&s.world.map).unwrap().unwrap();
         let orca = Orca::new(&s, &raster);
-        let env = Env { scenario: &s, world: &World::new(&s, raster.clone()).unwrap(), step: 0 };
+        let world = altruist_sim::World::new(&s, raster.clone()).unwrap();
+        let env = Env { scenario: &s, world: &world, step: 0 };
         let p = Vec2::new(20.0, 5.0);
         let pref = Vec2::new(0.5, 0.0);
         assert_eq!(orca.velocity(&env, p, pref, pref, &[]), pref);

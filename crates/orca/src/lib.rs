@@ -2,8 +2,9 @@
 //! Manocha 2011, as in RVO2), the collision avoidance a roboticist would use today, as the `orca`
 //! robot type beside the paper's four.
 //!
-//! An [`Orca`] robot is an extractor robot of §4.1 (the same tasks, perception, mines, energy and
-//! totals) whose displacement is not the paper's `V_obs` sliding but ORCA's: the architecture's
+//! An ORCA robot ([`OrcaRobots`], the sim's `WithAvoidance` of the extractor and the [`Orca`]
+//! layer) is an extractor robot of §4.1 (the same tasks, perception, mines, energy and totals)
+//! whose displacement is not the paper's `V_obs` sliding but ORCA's: the architecture's
 //! displacement (Algorithm 1 lines 7–9) is ORCA's *preferred velocity*, and `dodgy_2d` (the Rust
 //! port of RVO2) returns the velocity closest to it that avoids, for [`OrcaParams::time_horizon`]
 //! steps, the nearest [`OrcaParams::neighbour_count`] robots within
@@ -19,7 +20,7 @@
 //! hindered, since ORCA, not the physics, holds it back.
 //!
 //! [`OrcaParams`] (the scenario's `[orca]` table) is plain data of `altruist-sim`, which also has
-//! the generic hook [`Behaviour::avoid`](altruist_sim::Behaviour::avoid) this crate fills in. It is
+//! the generic layer [`Avoidance`](altruist_sim::Avoidance) this crate implements. It is
 //! a crate of its own because `dodgy_2d` draws from rand's thread generator (in a case [`Orca`]
 //! keeps it from reaching), which does not build for the WebAssembly module.
 //!
@@ -44,4 +45,4 @@
 mod avoid;
 
 pub use altruist_sim::OrcaParams;
-pub use avoid::{Orca, WallRects, wall_rectangles};
+pub use avoid::{Orca, OrcaRobots, WallRects, wall_rectangles};

@@ -2,7 +2,7 @@
 //! a wall in the corridor and the extractor world, two robots meeting head-on in open space pass
 //! each other, and runs repeat to the bit.
 
-use altruist_orca::Orca;
+use altruist_orca::{Orca, OrcaRobots};
 use altruist_sim::model::{Activity, ExtractorTask, Features, Vec2};
 use altruist_sim::{BaseSignal, BaseSpec, MapSpec, MineSpec, Scenario, Simulation, StartSpec};
 use proptest::prelude::*;
@@ -11,7 +11,7 @@ const PURE: Features = Features { sliding: false, signals: false, altruism_goal:
 const HYBRID: Features = Features { sliding: false, signals: true, altruism_goal: true, repulsion: true };
 
 /// Every robot's disc is clear of the walls and of every other robot's disc.
-fn assert_apart(sim: &mut Simulation<Orca>) {
+fn assert_apart(sim: &mut Simulation<OrcaRobots>) {
     let r = sim.scenario().robots.radius;
     let positions: Vec<Vec2> = (0..sim.scenario().robots.count).map(|i| sim.robots().position(i)).collect();
     for (i, p) in positions.iter().enumerate() {
@@ -44,7 +44,7 @@ proptest! {
 
 /// An open room 40 × 11 with a border wall; robot 0 at `(12, y0)` goes to a mine on the right,
 /// robot 1 at `(28, y1)` carries a load back to the base on the left, both on straight lines.
-fn head_on(y0: f32, y1: f32) -> Simulation<Orca> {
+fn head_on(y0: f32, y1: f32) -> Simulation<OrcaRobots> {
     let rows: Vec<String> = (0..11)
         .map(|r| (0..40).map(|c| if r == 0 || r == 10 || c == 0 || c == 39 { '#' } else { '.' }).collect::<String>())
         .collect();

@@ -214,10 +214,10 @@ fn mines_seen(world: &World, perception_range: f32, p: Vec2) -> MinesSeen {
 }
 
 impl Extractor {
-    /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`] without the
-    /// neighbour queries, which the extractor does not make; wrappers such as `altruist_orca::Orca` call it).
+    /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`]; the
+    /// extractor makes no neighbour queries).
     #[inline(always)]
-    pub fn perceive_at(
+    fn perceive_at(
         &self,
         env: &Env<'_>,
         p: Vec2,
@@ -291,32 +291,30 @@ impl Extractor {
         }
     }
 
-    /// [`Behaviour::decided`] for a robot whose own state is `own` (for wrappers, as
-    /// [`Extractor::perceive_at`]).
+    /// [`Behaviour::decided`] for a robot whose own state is `own`.
     #[inline]
-    pub fn decided_with(&self, own: &ExtractorState, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
+    fn decided_with(&self, own: &ExtractorState, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
         if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
             scratch.load_mine = scratch.at_mine;
         }
         own.energy > 0.0
     }
 
-    /// [`Behaviour::takes_part`]: a robot that loads at a mine or unloads at the base. The
-    /// exchange visits only these, so a behaviour that hands its exchange on to the extractor's
-    /// must hand this on too (as `altruist_orca::Orca` does).
+    /// [`Behaviour::takes_part`]: a robot that loads at a mine or unloads at the base (the
+    /// exchange visits only these).
     #[inline]
-    pub fn takes_part_in_exchange(activity: Activity, scratch: &ExtractorScratch) -> bool {
+    fn takes_part_in_exchange(activity: Activity, scratch: &ExtractorScratch) -> bool {
         scratch.load_mine != NO_MINE || activity == Activity::Task(ExtractorTask::Unload.id())
     }
 
     /// [`Behaviour::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
-    /// (up to [`LANES`] of each; for wrappers, as `altruist_orca::Orca`): [`Extractor::perceive_at`]
+    /// (up to [`LANES`] of each): [`Extractor::perceive_at`]
     /// and the task set's `evaluate` for eight robots at once, the mines and the explore turn's
     /// draws robot by robot, the turn, the base, the energy and the candidates in lanes. Explorers
     /// whose heading is a reaction (to a wall or a robot) are left to `perceive`.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    pub fn evaluate_lanes_at<R>(
+    fn evaluate_lanes_at<R>(
         &self,
         env: &Env<'_>,
         positions: &[Vec2],

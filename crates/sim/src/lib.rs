@@ -20,6 +20,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
+pub mod avoidance;
 pub mod batch;
 pub mod behaviour;
 pub mod capacity;
@@ -47,6 +48,7 @@ mod sim;
 mod update;
 pub mod world;
 
+pub use avoidance::{Avoidance, WithAvoidance};
 pub use batch::{CandidateLanes, SenseBatch};
 pub use behaviour::{
     Behaviour, Effects, Env, ExchangeRobots, LANES, LaneRobots, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing,

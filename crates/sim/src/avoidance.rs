@@ -1,0 +1,168 @@
+//! Collision avoidance as a layer over a behaviour: [`WithAvoidance`] runs behaviour `B` as it is
+//! and lets an [`Avoidance`] replace the displacement the architecture asks for (line 9's `V`)
+//! before the physics executes it. ORCA for the `orca` robot type (`altruist-orca`) is one.
+
+use std::fmt::Debug;
+
+use altruist_model::fast::selection::TaskLanes;
+use altruist_model::{Activity, Decision, Motion, TaskSet};
+use glam::Vec2;
+
+use crate::batch::SenseBatch;
+use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LANES, LaneRobots, Moved, Sensing, f32x8};
+use crate::ids::RobotId;
+use crate::metrics::SwarmMetrics;
+use crate::robots::{RobotState, RobotsView};
+use crate::scenario::Scenario;
+use crate::seeding::StepRng;
+use crate::world::World;
+
+/// What replaces a robot's displacement: a collision-avoidance layer for robots of behaviour `B`.
+/// It reads the robot's neighbours (the step senses them for it). Like every hook it runs in
+/// parallel over the robots and must be a pure function of its arguments.
+pub trait Avoidance<B: Behaviour>: Clone + Debug + Send + Sync {
+    /// The displacement the robot asks the physics for, given the behaviour's (`displacement`,
+    /// at most `robots.speed` long) for `decision`; it may note what it did in `scratch`.
+    fn avoid(
+        &self,
+        env: &Env<'_>,
+        robot: &Sensing<'_, B::State>,
+        decision: &Decision,
+        displacement: Vec2,
+        scratch: &mut B::Scratch,
+    ) -> Vec2;
+
+    /// What the move means for `P` and `I`, before the behaviour's update: a layer that holds a
+    /// robot back without the physics refusing its move may count it as hindered. (default: as
+    /// it is)
+    fn moved(&self, _moved: &mut Moved) {}
+}
+
+/// Robots of behaviour `B` whose displacement `A` replaces. Every other hook is `B`'s.
+#[derive(Clone, Debug)]
+pub struct WithAvoidance<B, A> {
+    /// The robots' behaviour.
+    pub behaviour: B,
+    /// The avoidance layer.
+    pub avoidance: A,
+}
+
+impl<B: Behaviour, A: Avoidance<B>> Behaviour for WithAvoidance<B, A> {
+    type Tasks = B::Tasks;
+    type Candidates = B::Candidates;
+    type State = B::State;
+    type Scratch = B::Scratch;
+    type Metrics = B::Metrics;
+    type Tally = B::Tally;
+    const SENSES_NEIGHBOURS: bool = true;
+    const SHOWS_A_VECTOR: bool = B::SHOWS_A_VECTOR;
+    const SENSES_IN_BATCHES: bool = B::SENSES_IN_BATCHES;
+    const EVALUATES_IN_LANES: bool = B::EVALUATES_IN_LANES;
+
+    #[inline]
+    fn tasks(&self) -> &B::Tasks {
+        self.behaviour.tasks()
+    }
+
+    #[inline]
+    fn shown(&self, state: &RobotState, own: &B::State) -> Vec2 {
+        self.behaviour.shown(state, own)
+    }
+
+    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, B::State) {
+        self.behaviour.start(scenario, robot_id, rng)
+    }
+
+    #[inline]
+    fn perceive(
+        &self,
+        env: &Env<'_>,
+        robot: &Sensing<'_, B::State>,
+        rng: &mut StepRng,
+        scratch: &mut B::Scratch,
+    ) -> <B::Tasks as TaskSet>::Perception {
+        self.behaviour.perceive(env, robot, rng, scratch)
+    }
+
+    #[inline]
+    fn sense_batch(&self, env: &Env<'_>, batch: &SenseBatch<'_, B::State>, scratch: &mut [B::Scratch]) {
+        self.behaviour.sense_batch(env, batch, scratch);
+    }
+
+    #[inline]
+    fn evaluate_lanes<R>(
+        &self,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, B::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [B::Scratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (Option<R>, u32) {
+        self.behaviour.evaluate_lanes(env, robots, rngs, scratch, then)
+    }
+
+    #[inline]
+    fn decided(&self, robot: &Sensing<'_, B::State>, decision: &Decision, scratch: &mut B::Scratch) -> bool {
+        self.behaviour.decided(robot, decision, scratch)
+    }
+
+    #[inline]
+    fn takes_part(&self, activity: Activity, scratch: &B::Scratch) -> bool {
+        self.behaviour.takes_part(activity, scratch)
+    }
+
+    #[inline]
+    fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut B::Scratch) {
+        self.behaviour.steered(decision, motion, scratch);
+    }
+
+    #[inline]
+    fn avoid(
+        &self,
+        env: &Env<'_>,
+        robot: &Sensing<'_, B::State>,
+        decision: &Decision,
+        displacement: Vec2,
+        scratch: &mut B::Scratch,
+    ) -> Vec2 {
+        let displacement = self.behaviour.avoid(env, robot, decision, displacement, scratch);
+        self.avoidance.avoid(env, robot, decision, displacement, scratch)
+    }
+
+    fn exchange(
+        &mut self,
+        scenario: &Scenario,
+        world: &mut World,
+        robots: &mut ExchangeRobots<'_, B::State, B::Scratch>,
+        metrics: &mut B::Metrics,
+    ) {
+        self.behaviour.exchange(scenario, world, robots, metrics);
+    }
+
+    #[inline]
+    fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut B::State, scratch: &B::Scratch) -> Effects {
+        let mut moved = *robot;
+        self.avoidance.moved(&mut moved);
+        self.behaviour.update(env, &moved, own, scratch)
+    }
+
+    #[inline]
+    fn tally(&self, tally: &mut B::Tally, state: &RobotState, own: &B::State) {
+        self.behaviour.tally(tally, state, own);
+    }
+
+    fn metrics(
+        &self,
+        world: &World,
+        swarm: &SwarmMetrics,
+        tally: &B::Tally,
+        robots: RobotsView<'_, B::State>,
+        metrics: &mut B::Metrics,
+    ) {
+        self.behaviour.metrics(world, swarm, tally, robots, metrics);
+    }
+
+    fn sanitize(&self, scenario: &Scenario, own: &mut B::State) {
+        self.behaviour.sanitize(scenario, own);
+    }
+}
