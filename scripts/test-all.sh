@@ -37,11 +37,11 @@ disk "after the tests"
 # Each library crate packages as crates.io would take it. Named together, so that cargo resolves
 # each one's altruist dependencies from the ones packaged before it (they are not on the registry).
 cargo package --no-verify --allow-dirty --locked --quiet \
-  -p altruist-model -p altruist-io -p altruist-sim -p altruist-maps -p altruist-orca -p altruist-render -p altruist-experiments \
+  -p altruist-model -p altruist-io -p altruist-sim -p altruist-protocol -p altruist-maps -p altruist-orca -p altruist-render -p altruist-experiments \
   -p altruist-viewer -p altruist-web
 # And each one on its own, as `cargo package -p NAME` would: its lock file cannot be resolved while
 # its altruist dependencies are not on crates.io, so it is left out (cargo's flag for exactly this).
-for crate in altruist-model altruist-io altruist-sim altruist-maps altruist-orca altruist-render altruist-experiments \
+for crate in altruist-model altruist-io altruist-sim altruist-protocol altruist-maps altruist-orca altruist-render altruist-experiments \
   altruist-viewer altruist-web; do
   cargo package --no-verify --allow-dirty --exclude-lockfile --quiet -p "$crate"
 done

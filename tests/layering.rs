@@ -1,6 +1,7 @@
 //! The house stays a house: every workspace crate sits on a layer and depends (normal and build
-//! dependencies) only on crates of lower layers, and the model and the simulator pull in no image,
-//! HTTP, async or command-line library, directly or through another crate. Read from
+//! dependencies) only on crates of lower layers, and the model, the simulator and the viewer's
+//! protocol (which the WebAssembly module builds on) pull in no image, HTTP, async or
+//! command-line library, directly or through another crate. Read from
 //! `cargo metadata`; a new crate must be given a layer here (and in ARCHITECTURE.md).
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -15,6 +16,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("altruist-sim", 1),
     ("altruist-maps", 2),
     ("altruist-orca", 2),
+    ("altruist-protocol", 2),
     ("altruist-render", 3),
     ("altruist-experiments", 3),
     ("altruist-viewer", 4),
@@ -23,7 +25,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("altruist", 6),
 ];
 
-/// Libraries the model and the simulator must never reach: images, HTTP, async, CLI, terminals.
+/// Libraries the model, the simulator and the protocol must never reach: images, HTTP, async, CLI,
+/// terminals.
 const FORBIDDEN_BELOW_SIM: &[&str] = &[
     "image",
     "png",
@@ -39,6 +42,9 @@ const FORBIDDEN_BELOW_SIM: &[&str] = &[
     "anyhow",
     "pyo3",
 ];
+
+/// The crates that must reach none of [`FORBIDDEN_BELOW_SIM`].
+const PLAIN: &[&str] = &["altruist-model", "altruist-sim", "altruist-protocol"];
 
 fn metadata() -> Value {
     let out = Command::new(env!("CARGO"))
@@ -112,11 +118,11 @@ fn every_crate_depends_only_on_lower_layers() {
 }
 
 #[test]
-fn model_and_sim_reach_no_image_http_async_or_cli_library() {
+fn model_sim_and_protocol_reach_no_image_http_async_or_cli_library() {
     let meta = metadata();
     let (names, deps) = graph(&meta);
-    for root in ["altruist-model", "altruist-sim"] {
-        let start = names.iter().find(|(_, n)| *n == root).map(|(id, _)| id.clone()).expect("in the workspace");
+    for root in PLAIN {
+        let start = names.iter().find(|(_, n)| n == root).map(|(id, _)| id.clone()).expect("in the workspace");
         let mut seen = BTreeSet::new();
         let mut todo = vec![start];
         while let Some(id) = todo.pop() {

@@ -1,12 +1,12 @@
 //! Colours: the activity palette and the map's (shared with the browser viewer through
-//! `altruist_sim::palette`), and the diverging colour scale of the dissatisfaction surface.
+//! `altruist_protocol::palette`), and the diverging colour scale of the dissatisfaction surface.
 
 use altruist_sim::activity_index;
 use altruist_sim::model::Activity;
 
-/// The plain colour data live in `altruist_sim::palette`, beside the activity kinds, so that the
-/// browser viewer shares them without this crate's drawing stack.
-pub use altruist_sim::palette::{
+/// The plain colour data live in `altruist_protocol::palette`, which sends them to the browser
+/// viewer, so that the page shares them without this crate's drawing stack.
+pub use altruist_protocol::palette::{
     ACTIVITY_COLOURS, BASE_COLOUR, BASE_OUTLINE, FREE_COLOUR, MINE_COLOUR, MINE_EMPTY, OBSTACLE_COLOUR,
     RING_ATTRACTIVE, RING_REPULSIVE, SURFACE_STOPS,
 };

@@ -33,7 +33,6 @@ mod map_size;
 pub mod metrics;
 pub mod orca;
 pub mod overrides;
-pub mod palette;
 pub mod physics;
 mod placement;
 pub mod raster;

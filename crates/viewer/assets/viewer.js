@@ -1,6 +1,6 @@
 // altruist live viewer: draws the frames a simulation streams and sends the page's controls back
 // as JSON commands. No framework, no build step, nothing fetched from the network. The protocol is
-// documented in crates/viewer/src/protocol.rs and docs/VIEWER.md.
+// documented in crates/protocol/src/messages.rs and docs/VIEWER.md.
 'use strict';
 
 (() => {

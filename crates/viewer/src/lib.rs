@@ -37,86 +37,20 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
-pub mod protocol;
+/// The protocol, from `altruist-protocol`: the same module the WebAssembly module speaks.
+pub use altruist_protocol as protocol;
 mod server;
 mod session;
 
 use std::future::Future;
 use std::net::{IpAddr, SocketAddr};
 
-use altruist_sim::{MapSpec, Raster, Scenario, SimError};
+use altruist_sim::{Raster, Scenario};
 
 pub use server::Server;
 
-use altruist_sim::palette;
-/// The colours of the activity kinds, indexed by [`altruist_sim::activity_index`], and of the
-/// `Z(X, Y)` overlay: the pictures' own (`altruist_sim::palette`, which `altruist-render` draws
-/// with), so the page and the pictures agree. The page receives them in its `hello` message.
-pub use altruist_sim::palette::{ACTIVITY_COLOURS, SURFACE_STOPS};
-
-/// The colours of the map and the signals, as in the pictures; sent in the `hello` message.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub struct MapColours {
-    /// Obstacle cells.
-    pub obstacle: [u8; 3],
-    /// Free cells.
-    pub free: [u8; 3],
-    /// The base's disc.
-    pub base: [u8; 3],
-    /// The base's outline.
-    pub base_outline: [u8; 3],
-    /// A mine's outline and the part that is left.
-    pub mine: [u8; 3],
-    /// The emptied part of a mine.
-    pub mine_empty: [u8; 3],
-    /// Ring of a robot emitting a positive (attractive) `I`.
-    pub ring_attractive: [u8; 3],
-    /// Ring of a robot emitting a negative (repulsive) `I`.
-    pub ring_repulsive: [u8; 3],
-}
-
-/// The map colours the page uses.
-pub const MAP_COLOURS: MapColours = MapColours {
-    obstacle: palette::OBSTACLE_COLOUR,
-    free: palette::FREE_COLOUR,
-    base: palette::BASE_COLOUR,
-    base_outline: palette::BASE_OUTLINE,
-    mine: palette::MINE_COLOUR,
-    mine_empty: palette::MINE_EMPTY,
-    ring_attractive: palette::RING_ATTRACTIVE,
-    ring_repulsive: palette::RING_REPULSIVE,
-};
-
-/// Limits that keep the server's memory and work bounded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub struct Caps {
-    /// Most robots in one simulation. (default: 20,000)
-    pub max_robots: u32,
-    /// Most live simulations, one per open tab; more tabs get an error. (default: 16)
-    pub max_simulations: usize,
-    /// Longest message accepted from a page, bytes (a scenario TOML must fit). Longer ones get an
-    /// error; ones longer than [`Caps::transport_limit`] close the connection. (default: 64 KiB)
-    pub max_message_bytes: usize,
-    /// Most cells in a map. (default: 2^24)
-    pub max_map_cells: u64,
-}
-
-impl Default for Caps {
-    fn default() -> Self {
-        Caps { max_robots: 20_000, max_simulations: 16, max_message_bytes: 64 * 1024, max_map_cells: 1 << 24 }
-    }
-}
-
-impl Caps {
-    /// The WebSocket layer's own limit: 16 × `max_message_bytes`, at least 1 MiB. A message
-    /// between the two limits is refused with an error message; one above this closes the
-    /// connection.
-    pub fn transport_limit(&self) -> usize {
-        self.max_message_bytes.saturating_mul(16).max(1 << 20)
-    }
-}
+/// The colours the page receives in its `hello` message, and the caps, from `altruist-protocol`.
+pub use altruist_protocol::{ACTIVITY_COLOURS, BuildError, Caps, MAP_COLOURS, MapColours, SURFACE_STOPS};
 
 /// How to serve.
 #[derive(Clone, Debug)]
@@ -182,33 +116,9 @@ pub enum ViewerError {
     /// Serving failed.
     #[error("server error: {0}")]
     Io(#[from] std::io::Error),
-    /// The scenario is not valid.
-    #[error("invalid scenario: {0}")]
-    Scenario(String),
-    /// The scenario's map is a file that was not loaded.
-    #[error(
-        "the scenario's map is a file ({0}); the browser cannot load map files: start `altruist serve --scenario FILE` with it instead"
-    )]
-    MapFile(String),
-    /// More robots than the cap.
-    #[error("{count} robots is above this server's cap of {cap}")]
-    TooManyRobots {
-        /// Asked for.
-        count: u32,
-        /// The cap.
-        cap: u32,
-    },
-    /// A map larger than the cap.
-    #[error("a map of {cells} cells is above this server's cap of {cap} cells")]
-    MapTooLarge {
-        /// Cells asked for.
-        cells: u64,
-        /// The cap.
-        cap: u64,
-    },
-    /// The simulation could not be built.
-    #[error("cannot build the simulation: {0}")]
-    Simulation(#[from] SimError),
+    /// The scenario cannot run: not valid, above the caps, or its map file not loaded.
+    #[error(transparent)]
+    Build(#[from] BuildError),
     /// A non-loopback address without a token or host allow-list: any page in any browser that
     /// can reach the machine (DNS rebinding included) could drive the simulations.
     #[error(
@@ -238,29 +148,6 @@ pub fn is_loopback(host: &str) -> bool {
         return true;
     }
     h.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
-}
-
-/// Checks `scenario` against `caps` and validity before building it (`raster`: a loaded map).
-pub(crate) fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps) -> Result<(), ViewerError> {
-    scenario.validate().map_err(|e| ViewerError::Scenario(e.to_string()))?;
-    if scenario.robots.count > caps.max_robots {
-        return Err(ViewerError::TooManyRobots { count: scenario.robots.count, cap: caps.max_robots });
-    }
-    let cells = match (scenario.world.map.cells(), raster) {
-        (_, Some(r)) => r.width() as u64 * r.height() as u64,
-        (Some(c), None) => c,
-        (None, None) => {
-            let file = match &scenario.world.map {
-                MapSpec::File { file } => file.clone(),
-                _ => String::from("unknown"),
-            };
-            return Err(ViewerError::MapFile(file));
-        }
-    };
-    if cells > caps.max_map_cells {
-        return Err(ViewerError::MapTooLarge { cells, cap: caps.max_map_cells });
-    }
-    Ok(())
 }
 
 /// Binds the address of `config` and checks its scenario (building it once), without serving
@@ -339,32 +226,5 @@ mod tests {
         for h in ["0.0.0.0", "::", "10.0.0.1", "192.168.0.2", "example.org", "", "[::2]"] {
             assert!(!is_loopback(h), "{h}");
         }
-    }
-
-    #[test]
-    fn scenarios_are_checked_against_the_caps() {
-        let caps = Caps { max_robots: 40, max_map_cells: 10_000, ..Caps::default() };
-        let mut s = Scenario::builtin("corridor").unwrap();
-        assert!(check_scenario(&s, None, &caps).is_ok());
-        s.robots.count = 41;
-        assert!(matches!(check_scenario(&s, None, &caps), Err(ViewerError::TooManyRobots { count: 41, cap: 40 })));
-        let s = Scenario::builtin("extractor").unwrap();
-        assert!(matches!(
-            check_scenario(&s, None, &Caps { max_map_cells: 10_000, ..Caps::default() }),
-            Err(ViewerError::MapTooLarge { cells: 16_000, .. })
-        ));
-        let mut s = Scenario::builtin("extractor").unwrap();
-        s.world.map = MapSpec::File { file: "maps/x.yaml".into() };
-        let e = check_scenario(&s, None, &Caps::default()).unwrap_err();
-        assert!(e.to_string().contains("maps/x.yaml"), "{e}");
-        let mut s = Scenario::builtin("extractor").unwrap();
-        s.model.alpha = 2.0;
-        assert!(matches!(check_scenario(&s, None, &Caps::default()), Err(ViewerError::Scenario(_))));
-    }
-
-    #[test]
-    fn transport_limit_is_above_the_message_cap() {
-        let c = Caps::default();
-        assert!(c.transport_limit() >= 16 * c.max_message_bytes);
     }
 }

@@ -15,8 +15,9 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::net::TcpListener;
 use tokio::sync::{Semaphore, mpsc, watch};
 
-use crate::protocol::{Command, CommandError, FRAME_WINDOW, ServerMessage};
-use crate::session::{self, Origin, Outgoing};
+use altruist_protocol::{Command, CommandError, FRAME_WINDOW, Origin, ServerMessage, Session};
+
+use crate::session::{self, Outgoing};
 use crate::{Caps, ServeConfig, ViewerError, authority, check_protection, is_loopback};
 
 const INDEX_HTML: &str = include_str!("../assets/index.html");
@@ -60,7 +61,7 @@ impl Server {
         let caps = config.caps;
         // Building a large world takes a while: off the async threads.
         let (origin, template) =
-            tokio::task::spawn_blocking(move || session::build(&origin, &caps).map(|sim| (origin, sim)))
+            tokio::task::spawn_blocking(move || altruist_protocol::build(&origin, &caps).map(|sim| (origin, sim)))
                 .await
                 .map_err(|e| ViewerError::Io(std::io::Error::other(e)))??;
         let wanted = format!("{}:{}", config.host, config.port);
@@ -228,9 +229,6 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
         }
     };
     let (mut sink, mut stream) = socket.split();
-    if sink.send(text(&ServerMessage::hello(&shared.caps))).await.is_err() {
-        return;
-    }
     let (command_tx, command_rx) = std::sync::mpsc::sync_channel::<Command>(COMMAND_QUEUE);
     let (out_tx, mut out_rx) = mpsc::channel::<Outgoing>(COMMAND_QUEUE);
     let (frame_tx, mut frame_rx) = watch::channel(None);
@@ -240,8 +238,9 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
         let _permit = permit;
         let guard = out_tx.clone();
         session::guarded(&guard, move || {
-            let sim = worker_shared.template.clone();
-            session::run(worker_shared.caps, worker_shared.origin.clone(), sim, command_rx, out_tx, frame_tx);
+            let Shared { caps, origin, template, .. } = &*worker_shared;
+            let start = |now| Session::new(origin.clone(), template.clone(), *caps, now);
+            session::run(start, command_rx, out_tx, frame_tx);
         });
     });
     let caps = shared.caps;
@@ -250,12 +249,8 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
         tokio::select! {
             biased;
             outgoing = out_rx.recv() => {
-                let message = match outgoing {
-                    Some(Outgoing::Text(t)) => Message::Text(Utf8Bytes::from(t)),
-                    Some(Outgoing::Binary(b)) => Message::Binary(b),
-                    None => break,
-                };
-                if sink.send(message).await.is_err() {
+                let Some(outgoing) = outgoing else { break };
+                if sink.send(message(outgoing)).await.is_err() {
                     break;
                 }
             }
@@ -297,14 +292,22 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
                 if changed.is_err() {
                     // The simulation ended: send what it said last (an `internal` error) first.
                     while let Some(outgoing) = out_rx.recv().await {
-                        let message = match outgoing {
-                            Outgoing::Text(t) => Message::Text(Utf8Bytes::from(t)),
-                            Outgoing::Binary(b) => Message::Binary(b),
-                        };
-                        if sink.send(message).await.is_err() {
+                        if sink.send(message(outgoing)).await.is_err() {
                             break;
                         }
                     }
+                    break;
+                }
+                // The replies queued before this frame go first (the session queues them before it
+                // publishes), whichever branch the select would have woken for.
+                let mut gone = false;
+                while let Ok(outgoing) = out_rx.try_recv() {
+                    if sink.send(message(outgoing)).await.is_err() {
+                        gone = true;
+                        break;
+                    }
+                }
+                if gone {
                     break;
                 }
                 let latest = frame_rx.borrow_and_update().clone();
@@ -326,6 +329,13 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
     }
     // Dropping the command sender and the receivers stops the simulation, which frees its permit.
     drop(command_tx);
+}
+
+fn message(outgoing: Outgoing) -> Message {
+    match outgoing {
+        Outgoing::Text(t) => Message::Text(Utf8Bytes::from(t)),
+        Outgoing::Binary(b) => Message::Binary(b),
+    }
 }
 
 fn error_message(e: &CommandError) -> ServerMessage {

@@ -57,7 +57,7 @@ pub extern "C" fn alt_start(now: f64) -> u32 {
             Some(s) => Ok(s),
             None => Scenario::from_toml_str(&text).map_err(|e| format!("the scenario is not valid: {e}")),
         };
-        match scenario.and_then(|s| Bench::new(s, Caps::default(), now).map_err(|e| e.to_string())) {
+        match scenario.and_then(|s| Bench::new(s, Caps::one_page(), now).map_err(|e| e.to_string())) {
             Ok(bench) => {
                 m.bench = Some(bench);
                 m.failure = None;

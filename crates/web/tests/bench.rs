@@ -25,7 +25,7 @@ fn frames(binaries: &[Vec<u8>]) -> Vec<&Vec<u8>> {
 
 #[test]
 fn it_greets_like_the_server() {
-    let mut bench = Bench::new(Scenario::builtin("extractor").unwrap(), Caps::default(), 0.0).unwrap();
+    let mut bench = Bench::new(Scenario::builtin("extractor").unwrap(), Caps::one_page(), 0.0).unwrap();
     let (texts, binaries) = drain(&mut bench);
     let server_hello: Value = serde_json::from_str(
         &altruist_viewer::protocol::ServerMessage::hello(&altruist_viewer::Caps::default()).to_json(),
@@ -52,7 +52,7 @@ fn every_builtin_steps_as_the_native_simulation_to_the_byte() {
         if *name == "extractor-large" {
             scenario.set_robot_count(400);
         }
-        let mut bench = Bench::new(scenario.clone(), Caps::default(), 0.0).unwrap();
+        let mut bench = Bench::new(scenario.clone(), Caps::one_page(), 0.0).unwrap();
         drain(&mut bench);
         bench.command(r#"{"cmd":"step","count":120}"#, 1.0);
         let (texts, binaries) = drain(&mut bench);
@@ -76,7 +76,7 @@ fn every_builtin_steps_as_the_native_simulation_to_the_byte() {
 
 #[test]
 fn a_scenario_loaded_from_toml_resets_the_world() {
-    let mut bench = Bench::new(Scenario::builtin("extractor").unwrap(), Caps::default(), 0.0).unwrap();
+    let mut bench = Bench::new(Scenario::builtin("extractor").unwrap(), Caps::one_page(), 0.0).unwrap();
     drain(&mut bench);
     let mut corridor = Scenario::builtin("corridor").unwrap();
     corridor.name = "my-corridor".into();
@@ -105,7 +105,7 @@ fn a_scenario_loaded_from_toml_resets_the_world() {
 
 #[test]
 fn bad_commands_get_errors_and_the_run_goes_on() {
-    let mut bench = Bench::new(Scenario::builtin("corridor").unwrap(), Caps::default(), 0.0).unwrap();
+    let mut bench = Bench::new(Scenario::builtin("corridor").unwrap(), Caps::one_page(), 0.0).unwrap();
     drain(&mut bench);
     for (bad, code) in [
         ("not json", "malformed"),
@@ -126,7 +126,7 @@ fn bad_commands_get_errors_and_the_run_goes_on() {
 
 #[test]
 fn it_plays_at_the_rate_and_waits_for_acknowledgements() {
-    let mut bench = Bench::new(Scenario::builtin("corridor").unwrap(), Caps::default(), 0.0).unwrap();
+    let mut bench = Bench::new(Scenario::builtin("corridor").unwrap(), Caps::one_page(), 0.0).unwrap();
     drain(&mut bench);
     bench.command(r#"{"cmd":"speed","steps_per_second":100}"#, 0.0);
     drain(&mut bench);

@@ -1,4 +1,5 @@
-//! The WebSocket protocol between the page and the server.
+//! The messages between the page and the server (the axum server, or the WebAssembly module in
+//! the page's Web Worker, which speaks as one).
 //!
 //! * **Page → server**: JSON text messages, one [`Command`] each, tagged by `"cmd"`
 //!   (`{"cmd":"play"}`, `{"cmd":"set","alpha":0.5}`, …). Unknown commands and unknown fields are
@@ -716,7 +717,7 @@ pub const ROBOT_FLAG_EMITTING: u8 = 1;
 ///
 /// ```
 /// use altruist_sim::{Scenario, Simulation};
-/// use altruist_viewer::protocol::{FRAME_HEADER_BYTES, FrameHeader, encode_frame};
+/// use altruist_protocol::{FRAME_HEADER_BYTES, FrameHeader, encode_frame};
 ///
 /// let sim = Simulation::new(&Scenario::builtin("corridor").unwrap()).unwrap();
 /// let bytes = encode_frame(&sim.frame(), 3, false);

@@ -1,11 +1,12 @@
-//! The colours of the pictures and the browser viewer, as plain data: here, beside the activity
-//! kinds they are indexed by, so that the viewer gets them without the rendering stack and the
-//! compiler checks that there is one colour per kind.
+//! The colours of the pictures and the browser viewer, as plain data: here, where the protocol
+//! sends them in its `hello` message and where `altruist-render` takes them from, so that the page
+//! and the pictures agree without the page pulling in the rendering stack. The array is sized by
+//! the activity kinds, so the compiler checks that there is one colour per kind.
 
-use crate::ACTIVITY_KINDS;
+use altruist_sim::ACTIVITY_KINDS;
 
-/// The colour of each activity kind, indexed by [`crate::activity_index`] (names in
-/// [`crate::ACTIVITY_NAMES`]).
+/// The colour of each activity kind, indexed by [`altruist_sim::activity_index`] (names in
+/// [`altruist_sim::ACTIVITY_NAMES`]).
 ///
 /// Paul Tol's "muted" qualitative scheme, made to stay distinct under the common colour-vision
 /// deficiencies, with a mid grey for idle: recharge olive, move-to-base cyan, explore indigo,
