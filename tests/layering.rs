@@ -13,6 +13,8 @@ use serde_json::Value;
 const LAYERS: &[(&str, u32)] = &[
     ("altruist-model", 0),
     ("altruist-io", 0),
+    // Test helpers (publish = false), a dev-dependency only: nothing of ours below it.
+    ("altruist-test-support", 0),
     ("altruist-sim", 1),
     ("altruist-maps", 2),
     ("altruist-orca", 2),
@@ -134,4 +136,19 @@ fn model_sim_and_protocol_reach_no_image_http_async_or_cli_library() {
             seen.iter().map(|id| names[id].as_str()).filter(|n| FORBIDDEN_BELOW_SIM.contains(n)).collect();
         assert!(reached.is_empty(), "{root} reaches {reached:?}");
     }
+}
+
+#[test]
+fn the_test_support_is_only_a_dev_dependency() {
+    let meta = metadata();
+    let (names, deps) = graph(&meta);
+    let users: Vec<&str> = deps
+        .iter()
+        .filter(|(_, ds)| ds.iter().any(|d| names[d] == "altruist-test-support"))
+        .map(|(id, _)| names[id].as_str())
+        .collect();
+    assert!(users.is_empty(), "{users:?} depend on altruist-test-support outside their tests");
+    let packages = meta["packages"].as_array().expect("packages");
+    let support = packages.iter().find(|p| p["name"] == "altruist-test-support").expect("in the workspace");
+    assert_eq!(support["publish"], serde_json::json!([]), "publish = false");
 }

@@ -12,16 +12,16 @@
 use std::io::{BufRead, BufReader, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use altruist_sim::{Scenario, Simulation};
-use fantoccini::{Client, ClientBuilder, Locator};
+use altruist_test_support::{Browser, js};
+use fantoccini::{Client, Locator};
 use serde_json::{Value, json};
 
-const INSTALL: &str = "install them with `apt-get install -y chromium chromium-driver`";
 // Under the literal readings the first robot reaches a mine at step 711 of the default seed.
 const STEPS: u64 = 1000;
 
@@ -99,65 +99,11 @@ fn static_server(root: PathBuf) -> StaticServer {
     StaticServer { addr, stop, requests }
 }
 
-/// Kills chromedriver (and so its browser) when the test ends, however it ends.
-struct Driver {
-    child: Child,
-    port: u16,
-}
-
-impl Drop for Driver {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-fn tool(var: &str, default: &str, what: &str) -> PathBuf {
-    let path = std::env::var_os(var).map(PathBuf::from).unwrap_or_else(|| PathBuf::from(default));
-    assert!(
-        path.is_file(),
-        "{what} not found at {} (set {var} to its path, or {INSTALL}); this test needs a real browser and does not skip",
-        path.display()
-    );
-    path
-}
-
-fn start_driver(chromedriver: &Path, log: &Path) -> Driver {
-    let port = TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a free port");
-    let child = Command::new(chromedriver)
-        .arg(format!("--port={port}"))
-        .arg("--allowed-ips=127.0.0.1")
-        .arg(format!("--log-path={}", log.display()))
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {}: {e} ({INSTALL})", chromedriver.display()));
-    let driver = Driver { child, port };
-    let addr = SocketAddr::from(([127, 0, 0, 1], port));
-    let t0 = Instant::now();
-    while TcpStream::connect_timeout(&addr, Duration::from_millis(200)).is_err() {
-        assert!(t0.elapsed() < Duration::from_secs(15), "chromedriver did not listen on {addr} within 15 s");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    driver
-}
-
-async fn js(client: &Client, script: &str) -> Value {
-    client.execute(script, vec![]).await.unwrap_or_else(|e| panic!("script failed: {e}\n{script}"))
-}
+/// What the page's worker socket says, for a timeout's message.
+const WORKER_DETAIL: &str = "const s = window.AltruistWorkerSocket && AltruistWorkerSocket.current; return s ? {ready: s.readyState, reason: s.reason || null, state: s.lastState} : 'no worker socket';";
 
 async fn wait_for(client: &Client, what: &str, script: &str, timeout: Duration) -> Value {
-    let t0 = Instant::now();
-    loop {
-        let v = js(client, script).await;
-        if !(v.is_null() || v == json!(false)) {
-            return v;
-        }
-        let detail = js(client, "const s = window.AltruistWorkerSocket && AltruistWorkerSocket.current; return s ? {ready: s.readyState, reason: s.reason || null, state: s.lastState} : 'no worker socket';").await;
-        assert!(t0.elapsed() < timeout, "timed out after {timeout:?} waiting for {what}; the socket: {detail}");
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
+    altruist_test_support::wait_for(client, what, script, timeout, Some(WORKER_DETAIL)).await
 }
 
 /// The latest frame the page received, as bytes.
@@ -197,8 +143,6 @@ fn module() -> PathBuf {
 async fn the_static_site_runs_the_simulator_in_chromium() {
     let t0 = Instant::now();
     let wasm = module();
-    let chromium = tool("ALTRUIST_CHROMIUM", "/usr/bin/chromium", "Chromium");
-    let chromedriver = tool("ALTRUIST_CHROMEDRIVER", "/usr/bin/chromedriver", "chromedriver");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("web-site-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let site = out.join("site");
@@ -224,35 +168,14 @@ async fn the_static_site_runs_the_simulator_in_chromium() {
 
     let server = static_server(site.clone());
     let url = format!("http://{}/index.html", server.addr);
-    let profile = out.join("profile");
-    let driver = start_driver(&chromedriver, &out.join("chromedriver.log"));
-    let mut caps = serde_json::Map::new();
-    caps.insert(
-        "goog:chromeOptions".into(),
-        json!({
-            "binary": chromium,
-            "args": [
-                "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic",
-                "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--window-size=1440,900", "--force-device-scale-factor=1", "--hide-scrollbars",
-                format!("--user-data-dir={}", profile.display()),
-            ],
-        }),
-    );
-    let connector = hyper_util::client::legacy::connect::HttpConnector::new();
-    let client = ClientBuilder::new(connector)
-        .capabilities(caps)
-        .connect(&format!("http://127.0.0.1:{}", driver.port))
-        .await
-        .unwrap_or_else(|e| panic!("the browser could not start through chromedriver: {e}"));
+    let browser = Browser::start(&out, "site", 1440, 900).await;
+    let client = browser.client.clone();
 
     let shot = out.join("web-site.png");
     let result = tokio::time::timeout(Duration::from_secs(240), run(&client, &url, &toml_file, &shot)).await;
-    let _ = client.close().await;
-    drop(driver);
+    browser.close().await;
     let requests = server.requests.lock().expect("request log").clone();
     drop(server);
-    let _ = std::fs::remove_dir_all(&profile);
     result.expect("the browser test took more than 240 s");
     // Only the site's files were asked for: no WebSocket, no server behind the page.
     assert!(requests.iter().any(|r| r == "GET /altruist_web.wasm"), "{requests:?}");

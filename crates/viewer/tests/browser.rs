@@ -6,83 +6,20 @@
 //! the screenshots are also copied to `docs/img/` (`viewer.png`, `viewer-1440.png`,
 //! `viewer-390.png`, …), where `docs/VIEWER.md` shows them.
 
-use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use altruist_test_support::{Browser, js};
 use altruist_viewer::{ServeConfig, bind};
 use fantoccini::actions::{InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MouseActions, PointerAction};
 use fantoccini::key::Key;
-use fantoccini::{Client, ClientBuilder, Locator};
+use fantoccini::{Client, Locator};
 use futures_util::{FutureExt, StreamExt};
 use serde_json::{Value, json};
 
-const INSTALL: &str = "install them with `apt-get install -y chromium chromium-driver`";
-
-/// Kills chromedriver (and so its browser) when the test ends, however it ends.
-struct Driver {
-    child: Child,
-    port: u16,
-}
-
-impl Drop for Driver {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-fn tool(var: &str, default: &str, what: &str) -> PathBuf {
-    let path = std::env::var_os(var).map(PathBuf::from).unwrap_or_else(|| PathBuf::from(default));
-    assert!(
-        path.is_file(),
-        "{what} not found at {} (set {var} to its path, or {INSTALL}); this test needs a real browser and does not skip",
-        path.display()
-    );
-    path
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a free port")
-}
-
-fn start_driver(chromedriver: &Path, log: &Path) -> Driver {
-    let port = free_port();
-    let child = Command::new(chromedriver)
-        .arg(format!("--port={port}"))
-        .arg("--allowed-ips=127.0.0.1")
-        .arg(format!("--log-path={}", log.display()))
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {}: {e} ({INSTALL})", chromedriver.display()));
-    let driver = Driver { child, port };
-    let addr = SocketAddr::from(([127, 0, 0, 1], port));
-    let t0 = Instant::now();
-    while TcpStream::connect_timeout(&addr, Duration::from_millis(200)).is_err() {
-        assert!(t0.elapsed() < Duration::from_secs(15), "chromedriver did not listen on {addr} within 15 s");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    driver
-}
-
-async fn js(client: &Client, script: &str) -> Value {
-    client.execute(script, vec![]).await.unwrap_or_else(|e| panic!("script failed: {e}\n{script}"))
-}
-
 async fn wait_for(client: &Client, what: &str, script: &str, timeout: Duration) -> Value {
-    let t0 = Instant::now();
-    loop {
-        let v = js(client, script).await;
-        if !(v.is_null() || v == json!(false)) {
-            return v;
-        }
-        assert!(t0.elapsed() < timeout, "timed out after {timeout:?} waiting for {what}");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
+    altruist_test_support::wait_for(client, what, script, timeout, None).await
 }
 
 async fn shown_step(client: &Client) -> u64 {
@@ -117,37 +54,10 @@ where
 {
     let _one = ONE_BROWSER.lock().await;
     let t0 = Instant::now();
-    let chromium = tool("ALTRUIST_CHROMIUM", "/usr/bin/chromium", "Chromium");
-    let chromedriver = tool("ALTRUIST_CHROMEDRIVER", "/usr/bin/chromedriver", "chromedriver");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-test");
-    std::fs::create_dir_all(&out).expect("output folder");
-    let profile = out.join(format!("profile-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&profile);
-    let log = out.join(format!("chromedriver-{tag}.log"));
-    let driver = start_driver(&chromedriver, &log);
-    let mut caps = serde_json::Map::new();
-    caps.insert(
-        "goog:chromeOptions".into(),
-        json!({
-            "binary": chromium,
-            "args": [
-                "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic",
-                "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                format!("--window-size={width},{height}"), "--force-device-scale-factor=1", "--hide-scrollbars",
-                format!("--user-data-dir={}", profile.display()),
-            ],
-        }),
-    );
-    let connector = hyper_util::client::legacy::connect::HttpConnector::new();
-    let client = ClientBuilder::new(connector)
-        .capabilities(caps)
-        .connect(&format!("http://127.0.0.1:{}", driver.port))
-        .await
-        .unwrap_or_else(|e| panic!("the browser could not start through chromedriver: {e} (see {})", log.display()));
-    let result = AssertUnwindSafe(body(client.clone(), out.clone())).catch_unwind().await;
-    let _ = client.close().await;
-    drop(driver);
-    let _ = std::fs::remove_dir_all(&profile);
+    let browser = Browser::start(&out, tag, width, height).await;
+    let result = AssertUnwindSafe(body(browser.client.clone(), out.clone())).catch_unwind().await;
+    browser.close().await;
     match result {
         Ok(Ok(())) => {}
         Ok(Err(e)) => panic!("{e}"),
