@@ -1,18 +1,22 @@
-//! Charts: a run's metrics over time, and the experiments (corridor, α).
+//! Charts: a run's metrics over time, the experiments (corridor, α) and a sweep's measures.
 //!
-//! Every chart is a PNG of [`CHART_SIZE`] pixels with a title, axis labels and a legend. The
-//! experiment charts take plain data, so they do not depend on the experiments crate.
+//! Every chart is a PNG of [`CHART_SIZE`] pixels with a title, axis labels and a legend, drawn by
+//! the helpers here (`xy_chart`, `draw_band_line`, `draw_legend`). The experiment and sweep charts
+//! take plain data, so they do not depend on the experiments crate.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use altruist_sim::{ACTIVITY_NAMES, Metrics};
+use plotters::coord::ranged1d::AsRangedCoord;
+use plotters::coord::types::RangedCoordf64;
 use plotters::data::Quartiles;
 use plotters::prelude::*;
 
 use crate::RenderError;
 use crate::io::io_error;
 use crate::palette::ACTIVITY_COLOURS;
-use crate::plot::{Area, PlotResult, font, plot, rgb};
+use crate::plot::{Area, PlotError, PlotResult, font, plot, rgb};
 
 /// Width and height of every chart, pixels.
 pub const CHART_SIZE: (u32, u32) = (960, 600);
@@ -42,6 +46,23 @@ const GREEN_LINE: RGBColor = RGBColor(0, 158, 115);
 const PAPER_MARK: RGBColor = RGBColor(204, 51, 17);
 const LIGHT_MESH: RGBColor = RGBColor(244, 244, 244);
 
+/// A sweep's line colours (Okabe–Ito), reused in turn.
+const LINE_COLOURS: [RGBColor; 7] = [
+    BLUE_LINE,
+    ORANGE_LINE,
+    GREEN_LINE,
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+/// A point of a chart with intervals: `(x, mean, low, high)`.
+pub type ChartPoint = (f64, f64, f64, f64);
+
+/// One line of a sweep chart: its label and points.
+pub type ChartLine = (String, Vec<ChartPoint>);
+
 /// Runs longer than this many steps are drawn as means over windows of steps, so that a line
 /// has at most this many points (the counts of a run change from one step to the next, and a
 /// line through every step of a long run is a solid band).
@@ -65,7 +86,7 @@ fn window_means(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 }
 
 /// Tick labels: whole numbers on a wide axis, two decimals on a narrow one.
-pub(crate) fn tick_label(span: f64) -> impl Fn(&f64) -> String {
+fn tick_label(span: f64) -> impl Fn(&f64) -> String {
     let decimals = if span >= 20.0 {
         0
     } else if span >= 2.0 {
@@ -87,7 +108,7 @@ struct Line {
     points: Vec<(f64, f64)>,
 }
 
-pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
     let (lo, hi) = if lo.is_finite() && hi.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     if hi - lo < 1e-9 {
         return (lo - 0.5, hi + 0.5);
@@ -96,12 +117,109 @@ pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-pub(crate) fn write_chart(
-    path: &Path,
-    what: &'static str,
-    draw: impl FnOnce(&Area<'_>) -> PlotResult,
-) -> Result<(), RenderError> {
+fn write_chart(path: &Path, what: &'static str, draw: impl FnOnce(&Area<'_>) -> PlotResult) -> Result<(), RenderError> {
     plot(CHART_SIZE.0, CHART_SIZE.1, what, draw)?.write_png(path)
+}
+
+/// A chart on a bitmap, `X` and `Y` its coordinates.
+type Framed<'a, 'b, X, Y> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>;
+
+/// A chart of numbers against numbers.
+type XyChart<'a, 'b> = Framed<'a, 'b, RangedCoordf64, RangedCoordf64>;
+
+/// One axis of an [`XyChart`]: its range, its description and its tick labels.
+struct Axis<'t> {
+    range: Range<f64>,
+    desc: &'t str,
+    tick: &'t dyn Fn(&f64) -> String,
+}
+
+/// The frame every chart has: the title, the margins and the label areas.
+fn framed<'a, 'b, X: AsRangedCoord, Y: AsRangedCoord>(
+    root: &'a Area<'b>,
+    title: &str,
+    x: X,
+    y: Y,
+) -> Result<Framed<'a, 'b, X::CoordDescType, Y::CoordDescType>, PlotError> {
+    ChartBuilder::on(root)
+        .caption(title, font(24))
+        .margin(18)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x, y)
+}
+
+/// A chart of `y` against `x`, framed, with its axes described and ticked and a light mesh.
+fn xy_chart<'a, 'b>(root: &'a Area<'b>, title: &str, x: Axis<'_>, y: Axis<'_>) -> Result<XyChart<'a, 'b>, PlotError> {
+    let mut chart = framed(root, title, x.range, y.range)?;
+    chart
+        .configure_mesh()
+        .x_desc(x.desc)
+        .y_desc(y.desc)
+        .x_label_formatter(x.tick)
+        .y_label_formatter(y.tick)
+        .label_style(font(14))
+        .axis_desc_style(font(17))
+        .light_line_style(LIGHT_MESH)
+        .draw()?;
+    Ok(chart)
+}
+
+/// The legend of the labelled series, at `position`.
+fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
+    position: SeriesLabelPosition,
+) -> PlotResult {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(font(14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(150, 150, 150))
+        .draw()
+}
+
+/// A point's interval ends, the mean where an end is not finite.
+fn interval_low(p: &ChartPoint) -> f64 {
+    if p.2.is_finite() { p.2.min(p.1) } else { p.1 }
+}
+
+fn interval_high(p: &ChartPoint) -> f64 {
+    if p.3.is_finite() { p.3.max(p.1) } else { p.1 }
+}
+
+/// The points with a finite `x` and mean, by `x`.
+fn finite_sorted(points: &[ChartPoint]) -> Vec<ChartPoint> {
+    let mut points: Vec<ChartPoint> = points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    points
+}
+
+/// A line of means with its intervals as a band of `opacity` (in the legend as `band_label`, if
+/// any) and its points as dots.
+fn draw_band_line(
+    chart: &mut XyChart<'_, '_>,
+    points: &[ChartPoint],
+    colour: RGBColor,
+    (opacity, band_label): (f64, Option<&str>),
+    label: String,
+) -> PlotResult {
+    let band: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| (p.0, interval_high(p)))
+        .chain(points.iter().rev().map(|p| (p.0, interval_low(p))))
+        .collect();
+    let band = chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(opacity).filled())))?;
+    if let Some(band_label) = band_label {
+        band.label(band_label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], colour.mix(opacity).filled()));
+    }
+    chart
+        .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), colour.stroke_width(2)))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3)));
+    chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, colour.filled())))?;
+    Ok(())
 }
 
 /// A line chart over steps.
@@ -129,24 +247,14 @@ fn step_chart(
         (lo.max(0.0).min(lo + (hi - lo) * 0.05), hi)
     });
     write_chart(path, what, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, font(24))
-            .margin(18)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x_min..x_max, y_min..y_max)?;
         let x_tick = |v: &f64| format!("{v:.0}");
         let y_tick = tick_label(y_max - y_min);
-        chart
-            .configure_mesh()
-            .x_desc(x_desc.as_str())
-            .y_desc(y_label)
-            .x_label_formatter(&x_tick)
-            .y_label_formatter(&y_tick)
-            .label_style(font(14))
-            .axis_desc_style(font(17))
-            .light_line_style(LIGHT_MESH)
-            .draw()?;
+        let mut chart = xy_chart(
+            root,
+            title,
+            Axis { range: x_min..x_max, desc: &x_desc, tick: &x_tick },
+            Axis { range: y_min..y_max, desc: y_label, tick: &y_tick },
+        )?;
         for line in &lines {
             let c = line.colour;
             // Separate segments: plotters joins thick polylines with miters that spike far out of
@@ -156,14 +264,7 @@ fn step_chart(
                 .label(line.name.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(font(14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(150, 150, 150))
-            .draw()?;
-        Ok(())
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
@@ -270,12 +371,12 @@ pub fn corridor_chart(
     let n = types.len() as i32;
     let names: Vec<String> = types.iter().map(|(name, v)| format!("{name} (n={})", v.len())).collect();
     write_chart(path.as_ref(), "the corridor chart", |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption("Corridor: iterations until a robot reaches the mine", font(24))
-            .margin(18)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d((0..n - 1).into_segmented(), (lo as f32)..(hi as f32))?;
+        let mut chart = framed(
+            root,
+            "Corridor: iterations until a robot reaches the mine",
+            (0..n - 1).into_segmented(),
+            (lo as f32)..(hi as f32),
+        )?;
         let label = |v: &SegmentValue<i32>| match v {
             SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => names.get(*i as usize).cloned().unwrap_or_default(),
             SegmentValue::Last => String::new(),
@@ -337,14 +438,7 @@ pub fn corridor_chart(
                 )
             }))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(font(14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(150, 150, 150))
-            .draw()?;
-        Ok(())
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 
@@ -355,59 +449,62 @@ fn chart_bar_ends(i: i32) -> (SegmentValue<i32>, SegmentValue<i32>) {
 
 /// The α experiment: delivered volume against `α`, one point per value as `(α, mean, low, high)`
 /// with the 95 % interval `[low, high]` drawn as a band.
-pub fn alpha_chart(points: &[(f64, f64, f64, f64)], path: impl AsRef<Path>) -> Result<(), RenderError> {
-    let mut points: Vec<(f64, f64, f64, f64)> =
-        points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+pub fn alpha_chart(points: &[ChartPoint], path: impl AsRef<Path>) -> Result<(), RenderError> {
+    let points = finite_sorted(points);
     if points.is_empty() {
         return Err(RenderError::Empty("no α values to chart"));
     }
-    points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let lo_of = |p: &(f64, f64, f64, f64)| if p.2.is_finite() { p.2.min(p.1) } else { p.1 };
-    let hi_of = |p: &(f64, f64, f64, f64)| if p.3.is_finite() { p.3.max(p.1) } else { p.1 };
     let x_min = points[0].0.min(0.0);
     let x_max = points[points.len() - 1].0.max(1.0);
-    let lo = points.iter().map(lo_of).fold(f64::INFINITY, f64::min);
-    let hi = points.iter().map(hi_of).fold(f64::NEG_INFINITY, f64::max);
+    let lo = points.iter().map(interval_low).fold(f64::INFINITY, f64::min);
+    let hi = points.iter().map(interval_high).fold(f64::NEG_INFINITY, f64::max);
     let (lo, hi) = padded(lo.min(0.0), hi);
     let lo = lo.max(0.0).min(lo + (hi - lo) * 0.05);
     write_chart(path.as_ref(), "the α chart", |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption("Delivered volume against α", font(24))
-            .margin(18)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x_min..x_max, lo..hi)?;
         let x_tick = |v: &f64| format!("{v:.1}");
         let y_tick = tick_label(hi - lo);
-        chart
-            .configure_mesh()
-            .x_desc("α (weight of the interactive satisfaction)")
-            .y_desc("delivered volume")
-            .x_label_formatter(&x_tick)
-            .y_label_formatter(&y_tick)
-            .label_style(font(14))
-            .axis_desc_style(font(17))
-            .light_line_style(LIGHT_MESH)
-            .draw()?;
-        let band: Vec<(f64, f64)> =
-            points.iter().map(|p| (p.0, hi_of(p))).chain(points.iter().rev().map(|p| (p.0, lo_of(p)))).collect();
-        chart
-            .draw_series(std::iter::once(Polygon::new(band, BLUE_LINE.mix(0.22).filled())))?
-            .label("95 % interval")
-            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], BLUE_LINE.mix(0.22).filled()));
-        chart
-            .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), BLUE_LINE.stroke_width(2)))?
-            .label("mean delivered volume")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLUE_LINE.stroke_width(3)));
-        chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, BLUE_LINE.filled())))?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font(font(14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(150, 150, 150))
-            .draw()?;
-        Ok(())
+        let mut chart = xy_chart(
+            root,
+            "Delivered volume against α",
+            Axis { range: x_min..x_max, desc: "α (weight of the interactive satisfaction)", tick: &x_tick },
+            Axis { range: lo..hi, desc: "delivered volume", tick: &y_tick },
+        )?;
+        let band = (0.22, Some("95 % interval"));
+        draw_band_line(&mut chart, &points, BLUE_LINE, band, "mean delivered volume".into())?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+    })
+}
+
+/// A sweep's chart: `measure` against `key`, one line per combination of the other keys, each
+/// `(label, points)` with points `(x, mean, low, high)`, the 95 % interval `[low, high]` drawn as
+/// a band.
+pub fn measure_chart(key: &str, measure: &str, lines: &[ChartLine], path: impl AsRef<Path>) -> Result<(), RenderError> {
+    let mut lines: Vec<ChartLine> =
+        lines.iter().map(|(l, pts)| (l.clone(), finite_sorted(pts))).filter(|(_, pts)| !pts.is_empty()).collect();
+    if lines.is_empty() {
+        return Err(RenderError::Empty("no points to chart"));
+    }
+    let all = || lines.iter().flat_map(|(_, pts)| pts.iter());
+    let (x_lo, x_hi) =
+        padded(all().map(|p| p.0).fold(f64::INFINITY, f64::min), all().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max));
+    let (y_lo, y_hi) = padded(
+        all().map(interval_low).fold(f64::INFINITY, f64::min),
+        all().map(interval_high).fold(f64::NEG_INFINITY, f64::max),
+    );
+    lines.truncate(LINE_COLOURS.len() * 3);
+    let caption = format!("{measure} against {key}");
+    let y_desc = format!("{measure} (mean, 95 % interval)");
+    write_chart(path.as_ref(), "the sweep chart", |root| {
+        let x_tick = tick_label(x_hi - x_lo);
+        let y_tick = tick_label(y_hi - y_lo);
+        let x = Axis { range: x_lo..x_hi, desc: key, tick: &x_tick };
+        let y = Axis { range: y_lo..y_hi, desc: &y_desc, tick: &y_tick };
+        let mut chart = xy_chart(root, &caption, x, y)?;
+        for (k, (label, pts)) in lines.iter().enumerate() {
+            let name = if label.is_empty() { measure.to_owned() } else { label.clone() };
+            draw_band_line(&mut chart, pts, LINE_COLOURS[k % LINE_COLOURS.len()], (0.18, None), name)?;
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 
@@ -432,5 +529,21 @@ mod tests {
         assert_eq!(means[0], (10.0, 10.0 / 21.0));
         let short = [(0.0, 1.0), (1.0, 3.0)];
         assert_eq!(window_means(&short), short.to_vec());
+    }
+
+    #[test]
+    fn a_sweep_chart_writes_a_png_and_refuses_an_empty_chart() {
+        let dir = std::env::temp_dir().join(format!("altruist-sweep-chart-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c.png");
+        let lines = vec![
+            ("robots.count=50".to_string(), vec![(0.0, 10.0, 8.0, 12.0), (0.5, 14.0, 12.0, 16.0)]),
+            ("robots.count=100".to_string(), vec![(0.0, 20.0, 18.0, 22.0), (0.5, 21.0, 19.0, 23.0)]),
+        ];
+        measure_chart("model.alpha", "delivered", &lines, &path).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        assert!(measure_chart("a", "b", &[("x".into(), vec![])], dir.join("e.png")).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

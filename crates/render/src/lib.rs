@@ -62,13 +62,12 @@ mod plot;
 mod series;
 mod snapshot;
 mod surface;
-mod sweep_chart;
 
 pub use animation::{GIF_MAX_WIDTH, GifOptions, GifRecorder, GifSummary, write_gif};
 pub use charts::{
-    CHART_SIZE, PAPER_CORRIDOR_IMPROVEMENTS, PAPER_CORRIDOR_RANDOM, RUN_CHARTS, activities_chart, alpha_chart,
-    corridor_chart, delivered_chart, mean_interactive_chart, mean_personal_chart, paper_corridor_marks,
-    write_run_charts,
+    CHART_SIZE, ChartLine, ChartPoint, PAPER_CORRIDOR_IMPROVEMENTS, PAPER_CORRIDOR_RANDOM, RUN_CHARTS,
+    activities_chart, alpha_chart, corridor_chart, delivered_chart, mean_interactive_chart, mean_personal_chart,
+    measure_chart, paper_corridor_marks, write_run_charts,
 };
 pub use font::{FONT_FAMILY, FONT_LICENSE, FONT_TTF};
 pub use palette::{
@@ -79,7 +78,6 @@ pub use picture::{Picture, Viewport};
 pub use series::{SNAPSHOT_FILE, SURFACE_FILE, SnapshotSeries, write_run_pictures};
 pub use snapshot::{SnapshotOptions, SnapshotRenderer, snapshot, write_snapshot};
 pub use surface::{SurfaceGrid, SurfaceOptions, surface_heatmap, surface_picture, surface_view_3d, write_surface};
-pub use sweep_chart::{ChartLine, ChartPoint, measure_chart};
 
 use std::path::PathBuf;
 
