@@ -183,7 +183,7 @@ fn within_limits(
     pictures: &Pictures,
     limits: &Limits,
 ) -> anyhow::Result<Raster> {
-    use altruist_sim::capacity;
+    use altruist_sim::scenario::capacity;
     let (w, h, cell) = match &raster {
         Some(r) => (u64::from(r.width()), u64::from(r.height()), r.cell_size()),
         None => capacity::builtin_extent(&scenario.world.map).ok_or_else(|| bad("the scenario's map is a file"))?,
@@ -213,7 +213,8 @@ fn within_limits(
 
 /// Applies one `KEY=VALUE` override to `scenario`, refusing unknown keys and bad values.
 pub fn apply_set(scenario: &Scenario, assignment: &str) -> anyhow::Result<Scenario> {
-    altruist_sim::overrides::apply_set(scenario, assignment).map_err(|e| bad(crate::suggest::override_error(&e)))
+    altruist_sim::scenario::overrides::apply_set(scenario, assignment)
+        .map_err(|e| bad(crate::suggest::override_error(&e)))
 }
 
 impl RunPlan {
@@ -263,7 +264,7 @@ impl RunPlan {
         } else if args.map.map_image.is_some() || args.map.unknown_free {
             return Err(bad("--map-image and --unknown-free go with --map FILE"));
         }
-        scenario.validate().map_err(|e| bad(altruist_sim::explain::param_error(&e, &scenario)))?;
+        scenario.validate().map_err(|e| bad(altruist_sim::scenario::explain::param_error(&e, &scenario)))?;
         let pictures = Pictures::from_args(&args.pictures)?;
         let every = match args.every {
             None => 1,

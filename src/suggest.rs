@@ -2,7 +2,7 @@
 //! for an unknown `--set` key, and the ways out when the robots do not fit the start area.
 
 use altruist_sim::Scenario;
-use altruist_sim::overrides::OverrideError;
+use altruist_sim::scenario::overrides::OverrideError;
 
 /// The text of a refused `--set`, with the nearest known keys when the key is unknown.
 pub fn override_error(e: &OverrideError) -> String {
@@ -174,7 +174,7 @@ mod tests {
 
     fn refused(assignment: &str) -> String {
         let s = Scenario::builtin("extractor").expect("built-in");
-        override_error(&altruist_sim::overrides::apply_set(&s, assignment).expect_err("refused"))
+        override_error(&altruist_sim::scenario::overrides::apply_set(&s, assignment).expect_err("refused"))
     }
 
     #[test]

@@ -82,7 +82,8 @@ impl SweepJob {
         }
         let robot_type = a.robot_type.map(|t| t.assignment());
         for assignment in robot_type.iter().chain(&file.set).chain(&a.set) {
-            let (key, _) = altruist_sim::overrides::split_assignment(assignment).map_err(|e| bad(e.to_string()))?;
+            let (key, _) =
+                altruist_sim::scenario::overrides::split_assignment(assignment).map_err(|e| bad(e.to_string()))?;
             if key == "seed" {
                 return Err(bad(format!("--set `{assignment}`: run i of every point is seeded from --seed and i")));
             }

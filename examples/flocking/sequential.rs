@@ -24,7 +24,7 @@
 //! `f32`, not `f64`.
 
 use altruist_sim::model::{ModelParams, combine};
-use altruist_sim::physics::nearest_image;
+use altruist_sim::space::grid::nearest_image;
 use altruist_sim::{LANES, NeighbourGrid, f32x8, lane_sum};
 use glam::Vec2;
 use rand::{RngExt, SeedableRng};

@@ -178,7 +178,7 @@ pub fn parse_scenario_file(
             Ok((scenario, Some(raster)))
         }
         map => {
-            if altruist_sim::capacity::builtin_cells(map).is_some_and(|cells| cells <= 1 << 22) {
+            if altruist_sim::scenario::capacity::builtin_cells(map).is_some_and(|cells| cells <= 1 << 22) {
                 match builtin_raster(map) {
                     Ok(Some(raster)) => check_world(&scenario, &raster).map_err(world_error)?,
                     Ok(None) => {}
@@ -297,7 +297,8 @@ pub fn check_world(scenario: &Scenario, raster: &Raster) -> Result<(), WorldProb
         }
         return Ok(());
     }
-    let most = altruist_sim::capacity::disc_capacity(raster, Vec2::from(start.position), start.radius, radius);
+    let most =
+        altruist_sim::scenario::capacity::disc_capacity(raster, Vec2::from(start.position), start.radius, radius);
     if u64::from(robots.count) > most {
         let message = format!(
             "world.start (centre [{}, {}], radius {}) has room for at most {most} robots of radius {}, but robots.count = {}",

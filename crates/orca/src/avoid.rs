@@ -6,12 +6,12 @@ use altruist_model::{Activity, Decision, ExtractorTask};
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 
-use altruist_sim::avoidance::{Avoidance, WithAvoidance};
-use altruist_sim::behaviour::{Env, Moved, Sensing};
-use altruist_sim::extractor::{Extractor, ExtractorScratch, ExtractorState};
-use altruist_sim::raster::Raster;
+use altruist_sim::behaviours::extractor::{Extractor, ExtractorScratch, ExtractorState};
 use altruist_sim::scenario::Scenario;
-use altruist_sim::world::builtin_raster;
+use altruist_sim::scenario::world::builtin_raster;
+use altruist_sim::space::raster::Raster;
+use altruist_sim::step::avoidance::{Avoidance, WithAvoidance};
+use altruist_sim::step::behaviour::{Env, Moved, Sensing};
 use altruist_sim::{OrcaParams, RobotId, SimError, Simulation};
 
 /// dodgy_2d's vectors are glam 0.29's (ours are 0.34's): the one conversion each way.

@@ -2,7 +2,7 @@
 //! rules and messages of `altruist run --set`.
 
 use altruist_sim::Scenario;
-use altruist_sim::overrides::apply_set;
+use altruist_sim::scenario::overrides::apply_set;
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -20,60 +20,42 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
 
-pub mod avoidance;
-pub mod batch;
-pub mod behaviour;
-pub mod capacity;
-pub mod exact;
-pub mod explain;
-pub mod extractor;
-pub mod frame;
-pub mod grid;
-mod ids;
-mod map_size;
-pub mod metrics;
-pub mod orca;
-pub mod overrides;
-pub mod physics;
-mod placement;
-pub mod raster;
-pub mod robot;
-mod robot_kind;
-mod robots;
+pub mod behaviours;
+pub mod fast;
+pub(crate) mod physics;
 pub mod scenario;
 pub mod seeding;
-mod sense;
-mod sim;
-mod update;
-pub mod world;
+pub mod space;
+pub mod step;
 
-pub use avoidance::{Avoidance, WithAvoidance};
-pub use batch::{CandidateLanes, SenseBatch};
-pub use behaviour::{
-    Behaviour, Effects, Env, ExchangeRobots, LANES, LaneRobots, Moved, Neighbour, NeighbourLanes, Neighbours, Sensing,
-    f32x8, lane_sum,
-};
-pub use extractor::{
+pub use behaviours::extractor::{
     ACTIVITY_KINDS, ACTIVITY_NAMES, Extractor, ExtractorScratch, ExtractorState, ExtractorTally, Metrics, NO_MINE,
     activity_index,
 };
-pub use frame::{Frame, MetricsLog, MineFrame, Observer, Recorder, RobotFrame};
-pub use grid::NeighbourGrid;
-pub use ids::{RobotId, Slot};
-pub use metrics::{Merge, SwarmMetrics};
-pub use orca::OrcaParams;
-pub use physics::{Aim, ContinuousDiscs, MoveContext, MoveOutcome, MoveRequest, Physics};
-pub use raster::{Raster, RasterError};
-pub use robot::{ROBOT_MAX_TASKS, Robot};
-pub use robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};
-pub use robots::{RobotState, RobotsView};
+pub use behaviours::frame::{ExtractorRobots, Frame, MetricsLog, MineFrame, Recorder, RobotFrame};
+pub use fast::batch::{CandidateLanes, SenseBatch};
+pub use scenario::orca::OrcaParams;
+pub use scenario::robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};
 pub use scenario::{
     BaseSignal, BaseSpec, MapSpec, MineSpec, PhysicsKind, PixelMoves, PixelSpeed, RobotParams, RobotReaction, Scenario,
     StartSpec, StepParams, WallReaction, WorldSpec,
 };
 pub use seeding::StepRng;
-pub use sim::{DEFAULT_SORT_EVERY, ExtractorRobots, MemoryPerRobot, Simulation};
-pub use world::{Base, Mine, World, builtin_raster};
+pub use space::grid::NeighbourGrid;
+pub use space::ids::{RobotId, Slot};
+pub use space::neighbours::{LANES, Neighbour, NeighbourLanes, Neighbours, f32x8, lane_sum};
+pub use space::raster::{Raster, RasterError};
+pub use space::robots::{RobotState, RobotsView};
+pub use step::avoidance::{Avoidance, WithAvoidance};
+pub use step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
+pub use step::metrics::{Merge, SwarmMetrics};
+pub use step::robot::{ROBOT_MAX_TASKS, Robot};
+pub use step::sim::{DEFAULT_SORT_EVERY, MemoryPerRobot, Observer};
+
+/// A running simulation of one scenario, with robots of behaviour `B` (the extractor robots of
+/// §4.1 unless said otherwise): [`step::sim::Simulation`].
+pub type Simulation<B = Extractor> = step::sim::Simulation<B>;
+pub use scenario::world::{Base, Mine, World, builtin_raster};
 
 pub use altruist_model as model;
 

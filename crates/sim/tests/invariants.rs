@@ -1,7 +1,7 @@
 //! Invariants over many seeds and parameters: no overlaps, bounded energy, load, `P` and `I`,
 //! material conserved.
 
-use altruist_sim::{Observer, Scenario, Simulation};
+use altruist_sim::{Extractor, Observer, Scenario, Simulation};
 use proptest::prelude::*;
 
 struct Check {
@@ -10,7 +10,7 @@ struct Check {
     violations: Vec<String>,
 }
 
-impl Observer for Check {
+impl Observer<Extractor> for Check {
     fn on_step(&mut self, sim: &Simulation) {
         let m = sim.metrics();
         let step = sim.step_count();

@@ -4,7 +4,7 @@
 
 use std::collections::HashSet;
 
-use altruist_sim::{Observer, PhysicsKind, PixelSpeed, Scenario, Simulation};
+use altruist_sim::{Extractor, Observer, PhysicsKind, PixelSpeed, Scenario, Simulation};
 use proptest::prelude::*;
 
 /// Checks after every step that every robot stands at the centre of a free cell of its own.
@@ -15,7 +15,7 @@ struct Cells {
     last: Vec<(i64, i64)>,
 }
 
-impl Observer for Cells {
+impl Observer<Extractor> for Cells {
     fn on_step(&mut self, sim: &Simulation) {
         let raster = &sim.world().raster;
         let step = sim.step_count();

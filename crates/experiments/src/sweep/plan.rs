@@ -2,7 +2,7 @@
 //! measures and when a run stops. [`SweepSpec`] is the plain data (what a shard records and a
 //! merge reads back); [`SweepPlan`] is a spec checked once, with every point's scenario built.
 
-use altruist_sim::{Raster, Scenario, overrides};
+use altruist_sim::{Raster, Scenario, scenario::overrides};
 use serde::{Deserialize, Serialize};
 
 use super::SweepError;

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::sync::LazyLock;
 
 use altruist_maps::{LoadOptions, MapFileOptions, load_scenario_file_with};
-use altruist_sim::{MapSpec, Scenario, Simulation, capacity};
+use altruist_sim::{MapSpec, Scenario, Simulation, scenario::capacity};
 use libfuzzer_sys::fuzz_target;
 
 /// A folder of this fuzzing process.

@@ -5,7 +5,7 @@
 //! before allocating a world or placing robots one by one.
 //!
 //! ```
-//! use altruist_sim::{Scenario, builtin_raster, capacity};
+//! use altruist_sim::{Scenario, builtin_raster, scenario::capacity};
 //! let s = Scenario::builtin("extractor").unwrap();
 //! let raster = builtin_raster(&s.world.map).unwrap().unwrap();
 //! let most = capacity::start_capacity(&s, &raster);

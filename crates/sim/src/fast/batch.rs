@@ -6,18 +6,18 @@
 //! its own neighbours among them in the order in which [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
 //! reports them to that robot alone, with the same offsets and `d²` to the bit. A behaviour that
 //! adds a term per neighbour in each lane (masked lanes adding `+0`) therefore gets, lane by lane,
-//! the sum that a plain sequential loop over that query gives: [`crate::Behaviour::sense_batch`] and a
+//! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`](crate::Behaviour::sense_batch) and a
 //! per-robot scalar reference agree to the bit.
 
 use altruist_model::fast::lanes::LANE_INDEX;
 use glam::Vec2;
 use wide::{CmpEq, CmpLe, CmpLt, f32x8};
 
-use crate::behaviour::{BySlot, LANES};
-use crate::grid::NeighbourGrid;
-use crate::ids::RobotId;
 use crate::physics::nearest_image;
-use crate::robots::{Columns, RobotState};
+use crate::space::grid::NeighbourGrid;
+use crate::space::ids::RobotId;
+use crate::space::neighbours::{BySlot, LANES};
+use crate::space::robots::{Columns, RobotState};
 
 /// Up to [`LANES`] robots of one row of grid cells sensing together: lane `l` is the robot in grid
 /// slot `first + l`.
@@ -86,7 +86,7 @@ impl<'a, S> CandidateLanes<'a, S> {
         &self.by_slot.own[self.slot]
     }
 
-    /// The vector the candidate shows ([`crate::Behaviour::shown`]; zero when the behaviour shows none).
+    /// The vector the candidate shows ([`Behaviour::shown`](crate::Behaviour::shown); zero when the behaviour shows none).
     #[inline(always)]
     pub fn shown(&self) -> Vec2 {
         match (self.by_slot.shown_x.get(self.slot), self.by_slot.shown_y.get(self.slot)) {
@@ -243,8 +243,8 @@ const NOT_LANE: [LaneBits; LANES] = {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::behaviour::Neighbours;
-    use crate::extractor::ExtractorState;
+    use crate::behaviours::extractor::ExtractorState;
+    use crate::space::neighbours::Neighbours;
 
     /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
     /// their slot-order copies (the heading shown).
@@ -254,7 +254,7 @@ mod tests {
         cell: f32,
         seed: u64,
     ) -> (Columns<ExtractorState>, NeighbourGrid, BySlot<ExtractorState>) {
-        let (columns, grid) = crate::behaviour::lane_tests::robots(n, extent, cell, seed);
+        let (columns, grid) = crate::space::neighbours::lane_tests::robots(n, extent, cell, seed);
         let mut by_slot = BySlot::default();
         let heading = |_: &RobotState, o: &ExtractorState| o.heading;
         by_slot.copy(grid.cell_order(), (&columns.positions, &columns.states, &columns.own), (heading, true), false);

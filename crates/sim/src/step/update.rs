@@ -4,11 +4,11 @@
 
 use altruist_model::{Activity, ModelParams, Outcome, TaskSet, interactive_update, personal_rule_of, personal_update};
 
-use crate::behaviour::{Behaviour, Env, Moved};
-use crate::metrics::SwarmTally;
 use crate::physics::{MoveOutcome, MoveRequest, Physics};
-use crate::robots::{Broadcast, RobotState};
-use crate::sense::Plan;
+use crate::space::robots::{Broadcast, RobotState};
+use crate::step::behaviour::{Behaviour, Env, Moved};
+use crate::step::metrics::SwarmTally;
+use crate::step::plan::Plan;
 
 /// What the update reads.
 pub(crate) struct UpdateContext<'a, B: Behaviour, P: Physics> {

@@ -83,7 +83,7 @@ pub fn param_error(e: &ParamError, scenario: &Scenario) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::overrides::apply_set;
+    use crate::scenario::overrides::apply_set;
 
     /// The message of `--set assignment` on the built-in `name`.
     fn refusal(name: &str, assignment: &str) -> String {

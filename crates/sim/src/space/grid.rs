@@ -76,7 +76,7 @@ impl NeighbourGrid {
 
     #[inline]
     fn cell_coords(&self, p: Vec2) -> (u32, u32) {
-        use crate::raster::clamped_cell;
+        use crate::space::raster::clamped_cell;
         (clamped_cell(p.x * self.inv_cell, self.columns - 1), clamped_cell(p.y * self.inv_cell, self.rows - 1))
     }
 
@@ -443,7 +443,7 @@ impl NeighbourGrid {
     /// first) or `len` (the part below `len` first).
     #[inline(always)]
     fn segments_between(&self, lo: f32, hi: f32, len: f32, cells: u32) -> Segments {
-        let cell = |x: f32| crate::raster::clamped_cell(x * self.inv_cell, cells - 1);
+        let cell = |x: f32| crate::space::raster::clamped_cell(x * self.inv_cell, cells - 1);
         let mut s = Segments { ranges: [(0, 0, 0.0); 2], len: 1 };
         if lo < 0.0 {
             s.ranges = [(0, cell(hi), 0.0), (cell(lo + len), cells - 1, -len)];
@@ -463,7 +463,7 @@ impl NeighbourGrid {
             if len <= 0.0 {
                 return d;
             }
-            let k = crate::raster::floor_to_i64(d / len + 0.5);
+            let k = crate::space::raster::floor_to_i64(d / len + 0.5);
             d - k as f32 * len
         };
         for k in 0..self.entries.len() {
@@ -589,7 +589,7 @@ fn wrap_coordinate(x: f32, len: f32) -> f32 {
     if len <= 0.0 {
         return x;
     }
-    let mut w = x - crate::raster::floor_to_i64(x / len) as f32 * len;
+    let mut w = x - crate::space::raster::floor_to_i64(x / len) as f32 * len;
     // Rounding can land on `len` itself (or a hair below 0).
     if w >= len {
         w -= len;
@@ -626,6 +626,20 @@ fn order_by_key<K: Ord + Copy>(entries: &mut [u32], positions: &mut [Vec2], keys
         }
         entries[j] = entry;
         positions[j] = position;
+    }
+}
+
+/// The nearest image of a coordinate difference `d` in a period of `extent`: `d` moved by one
+/// period into `[−extent/2, extent/2]` (a difference of two wrapped coordinates is less than one
+/// period).
+#[inline(always)]
+pub fn nearest_image(d: f32, extent: f32) -> f32 {
+    if d > 0.5 * extent {
+        d - extent
+    } else if d < -0.5 * extent {
+        d + extent
+    } else {
+        d
     }
 }
 

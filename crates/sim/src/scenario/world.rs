@@ -6,8 +6,8 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
-use crate::raster::Raster;
 use crate::scenario::{BaseSignal, EXTRACTOR_TILE, MapSpec, Scenario, extractor_tile_obstacles};
+use crate::space::raster::Raster;
 
 /// The base.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -93,8 +93,8 @@ impl MineIndex {
 
     fn near(&self, p: Vec2) -> &[u32] {
         let k = self.inv_cell;
-        let x = crate::raster::clamped_cell(p.x * k, self.columns - 1) as usize;
-        let y = crate::raster::clamped_cell(p.y * k, self.rows - 1) as usize;
+        let x = crate::space::raster::clamped_cell(p.x * k, self.columns - 1) as usize;
+        let y = crate::space::raster::clamped_cell(p.y * k, self.rows - 1) as usize;
         let c = y * self.columns as usize + x;
         &self.mines[self.starts[c] as usize..self.starts[c + 1] as usize]
     }

@@ -6,7 +6,7 @@
 //! (`robots.wall_reaction=reflect`), and the result is validated as a whole scenario.
 //!
 //! ```
-//! use altruist_sim::overrides::apply_set;
+//! use altruist_sim::scenario::overrides::apply_set;
 //! use altruist_sim::{Scenario, WallReaction};
 //!
 //! let s = Scenario::builtin("corridor").unwrap();
@@ -15,7 +15,7 @@
 //! let s = apply_set(&s, "robots.signal_range=4")?;
 //! assert_eq!(s.robots.signal_range, 4.0);
 //! assert!(apply_set(&s, "robots.bogus=1").is_err());
-//! # Ok::<(), altruist_sim::overrides::OverrideError>(())
+//! # Ok::<(), altruist_sim::scenario::overrides::OverrideError>(())
 //! ```
 
 use crate::Scenario;

@@ -8,14 +8,15 @@ use altruist_model::fast::selection::TaskLanes;
 use altruist_model::{Activity, Decision, Motion, TaskSet};
 use glam::Vec2;
 
-use crate::batch::SenseBatch;
-use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LANES, LaneRobots, Moved, Sensing, f32x8};
-use crate::ids::RobotId;
-use crate::metrics::SwarmMetrics;
-use crate::robots::{RobotState, RobotsView};
+use crate::fast::batch::SenseBatch;
 use crate::scenario::Scenario;
+use crate::scenario::world::World;
 use crate::seeding::StepRng;
-use crate::world::World;
+use crate::space::ids::RobotId;
+use crate::space::neighbours::{LANES, f32x8};
+use crate::space::robots::{RobotState, RobotsView};
+use crate::step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
+use crate::step::metrics::SwarmMetrics;
 
 /// What replaces a robot's displacement: a collision-avoidance layer for robots of behaviour `B`.
 /// It reads the robot's neighbours (the step senses them for it). Like every hook it runs in

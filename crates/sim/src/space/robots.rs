@@ -6,7 +6,7 @@
 use altruist_model::{Activity, Followed, Signal};
 use glam::Vec2;
 
-use crate::ids::{RobotId, Slot};
+use crate::space::ids::{RobotId, Slot};
 
 /// What a robot broadcasts, as its neighbours sense it (the front buffer of the signals).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -324,7 +324,7 @@ impl<'a, S: Sync> RobotsView<'a, S> {
     /// Every robot folded into a tally by `add(tally, state, behaviour's state)`, the tallies of
     /// chunks of robots merged by `merge`: on rayon's pool when the simulation steps in parallel,
     /// else on this thread. For totals whose merge is exact and commutative (counts,
-    /// [`crate::exact::ExactSum`]), so that the result depends neither on the split nor on the
+    /// [`crate::space::exact::ExactSum`]), so that the result depends neither on the split nor on the
     /// memory order.
     pub fn tally<T: Default + Send>(
         &self,
@@ -353,7 +353,7 @@ impl<'a, S: Sync> RobotsView<'a, S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::extractor::{ExtractorState, NO_MINE};
+    use crate::behaviours::extractor::{ExtractorState, NO_MINE};
     use proptest::prelude::*;
 
     /// `n` robots whose every field tells their starting slot.

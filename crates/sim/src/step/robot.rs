@@ -48,13 +48,13 @@ use std::fmt::Debug;
 
 use altruist_model::{Activity, Candidate, Interaction, TaskSet};
 
-use crate::behaviour::{Behaviour, Effects, Env, Moved, Sensing};
-use crate::ids::RobotId;
-use crate::metrics::SwarmMetrics;
-use crate::robots::RobotsView;
 use crate::scenario::Scenario;
+use crate::scenario::world::World;
 use crate::seeding::StepRng;
-use crate::world::World;
+use crate::space::ids::RobotId;
+use crate::space::robots::RobotsView;
+use crate::step::behaviour::{Behaviour, Effects, Env, Moved, Sensing};
+use crate::step::metrics::SwarmMetrics;
 
 /// The most primitive behaviours a [`Robot`]'s task set may list.
 pub const ROBOT_MAX_TASKS: usize = 16;

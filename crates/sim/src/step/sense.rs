@@ -8,51 +8,19 @@ use altruist_model::fast::lanes::LANE_INDEX;
 use altruist_model::fast::lanes::{LANES, f32x8};
 use altruist_model::fast::selection::{current_task, lines_1_to_3_lanes, scan_lanes};
 use altruist_model::selection::lines_4_to_6;
-use altruist_model::{
-    Activity, Decision, Followed, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select,
-};
+use altruist_model::{Decision, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select};
 use glam::Vec2;
 use rand::Rng;
 use wide::{CmpLe, CmpLt};
 
-use crate::behaviour::{Behaviour, BySlot, Env, LaneRobots, Neighbours, Sensing, senses_in_batches};
-use crate::grid::NeighbourGrid;
-use crate::ids::RobotId;
 use crate::physics::{MoveRequest, Physics};
-use crate::robots::{Broadcast, Columns, RobotState};
 use crate::seeding::{StepPriorities, robot_rng};
-
-/// A robot's decision for this step, handed from sensing to the update (scratch, reused).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Plan<S> {
-    pub origin: Vec2,
-    pub goal: Vec2,
-    pub activity: Activity,
-    pub followed: Option<Followed>,
-    /// The followed call's `I_p`, when it is rising (for the relay rule).
-    pub rising_call: Option<f32>,
-    pub side: i8,
-    pub wall_cut: bool,
-    /// Robots closer than a diameter, of higher slot (the overlap invariant).
-    pub overlaps: u32,
-    pub scratch: S,
-}
-
-impl<S: Default> Default for Plan<S> {
-    fn default() -> Self {
-        Plan {
-            origin: Vec2::ZERO,
-            goal: Vec2::ZERO,
-            activity: Activity::Idle,
-            followed: None,
-            rising_call: None,
-            side: 0,
-            wall_cut: false,
-            overlaps: 0,
-            scratch: S::default(),
-        }
-    }
-}
+use crate::space::grid::NeighbourGrid;
+use crate::space::ids::RobotId;
+use crate::space::neighbours::{BySlot, Neighbours};
+use crate::space::robots::{Broadcast, Columns, RobotState};
+use crate::step::behaviour::{Behaviour, Env, LaneRobots, Sensing, senses_in_batches};
+use crate::step::plan::Plan;
 
 /// What sensing reads: the published state of the step.
 pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {

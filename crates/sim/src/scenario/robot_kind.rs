@@ -98,20 +98,6 @@ pub fn features_conflict(kind: Option<RobotKind>, features: Features) -> Option<
     })
 }
 
-/// After parsing a scenario: a paper type without a `[features]` table sets the features; ORCA
-/// sets its own; a `[features]` table that disagrees with the type is refused.
-pub(crate) fn settle(scenario: &mut crate::Scenario, text: &str) -> Result<(), String> {
-    let Some(kind) = scenario.robots.robot_type else { return Ok(()) };
-    let has_features_table = toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("features"));
-    if !has_features_table {
-        scenario.features = kind.features();
-    }
-    match features_conflict(Some(kind), scenario.features) {
-        Some(message) => Err(message),
-        None => Ok(()),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,22 +10,26 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::batch::SenseBatch;
-use crate::behaviour::{Behaviour, BySlot, Env, ExchangeRobots, LANES, senses_in_batches};
-use crate::extractor::{Extractor, ExtractorState, Metrics};
-use crate::frame::{Frame, MineFrame, Observer, RobotFrame};
-use crate::grid::NeighbourGrid;
-use crate::ids::{RobotId, Slot};
-use crate::metrics::{Merge, SwarmMetrics, SwarmTally};
-use crate::physics::{ContinuousDiscs, MoveContext, MoveRequest, PeriodicPoints, Physics, PhysicsModel, PixelGrid};
-use crate::placement::place_robots;
-use crate::raster::Raster;
-use crate::robots::{Broadcast, Columns, RobotState, RobotsView};
+use crate::fast::batch::SenseBatch;
+use crate::physics::continuous::ContinuousDiscs;
+use crate::physics::dispatch::PhysicsModel;
+use crate::physics::periodic::PeriodicPoints;
+use crate::physics::pixel::PixelGrid;
+use crate::physics::{MoveContext, MoveRequest, Physics};
+use crate::scenario::placement::place_robots;
+use crate::scenario::world::{World, builtin_raster};
 use crate::scenario::{PhysicsKind, Scenario};
 use crate::seeding::{START_STREAM, StepPriorities, stream_seed};
-use crate::sense::{Plan, SenseContext};
-use crate::update::UpdateContext;
-use crate::world::{World, builtin_raster};
+use crate::space::grid::NeighbourGrid;
+use crate::space::ids::{RobotId, Slot};
+use crate::space::neighbours::{BySlot, LANES};
+use crate::space::raster::Raster;
+use crate::space::robots::{Broadcast, Columns, RobotState, RobotsView};
+use crate::step::behaviour::{Behaviour, Env, ExchangeRobots, senses_in_batches};
+use crate::step::metrics::{Merge, SwarmMetrics, SwarmTally};
+use crate::step::plan::Plan;
+use crate::step::sense::SenseContext;
+use crate::step::update::UpdateContext;
 
 /// Re-sort the robots into grid-cell order every this many steps, unless told otherwise.
 pub const DEFAULT_SORT_EVERY: u32 = 16;
@@ -48,7 +52,7 @@ pub struct MemoryPerRobot {
 /// A running simulation of one scenario, with robots of behaviour `B` (the extractor robots of
 /// §4.1 unless said otherwise).
 #[derive(Clone, Debug)]
-pub struct Simulation<B: Behaviour = Extractor> {
+pub struct Simulation<B: Behaviour> {
     scenario: Scenario,
     world: World,
     behaviour: B,
@@ -81,67 +85,6 @@ pub struct Simulation<B: Behaviour = Extractor> {
     reorders: u64,
 }
 
-impl Simulation<Extractor> {
-    /// A simulation of the extractor robots of `scenario`, whose map must be built in (extractor,
-    /// corridor, ASCII).
-    pub fn new(scenario: &Scenario) -> Result<Simulation, SimError> {
-        Simulation::with_behaviour(scenario, Extractor::new(scenario))
-    }
-
-    /// A simulation of the extractor robots of `scenario` on `raster` (a loaded map file).
-    pub fn with_raster(scenario: &Scenario, raster: Raster) -> Result<Simulation, SimError> {
-        Simulation::with_behaviour_on(scenario, raster, Extractor::new(scenario))
-    }
-}
-
-impl<B: ExtractorRobots> Simulation<B> {
-    /// The state at the end of the last step, robots in id order.
-    pub fn frame(&self) -> Frame {
-        let robots = self.robots.view();
-        Frame {
-            step: self.step,
-            robots: robots
-                .by_id()
-                .enumerate()
-                .map(|(robot_id, (position, s, own))| RobotFrame {
-                    robot_id: robot_id as u32,
-                    position,
-                    velocity: s.velocity,
-                    activity: s.activity,
-                    personal: s.personal,
-                    signal: s.signal,
-                    emitting: s.emitting,
-                    energy: own.energy,
-                    load: own.load,
-                })
-                .collect(),
-            mines: self
-                .world
-                .mines
-                .iter()
-                .map(|m| MineFrame {
-                    position: m.position,
-                    radius: m.radius,
-                    volume: m.volume,
-                    initial_volume: m.initial_volume,
-                })
-                .collect(),
-            base_position: self.world.base.position,
-            base_radius: self.world.base.radius,
-            robot_radius: self.scenario.robots.radius,
-            signal_range: self.scenario.robots.signal_range,
-            pixel_world: self.scenario.world.physics == PhysicsKind::Pixel,
-            metrics: self.metrics,
-        }
-    }
-}
-
-/// Robots that are extractor robots of §4.1 to the outside (their state and metrics): the paper's
-/// and ORCA's. Frames, pictures and series are drawn from any of them.
-pub trait ExtractorRobots: Behaviour<State = ExtractorState, Metrics = Metrics> {}
-
-impl<B: Behaviour<State = ExtractorState, Metrics = Metrics>> ExtractorRobots for B {}
-
 impl<B: Behaviour> Simulation<B> {
     /// A simulation of `scenario` with robots of `behaviour`, on the scenario's built-in map.
     pub fn with_behaviour(scenario: &Scenario, behaviour: B) -> Result<Simulation<B>, SimError> {
@@ -160,7 +103,7 @@ impl<B: Behaviour> Simulation<B> {
             return Err(SimError::TooManyTasks { tasks, capacity });
         }
         // Fail fast, before O(robots) work, when the start area cannot hold the robots.
-        crate::capacity::check_start_capacity(scenario, &raster)?;
+        crate::scenario::capacity::check_start_capacity(scenario, &raster)?;
         let world = World::new(scenario, raster)?;
         let r = &scenario.robots;
         let n = r.count as usize;
@@ -487,7 +430,7 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     fn exchange(&mut self) {
-        crate::ids::flagged_slots(&self.takes_part, self.parallel, &mut self.taking_part);
+        crate::space::ids::flagged_slots(&self.takes_part, self.parallel, &mut self.taking_part);
         let Simulation { scenario, world, behaviour, robots, plans, metrics, parallel, taking_part, .. } = self;
         let mut view =
             ExchangeRobots { ids: &robots.ids, plans, own: &mut robots.own, taking_part, parallel: *parallel };
@@ -537,8 +480,38 @@ impl<B: Behaviour> Simulation<B> {
     }
 }
 
+/// Reports from a running simulation of robots of behaviour `B`. Metrics, traces, pictures and
+/// the viewer are observers.
+pub trait Observer<B: Behaviour> {
+    /// Called after every step, with the state at the end of it.
+    fn on_step(&mut self, _sim: &Simulation<B>) {}
+}
+
+impl<B: Behaviour> Observer<B> for () {}
+
+impl<B: Behaviour, X: Observer<B>, Y: Observer<B>> Observer<B> for (X, Y) {
+    fn on_step(&mut self, sim: &Simulation<B>) {
+        self.0.on_step(sim);
+        self.1.on_step(sim);
+    }
+}
+
+impl<B: Behaviour, O: Observer<B>> Observer<B> for Option<O> {
+    fn on_step(&mut self, sim: &Simulation<B>) {
+        if let Some(o) = self {
+            o.on_step(sim);
+        }
+    }
+}
+
+impl<B: Behaviour, O: Observer<B> + ?Sized> Observer<B> for &mut O {
+    fn on_step(&mut self, sim: &Simulation<B>) {
+        (**self).on_step(sim);
+    }
+}
+
 #[cfg(test)]
-impl Simulation {
+impl<B: Behaviour> Simulation<B> {
     fn discs(&self) -> &ContinuousDiscs {
         match &self.physics {
             PhysicsModel::Continuous(p) => p,
@@ -601,10 +574,10 @@ impl<B: Behaviour> Batches<'_, B> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::extractor::ExtractorState;
+    use crate::behaviours::extractor::{Extractor, ExtractorState};
 
     /// Every robot's position and both parts of its state, by id.
-    fn by_id(sim: &Simulation) -> Vec<(Vec2, RobotState, ExtractorState)> {
+    fn by_id(sim: &Simulation<Extractor>) -> Vec<(Vec2, RobotState, ExtractorState)> {
         sim.robots().by_id().map(|(p, s, own)| (p, *s, *own)).collect()
     }
 
@@ -644,7 +617,7 @@ mod tests {
         for name in ["corridor", "extractor"] {
             let scenario = Scenario::builtin(name).expect("built in");
             assert!(scenario.features.repulsion && scenario.features.signals);
-            let mut runs: Vec<Simulation> = [0, 1, 7, 16]
+            let mut runs: Vec<Simulation<Extractor>> = [0, 1, 7, 16]
                 .iter()
                 .map(|&every| {
                     let mut sim = Simulation::new(&scenario).expect("builds");
@@ -745,7 +718,7 @@ mod tests {
         // 70,000 robots (the exchange's robots are listed in parallel from 65,536), every third one loading at a
         // mine (a few robots a mine, so that saturated mines are shared) or unloading: the
         // extraction, the loads and the totals must not depend on the threads.
-        use crate::extractor::NO_MINE;
+        use crate::behaviours::extractor::NO_MINE;
         use altruist_model::{Activity, extractor::ExtractorTask};
         let mut s = Scenario::builtin("extractor-large").expect("built in");
         s.set_robot_count(70_000);
@@ -768,9 +741,11 @@ mod tests {
         parallel.parallel = true;
         serial.exchange();
         parallel.exchange();
-        let volumes = |sim: &Simulation| sim.world.mines.iter().map(|m| m.volume.to_bits()).collect::<Vec<_>>();
-        let loads = |sim: &Simulation| sim.robots.own.iter().map(|o| o.load.to_bits()).collect::<Vec<_>>();
-        let extracted = |sim: &Simulation| sim.plans.iter().map(|p| p.scratch.extracted.to_bits()).collect::<Vec<_>>();
+        let volumes =
+            |sim: &Simulation<Extractor>| sim.world.mines.iter().map(|m| m.volume.to_bits()).collect::<Vec<_>>();
+        let loads = |sim: &Simulation<Extractor>| sim.robots.own.iter().map(|o| o.load.to_bits()).collect::<Vec<_>>();
+        let extracted =
+            |sim: &Simulation<Extractor>| sim.plans.iter().map(|p| p.scratch.extracted.to_bits()).collect::<Vec<_>>();
         assert_eq!(volumes(&parallel), volumes(&serial));
         assert_eq!(loads(&parallel), loads(&serial));
         assert_eq!(extracted(&parallel), extracted(&serial));

@@ -1,82 +1,13 @@
-//! The seam between the synchronous step and what the robots do.
-//!
-//! The step owns what the paper's architecture needs of every robot — position, `P`, the signal
-//! `I`, the followed call, the sliding side — and runs sensing of the signals, Algorithm 1
-//! (`select`, `motion`), the move and the §4.1 updates of `P` and `I`. A [`Behaviour`] supplies the
-//! rest: its primitive behaviours (a [`TaskSet`]), its own per-robot state, what a robot perceives
-//! of the world, what happens at the end of a move (energy, material, …), an optional serial
-//! exchange (shared resources, in robot-id order) and its totals.
-//!
-//! The extractor robots of §4.1 are the first implementation ([`crate::Extractor`]). A robot that
-//! needs none of the optional hooks implements the narrow [`crate::Robot`] instead, which is a
-//! `Behaviour` with their defaults.
+//! The neighbour queries of one sensing robot over the step's uniform grid, one by one or in
+//! SIMD lanes, and the slot-ordered copies of the robots the lane scans read. Nothing here
+//! allocates per query.
 
-use std::fmt::Debug;
-
-use crate::seeding::StepRng;
 use altruist_model::fast::lanes::LANE_INDEX;
-use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, fast::selection::TaskLanes};
 use glam::Vec2;
 
-use crate::batch::SenseBatch;
-use crate::grid::NeighbourGrid;
-use crate::ids::{RobotId, Slot};
-use crate::metrics::{Merge, SwarmMetrics};
-use crate::physics::nearest_image;
-use crate::robots::{Columns, RobotState, RobotsView};
-use crate::scenario::Scenario;
-use crate::sense::Plan;
-use crate::world::World;
-
-/// What a behaviour's hooks may read of the run.
-#[derive(Clone, Copy, Debug)]
-pub struct Env<'a> {
-    /// The scenario (its parameters; the behaviour's own are wherever it keeps them).
-    pub scenario: &'a Scenario,
-    /// The map, the base and the mines.
-    pub world: &'a World,
-    /// The step being computed (steps done before it).
-    pub step: u64,
-}
-
-/// One robot as its behaviour senses it, at the start of the step.
-pub struct Sensing<'a, S> {
-    /// Its id.
-    pub robot_id: RobotId,
-    /// Its centre.
-    pub position: Vec2,
-    /// The step's part of its state.
-    pub state: &'a RobotState,
-    /// The behaviour's part of its state.
-    pub own: &'a S,
-    /// The other robots around it, as published at the end of the last step.
-    pub neighbours: Neighbours<'a, S>,
-}
-
-/// Up to [`LANES`] robots of consecutive slots, for [`Behaviour::evaluate_lanes`]: each slice
-/// holds one entry per robot, robot `l` in lane `l`.
-pub struct LaneRobots<'a, S> {
-    /// Their ids.
-    pub robot_ids: &'a [RobotId],
-    /// Their centres.
-    pub positions: &'a [Vec2],
-    /// The step's part of their states.
-    pub states: &'a [RobotState],
-    /// The behaviour's part.
-    pub own: &'a [S],
-}
-
-impl<S> LaneRobots<'_, S> {
-    /// How many robots (at most [`LANES`]).
-    pub fn len(&self) -> usize {
-        self.positions.len()
-    }
-
-    /// No robots.
-    pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
-    }
-}
+use crate::space::grid::{NeighbourGrid, nearest_image};
+use crate::space::ids::RobotId;
+use crate::space::robots::{Columns, RobotState};
 
 /// One neighbour as a robot senses it.
 #[derive(Clone, Copy, Debug)]
@@ -102,14 +33,14 @@ pub struct Neighbours<'a, S> {
     pub(crate) me: u32,
     pub(crate) origin: Vec2,
     pub(crate) periodic: bool,
-    /// The behaviour declared [`Behaviour::SENSES_NEIGHBOURS`]: without it the grid may be stale,
+    /// The behaviour declared [`Behaviour::SENSES_NEIGHBOURS`](crate::Behaviour::SENSES_NEIGHBOURS): without it the grid may be stale,
     /// and a query fails a debug assertion.
     pub(crate) declared: bool,
 }
 
 impl<S> Neighbours<'_, S> {
     /// Calls `f` for every other robot within `radius`, in an order fixed by positions and ids.
-    /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`] (otherwise the grid may be stale).
+    /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`](crate::Behaviour::SENSES_NEIGHBOURS) (otherwise the grid may be stale).
     #[inline]
     pub fn for_each_within(&self, radius: f32, mut f: impl FnMut(Neighbour<'_, S>)) {
         debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
@@ -132,262 +63,6 @@ impl<S> Neighbours<'_, S> {
             self.grid.for_each_within(self.origin, radius, |j, q, d2| visit(j, q - self.origin, d2));
         }
     }
-}
-
-/// One robot after the move, for its update.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Moved {
-    /// Its centre now.
-    pub position: Vec2,
-    /// The executed displacement, `V_motion`.
-    pub displacement: Vec2,
-    /// Whether it counts as having moved (§4.1 "cannot move" below `still_fraction · speed`).
-    pub moved: bool,
-    /// The activity it performed this step.
-    pub activity: Activity,
-    /// It wanted to move and another robot blocked it.
-    pub hindered: bool,
-    /// The intensity `I_p` of the call it followed, when that call was rising and the scenario
-    /// relays calls (§2.3).
-    pub rising_call: Option<f32>,
-}
-
-/// What the behaviour reports of a robot's step, for `P` and `I` (§4.1).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Effects {
-    /// Material extracted this step, `e(t)` (for the extraction rule of `P`).
-    pub extracted: f32,
-    /// The robot's own extraction rate `r`.
-    pub rate: f32,
-    /// Which rule gives `I` this step.
-    pub interaction: Interaction,
-}
-
-impl Effects {
-    /// No extraction; `I` by `interaction`.
-    pub fn interaction(interaction: Interaction) -> Effects {
-        Effects { extracted: 0.0, rate: 0.0, interaction }
-    }
-}
-
-/// The robots as the serial exchange sees them: by memory slot, with their ids, this step's
-/// activity, and mutable access to the behaviour's state and scratch.
-pub struct ExchangeRobots<'a, S, X> {
-    pub(crate) ids: &'a [RobotId],
-    pub(crate) plans: &'a mut [Plan<X>],
-    pub(crate) own: &'a mut [S],
-    pub(crate) taking_part: &'a [Slot],
-    pub(crate) parallel: bool,
-}
-
-impl<S, X> ExchangeRobots<'_, S, X> {
-    /// The slots of the robots that take part in this step's exchange, by
-    /// [`Behaviour::takes_part`], in ascending slot order (listed on the step's threads).
-    pub fn taking_part(&self) -> &[Slot] {
-        self.taking_part
-    }
-
-    /// Whether the step runs on rayon's pool: an exchange may then scan the robots in parallel,
-    /// with the same result as on one thread.
-    pub fn parallel(&self) -> bool {
-        self.parallel
-    }
-
-    /// Number of robots.
-    pub fn len(&self) -> usize {
-        self.ids.len()
-    }
-
-    /// Whether there is none.
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
-
-    /// The id of the robot in `slot`.
-    pub fn robot_id(&self, slot: Slot) -> RobotId {
-        self.ids[slot.index()]
-    }
-
-    /// What the robot in `slot` does this step.
-    pub fn activity(&self, slot: Slot) -> Activity {
-        self.plans[slot.index()].activity
-    }
-
-    /// Its scratch from sensing.
-    pub fn scratch(&self, slot: Slot) -> &X {
-        &self.plans[slot.index()].scratch
-    }
-
-    /// Its scratch and its state, to change.
-    pub fn get_mut(&mut self, slot: Slot) -> (&mut X, &mut S) {
-        (&mut self.plans[slot.index()].scratch, &mut self.own[slot.index()])
-    }
-}
-
-/// What a kind of robot does, besides the architecture the step runs for every robot.
-///
-/// Implement it (with a [`TaskSet`] for its primitive behaviours) to run robots of your own through
-/// [`crate::Simulation::with_behaviour`]. Every hook but [`Behaviour::exchange`] runs in parallel
-/// over the robots, on read-only state: it must be a pure function of its arguments (draw only from
-/// the generator it is given) for runs to be deterministic.
-pub trait Behaviour: Clone + Debug + Send + Sync {
-    /// The primitive behaviours, evaluated into candidates for Algorithm 1.
-    type Tasks: TaskSet;
-    /// The candidate buffer, one entry per task: `[Candidate; N]` for `N` tasks.
-    type Candidates: AsRef<[Candidate]> + AsMut<[Candidate]> + Default;
-    /// The behaviour's own per-robot state (energy, load, a heading, …).
-    type State: Copy + Debug + PartialEq + Send + Sync;
-    /// What sensing hands on to the exchange and the update, per robot and step.
-    type Scratch: Copy + Debug + Default + Send + Sync;
-    /// The behaviour's totals.
-    type Metrics: Copy + Debug + Default + PartialEq + Send + Sync;
-    /// Partial totals over some robots, added up as the step updates each one
-    /// ([`Behaviour::tally`], on the update's threads: no pass of their own over the robots) and
-    /// merged in any order, for [`Behaviour::metrics`]; `()` for none.
-    type Tally: Merge + Copy + Debug + Default + Send + Sync;
-
-    /// Whether [`Behaviour::perceive`] reads [`Sensing::neighbours`]: the step then builds the
-    /// neighbour grid every step, even for robots without signals. (default: false)
-    const SENSES_NEIGHBOURS: bool = false;
-
-    /// Whether each robot shows its neighbours' lane scans a vector, [`Behaviour::shown`]: the step
-    /// then copies it after each rebuild of the grid, by field and in the grid's slot order, and
-    /// [`NeighbourLanes::shown`] loads a chunk's as two vector loads. Only with
-    /// [`Behaviour::SENSES_NEIGHBOURS`]. (default: false)
-    const SHOWS_A_VECTOR: bool = false;
-
-    /// Whether the step first senses the robots in batches, [`Behaviour::sense_batch`], before
-    /// each robot perceives: eight robots in consecutive slots of one row of grid cells at a time,
-    /// a SIMD lane each, every candidate neighbour read once for the batch. Only with [`Behaviour::SENSES_NEIGHBOURS`].
-    /// (default: false)
-    const SENSES_IN_BATCHES: bool = false;
-
-    /// Whether the step perceives and evaluates eight robots of consecutive slots at once,
-    /// [`Behaviour::evaluate_lanes`], and runs lines 1–3 of Algorithm 1 over them in SIMD lanes.
-    /// (default: false)
-    const EVALUATES_IN_LANES: bool = false;
-
-    /// The primitive behaviours.
-    fn tasks(&self) -> &Self::Tasks;
-
-    /// The vector a robot shows its neighbours' lane scans (its last move, say), from its state at
-    /// the end of the last step. Read only when [`Behaviour::SHOWS_A_VECTOR`]. (default: zero)
-    #[inline]
-    fn shown(&self, _state: &RobotState, _own: &Self::State) -> Vec2 {
-        Vec2::ZERO
-    }
-
-    /// The activity and state every robot starts with; `rng` is the run's start stream, drawn in
-    /// robot-id order.
-    fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, Self::State);
-
-    /// Sense: what the robot perceives for its task set (the signals are sensed by the step).
-    /// `rng` is the robot's generator for this step.
-    fn perceive(
-        &self,
-        env: &Env<'_>,
-        robot: &Sensing<'_, Self::State>,
-        rng: &mut StepRng,
-        scratch: &mut Self::Scratch,
-    ) -> <Self::Tasks as TaskSet>::Perception;
-
-    /// Sense a batch of robots of one row of grid cells at once (with [`Behaviour::SENSES_IN_BATCHES`]):
-    /// write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
-    /// then receives for it. (default: nothing)
-    fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self::State>, _scratch: &mut [Self::Scratch]) {}
-
-    /// With [`Behaviour::EVALUATES_IN_LANES`]: [`Behaviour::perceive`] and then the task set's
-    /// `evaluate` for up to [`LANES`] robots at once, lane `l` for robot `l` of `robots`, handed
-    /// to `then` (one [`TaskLanes`] per candidate, in `evaluate`'s order). Each lane must get, to
-    /// the bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
-    /// leave `scratch[l]` (which holds what the robot sensed in its batch, with
-    /// [`Behaviour::SENSES_IN_BATCHES`], else the default) as `perceive` would. Returns what `then` returns and the bits of the
-    /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
-    /// calls `perceive` and `evaluate` for those robots one by one. (default: every lane left,
-    /// `then` not called)
-    fn evaluate_lanes<R>(
-        &self,
-        _env: &Env<'_>,
-        _robots: &LaneRobots<'_, Self::State>,
-        _rngs: &mut [StepRng; LANES],
-        _scratch: &mut [Self::Scratch; LANES],
-        _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
-        (None, u32::MAX)
-    }
-
-    /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
-    /// (a robot out of energy). (default: may move)
-    fn decided(&self, _robot: &Sensing<'_, Self::State>, _decision: &Decision, _scratch: &mut Self::Scratch) -> bool {
-        true
-    }
-
-    /// Right after [`Behaviour::decided`], with the scratch it left: whether a robot that does
-    /// `activity` takes part in this step's [`Behaviour::exchange`]. The exchange gets the slots
-    /// of those that do ([`ExchangeRobots::taking_part`]) and may visit the others too.
-    /// (default: no)
-    #[inline]
-    fn takes_part(&self, _activity: Activity, _scratch: &Self::Scratch) -> bool {
-        false
-    }
-
-    /// After lines 7–9, for a moving action. (default: nothing)
-    fn steered(&self, _decision: &Decision, _motion: &Motion, _scratch: &mut Self::Scratch) {}
-
-    /// After lines 7–9: the displacement the robot asks the physics for, given the architecture's
-    /// (`displacement`, at most `robots.speed` long and not zero) for `decision`. A
-    /// collision-avoidance layer — ORCA for the `orca` robot type — replaces it here, and may note
-    /// it in `scratch`. (default: as it is)
-    #[inline]
-    fn avoid(
-        &self,
-        _env: &Env<'_>,
-        _robot: &Sensing<'_, Self::State>,
-        _decision: &Decision,
-        displacement: Vec2,
-        _scratch: &mut Self::Scratch,
-    ) -> Vec2 {
-        displacement
-    }
-
-    /// After the moves, before the updates: a serial phase for what robots share (the mines),
-    /// which must visit robots in id order for results not to depend on memory order. (default:
-    /// nothing)
-    fn exchange(
-        &mut self,
-        _scenario: &Scenario,
-        _world: &mut World,
-        _robots: &mut ExchangeRobots<'_, Self::State, Self::Scratch>,
-        _metrics: &mut Self::Metrics,
-    ) {
-    }
-
-    /// The end of a robot's step: its own state after the move, and what `P` and `I` follow.
-    fn update(&self, env: &Env<'_>, robot: &Moved, own: &mut Self::State, scratch: &Self::Scratch) -> Effects;
-
-    /// Adds a robot, as its update left it, to `tally`. (default: nothing)
-    #[inline]
-    fn tally(&self, _tally: &mut Self::Tally, _state: &RobotState, _own: &Self::State) {}
-
-    /// The totals at the end of a step; `swarm` holds the architecture's own, `tally` the
-    /// behaviour's over every robot.
-    fn metrics(
-        &self,
-        world: &World,
-        swarm: &SwarmMetrics,
-        tally: &Self::Tally,
-        robots: RobotsView<'_, Self::State>,
-        metrics: &mut Self::Metrics,
-    );
-
-    /// Brings a state set from outside (a lesson, a test) into range. (default: as it is)
-    fn sanitize(&self, _scenario: &Scenario, _own: &mut Self::State) {}
-}
-
-/// Whether the step senses `B`'s robots in batches: it asks for them and senses its neighbours.
-#[inline(always)]
-pub(crate) const fn senses_in_batches<B: Behaviour>() -> bool {
-    B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES
 }
 
 /// The SIMD vector of the lane scans ([`Neighbours::for_each_lanes_within`], the sensing in lanes):
@@ -498,7 +173,7 @@ impl<'a, S> NeighbourLanes<'a, S> {
         (f32x8::from(x), f32x8::from(y))
     }
 
-    /// Every lane's robot's shown vector ([`Behaviour::shown`]), as two lane vectors (`x`, `y`):
+    /// Every lane's robot's shown vector ([`Behaviour::shown`](crate::Behaviour::shown)), as two lane vectors (`x`, `y`):
     /// two loads for a whole chunk. Zero when the behaviour shows none.
     #[inline(always)]
     pub fn shown(&self) -> (f32x8, f32x8) {
@@ -679,7 +354,7 @@ impl<'a, S> Neighbours<'a, S> {
     ///
     /// [`Neighbours::for_each_within_by_lane`] is its scalar reference: the same neighbours with
     /// the same offsets, each with its lane. Only for behaviours with
-    /// [`Behaviour::SENSES_NEIGHBOURS`].
+    /// [`Behaviour::SENSES_NEIGHBOURS`](crate::Behaviour::SENSES_NEIGHBOURS).
     #[inline]
     pub fn for_each_lanes_within(&self, radius: f32, mut f: impl FnMut(&NeighbourLanes<'a, S>)) {
         debug_assert!(self.declared, "a behaviour that reads its neighbours must declare SENSES_NEIGHBOURS");
@@ -795,7 +470,7 @@ impl<'a, S> Neighbours<'a, S> {
 #[cfg(test)]
 pub(crate) mod lane_tests {
     use super::*;
-    use crate::extractor::{ExtractorState, NO_MINE};
+    use crate::behaviours::extractor::{ExtractorState, NO_MINE};
     use altruist_model::Activity;
 
     /// A small deterministic generator for the tests (xorshift64*), uniform in `[0, 1)`.

@@ -8,9 +8,9 @@ use rand::SeedableRng;
 use rand_pcg::Pcg32;
 
 use crate::SimError;
+use crate::scenario::world::World;
 use crate::scenario::{PhysicsKind, Scenario};
 use crate::seeding::{PLACEMENT_STREAM, stream_seed};
-use crate::world::World;
 
 /// The first robot of each placement cell (`u32::MAX`: none): a dense table over the start area
 /// when it has few cells per robot (small, crowded starts like the corridor's), else a hash map
@@ -141,8 +141,9 @@ fn place_at_random(
     // nothing but the time: it is placed when none touches it.
     let area = (hi.x - lo.x) * (hi.y - lo.y);
     let cell = (2.0 * radius).max((area / (4.0 * n.max(1) as f32)).sqrt()).max(1e-3);
-    let key =
-        |p: Vec2| -> (i64, i64) { (crate::raster::floor_to_i64(p.x / cell), crate::raster::floor_to_i64(p.y / cell)) };
+    let key = |p: Vec2| -> (i64, i64) {
+        (crate::space::raster::floor_to_i64(p.x / cell), crate::space::raster::floor_to_i64(p.y / cell))
+    };
     let mut heads = CellHeads::new(key(lo), key(hi), n);
     let mut next: Vec<u32> = Vec::with_capacity(n);
     let mut placed: Vec<Vec2> = Vec::with_capacity(n);

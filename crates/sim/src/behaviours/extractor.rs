@@ -15,13 +15,13 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 use wide::CmpNe;
 
-use crate::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
-use crate::exact::ExactSum;
-use crate::ids::Slot;
-use crate::metrics::{Merge, SwarmMetrics};
-use crate::robots::{RobotState, RobotsView};
+use crate::scenario::world::World;
 use crate::scenario::{RobotReaction, Scenario, WallReaction};
-use crate::world::World;
+use crate::space::exact::ExactSum;
+use crate::space::ids::Slot;
+use crate::space::robots::{RobotState, RobotsView};
+use crate::step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
+use crate::step::metrics::{Merge, SwarmMetrics};
 
 /// No mine (`ExtractorState::mine`, `ExtractorScratch::load_mine`).
 pub const NO_MINE: u32 = u32::MAX;

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::exact::ExactSum;
-use crate::robots::RobotState;
+use crate::space::exact::ExactSum;
+use crate::space::robots::RobotState;
 
 /// Totals of the architecture at the end of a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -1,0 +1,9 @@
+//! Where the robots are: the raster map, robot ids and memory slots, the robots' columns in
+//! grid-cell order, the uniform neighbour grid, and exact sums over them.
+
+pub mod exact;
+pub mod grid;
+pub(crate) mod ids;
+pub mod neighbours;
+pub mod raster;
+pub(crate) mod robots;
