@@ -24,8 +24,6 @@ pub struct LimitArgs {
 /// An estimate above this, with no `--max-time`, gets a warning (10 minutes).
 pub const WARN_AFTER_SECONDS: f64 = 600.0;
 
-use altruist_experiments::limits::human_bytes;
-
 /// The checked limits.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
@@ -41,10 +39,12 @@ fn bad(message: String) -> anyhow::Error {
     InputError(message).into()
 }
 
-/// `512M`, `4G`, `1.5GB`, `100000`: bytes (K, M, G, T are powers of 1024).
+/// `512M`, `4G`, `1.5GB`, `64MiB`, `100000`: bytes (K, M, G, T are powers of 1024, with or without
+/// `B` or `iB`).
 pub fn parse_size(text: &str) -> Option<u64> {
     let t = text.trim();
     let t = t.strip_suffix(['B', 'b']).unwrap_or(t);
+    let t = if t.len() > 1 { t.strip_suffix('i').unwrap_or(t) } else { t };
     let (number, scale) = match t.char_indices().last()? {
         (i, c) if c.is_ascii_alphabetic() => {
             let scale: u64 = match c.to_ascii_uppercase() {
@@ -117,21 +117,14 @@ impl Limits {
         Ok(Limits { max_memory, default_memory, max_time })
     }
 
+    /// The memory limit as the library states it (the viewer and the map loader check the same).
+    pub fn memory(&self) -> altruist_io::budget::MemoryLimit {
+        altruist_io::budget::MemoryLimit { bytes: self.max_memory, from_flag: !self.default_memory }
+    }
+
     /// Refuses `what`, estimated at `bytes`, above the memory limit.
     pub fn check_memory(&self, what: &str, bytes: u64) -> anyhow::Result<()> {
-        if bytes > self.max_memory {
-            let limit = if self.default_memory {
-                let budget = altruist_io::budget::default_budget();
-                format!("the budget of {} from {}", human_bytes(self.max_memory), budget.source)
-            } else {
-                format!("--max-memory {}", human_bytes(self.max_memory))
-            };
-            return Err(bad(format!(
-                "{what} would take about {} of memory, above {limit}; raise --max-memory to try",
-                human_bytes(bytes)
-            )));
-        }
-        Ok(())
+        self.memory().check(what, bytes).map_err(|e| bad(e.to_string()))
     }
 
     /// Refuses `what`, estimated at `seconds` from `basis`, above `--max-time`; warns on stderr
@@ -185,12 +178,16 @@ pub fn install_interrupt_handler() {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use altruist_experiments::limits::human_bytes;
 
     #[test]
     fn sizes_and_durations_parse() {
         assert_eq!(parse_size("512M"), Some(512 << 20));
         assert_eq!(parse_size("1.5G"), Some(3 << 29));
         assert_eq!(parse_size("4gb"), Some(4 << 30));
+        assert_eq!(parse_size("64MiB"), Some(64 << 20));
+        assert_eq!(parse_size("2GiB"), Some(2 << 30));
+        assert_eq!(parse_size("1iB"), None);
         assert_eq!(parse_size("100000"), Some(100_000));
         assert_eq!(parse_size("0"), None);
         assert_eq!(parse_size("-1G"), None);

@@ -184,22 +184,14 @@ fn within_limits(
     limits: &Limits,
 ) -> anyhow::Result<Raster> {
     use altruist_sim::capacity;
-    let (w, h, cell) = match &raster {
-        Some(r) => (u64::from(r.width()), u64::from(r.height()), r.cell_size()),
-        None => capacity::builtin_extent(&scenario.world.map).ok_or_else(|| bad("the scenario's map is a file"))?,
-    };
     let log = if pictures.charts.is_some() {
         // One entry per step, in a vector that may double.
         scenario.steps.saturating_mul(2 * std::mem::size_of::<altruist_sim::Metrics>() as u64)
     } else {
         0
     };
-    let bytes = capacity::simulation_bytes(scenario, w, h, cell).saturating_add(log);
-    let what = format!(
-        "the simulation ({w} × {h} cells, {} robots{})",
-        scenario.robots.count,
-        if log > 0 { ", the charts' log of every step" } else { "" }
-    );
+    let (what, bytes) = capacity::simulation_estimate(scenario, raster.as_ref(), log)
+        .ok_or_else(|| bad("the scenario's map is a file"))?;
     limits.check_memory(&what, bytes)?;
     let raster = match raster {
         Some(r) => r,

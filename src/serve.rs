@@ -21,6 +21,8 @@ pub fn execute(args: &ServeArgs, limits: &crate::limits::Limits) -> anyhow::Resu
     if let Some(raster) = raster {
         config = config.with_raster(raster);
     }
+    // The command line's memory limit, checked by the viewer before every simulation it builds.
+    config.caps.max_memory = limits.memory();
     config.host = args.host.clone();
     config.port = args.port;
     config.token = args.token.clone();

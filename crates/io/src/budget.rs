@@ -88,6 +88,58 @@ pub fn budget_of(limits: &[Limit]) -> Budget {
     }
 }
 
+/// The memory limit work is checked against, as every front end states it: the bytes, and whether
+/// they come from `--max-memory` (a flag of the user's) or from the process's [`default_budget`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MemoryLimit {
+    /// Bytes the work may take.
+    pub bytes: u64,
+    /// Whether the bytes were given with `--max-memory` (else they are the default budget).
+    pub from_flag: bool,
+}
+
+impl MemoryLimit {
+    /// The default budget of this process ([`default_budget`]).
+    pub fn process_default() -> MemoryLimit {
+        MemoryLimit { bytes: default_budget().bytes, from_flag: false }
+    }
+
+    /// A limit given as `--max-memory BYTES`.
+    pub fn flag(bytes: u64) -> MemoryLimit {
+        MemoryLimit { bytes, from_flag: true }
+    }
+
+    /// The limit in words: `--max-memory 67 MB`, or `the budget of 1.6 GB from the address-space
+    /// limit (…) less what is in use and a margin of a quarter`.
+    pub fn describe(&self) -> String {
+        if self.from_flag {
+            format!("--max-memory {}", human_bytes(self.bytes))
+        } else {
+            format!("the budget of {} from {}", human_bytes(self.bytes), default_budget().source)
+        }
+    }
+
+    /// Refuses `what`, estimated at `bytes`, above this limit.
+    pub fn check(&self, what: &str, bytes: u64) -> Result<(), OverMemory> {
+        if bytes > self.bytes {
+            return Err(OverMemory { what: what.to_string(), bytes, limit: self.describe() });
+        }
+        Ok(())
+    }
+}
+
+/// Work whose estimate is above a [`MemoryLimit`]: the one message every front end prints.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{what} would take about {} of memory, above {limit}; raise --max-memory to try", human_bytes(*.bytes))]
+pub struct OverMemory {
+    /// What was estimated, e.g. `the simulation (512 × 512 cells, 100 robots)`.
+    pub what: String,
+    /// The estimate, bytes.
+    pub bytes: u64,
+    /// The limit, in words ([`MemoryLimit::describe`]).
+    pub limit: String,
+}
+
 fn status_kb(text: &str, key: &str) -> Option<u64> {
     let line = text.lines().find(|l| l.starts_with(key))?;
     line[key.len()..].split_whitespace().next()?.parse().ok()
@@ -162,6 +214,20 @@ mod tests {
         let b = budget_of(&limits);
         assert_eq!(b.bytes, (2u64 << 30) * 3 / 4);
         assert!(b.source.starts_with("the address-space limit"), "{}", b.source);
+    }
+
+    #[test]
+    fn a_memory_limit_names_itself_and_the_estimate() {
+        let limit = MemoryLimit::flag(10_000);
+        assert_eq!(limit.check("x", 10_000), Ok(()));
+        let e = limit.check("the simulation (10 × 10 cells, 1 robots)", 2_000_000).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the simulation (10 × 10 cells, 1 robots) would take about 2 MB of memory, above --max-memory 10 KB; \
+             raise --max-memory to try"
+        );
+        let by_default = MemoryLimit { bytes: 1, from_flag: false }.describe();
+        assert!(by_default.starts_with("the budget of 1 bytes from "), "{by_default}");
     }
 
     #[test]

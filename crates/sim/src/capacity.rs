@@ -68,6 +68,32 @@ pub fn simulation_bytes(scenario: &Scenario, width: u64, height: u64, cell_size:
         .saturating_add(grids)
 }
 
+/// The memory check of a simulation of `scenario` on `raster` (or, without one, on its built-in
+/// map), as every front end states it: what is estimated, in words, and its bytes
+/// ([`simulation_bytes`]) plus `log_bytes` for a log of every step (0: none). `None` for a map
+/// file without its raster.
+///
+/// ```
+/// use altruist_sim::{Scenario, capacity};
+/// let s = Scenario::builtin("extractor").unwrap();
+/// let (what, bytes) = capacity::simulation_estimate(&s, None, 0).unwrap();
+/// assert_eq!(what, format!("the simulation (160 × 100 cells, {} robots)", s.robots.count));
+/// assert!(bytes > 200 * 100 * capacity::BYTES_PER_CELL);
+/// ```
+pub fn simulation_estimate(scenario: &Scenario, raster: Option<&Raster>, log_bytes: u64) -> Option<(String, u64)> {
+    let (w, h, cell) = match raster {
+        Some(r) => (u64::from(r.width()), u64::from(r.height()), r.cell_size()),
+        None => builtin_extent(&scenario.world.map)?,
+    };
+    let bytes = simulation_bytes(scenario, w, h, cell).saturating_add(log_bytes);
+    let what = format!(
+        "the simulation ({w} × {h} cells, {} robots{})",
+        scenario.robots.count,
+        if log_bytes > 0 { ", the charts' log of every step" } else { "" }
+    );
+    Some((what, bytes))
+}
+
 /// The map size in cells (`width`, `height`) and cell side of a built-in or inline map, without
 /// building it (`None` for a map file).
 pub fn builtin_extent(map: &MapSpec) -> Option<(u64, u64, f32)> {

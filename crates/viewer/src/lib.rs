@@ -46,6 +46,8 @@ use std::net::{IpAddr, SocketAddr};
 
 use altruist_sim::{MapSpec, Raster, Scenario, SimError};
 
+/// The memory limit of [`Caps::max_memory`] and its refusal, shared with the command line.
+pub use altruist_io::budget::{MemoryLimit, OverMemory};
 pub use server::Server;
 
 use altruist_sim::palette;
@@ -101,11 +103,22 @@ pub struct Caps {
     pub max_message_bytes: usize,
     /// Most cells in a map. (default: 2^24)
     pub max_map_cells: u64,
+    /// The memory a simulation may take, checked with the command line's estimate and message
+    /// (`altruist_sim::capacity::simulation_estimate`, [`MemoryLimit::check`]) before it is
+    /// built. (default: the process's budget, [`MemoryLimit::process_default`]; `altruist serve`
+    /// passes its `--max-memory`)
+    pub max_memory: MemoryLimit,
 }
 
 impl Default for Caps {
     fn default() -> Self {
-        Caps { max_robots: 20_000, max_simulations: 16, max_message_bytes: 64 * 1024, max_map_cells: 1 << 24 }
+        Caps {
+            max_robots: 20_000,
+            max_simulations: 16,
+            max_message_bytes: 64 * 1024,
+            max_map_cells: 1 << 24,
+            max_memory: MemoryLimit::process_default(),
+        }
     }
 }
 
@@ -206,6 +219,9 @@ pub enum ViewerError {
         /// The cap.
         cap: u64,
     },
+    /// The simulation would not fit the memory limit (the command line's message).
+    #[error(transparent)]
+    OverMemory(#[from] OverMemory),
     /// The simulation could not be built.
     #[error("cannot build the simulation: {0}")]
     Simulation(#[from] SimError),
@@ -242,7 +258,8 @@ pub fn is_loopback(host: &str) -> bool {
 
 /// Checks `scenario` against `caps` and validity before building it (`raster`: a loaded map).
 pub(crate) fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps) -> Result<(), ViewerError> {
-    scenario.validate().map_err(|e| ViewerError::Scenario(e.to_string()))?;
+    // The command line's message for a value out of range (it quotes the value given).
+    scenario.validate().map_err(|e| ViewerError::Scenario(altruist_sim::explain::param_error(&e, scenario)))?;
     if scenario.robots.count > caps.max_robots {
         return Err(ViewerError::TooManyRobots { count: scenario.robots.count, cap: caps.max_robots });
     }
@@ -259,6 +276,10 @@ pub(crate) fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps:
     };
     if cells > caps.max_map_cells {
         return Err(ViewerError::MapTooLarge { cells, cap: caps.max_map_cells });
+    }
+    // The command line's estimate and limit (`altruist run` refuses the same scenario the same way).
+    if let Some((what, bytes)) = altruist_sim::capacity::simulation_estimate(scenario, raster, 0) {
+        caps.max_memory.check(&what, bytes)?;
     }
     Ok(())
 }
@@ -360,6 +381,23 @@ mod tests {
         let mut s = Scenario::builtin("extractor").unwrap();
         s.model.alpha = 2.0;
         assert!(matches!(check_scenario(&s, None, &Caps::default()), Err(ViewerError::Scenario(_))));
+        assert_eq!(
+            check_scenario(&s, None, &Caps::default()).unwrap_err().to_string(),
+            "invalid scenario: model.alpha = 2 is out of range: allowed 0 ≤ alpha ≤ 1"
+        );
+    }
+
+    #[test]
+    fn scenarios_are_checked_against_the_memory_limit() {
+        let s = Scenario::builtin("extractor").unwrap();
+        let caps = Caps { max_memory: MemoryLimit::flag(100_000), ..Caps::default() };
+        let e = check_scenario(&s, None, &caps).unwrap_err();
+        let (what, bytes) = altruist_sim::capacity::simulation_estimate(&s, None, 0).unwrap();
+        assert!(bytes > 100_000);
+        assert_eq!(e.to_string(), MemoryLimit::flag(100_000).check(&what, bytes).unwrap_err().to_string());
+        assert!(e.to_string().contains("above --max-memory 100 KB"), "{e}");
+        let caps = Caps { max_memory: MemoryLimit::flag(bytes), ..Caps::default() };
+        assert!(check_scenario(&s, None, &caps).is_ok());
     }
 
     #[test]

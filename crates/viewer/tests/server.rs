@@ -740,3 +740,44 @@ async fn a_scenario_switch_clears_the_selection() {
     let s = state_until(&mut c, |s| s["scenario"] == "corridor").await;
     assert_eq!(s["selected"], Value::Null);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_scenario_above_the_memory_limit_is_refused_with_the_command_line_s_message() {
+    use altruist_viewer::MemoryLimit;
+    let small = Scenario::builtin("extractor").unwrap();
+    let (_, fits) = altruist_sim::capacity::simulation_estimate(&small, None, 0).unwrap();
+    let mut big = small.clone();
+    big.world.map = altruist_sim::MapSpec::Extractor { tiles_x: 4, tiles_y: 4 };
+    big.name = "big".into();
+    let (what, needs) = altruist_sim::capacity::simulation_estimate(&big, None, 0).unwrap();
+    assert!(needs > fits, "{needs} {fits}");
+    let limit = MemoryLimit::flag(fits);
+    let expected = limit.check(&what, needs).unwrap_err().to_string();
+    assert!(expected.starts_with("the simulation (640 × 400 cells, "), "{expected}");
+    assert!(expected.ends_with(&format!("above --max-memory {}; raise --max-memory to try", altruist_io_bytes(fits))));
+
+    // The server's own scenario: refused when it is bound.
+    let mut c = config();
+    c.scenario = big.clone();
+    c.caps.max_memory = limit;
+    let e = bind(c).await.err().expect("an over-budget scenario is refused");
+    assert_eq!(e.to_string(), expected);
+
+    // A tab's scenario: an error, and the old simulation goes on.
+    let mut c = config();
+    c.caps.max_memory = limit;
+    let addr = start(c).await;
+    let mut c = Client::connect(addr).await;
+    c.next_state().await;
+    c.send(json!({"cmd": "load_scenario", "toml": big.to_toml_string()})).await;
+    let e = c.next_error().await;
+    assert_eq!(e["code"], "scenario");
+    assert_eq!(e["message"], expected.as_str());
+    assert_eq!(c.next_state().await["scenario"], small.name.as_str(), "the old simulation goes on");
+}
+
+/// Bytes as the limits print them (`altruist_io::budget::human_bytes`, through the message).
+fn altruist_io_bytes(bytes: u64) -> String {
+    let e = altruist_viewer::MemoryLimit::flag(bytes).check("x", bytes + 1).unwrap_err();
+    e.limit.trim_start_matches("--max-memory ").to_string()
+}
