@@ -71,7 +71,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Serve(args)) => serve::execute(&args, &limits),
         Some(Command::Web(args)) => web::execute(&args),
         Some(Command::Map(MapCommand::Info { file })) => {
-            let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+            let load = altruist_maps::LoadOptions::default().with_memory_limit(limits.memory());
             let text = altruist_maps::map_info(&file, &load).map_err(|e| InputError(e.to_string()))?;
             print!("{text}");
             Ok(())

@@ -145,7 +145,7 @@ pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Sce
             Scenario::builtin_names().join(", ")
         )));
     }
-    let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+    let load = altruist_maps::LoadOptions::default().with_memory_limit(limits.memory());
     let options = altruist_maps::MapFileOptions::default().with_load(load);
     altruist_maps::load_scenario_file_with(path, &options).map_err(|e| bad(e.to_string()))
 }
@@ -154,7 +154,7 @@ pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Sce
 /// automatically (seeded) on free space reachable from the base.
 pub(crate) fn on_map(scenario: &Scenario, map: &MapArgs, limits: &Limits) -> anyhow::Result<(Scenario, Raster)> {
     let Some(file) = &map.map else { return Err(bad("internal: no map")) };
-    let mut load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+    let mut load = altruist_maps::LoadOptions::default().with_memory_limit(limits.memory());
     if let Some(image) = &map.map_image {
         load = load.with_ros_image_override(image.clone());
     }

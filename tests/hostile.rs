@@ -113,13 +113,22 @@ fn a_small_png_of_a_huge_map_is_refused_from_its_header() {
     let d = Scratch::new("hostile-png");
     white_png(&d.join("white.png"));
     assert!(std::fs::metadata(d.join("white.png")).unwrap().len() < 1 << 20);
-    let out =
-        refused(&d.0, &["run", "--map", "white.png", "--max-memory", "2G"], "a 16384 × 16384 map would take about");
-    assert!(out.stderr.contains("above the limit of 2147 MB"), "{}", out.stderr);
-    refused(&d.0, &["map", "info", "white.png", "--max-memory", "1G"], "a 16384 × 16384 map would take about");
+    let out = refused(
+        &d.0,
+        &["run", "--map", "white.png", "--max-memory", "2G"],
+        "white.png: loading and placing a scenario on 16384 × 16384 cells needs about 8.9 GB",
+    );
+    assert!(out.stderr.contains("the memory budget is 2.1 GB (--max-memory)"), "{}", out.stderr);
+    // Below the decoding's own need (2^28 pixels and the grid), the decoding is what is named.
+    refused(
+        &d.0,
+        &["run", "--map", "white.png", "--max-memory", "500M"],
+        "white.png: decoding 16384 × 16384 pixels needs about 537 MB; the memory budget is 524 MB (--max-memory)",
+    );
+    refused(&d.0, &["map", "info", "white.png", "--max-memory", "1G"], "describing a map of 16384 × 16384 cells needs");
     // The same through a scenario file that names it.
     std::fs::write(d.join("s.toml"), scenario_on("white.png")).unwrap();
-    refused(&d.0, &["run", "--scenario", "s.toml", "--max-memory", "2G"], "a 16384 × 16384 map would take about");
+    refused(&d.0, &["run", "--scenario", "s.toml", "--max-memory", "2G"], "16384 × 16384 cells needs about 8.9 GB");
 }
 
 #[test]

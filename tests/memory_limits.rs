@@ -12,8 +12,60 @@ fn altruist_path() -> std::path::PathBuf {
     assert_cmd::cargo::cargo_bin("altruist")
 }
 
+/// Whether `prlimit` runs here. Where it must (`ALTRUIST_REQUIRE_PRLIMIT` set, as on CI), its
+/// absence fails the test; elsewhere the caller skips with the printed reason.
 fn have_prlimit() -> bool {
-    Command::new("prlimit").arg("--version").output().is_ok_and(|o| o.status.success())
+    let found = Command::new("prlimit").arg("--version").output().is_ok_and(|o| o.status.success());
+    if !found && std::env::var_os("ALTRUIST_REQUIRE_PRLIMIT").is_some() {
+        panic!("prlimit (util-linux) is not installed, and ALTRUIST_REQUIRE_PRLIMIT says it must be");
+    }
+    found
+}
+
+/// A PNG of nothing but a header saying `w × h` 8-bit grey pixels: 33 bytes, whose decoding
+/// would take `w × h` bytes and the grid as many again.
+fn png_header_only(path: &Path, w: u32, h: u32) {
+    let mut png = b"\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR".to_vec();
+    png.extend_from_slice(&w.to_be_bytes());
+    png.extend_from_slice(&h.to_be_bytes());
+    png.extend_from_slice(&[8, 0, 0, 0, 0, 0, 0, 0, 0]);
+    std::fs::write(path, png).unwrap();
+}
+
+/// Exit 2 and one line on stderr; the line.
+fn one_line_refusal(out: &Output, what: &str) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{what}: one line expected: {err}");
+    err
+}
+
+#[test]
+fn a_huge_png_is_refused_before_it_is_decoded_naming_the_need_and_the_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    png_header_only(&dir.path().join("huge.png"), 16384, 16384);
+    let out = Command::new(altruist_path())
+        .args(["run", "--map", "huge.png", "--steps", "1", "--max-memory", "64MiB"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = one_line_refusal(&out, "--max-memory 64MiB");
+    // 2^28 pixels of 1 byte, the grid's byte a cell and the 33-byte file: 536,870,945 bytes.
+    assert_eq!(
+        err.trim_end(),
+        "error: huge.png: decoding 16384 × 16384 pixels needs about 537 MB; the memory budget is 67 MB (--max-memory)"
+    );
+
+    if !have_prlimit() {
+        eprintln!("skipped the part under prlimit: prlimit (util-linux) is not installed");
+        return;
+    }
+    // Without --max-memory, under 2 GiB of address space: the budget is the limit's, and the
+    // refusal names it; no abort (134).
+    let out = under_2_gib(&["run", "--map", "huge.png", "--steps", "1"], dir.path());
+    let err = one_line_refusal(&out, "under prlimit --as");
+    assert!(err.contains("16384 × 16384") && err.contains("needs about "), "{err}");
+    assert!(err.contains("the memory budget is ") && err.contains("the address-space limit (RLIMIT_AS"), "{err}");
 }
 
 fn under_2_gib(args: &[&str], dir: &Path) -> Output {

@@ -14,7 +14,7 @@
 //! ```
 
 /// The memory budget of this process, and the type it comes in (from `altruist-io`).
-pub use altruist_io::budget::{Budget, default_budget, human_bytes};
+pub use altruist_io::budget::{Budget, MemoryLimit, default_budget, human_bytes};
 
 /// Threads may be at most this many times the cores.
 pub const THREADS_PER_CORE: usize = 4;

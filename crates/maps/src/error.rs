@@ -103,14 +103,20 @@ pub enum MapErrorKind {
     /// The file could not be read.
     #[error("cannot read file: {0}")]
     Io(std::io::Error),
-    /// Loading the map would take more memory than [`crate::LoadOptions::max_memory`] allows
-    /// (estimated from its header, before it is read).
+    /// Decoding or loading the map would take more memory than [`crate::LoadOptions::max_memory`]
+    /// allows (estimated from its header, before the file is read or its pixels decoded).
     #[error(
-        "a {width} × {height} map would take about {} MB of memory, above the limit of {} MB",
-        .needed.div_ceil(1_000_000),
-        .limit / 1_000_000
+        "{stage} {width} × {height} {unit} needs about {}; the memory budget is {} ({})",
+        altruist_io::budget::human_bytes(*.needed),
+        altruist_io::budget::human_bytes(*.limit),
+        .limit_source.as_deref().unwrap_or("LoadOptions::max_memory")
     )]
     OverMemory {
+        /// What would take the memory: `decoding` (the pixel buffer and the grid), `reading`
+        /// (a text map's grid), `loading and placing a scenario on` or `describing`.
+        stage: &'static str,
+        /// `pixels` or `cells`.
+        unit: &'static str,
         /// Columns, from the header.
         width: u64,
         /// Rows, from the header.
@@ -119,6 +125,8 @@ pub enum MapErrorKind {
         needed: u64,
         /// The limit, bytes.
         limit: u64,
+        /// Where the limit comes from ([`crate::LoadOptions::max_memory_source`]).
+        limit_source: Option<String>,
     },
     /// The image named by a ROS YAML file could not be read.
     #[error("cannot read the image named in {}: {source}", yaml.display())]

@@ -13,7 +13,7 @@ const ROBOT_REGION_LIMIT: u64 = 1 << 24;
 /// Loads the map file and describes it ([`describe_map`]), after a `file:` line.
 pub fn map_info(path: impl AsRef<Path>, options: &LoadOptions) -> Result<String, MapError> {
     let path = path.as_ref();
-    crate::load::check_memory(path, options, crate::MapExtent::info_bytes)?;
+    crate::load::check_memory(path, options, crate::load::Estimate::Info)?;
     let map = crate::load::load_unchecked(path, options)?;
     Ok(format!("{:<14}{}\n{}", "file:", path.display(), describe_map(&map)))
 }

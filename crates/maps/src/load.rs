@@ -20,6 +20,10 @@ pub struct LoadOptions {
     /// estimated from its header ([`crate::probe_map`], [`crate::MapExtent::load_bytes`]).
     /// (default: no limit beyond [`crate::MAX_CELLS`])
     pub max_memory: Option<u64>,
+    /// Where [`LoadOptions::max_memory`] comes from, for the refusal: `--max-memory`, or the
+    /// process's budget and the limit it is taken from ([`LoadOptions::with_memory_limit`]).
+    #[serde(skip)]
+    pub max_memory_source: Option<String>,
 }
 
 impl LoadOptions {
@@ -37,6 +41,20 @@ impl LoadOptions {
         self
     }
 
+    /// These options with the memory limit every front end checks: `--max-memory`, or the
+    /// process's budget ([`altruist_io::budget::MemoryLimit::process_default`]), named in the
+    /// refusal.
+    #[must_use]
+    pub fn with_memory_limit(mut self, limit: altruist_io::budget::MemoryLimit) -> Self {
+        self.max_memory = Some(limit.bytes);
+        self.max_memory_source = Some(if limit.from_flag {
+            "--max-memory".to_owned()
+        } else {
+            altruist_io::budget::default_budget().source
+        });
+        self
+    }
+
     /// These options with other plain-image options.
     #[must_use]
     pub fn with_image(mut self, image: ImageOptions) -> Self {
@@ -48,26 +66,48 @@ impl LoadOptions {
 /// Loads a map file, choosing the format by extension (case-insensitive): `.yaml`/`.yml` ROS
 /// map_server, `.map` MovingAI, `.png`/`.pgm` plain image. Any other extension is an error.
 ///
-/// With [`LoadOptions::max_memory`], the header is read first and a map whose load would take
-/// more is refused ([`MapErrorKind::OverMemory`]) before the file is read.
+/// With [`LoadOptions::max_memory`], the header is read first and a map whose decoding (the pixel
+/// buffer of its image and the grid, [`crate::MapExtent::decode_bytes`]) or load
+/// ([`crate::MapExtent::load_bytes`]) would take more is refused ([`MapErrorKind::OverMemory`])
+/// before the file is read.
 pub fn load_map(path: impl AsRef<Path>, options: &LoadOptions) -> Result<GridMap, MapError> {
     let path = path.as_ref();
-    check_memory(path, options, crate::MapExtent::load_bytes)?;
+    check_memory(path, options, Estimate::Load)?;
     load_unchecked(path, options)
 }
 
-/// Refuses the map at `path` when `estimate` of its extent is above `options.max_memory`.
-pub(crate) fn check_memory(
-    path: &Path,
-    options: &LoadOptions,
-    estimate: fn(&crate::MapExtent) -> u64,
-) -> Result<(), MapError> {
+/// What a memory check estimates, besides the decoding it always checks first.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Estimate {
+    /// Loading the map and placing a scenario on it.
+    Load,
+    /// `map info`.
+    Info,
+}
+
+/// Refuses the map at `path` when decoding it, or the whole of `estimate`, would take more than
+/// `options.max_memory`.
+pub(crate) fn check_memory(path: &Path, options: &LoadOptions, estimate: Estimate) -> Result<(), MapError> {
     let Some(limit) = options.max_memory else { return Ok(()) };
     // A header that cannot be probed is left to the loader, whose error says more.
-    if let Ok(Some(extent)) = crate::probe_map(path, options) {
-        let needed = estimate(&extent);
+    let Ok(Some(extent)) = crate::probe_map(path, options) else { return Ok(()) };
+    let image = extent.decoded_bytes_per_cell > 0;
+    let (stage, unit) = if image { ("decoding", "pixels") } else { ("reading a map of", "cells") };
+    let whole = match estimate {
+        Estimate::Load => ("loading and placing a scenario on", "cells", extent.load_bytes()),
+        Estimate::Info => ("describing a map of", "cells", extent.info_bytes()),
+    };
+    for (stage, unit, needed) in [(stage, unit, extent.decode_bytes()), whole] {
         if needed > limit {
-            let kind = MapErrorKind::OverMemory { width: extent.width, height: extent.height, needed, limit };
+            let kind = MapErrorKind::OverMemory {
+                stage,
+                unit,
+                width: extent.width,
+                height: extent.height,
+                needed,
+                limit,
+                limit_source: options.max_memory_source.clone(),
+            };
             return Err(MapError::new(kind).in_file(path));
         }
     }
@@ -87,5 +127,53 @@ pub(crate) fn load_unchecked(path: &Path, options: &LoadOptions) -> Result<GridM
             );
             Err(MapError::new(MapErrorKind::UnsupportedExtension { found }).in_file(path))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PNG whose `IHDR` says 16384 × 16384 8-bit grey pixels, and nothing after it: the probe
+    /// reads the header only.
+    fn huge_png_header(path: &Path) {
+        let mut png = b"\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR".to_vec();
+        png.extend_from_slice(&16384u32.to_be_bytes());
+        png.extend_from_slice(&16384u32.to_be_bytes());
+        png.extend_from_slice(&[8, 0, 0, 0, 0, 0, 0, 0, 0]);
+        std::fs::write(path, png).unwrap();
+    }
+
+    #[test]
+    fn decoding_is_estimated_from_the_header_and_refused_with_the_need_and_the_budget() {
+        let dir = std::env::temp_dir().join(format!("altruist-maps-decode-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("white.png");
+        huge_png_header(&path);
+        let options = LoadOptions::default().with_memory_limit(altruist_io::budget::MemoryLimit::flag(64 << 20));
+        let e = load_map(&path, &options).unwrap_err();
+        let MapErrorKind::OverMemory { stage, needed, limit, .. } = e.kind() else { panic!("{e}") };
+        // 2^28 pixels of 1 byte, and the grid's byte a cell, and the 33-byte file.
+        assert_eq!((*stage, *needed, *limit), ("decoding", (1u64 << 29) + 33, 64 << 20));
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: decoding 16384 × 16384 pixels needs about 537 MB; the memory budget is 67 MB (--max-memory)",
+                path.display()
+            )
+        );
+        // A budget the decoding fits but the whole load does not: refused for the load.
+        let options = LoadOptions::default().with_max_memory(1 << 30);
+        let e = load_map(&path, &options).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: loading and placing a scenario on 16384 × 16384 cells needs about 8.9 GB; the memory budget is 1.1 GB (LoadOptions::max_memory)",
+                path.display()
+            )
+        );
+        let e = crate::map_info(&path, &options).unwrap_err();
+        assert!(e.to_string().contains("describing a map of 16384 × 16384 cells needs about 3.0 GB"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

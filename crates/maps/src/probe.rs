@@ -33,6 +33,12 @@ impl MapExtent {
         self.width.saturating_mul(self.height)
     }
 
+    /// An estimate, from above, of the memory of decoding the map: the file's bytes, the decoded
+    /// pixel buffer (`decoded_bytes_per_cell` a pixel) and the grid (1 byte a cell).
+    pub fn decode_bytes(&self) -> u64 {
+        self.file_bytes.saturating_add(self.cells().saturating_mul(self.decoded_bytes_per_cell + 1))
+    }
+
     /// An estimate, from above, of the memory of loading the map and placing a scenario on it
     /// (the simulation built on it apart).
     pub fn load_bytes(&self) -> u64 {
@@ -175,6 +181,7 @@ mod tests {
     fn estimates_grow_with_cells() {
         let e = MapExtent { width: 16384, height: 16384, decoded_bytes_per_cell: 1, file_bytes: 295_000 };
         assert_eq!(e.cells(), 1 << 28);
+        assert_eq!(e.decode_bytes(), 295_000 + (1 << 28) * 2);
         assert_eq!(e.load_bytes(), 295_000 + (1 << 28) * 33);
         assert_eq!(e.info_bytes(), 295_000 + (1 << 28) * 11);
     }

@@ -45,7 +45,12 @@ fn map_error(e: MapError) -> PyErr {
 impl PyMap {
     /// Reads `path`, unknown cells free or obstacles.
     pub fn load(path: &Path, unknown_free: bool) -> PyResult<PyMap> {
-        let grid = guard(|| altruist_maps::load_map(path, &LoadOptions::default()).map_err(map_error))?;
+        let grid = guard(|| {
+            // The command line's default: the process's memory budget, checked from the header.
+            let options =
+                LoadOptions::default().with_memory_limit(altruist_experiments::limits::MemoryLimit::process_default());
+            altruist_maps::load_map(path, &options).map_err(map_error)
+        })?;
         let unknown = if unknown_free { UnknownCells::Free } else { UnknownCells::Obstacle };
         Ok(PyMap { grid, path: path.to_path_buf(), unknown })
     }
