@@ -5,6 +5,28 @@ use std::path::PathBuf;
 
 use clap::{ArgAction, Args, Parser, Subcommand, ValueEnum};
 
+/// Value parsers for whole numbers whose refusal quotes the range (clap's own says `invalid digit
+/// found in string` or `number too large to fit in target type`, without the limit).
+macro_rules! whole_number_parser {
+    ($name:ident, $t:ty) => {
+        #[doc = concat!("A whole number that fits a `", stringify!($t), "`; the error names the range.")]
+        pub fn $name(text: &str) -> Result<$t, String> {
+            text.trim()
+                .parse::<$t>()
+                .map_err(|_| format!("expected a whole number from {} to {}", <$t>::MIN, <$t>::MAX))
+        }
+    };
+}
+whole_number_parser!(whole_u64, u64);
+whole_number_parser!(whole_u32, u32);
+whole_number_parser!(whole_usize, usize);
+whole_number_parser!(whole_i64, i64);
+
+/// `--alpha`: a number; the plan checks `0 ≤ α ≤ 1`, and this error says so too.
+pub fn alpha_number(text: &str) -> Result<f64, String> {
+    text.trim().parse::<f64>().map_err(|_| "expected a number, 0 ≤ α ≤ 1".to_string())
+}
+
 /// `--physics`: how moves are executed (the scenario key `world.physics`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PhysicsArg {
@@ -147,13 +169,13 @@ pub struct SweepArgs {
     #[arg(long = "vary", value_name = "KEY=LIST|RANGE")]
     pub vary: Vec<String>,
     /// Runs per point (default: 10).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub runs: Option<u64>,
     /// Base seed S: run i of every point is seeded from (S, i) alone (default: 1).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub seed: Option<u64>,
     /// Horizon of every run in steps (default: the scenario's).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub steps: Option<u64>,
     /// Stop a run early: first_arrival, delivered:VOLUME or mines_empty.
     #[arg(long, value_name = "CONDITION")]
@@ -163,7 +185,7 @@ pub struct SweepArgs {
     #[arg(long = "measure", value_delimiter = ',')]
     pub measure: Vec<String>,
     /// Worker threads (the results are the same to the bit whatever the number).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_usize)]
     pub threads: Option<usize>,
     /// Run only shard I of N (from 0) and write its rows into --out, for `sweep merge`.
     #[arg(long, value_name = "I/N")]
@@ -176,7 +198,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub slurm: bool,
     /// Shards of the Slurm job array (default: 8, at most the number of runs).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub shards: Option<u64>,
     /// An extra `#SBATCH` option for the job scripts, e.g. --sbatch=--partition=short (repeatable).
     #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
@@ -258,13 +280,13 @@ pub struct ExperimentArgs {
     /// (§4.2's claims on the extractor) or orca.
     pub name: String,
     /// Runs per robot type or arm (default: the experiment's own, e.g. 500 for corridor).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub runs: Option<u64>,
     /// Batch seed S: run i is seeded from (S, i) alone.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole_u64)]
     pub seed: u64,
     /// Worker threads (the results are the same to the bit whatever the number).
-    #[arg(short = 'j', long, allow_negative_numbers = true)]
+    #[arg(short = 'j', long, allow_negative_numbers = true, value_parser = whole_usize)]
     pub threads: Option<usize>,
     /// Print summary.json on stdout instead of the table.
     #[arg(long)]
@@ -295,16 +317,16 @@ pub struct RunArgs {
     #[arg(short, long, default_value = "extractor")]
     pub scenario: String,
     /// Seed of the run.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub seed: Option<u64>,
     /// Number of steps.
-    #[arg(short = 'n', long, allow_negative_numbers = true)]
+    #[arg(short = 'n', long, allow_negative_numbers = true, value_parser = whole_u64)]
     pub steps: Option<u64>,
     /// Number of robots.
-    #[arg(short, long, allow_negative_numbers = true)]
+    #[arg(short, long, allow_negative_numbers = true, value_parser = whole_u32)]
     pub robots: Option<u32>,
     /// The altruistic factor α in [0, 1].
-    #[arg(short, long, allow_negative_numbers = true)]
+    #[arg(short, long, allow_negative_numbers = true, value_parser = alpha_number)]
     pub alpha: Option<f64>,
     /// Set any scenario parameter by its dotted key, e.g. `model.k_altruism=1.5`
     /// (repeatable; `altruist scenario show NAME` lists every key).
@@ -330,10 +352,10 @@ pub struct RunArgs {
     pub serial: bool,
     /// Re-sort the robots in memory into grid-cell order every N steps, 0 = never (speed only:
     /// the results are the same to the bit for every N) (default: 16).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole_u32)]
     pub sort_every: Option<u32>,
     /// Worker threads of the step (default: one per core; the results are the same to the bit).
-    #[arg(short = 'j', long, allow_negative_numbers = true)]
+    #[arg(short = 'j', long, allow_negative_numbers = true, value_parser = whole_usize)]
     pub threads: Option<usize>,
     /// Write the metrics of every recorded step (step 0 and every --every-th) as CSV.
     #[arg(long, value_name = "FILE.csv")]
@@ -343,7 +365,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE")]
     pub trajectories: Option<PathBuf>,
     /// Record one step in N for --series and --trajectories (default: 1).
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole_i64)]
     pub every: Option<i64>,
     #[command(flatten)]
     pub map: MapArgs,
@@ -382,7 +404,7 @@ pub struct PictureArgs {
     #[arg(long, value_name = "FILE.gif")]
     pub gif: Option<PathBuf>,
     /// One GIF frame every N steps.
-    #[arg(long, value_name = "N", default_value_t = 10, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", default_value_t = 10, allow_negative_numbers = true, value_parser = whole_i64)]
     pub gif_every: i64,
     /// Charts of delivered volume, mean P, mean I and robots per task over time, into DIR.
     #[arg(long, value_name = "DIR")]

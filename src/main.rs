@@ -33,8 +33,15 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             // clap's own text, tips and usage line; its exit code is 2 for bad arguments, 0 for
-            // --help and --version.
-            let _ = e.print();
+            // --help and --version. A bad value is one line, like every other refusal.
+            match e.kind() {
+                clap::error::ErrorKind::InvalidValue | clap::error::ErrorKind::ValueValidation => {
+                    eprintln!("{}", one_line(&e.render().to_string()));
+                }
+                _ => {
+                    let _ = e.print();
+                }
+            }
             return ExitCode::from(if e.use_stderr() { report::BAD_INPUT } else { report::OK });
         }
     };
@@ -45,6 +52,13 @@ fn main() -> ExitCode {
         Ok(Err(e)) => report::failed(&e),
         Err(_) => report::panicked(),
     }
+}
+
+/// clap's error text up to its first blank line (the error, the possible values, a tip), on one
+/// line: `error: invalid value 'x' for '--robot-type <ROBOT_TYPE>' [possible values: …]`.
+fn one_line(text: &str) -> String {
+    let head = text.split("\n\n").next().unwrap_or(text);
+    head.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
 }
 
 /// How much the program says besides its results: `-q` and `-v`.

@@ -278,6 +278,8 @@ impl RunPlan {
         if args.threads == Some(0) {
             return Err(bad("--threads 0: expected at least 1 thread"));
         }
+        // The library's limit, as `experiment` and `sweep` and the Python package check it.
+        crate::limits::check_threads(args.threads)?;
         let raster = within_limits(&scenario, raster, &pictures, limits)?;
         let plan = RunPlan {
             scenario,

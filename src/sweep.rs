@@ -125,6 +125,7 @@ impl SweepJob {
         if a.threads == Some(0) {
             return Err(bad("--threads 0: expected at least 1 thread"));
         }
+        crate::limits::check_threads(a.threads)?;
         let shard = a.shard.as_deref().map(Shard::parse).transpose().map_err(classify)?;
         if a.slurm && shard.is_some() {
             return Err(bad("--slurm writes one array task per shard: leave out --shard"));

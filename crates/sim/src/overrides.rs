@@ -95,7 +95,25 @@ pub fn apply_set(scenario: &Scenario, assignment: &str) -> Result<Scenario, Over
         (_, v) => v,
     };
     let text = toml::to_string(&root).map_err(|e| err(assignment, e.to_string()))?;
-    Scenario::from_toml_str(&text).map_err(|e| err(assignment, e.message))
+    Scenario::from_toml_str(&text).map_err(|e| err(assignment, out_of_type(key, value, e.message)))
+}
+
+/// Serde's `invalid value: integer `N`, expected u32` for a whole number that does not fit its
+/// field, in the words of every other range error: the value given and the range allowed.
+fn out_of_type(key: &str, value: &str, message: String) -> String {
+    let Some(rest) = message.strip_prefix("invalid value: integer `") else { return message };
+    let Some((_, ty)) = rest.split_once("`, expected ") else { return message };
+    let (low, high): (i128, i128) = match ty.trim() {
+        "u8" => (0, u8::MAX.into()),
+        "u16" => (0, u16::MAX.into()),
+        "u32" => (0, u32::MAX.into()),
+        "u64" | "usize" => (0, u64::MAX.into()),
+        "i32" => (i32::MIN.into(), i32::MAX.into()),
+        "i64" => (i64::MIN.into(), i64::MAX.into()),
+        _ => return message,
+    };
+    let name = key.rsplit('.').next().unwrap_or(key);
+    format!("{key} = {} is out of range: allowed {low} ≤ {name} ≤ {high}", value.trim())
 }
 
 #[cfg(test)]
@@ -197,6 +215,8 @@ mod tests {
         assert!(e.message.contains("no element 3"), "{e}");
         let e = apply_set(&s, "model.alpha=2").unwrap_err();
         assert!(e.message.contains("out of range"), "{e}");
+        let e = apply_set(&s, "robots.count=99999999999").unwrap_err();
+        assert_eq!(e.message, "robots.count = 99999999999 is out of range: allowed 0 ≤ count ≤ 4294967295");
         let e = apply_set(&s, "robots.type=flying").unwrap_err();
         assert_eq!(
             e.message,
