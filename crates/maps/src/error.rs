@@ -96,6 +96,38 @@ impl From<MapErrorKind> for MapError {
     }
 }
 
+/// The part of a map's load that a memory estimate is for ([`MapErrorKind::OverMemory`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum MemoryStage {
+    /// Decoding an image: its pixel buffer and the grid.
+    Decoding,
+    /// Reading a text map (MovingAI) into its grid.
+    Reading,
+    /// Loading the map and placing a scenario on it.
+    Loading,
+    /// `map info`: loading and describing it.
+    Describing,
+}
+
+impl MemoryStage {
+    /// What the width and height count.
+    pub fn unit(self) -> &'static str {
+        if self == MemoryStage::Decoding { "pixels" } else { "cells" }
+    }
+}
+
+impl std::fmt::Display for MemoryStage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            MemoryStage::Decoding => "decoding",
+            MemoryStage::Reading => "reading a map of",
+            MemoryStage::Loading => "loading and placing a scenario on",
+            MemoryStage::Describing => "describing a map of",
+        })
+    }
+}
+
 /// What is wrong with a map file. Messages are lower-case sentences without a final period.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -106,17 +138,15 @@ pub enum MapErrorKind {
     /// Decoding or loading the map would take more memory than [`crate::LoadOptions::max_memory`]
     /// allows (estimated from its header, before the file is read or its pixels decoded).
     #[error(
-        "{stage} {width} × {height} {unit} needs about {}; the memory budget is {} ({})",
+        "{stage} {width} × {height} {} needs about {}; the memory budget is {} ({})",
+        stage.unit(),
         altruist_io::budget::human_bytes(*.needed),
         altruist_io::budget::human_bytes(*.limit),
         .limit_source.as_deref().unwrap_or("LoadOptions::max_memory")
     )]
     OverMemory {
-        /// What would take the memory: `decoding` (the pixel buffer and the grid), `reading`
-        /// (a text map's grid), `loading and placing a scenario on` or `describing`.
-        stage: &'static str,
-        /// `pixels` or `cells`.
-        unit: &'static str,
+        /// What would take the memory.
+        stage: MemoryStage,
         /// Columns, from the header.
         width: u64,
         /// Rows, from the header.
@@ -126,7 +156,7 @@ pub enum MapErrorKind {
         /// The limit, bytes.
         limit: u64,
         /// Where the limit comes from ([`crate::LoadOptions::max_memory_source`]).
-        limit_source: Option<String>,
+        limit_source: Option<Box<str>>,
     },
     /// The image named by a ROS YAML file could not be read.
     #[error("cannot read the image named in {}: {source}", yaml.display())]

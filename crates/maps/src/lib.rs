@@ -74,7 +74,7 @@ mod yaml;
 
 pub use ascii::{AsciiMap, parse_ascii};
 pub use convert::{UnknownCells, to_raster};
-pub use error::{MapError, MapErrorKind, Position};
+pub use error::{MapError, MapErrorKind, MemoryStage, Position};
 pub use grid::{CellKind, GridMap, MapFormat, MapStats};
 pub use image_map::{ImageOptions, load_image_map, parse_image_map};
 pub use info::{describe_map, map_info};

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{MapError, MapErrorKind};
+use crate::error::{MapError, MapErrorKind, MemoryStage};
 use crate::{GridMap, ImageOptions, load_image_map, load_movingai, load_ros};
 
 /// Options for [`load_map`]; each applies to one format only.
@@ -91,22 +91,20 @@ pub(crate) fn check_memory(path: &Path, options: &LoadOptions, estimate: Estimat
     let Some(limit) = options.max_memory else { return Ok(()) };
     // A header that cannot be probed is left to the loader, whose error says more.
     let Ok(Some(extent)) = crate::probe_map(path, options) else { return Ok(()) };
-    let image = extent.decoded_bytes_per_cell > 0;
-    let (stage, unit) = if image { ("decoding", "pixels") } else { ("reading a map of", "cells") };
+    let first = if extent.decoded_bytes_per_cell > 0 { MemoryStage::Decoding } else { MemoryStage::Reading };
     let whole = match estimate {
-        Estimate::Load => ("loading and placing a scenario on", "cells", extent.load_bytes()),
-        Estimate::Info => ("describing a map of", "cells", extent.info_bytes()),
+        Estimate::Load => (MemoryStage::Loading, extent.load_bytes()),
+        Estimate::Info => (MemoryStage::Describing, extent.info_bytes()),
     };
-    for (stage, unit, needed) in [(stage, unit, extent.decode_bytes()), whole] {
+    for (stage, needed) in [(first, extent.decode_bytes()), whole] {
         if needed > limit {
             let kind = MapErrorKind::OverMemory {
                 stage,
-                unit,
                 width: extent.width,
                 height: extent.height,
                 needed,
                 limit,
-                limit_source: options.max_memory_source.clone(),
+                limit_source: options.max_memory_source.as_deref().map(Box::from),
             };
             return Err(MapError::new(kind).in_file(path));
         }
@@ -154,7 +152,7 @@ mod tests {
         let e = load_map(&path, &options).unwrap_err();
         let MapErrorKind::OverMemory { stage, needed, limit, .. } = e.kind() else { panic!("{e}") };
         // 2^28 pixels of 1 byte, and the grid's byte a cell, and the 33-byte file.
-        assert_eq!((*stage, *needed, *limit), ("decoding", (1u64 << 29) + 33, 64 << 20));
+        assert_eq!((*stage, *needed, *limit), (MemoryStage::Decoding, (1u64 << 29) + 33, 64 << 20));
         assert_eq!(
             e.to_string(),
             format!(

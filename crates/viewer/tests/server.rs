@@ -760,7 +760,7 @@ async fn a_scenario_above_the_memory_limit_is_refused_with_the_command_line_s_me
     let mut c = config();
     c.scenario = big.clone();
     c.caps.max_memory = limit;
-    let e = bind(c).await.err().expect("an over-budget scenario is refused");
+    let e = bind(c).await.expect_err("an over-budget scenario is refused");
     assert_eq!(e.to_string(), expected);
 
     // A tab's scenario: an error, and the old simulation goes on.
