@@ -44,7 +44,10 @@ fn bad(message: String) -> anyhow::Error {
 pub fn parse_size(text: &str) -> Option<u64> {
     let t = text.trim();
     let t = t.strip_suffix(['B', 'b']).unwrap_or(t);
-    let t = if t.len() > 1 { t.strip_suffix('i').unwrap_or(t) } else { t };
+    let t = match t.strip_suffix('i') {
+        Some(unit) if unit.ends_with(|c: char| "KMGTkmgt".contains(c)) => unit,
+        _ => t,
+    };
     let (number, scale) = match t.char_indices().last()? {
         (i, c) if c.is_ascii_alphabetic() => {
             let scale: u64 = match c.to_ascii_uppercase() {

@@ -78,7 +78,7 @@ pub fn simulation_bytes(scenario: &Scenario, width: u64, height: u64, cell_size:
 /// let s = Scenario::builtin("extractor").unwrap();
 /// let (what, bytes) = capacity::simulation_estimate(&s, None, 0).unwrap();
 /// assert_eq!(what, format!("the simulation (160 × 100 cells, {} robots)", s.robots.count));
-/// assert!(bytes > 200 * 100 * capacity::BYTES_PER_CELL);
+/// assert!(bytes > 160 * 100 * capacity::BYTES_PER_CELL);
 /// ```
 pub fn simulation_estimate(scenario: &Scenario, raster: Option<&Raster>, log_bytes: u64) -> Option<(String, u64)> {
     let (w, h, cell) = match raster {
