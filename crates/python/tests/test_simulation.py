@@ -2,6 +2,8 @@
 the GIL released, pictures, maps and errors."""
 
 import math
+import os
+import shutil
 import subprocess
 import sys
 import threading
@@ -220,3 +222,36 @@ def test_a_rust_panic_is_an_exception_not_a_crash():
     assert isinstance(e.value, RuntimeError)
     # The interpreter is still fine.
     assert altruist.Simulation(altruist.Scenario.builtin("corridor")).step_count == 0
+
+
+def test_a_huge_map_image_is_refused_from_its_header_and_the_interpreter_lives_on(tmp_path):
+    # A 33-byte PNG whose header says 16384 × 16384 pixels (issue 29): under an address-space
+    # limit of 2 GiB the load is refused before decoding, naming the need and the budget, as
+    # `altruist run --map` does; the interpreter lives on.
+    import struct
+    import zlib
+
+    ihdr = struct.pack(">IIBBBBB", 16384, 16384, 8, 0, 0, 0, 0)
+    chunk = struct.pack(">I", 13) + b"IHDR" + ihdr + struct.pack(">I", zlib.crc32(b"IHDR" + ihdr))
+    (tmp_path / "huge.png").write_bytes(b"\x89PNG\r\n\x1a\n" + chunk)
+    prlimit = shutil.which("prlimit")
+    assert prlimit, "prlimit (util-linux) is on every Debian machine"
+    code = (
+        "import altruist\n"
+        "try:\n"
+        "    altruist.load_map('huge.png')\n"
+        "except ValueError as e:\n"
+        "    print('refused:', e)\n"
+        "print('alive')\n"
+    )
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    out = subprocess.run(
+        [prlimit, "--as=2147483648", sys.executable, "-c", code],
+        capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path,
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[-1] == "alive", out.stdout
+    assert lines[0].startswith("refused: huge.png: "), lines
+    assert "16384 × 16384" in lines[0] and "needs about " in lines[0], lines
+    assert "the memory budget is " in lines[0] and "RLIMIT_AS" in lines[0], lines
