@@ -145,7 +145,7 @@ pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Sce
             Scenario::builtin_names().join(", ")
         )));
     }
-    let load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+    let load = altruist_maps::LoadOptions::default().with_memory_limit(limits.memory());
     let options = altruist_maps::MapFileOptions::default().with_load(load);
     altruist_maps::load_scenario_file_with(path, &options).map_err(|e| bad(e.to_string()))
 }
@@ -154,7 +154,7 @@ pub fn load_scenario(name_or_file: &str, limits: &Limits) -> anyhow::Result<(Sce
 /// automatically (seeded) on free space reachable from the base.
 pub(crate) fn on_map(scenario: &Scenario, map: &MapArgs, limits: &Limits) -> anyhow::Result<(Scenario, Raster)> {
     let Some(file) = &map.map else { return Err(bad("internal: no map")) };
-    let mut load = altruist_maps::LoadOptions::default().with_max_memory(limits.max_memory);
+    let mut load = altruist_maps::LoadOptions::default().with_memory_limit(limits.memory());
     if let Some(image) = &map.map_image {
         load = load.with_ros_image_override(image.clone());
     }
@@ -184,22 +184,14 @@ fn within_limits(
     limits: &Limits,
 ) -> anyhow::Result<Raster> {
     use altruist_sim::scenario::capacity;
-    let (w, h, cell) = match &raster {
-        Some(r) => (u64::from(r.width()), u64::from(r.height()), r.cell_size()),
-        None => capacity::builtin_extent(&scenario.world.map).ok_or_else(|| bad("the scenario's map is a file"))?,
-    };
     let log = if pictures.charts.is_some() {
         // One entry per step, in a vector that may double.
         scenario.steps.saturating_mul(2 * std::mem::size_of::<altruist_sim::Metrics>() as u64)
     } else {
         0
     };
-    let bytes = capacity::simulation_bytes(scenario, w, h, cell).saturating_add(log);
-    let what = format!(
-        "the simulation ({w} × {h} cells, {} robots{})",
-        scenario.robots.count,
-        if log > 0 { ", the charts' log of every step" } else { "" }
-    );
+    let (what, bytes) = capacity::simulation_estimate(scenario, raster.as_ref(), log)
+        .ok_or_else(|| bad("the scenario's map is a file"))?;
     limits.check_memory(&what, bytes)?;
     let raster = match raster {
         Some(r) => r,
@@ -287,6 +279,8 @@ impl RunPlan {
         if args.threads == Some(0) {
             return Err(bad("--threads 0: expected at least 1 thread"));
         }
+        // The library's limit, as `experiment` and `sweep` and the Python package check it.
+        crate::limits::check_threads(args.threads)?;
         let raster = within_limits(&scenario, raster, &pictures, limits)?;
         let plan = RunPlan {
             scenario,

@@ -61,6 +61,20 @@ pub use session::{
 /// pictures agree. The page receives them in its `hello` message.
 pub use palette::{ACTIVITY_COLOURS, SURFACE_STOPS};
 
+/// The viewer's page, as `altruist serve` serves it and `altruist web DIR` writes it: one copy for
+/// both transports.
+pub mod page {
+    /// `index.html`.
+    pub const INDEX_HTML: &str = include_str!("../assets/index.html");
+    /// `viewer.js`: the page's code (it speaks this crate's messages).
+    pub const VIEWER_JS: &str = include_str!("../assets/viewer.js");
+    /// `viewer.css`.
+    pub const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
+}
+
+/// The memory limit of [`Caps::max_memory`] and its refusal, shared with the command line.
+pub use altruist_io::budget::{MemoryLimit, OverMemory};
+
 /// Limits that keep a session's memory and work bounded: the server's, or the page's own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -75,11 +89,22 @@ pub struct Caps {
     pub max_message_bytes: usize,
     /// Most cells in a map. (default: 2^24)
     pub max_map_cells: u64,
+    /// The memory a simulation may take, checked with the command line's estimate and message
+    /// (`altruist_sim::scenario::capacity::simulation_estimate`, [`MemoryLimit::check`]) before it
+    /// is built. (default: the process's budget, [`MemoryLimit::process_default`]; `altruist
+    /// serve` passes its `--max-memory`; 2 GiB in the browser, which reports no limit)
+    pub max_memory: MemoryLimit,
 }
 
 impl Default for Caps {
     fn default() -> Self {
-        Caps { max_robots: 20_000, max_simulations: 16, max_message_bytes: 64 * 1024, max_map_cells: 1 << 24 }
+        Caps {
+            max_robots: 20_000,
+            max_simulations: 16,
+            max_message_bytes: 64 * 1024,
+            max_map_cells: 1 << 24,
+            max_memory: MemoryLimit::process_default(),
+        }
     }
 }
 

@@ -10,9 +10,9 @@ use altruist_model::ModelParams;
 use altruist_sim::{ACTIVITY_NAMES, MapSpec, Metrics, Raster, Scenario, SimError, Simulation};
 
 use crate::{
-    Caps, Command, ExportKind, LiveParams, Note, ParamChange, Pending, RobotType, ServerMessage, State, Stop,
-    StopReason, WorldInfo, ZGrid, bounded, describe, encode_frame, encode_raster, encode_z_grid, quote, robot_info,
-    trim,
+    Caps, Command, ExportKind, LiveParams, Note, OverMemory, ParamChange, Pending, RobotType, ServerMessage, State,
+    Stop, StopReason, WorldInfo, ZGrid, bounded, describe, encode_frame, encode_raster, encode_z_grid, quote,
+    robot_info, trim,
 };
 
 /// Flat out, step at most this long (ms) between two looks at the commands.
@@ -107,6 +107,9 @@ pub enum BuildError {
         /// The cap.
         cap: u64,
     },
+    /// The simulation would not fit the memory limit (the command line's message).
+    #[error(transparent)]
+    OverMemory(#[from] OverMemory),
     /// The simulation could not be built.
     #[error("cannot build the simulation: {0}")]
     Simulation(#[from] SimError),
@@ -114,7 +117,10 @@ pub enum BuildError {
 
 /// Checks `scenario` against `caps` and validity before building it (`raster`: a loaded map).
 pub fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps) -> Result<(), BuildError> {
-    scenario.validate().map_err(|e| BuildError::Scenario(e.to_string()))?;
+    // The command line's message for a value out of range (it quotes the value given).
+    scenario
+        .validate()
+        .map_err(|e| BuildError::Scenario(altruist_sim::scenario::explain::param_error(&e, scenario)))?;
     if scenario.robots.count > caps.max_robots {
         return Err(BuildError::TooManyRobots { count: scenario.robots.count, cap: caps.max_robots });
     }
@@ -131,6 +137,10 @@ pub fn check_scenario(scenario: &Scenario, raster: Option<&Raster>, caps: &Caps)
     };
     if cells > caps.max_map_cells {
         return Err(BuildError::MapTooLarge { cells, cap: caps.max_map_cells });
+    }
+    // The command line's estimate and limit (`altruist run` refuses the same scenario the same way).
+    if let Some((what, bytes)) = altruist_sim::scenario::capacity::simulation_estimate(scenario, raster, 0) {
+        caps.max_memory.check(&what, bytes)?;
     }
     Ok(())
 }
@@ -715,6 +725,7 @@ impl Session {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::MemoryLimit;
 
     fn paused(name: &str) -> Session {
         let mut s = Session::start(Origin::new(Scenario::builtin(name).unwrap()), Caps::default(), 0.0).unwrap();
@@ -801,6 +812,23 @@ mod tests {
         let mut s = Scenario::builtin("extractor").unwrap();
         s.model.alpha = 2.0;
         assert!(matches!(check_scenario(&s, None, &Caps::default()), Err(BuildError::Scenario(_))));
+        assert_eq!(
+            check_scenario(&s, None, &Caps::default()).unwrap_err().to_string(),
+            "invalid scenario: model.alpha = 2 is out of range: allowed 0 ≤ alpha ≤ 1"
+        );
+    }
+
+    #[test]
+    fn scenarios_are_checked_against_the_memory_limit() {
+        let s = Scenario::builtin("extractor").unwrap();
+        let caps = Caps { max_memory: MemoryLimit::flag(100_000), ..Caps::default() };
+        let e = check_scenario(&s, None, &caps).unwrap_err();
+        let (what, bytes) = altruist_sim::scenario::capacity::simulation_estimate(&s, None, 0).unwrap();
+        assert!(bytes > 100_000);
+        assert_eq!(e.to_string(), MemoryLimit::flag(100_000).check(&what, bytes).unwrap_err().to_string());
+        assert!(e.to_string().contains("above --max-memory 100 KB"), "{e}");
+        let caps = Caps { max_memory: MemoryLimit::flag(bytes), ..Caps::default() };
+        assert!(check_scenario(&s, None, &caps).is_ok());
     }
 
     #[test]

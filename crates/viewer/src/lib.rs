@@ -47,6 +47,8 @@ use std::net::{IpAddr, SocketAddr};
 
 use altruist_sim::{Raster, Scenario};
 
+/// The memory limit of [`Caps::max_memory`] and its refusal, shared with the command line.
+pub use altruist_io::budget::{MemoryLimit, OverMemory};
 pub use server::Server;
 
 /// The colours the page receives in its `hello` message, and the caps, from `altruist-protocol`.

@@ -20,9 +20,7 @@ use altruist_protocol::{Command, CommandError, FRAME_WINDOW, Origin, ServerMessa
 use crate::session::{self, Outgoing};
 use crate::{Caps, ServeConfig, ViewerError, authority, check_protection, is_loopback};
 
-const INDEX_HTML: &str = include_str!("../assets/index.html");
-const VIEWER_JS: &str = include_str!("../assets/viewer.js");
-const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
+use altruist_protocol::page::{INDEX_HTML, VIEWER_CSS, VIEWER_JS};
 
 /// Commands queued for a simulation at most; more get a `busy` error.
 const COMMAND_QUEUE: usize = 64;

@@ -4,11 +4,11 @@
 /// The name of the module in the site; the worker fetches it from beside itself.
 pub const WASM_FILE: &str = "altruist_web.wasm";
 
-/// The viewer's page assets, as `altruist serve` serves them (`crates/viewer/assets`).
+/// The viewer's page assets, as `altruist serve` serves them (`altruist_protocol::page`).
 pub const VIEWER_ASSETS: [(&str, &str); 3] = [
-    ("index.html", include_str!("../../viewer/assets/index.html")),
-    ("viewer.js", include_str!("../../viewer/assets/viewer.js")),
-    ("viewer.css", include_str!("../../viewer/assets/viewer.css")),
+    ("index.html", altruist_protocol::page::INDEX_HTML),
+    ("viewer.js", altruist_protocol::page::VIEWER_JS),
+    ("viewer.css", altruist_protocol::page::VIEWER_CSS),
 ];
 
 /// This crate's own assets: the page's transport and the worker.

@@ -153,7 +153,7 @@ fn it_plays_at_the_rate_and_waits_for_acknowledgements() {
 
 #[test]
 fn the_site_holds_every_page_asset_and_the_module() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../viewer/assets");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../protocol/assets");
     let mut on_disk: Vec<String> =
         std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     on_disk.sort();
