@@ -48,12 +48,22 @@ fn no_manifest_pins_a_version_and_path_dependencies_have_versions() {
             tables.push((format!("{}: {kind}", path.display()), m.get(kind).cloned()));
         }
     }
+    // Crates that are never published (`publish = false`): a path dependency on one carries no
+    // version, and `cargo package` drops it (only the tests use them; tests/layering.rs checks
+    // they are dev-dependencies only).
+    let unpublished: Vec<String> = manifests()
+        .iter()
+        .map(|p| read(p))
+        .filter(|m| m.get("package").and_then(|p| p.get("publish")).and_then(toml::Value::as_bool) == Some(false))
+        .filter_map(|m| m["package"]["name"].as_str().map(str::to_owned))
+        .collect();
+    assert!(unpublished.contains(&"altruist-test-support".to_string()), "{unpublished:?}");
     for (place, table) in tables {
         for (name, requirement, has_path) in requirements(table.as_ref()) {
             if let Some(r) = &requirement {
                 assert!(!r.trim_start().starts_with('='), "{place}: {name} = \"{r}\" pins a version");
             }
-            if has_path {
+            if has_path && !unpublished.contains(&name) {
                 assert!(requirement.is_some(), "{place}: path dependency {name} without a version");
             }
         }
