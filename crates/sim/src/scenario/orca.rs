@@ -2,9 +2,8 @@
 //! scenario's `[orca]` table, plain data, always present in a [`Scenario`](crate::Scenario) so that
 //! a scenario file reads and validates the same whichever crates are linked. The behaviour itself,
 //! `Orca`, is in the crate `altruist-orca` (it needs `dodgy_2d`, which does not build for the
-//! WebAssembly module); this crate gives it only the generic [`Behaviour::avoid`] hook.
-//!
-//! [`Behaviour::avoid`]: crate::Behaviour::avoid
+//! WebAssembly module); this crate gives it only the generic layer
+//! [`WithAvoidance`](crate::WithAvoidance) and its [`Avoidance`](crate::Avoidance) trait.
 
 use altruist_model::ParamError;
 use altruist_model::params::{check_positive, check_range};
