@@ -658,6 +658,14 @@ async fn bench(client: &Client, url: &str, out: &Path) -> Result<(), String> {
     wait_for(client, "the stop again", "return window.altruist.state.server.stop !== null;", Duration::from_secs(60))
         .await;
     js(client, "window.altruist.send({ cmd: 'speed', steps_per_second: 30 }); return true;").await;
+    // The stop is in the state before the page has drawn its banner: click once the button shows.
+    wait_for(
+        client,
+        "the run-again button shown",
+        "const b = document.getElementById('run-again'); return b !== null && b.offsetParent !== null && !b.disabled;",
+        Duration::from_secs(30),
+    )
+    .await;
     click(client, "run-again").await?;
     wait_for(
         client,
