@@ -5,7 +5,6 @@
 
 use std::convert::Infallible;
 
-use altruist_model::seeding::splitmix64;
 use rand::{Rng, SeedableRng, TryRng};
 use rand_pcg::Pcg32;
 
@@ -42,11 +41,8 @@ impl TryRng for StepRng {
     }
 }
 
-/// One SplitMix64 step: the model's [`splitmix64`], the output for state `z + 2⁶⁴/φ`.
-#[inline]
-pub fn mix(z: u64) -> u64 {
-    splitmix64(z)
-}
+/// One SplitMix64 step, the output for state `z + 2⁶⁴/φ`: the model's `splitmix64`.
+pub use altruist_model::seeding::splitmix64 as mix;
 
 /// The generator of robot `robot_id` at step `step` of a run seeded `seed`: a counter-based
 /// stream, so no generator state is stored per robot and any thread may draw for any robot.

@@ -39,34 +39,6 @@ pub struct TaskLanes<L: Lane> {
     pub goal: Vec2Lanes<L>,
 }
 
-impl From<&Candidate> for TaskLanes<f32> {
-    #[inline(always)]
-    fn from(c: &Candidate) -> Self {
-        TaskLanes {
-            task: c.task,
-            survival: c.survival,
-            motion: c.motion,
-            triggered: c.triggered,
-            intensity: c.intensity,
-            goal: c.goal.into(),
-        }
-    }
-}
-
-impl From<TaskLanes<f32>> for Candidate {
-    #[inline(always)]
-    fn from(c: TaskLanes<f32>) -> Self {
-        Candidate {
-            task: c.task,
-            survival: c.survival,
-            motion: c.motion,
-            triggered: c.triggered,
-            intensity: c.intensity,
-            goal: c.goal.into(),
-        }
-    }
-}
-
 impl TaskLanes<f32x8> {
     /// Lane `l` as the candidate that robot would evaluate alone.
     pub fn lane(&self, l: usize) -> Candidate {

@@ -291,22 +291,6 @@ impl Extractor {
         }
     }
 
-    /// [`Behaviour::decided`] for a robot whose own state is `own`.
-    #[inline]
-    fn decided_with(&self, own: &ExtractorState, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
-        if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
-            scratch.load_mine = scratch.at_mine;
-        }
-        own.energy > 0.0
-    }
-
-    /// [`Behaviour::takes_part`]: a robot that loads at a mine or unloads at the base (the
-    /// exchange visits only these).
-    #[inline]
-    fn takes_part_in_exchange(activity: Activity, scratch: &ExtractorScratch) -> bool {
-        scratch.load_mine != NO_MINE || activity == Activity::Task(ExtractorTask::Unload.id())
-    }
-
     /// [`Behaviour::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
     /// (up to [`LANES`] of each): [`Extractor::perceive_at`]
     /// and the task set's `evaluate` for eight robots at once, the mines and the explore turn's
@@ -468,12 +452,16 @@ impl Behaviour for Extractor {
     }
 
     fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {
-        self.decided_with(robot.own, decision, scratch)
+        if decision.activity == Activity::Task(ExtractorTask::LoadContainer.id()) {
+            scratch.load_mine = scratch.at_mine;
+        }
+        robot.own.energy > 0.0
     }
 
     #[inline]
     fn takes_part(&self, activity: Activity, scratch: &ExtractorScratch) -> bool {
-        Extractor::takes_part_in_exchange(activity, scratch)
+        // A robot that loads at a mine or unloads at the base: the exchange visits only these.
+        scratch.load_mine != NO_MINE || activity == Activity::Task(ExtractorTask::Unload.id())
     }
 
     fn steered(&self, decision: &Decision, motion: &Motion, scratch: &mut ExtractorScratch) {
