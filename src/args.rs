@@ -62,16 +62,20 @@ pub enum RobotTypeArg {
 }
 
 impl RobotTypeArg {
-    /// The `--set` assignment it stands for.
-    pub fn assignment(self) -> String {
-        let kind = match self {
+    /// The simulator's robot type.
+    pub fn kind(self) -> altruist_sim::RobotKind {
+        match self {
             RobotTypeArg::Random => altruist_sim::RobotKind::Random,
             RobotTypeArg::Sliding => altruist_sim::RobotKind::Sliding,
             RobotTypeArg::AltruismGoal => altruist_sim::RobotKind::AltruismGoal,
             RobotTypeArg::Repulsion => altruist_sim::RobotKind::Repulsion,
             RobotTypeArg::Orca => altruist_sim::RobotKind::Orca,
-        };
-        format!("robots.type={kind}")
+        }
+    }
+
+    /// The `--set` assignment it stands for.
+    pub fn assignment(self) -> String {
+        format!("robots.type={}", self.kind())
     }
 }
 
@@ -302,6 +306,10 @@ pub struct ExperimentArgs {
     /// before the `--set`s (default: the scenario's, continuous for the built-ins).
     #[arg(long, value_enum)]
     pub physics: Option<PhysicsArg>,
+    /// corridor only: the robot types to run, comma-separated, e.g. `random,sliding,altruism-goal,repulsion`
+    /// for the paper's four without ORCA (the same as `--set experiment.types=...`; default: all five).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub types: Vec<RobotTypeArg>,
     /// Base scenario (a built-in name or a TOML file) for the experiments built on the
     /// extractor (alpha, recruitment).
     #[arg(long)]

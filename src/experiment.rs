@@ -73,7 +73,13 @@ impl ExperimentPlan {
             seed: a.seed,
             threads: a.threads,
             progress: !ui.quiet,
-            overrides: a.physics.map(|p| p.assignment().to_string()).into_iter().chain(a.set.iter().cloned()).collect(),
+            overrides: a
+                .physics
+                .map(|p| p.assignment().to_string())
+                .into_iter()
+                .chain(types_assignment(&a.types))
+                .chain(a.set.iter().cloned())
+                .collect(),
             modifier: None,
             base,
         };
@@ -83,6 +89,14 @@ impl ExperimentPlan {
         let _ = altruist_io::clean_stale(&out);
         Ok(ExperimentPlan { name: a.name.clone(), options, json: a.json, out, ui })
     }
+}
+
+/// `--types a,b` as the knob `experiment.types=a,b` (none without the flag).
+fn types_assignment(types: &[crate::args::RobotTypeArg]) -> Option<String> {
+    (!types.is_empty()).then(|| {
+        let names: Vec<&str> = types.iter().map(|t| t.kind().name()).collect();
+        format!("experiment.types={}", names.join(","))
+    })
 }
 
 /// Runs asked for above which the experiment's time is estimated first (without `--max-time`).

@@ -52,6 +52,8 @@ fn rows() -> Vec<(Vec<String>, Vec<String>)> {
         row("--max-time 1s run --steps 100000000000", &["100000000000 steps", "above --max-time 1 s"]),
         row("experiment nonsense", &["unknown experiment `nonsense`: expected one of corridor, "]),
         row("experiment corridor --runs 1", &["--runs 1: expected at least 2 runs"]),
+        row("experiment corridor --types random,random", &["experiment.types=random,random", "each type at most once"]),
+        row("experiment deadlock --types random", &["experiment.types=random", "has no knob `types`"]),
         row("experiment corridor --runs 1000000000000", &["1000000000000 runs per arm would take about", "above "]),
         (vec!["experiment".into(), "corridor".into(), "--threads".into(), over.clone()], vec![threads_limit.clone()]),
         row("sweep --runs 0 --out s", &["--runs 0: expected at least 1 run per point"]),

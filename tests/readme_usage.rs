@@ -64,6 +64,10 @@ fn expected() -> Vec<(&'static str, Check)> {
         ("altruist map info tests/data/maps/ros/depot.yaml", Stdout("tests/data/maps/ros/depot.yaml")),
         ("altruist experiment corridor --runs 500", Stdout("random ")),
         ("altruist experiment corridor --physics continuous", Stdout("sliding ")),
+        (
+            "altruist experiment corridor --runs 100 --types random,sliding,altruism-goal,repulsion",
+            Stdout("repulsion "),
+        ),
         ("altruist experiment alpha --json", Stdout("{\"alphas\":[")),
         ("altruist serve --open", Serves),
         ("altruist run -q -n 500 -o out/", Quiet(&["out/summary.json"])),

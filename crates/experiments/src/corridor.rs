@@ -28,13 +28,18 @@
 //! and `experiment.start_length=N`, the length of the start area in cells (default
 //! [`CORRIDOR_START`]), for geometries whose default start area cannot hold the 30 robots;
 //! `experiment.orca=false` leaves out the fifth type, ORCA (not in the paper), which costs more
-//! than the four paper types together.
+//! than the four paper types together; `experiment.types=random,sliding,…` (the command line's
+//! `--types`) runs the named types only, in table order, and takes precedence over
+//! `experiment.orca`. Improvements are then measured against `random` when it is among them, and
+//! the paper's order is judged only when all four of its types are.
 
 use altruist_model::Features;
-use altruist_sim::{Behaviour, MapSpec, Metrics, Scenario, Simulation, StartSpec};
+use altruist_sim::{Behaviour, MapSpec, Metrics, RobotKind, Scenario, Simulation, StartSpec};
 use serde::Serialize;
 
-use crate::experiment::{Context, ExperimentError, ExperimentReport, Header, build, knob_bool, to_json, unknown_knob};
+use crate::experiment::{
+    Context, ExperimentError, ExperimentReport, Header, bad_knob_value, build, knob_bool, to_json, unknown_knob,
+};
 use crate::measures::clean;
 use crate::output::{Table, Value};
 use crate::stats::{Interval, Summary, improvement, improvement_bootstrap, welch_t_test};
@@ -87,24 +92,61 @@ pub(crate) struct Knobs {
     trap_rule: Option<bool>,
     start_length: Option<u32>,
     orca: bool,
+    types: Option<TypeSet>,
+}
+
+/// The robot types a corridor study runs: a subset of [`RobotKind::ALL`], kept in its order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct TypeSet([bool; 5]);
+
+impl TypeSet {
+    /// `random,sliding,…`: names of [`RobotKind`], each at most once, at least one; also as a
+    /// TOML string or array of strings (`["random", "sliding"]`, as Python's lists arrive).
+    fn parse(v: &str) -> Result<TypeSet, ExperimentError> {
+        let mut chosen = [false; 5];
+        let list = v.trim().strip_prefix('[').and_then(|l| l.strip_suffix(']')).unwrap_or(v);
+        for name in list.split(',').map(|n| n.trim().trim_matches('"')) {
+            let slot =
+                RobotKind::from_name(name).and_then(|kind| RobotKind::ALL.iter().position(|&k| k == kind)).ok_or_else(
+                    || bad_knob_value("corridor", "types", v, &format!("types=NAME,… of {}", RobotKind::names())),
+                )?;
+            if std::mem::replace(&mut chosen[slot], true) {
+                return Err(bad_knob_value("corridor", "types", v, "each type at most once"));
+            }
+        }
+        Ok(TypeSet(chosen))
+    }
+
+    fn kinds(self) -> impl Iterator<Item = RobotKind> {
+        RobotKind::ALL.into_iter().zip(self.0).filter_map(|(k, on)| on.then_some(k))
+    }
 }
 
 impl Knobs {
     fn parse(knobs: &[(String, String)]) -> Result<Knobs, ExperimentError> {
-        let (mut emit_relaxing, mut trap_rule, mut start_length, mut orca) = (None, None, None, true);
+        let (mut emit_relaxing, mut trap_rule, mut start_length, mut orca, mut types) = (None, None, None, true, None);
         for (k, v) in knobs {
             match k.as_str() {
                 "emit_relaxing" => emit_relaxing = Some(knob_bool("corridor", k, v)?),
                 "orca" => orca = knob_bool("corridor", k, v)?,
+                "types" => types = Some(TypeSet::parse(v)?),
                 "trap_rule" => trap_rule = Some(knob_bool("corridor", k, v)?),
                 "start_length" => match v.parse::<u32>() {
                     Ok(n) if n >= 1 => start_length = Some(n),
-                    _ => return Err(unknown_knob("corridor", k, v, "start_length=N with N ≥ 1 cells")),
+                    _ => return Err(bad_knob_value("corridor", k, v, "start_length=N with N ≥ 1 cells")),
                 },
-                _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length, orca")),
+                _ => return Err(unknown_knob("corridor", k, v, "emit_relaxing, trap_rule, start_length, orca, types")),
             }
         }
-        Ok(Knobs { emit_relaxing, trap_rule, start_length, orca })
+        Ok(Knobs { emit_relaxing, trap_rule, start_length, orca, types })
+    }
+
+    /// The types to run: `types`, or the four of the paper and ORCA unless `orca` is off.
+    fn kinds(&self) -> Vec<RobotKind> {
+        match self.types {
+            Some(set) => set.kinds().collect(),
+            None => RobotKind::ALL.into_iter().filter(|k| self.orca || !k.is_orca()).collect(),
+        }
     }
 }
 
@@ -236,8 +278,8 @@ pub struct TypeSummary {
     pub ci95_low: Option<f64>,
     /// 95 % interval of the mean (Student).
     pub ci95_high: Option<f64>,
-    /// `100·(1 − mean/mean_random)`; 0 for `random`.
-    pub improvement_pct: f64,
+    /// `100·(1 − mean/mean_random)`; 0 for `random`; none when `random` did not run.
+    pub improvement_pct: Option<f64>,
     /// Fieller's 95 % interval of the improvement (none for `random`).
     pub improvement_ci95_low: Option<f64>,
     /// Fieller's 95 % interval of the improvement.
@@ -265,8 +307,10 @@ struct CorridorSummary {
     improvement_interval: &'static str,
     paper_random_mean: f64,
     types: Vec<TypeSummary>,
-    order_as_paper: bool,
-    random_within_10pct_of_226: bool,
+    /// Whether the four paper types' means fall in the paper's order; none unless all four ran.
+    order_as_paper: Option<bool>,
+    /// Whether `random` is within 10 % of 226; none when it did not run.
+    random_within_10pct_of_226: Option<bool>,
 }
 
 #[derive(Debug, Serialize)]
@@ -289,20 +333,20 @@ const PAPER: &str = "§4.2: 30 robots, long narrow corridor, mine at the right e
                      type until a robot reaches the mine: random 226 iterations; sliding 5.9 %, altruism-goal \
                      13.6 %, repulsion 17.5 % better";
 
-/// The per-run outcomes of every type, in [`ROBOT_TYPES`] order.
-pub(crate) fn run_types(ctx: &Context<'_>, base: &Scenario) -> Result<Vec<Vec<(u64, Arrival)>>, ExperimentError> {
-    ROBOT_TYPES
-        .iter()
-        .map(|(name, features)| {
-            ctx.batch(&format!("corridor {name}"), |run, seed| {
-                let mut s = base.clone();
-                s.seed = seed;
-                s.features = *features;
-                let mut sim = build(&s, name, run, seed)?;
-                Ok((seed, first_arrival(&mut sim)))
-            })
-        })
-        .collect()
+/// The per-run outcomes of one paper type.
+fn run_paper_type(
+    ctx: &Context<'_>,
+    base: &Scenario,
+    name: &str,
+    features: Features,
+) -> Result<Vec<(u64, Arrival)>, ExperimentError> {
+    ctx.batch(&format!("corridor {name}"), |run, seed| {
+        let mut s = base.clone();
+        s.seed = seed;
+        s.features = features;
+        let mut sim = build(&s, name, run, seed)?;
+        Ok((seed, first_arrival(&mut sim)))
+    })
 }
 
 /// The corridor's base scenario: the calibrated one with the overrides; a changed corridor keeps
@@ -336,24 +380,38 @@ pub(crate) fn prepare(ctx: &Context<'_>) -> Result<(Scenario, Readings, Knobs), 
 
 pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError> {
     let (base, readings, knobs) = prepare(ctx)?;
-    let mut outcomes = run_types(ctx, &base)?;
-    // Not in the paper: ORCA as a fifth type, on the same seeds (`orca.rs`).
-    let all_types = if knobs.orca {
-        outcomes.push(crate::orca::corridor_runs(ctx, &base)?);
-        crate::orca::corridor_types(&ROBOT_TYPES)
-    } else {
-        ROBOT_TYPES.to_vec()
-    };
+    let kinds = knobs.kinds();
+    let mut outcomes = Vec::with_capacity(kinds.len());
+    let mut all_types = Vec::with_capacity(kinds.len());
+    for &kind in &kinds {
+        match ROBOT_TYPES.iter().find(|(name, _)| *name == kind.name()) {
+            Some(&(name, features)) => {
+                outcomes.push(run_paper_type(ctx, &base, name, features)?);
+                all_types.push((name, features));
+            }
+            // Not in the paper: ORCA as a fifth type, on the same seeds (`orca.rs`).
+            None => {
+                outcomes.push(crate::orca::corridor_runs(ctx, &base)?);
+                all_types.push(crate::orca::ORCA_TYPE);
+            }
+        }
+    }
 
     let times: Vec<Vec<f64>> = outcomes.iter().map(|o| o.iter().map(|(_, a)| a.time).collect()).collect();
+    // Improvements are measured against `random`, when it runs (it is then first).
+    let reference = (kinds.first() == Some(&RobotKind::Random)).then(|| times[0].clone());
     let mut types = Vec::new();
     for (k, ((name, features), t)) in all_types.iter().zip(&times).enumerate() {
         let s = Summary::of(t)?;
-        let (imp, boot) = if k == 0 {
-            (None, None)
-        } else {
-            (improvement(&times[0], t).ok(), improvement_bootstrap(&times[0], t, 10_000, ctx.opts.seed).ok())
+        let against = reference.as_deref().filter(|_| k > 0);
+        let (imp, boot) = match against {
+            None => (None, None),
+            Some(r) => (improvement(r, t).ok(), improvement_bootstrap(r, t, 10_000, ctx.opts.seed).ok()),
         };
+        let paper_improvement_pct = ROBOT_TYPES[1..]
+            .iter()
+            .position(|(paper, _)| paper == name)
+            .and_then(|j| PAPER_IMPROVEMENT.get(j).copied());
         types.push(TypeSummary {
             name,
             features: *features,
@@ -367,19 +425,24 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
             max: s.max,
             ci95_low: s.ci95.map(|c| c.low),
             ci95_high: s.ci95.map(|c| c.high),
-            improvement_pct: imp
-                .map_or(if k == 0 { 0.0 } else { 100.0 * (1.0 - s.mean / mean(&times[0])) }, |i| i.percent),
+            improvement_pct: match (k, &reference) {
+                (0, Some(_)) => Some(0.0),
+                (_, Some(r)) => Some(imp.map_or(100.0 * (1.0 - s.mean / mean(r)), |i| i.percent)),
+                (_, None) => None,
+            },
             improvement_ci95_low: imp.map(|i| i.ci95.low),
             improvement_ci95_high: imp.map(|i| i.ci95.high),
             improvement_bootstrap_ci95: boot.map(|b| b.ci95),
-            paper_improvement_pct: k.checked_sub(1).and_then(|j| PAPER_IMPROVEMENT.get(j).copied()),
+            paper_improvement_pct,
             timeouts: outcomes[k].iter().filter(|(_, a)| a.first_arrival.is_none()).count(),
             welch_p_vs_previous: if k == 0 { None } else { welch_t_test(&times[k - 1], t).ok().map(|w| w.p_value) },
             overlaps: outcomes[k].iter().map(|(_, a)| a.overlaps).sum(),
         });
     }
-    let order_as_paper = types[..ROBOT_TYPES.len()].windows(2).all(|w| w[0].mean > w[1].mean);
-    let random_ok = (types[0].mean - PAPER_RANDOM_MEAN).abs() <= 0.1 * PAPER_RANDOM_MEAN;
+    let paper_types = types.iter().filter(|t| t.paper_improvement_pct.is_some() || t.name == "random").count();
+    let order_as_paper = (paper_types == ROBOT_TYPES.len())
+        .then(|| types[..ROBOT_TYPES.len()].windows(2).all(|w| w[0].mean > w[1].mean));
+    let random_ok = reference.as_ref().map(|_| (types[0].mean - PAPER_RANDOM_MEAN).abs() <= 0.1 * PAPER_RANDOM_MEAN);
 
     let mut runs = Table::new(["type", "run", "seed", "first_arrival", "time", "timeout", "overlaps"])?;
     for ((name, _), o) in all_types.iter().zip(&outcomes) {

@@ -340,6 +340,14 @@ pub(crate) fn knob_bool(experiment: &'static str, key: &str, value: &str) -> Res
     }
 }
 
+/// The error for a knob whose value is not one it takes.
+pub(crate) fn bad_knob_value(experiment: &'static str, key: &str, value: &str, expected: &str) -> ExperimentError {
+    ExperimentError::Override(OverrideError {
+        assignment: format!("experiment.{key}={value}"),
+        message: format!("the {experiment} experiment expects {expected}"),
+    })
+}
+
 /// The error for an unknown knob.
 pub(crate) fn unknown_knob(experiment: &'static str, key: &str, value: &str, known: &str) -> ExperimentError {
     ExperimentError::Override(OverrideError {

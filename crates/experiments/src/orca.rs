@@ -44,11 +44,6 @@ pub fn build_orca(
     Orca::simulation(scenario).map_err(|source| ExperimentError::Sim { arm: arm.into(), run, seed, source })
 }
 
-/// The corridor's four types and ORCA, in table order.
-pub fn corridor_types(paper: &[(&'static str, Features)]) -> Vec<(&'static str, Features)> {
-    paper.iter().copied().chain(std::iter::once(ORCA_TYPE)).collect()
-}
-
 /// The corridor runs of the `orca` type on `base`.
 pub(crate) fn corridor_runs(ctx: &Context<'_>, base: &Scenario) -> Result<Vec<(u64, Arrival)>, ExperimentError> {
     let (name, features) = ORCA_TYPE;

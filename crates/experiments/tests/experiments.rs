@@ -90,6 +90,37 @@ fn corridor_reports_four_types_and_orca_with_sane_values() {
 }
 
 #[test]
+fn corridor_types_runs_the_named_types_only_on_the_same_seeds() {
+    let all = experiment::run("corridor", &opts(4, Some(2), &[])).unwrap();
+    let some = experiment::run("corridor", &opts(4, Some(2), &["experiment.types=orca,random,sliding"])).unwrap();
+    let names: Vec<&str> =
+        some.summary["types"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["random", "sliding", "orca"], "table order, whatever the order asked");
+    // A type's runs do not depend on which other types ran beside it.
+    for (k, ty) in names.iter().enumerate() {
+        let pick = |r: &ExperimentReport, name: &str| -> Vec<Vec<Value>> {
+            r.runs.rows().iter().filter(|row| row[0] == Value::Text(name.into())).cloned().collect()
+        };
+        assert_eq!(pick(&some, ty), pick(&all, ty), "{ty}");
+        let full = all.summary["types"].as_array().unwrap().iter().find(|t| t["name"] == *ty).unwrap();
+        assert_eq!(some.summary["types"][k]["improvement_pct"], full["improvement_pct"], "{ty}");
+    }
+    // Without all four paper types there is no order to judge.
+    assert!(some.summary["order_as_paper"].is_null());
+    assert_eq!(some.summary["random_within_10pct_of_226"], all.summary["random_within_10pct_of_226"]);
+    // Without `random` there is no improvement to measure.
+    let alone = experiment::run("corridor", &opts(4, Some(2), &["experiment.types=sliding"])).unwrap();
+    let sliding = &alone.summary["types"][0];
+    assert!(sliding["improvement_pct"].is_null() && sliding["improvement_ci95_low"].is_null(), "{sliding}");
+    assert_eq!(sliding["paper_improvement_pct"], 5.9);
+    assert!(alone.summary["random_within_10pct_of_226"].is_null());
+    for bad in ["experiment.types=random,random", "experiment.types=random,nope", "experiment.types="] {
+        let e = experiment::run("corridor", &opts(2, None, &[bad])).unwrap_err();
+        assert!(e.to_string().contains("the corridor experiment expects"), "{bad}: {e}");
+    }
+}
+
+#[test]
 fn corridor_overrides_and_knobs() {
     // A changed width keeps the start and the mine on the corridor's mid-line.
     let r =

@@ -91,6 +91,17 @@ def test_overrides_as_keyword_arguments():
     assert "robots.perception_range=3.0" in json.dumps(a.summary)
 
 
+def test_corridor_types_as_a_list_or_a_string(corridor_py):
+    # `--types` of the command line: the named types only, with the same runs as in the full study.
+    for types in (["sliding", "random"], "random,sliding"):
+        some = altruist.experiment("corridor", runs=RUNS, seed=3, experiment__types=types)
+        assert [t["name"] for t in some.summary["types"]] == ["random", "sliding"]
+        full = corridor_py.runs[corridor_py.runs["type"].isin(["random", "sliding"])].reset_index(drop=True)
+        pd.testing.assert_frame_equal(some.runs, full)
+    with pytest.raises(ValueError, match="each type at most once"):
+        altruist.experiment("corridor", runs=2, experiment__types=["random", "random"])
+
+
 def test_experiment_errors_are_value_errors():
     with pytest.raises(ValueError, match="unknown experiment `nope`: expected one of corridor"):
         altruist.experiment("nope")
