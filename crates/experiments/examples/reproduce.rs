@@ -64,20 +64,50 @@ const ROWS: &[Row] = &[
         &["robots.robot_reaction=new-heading"],
     ),
     row("safety distance 0.5", "line 8 acts only within half a cell", &["model.obstacle_safety_distance=0.5"]),
+    row(
+        "start packed",
+        "the 30 robots fill the first 10 cells, Fig. 2b's queue from the first step",
+        &["experiment.start_length=10"],
+    ),
+    row(
+        "start packed, slide heading: keep",
+        "the two readings under which the table is reproduced (§1.5)",
+        &["experiment.start_length=10", "extractor.slide_heading=keep"],
+    ),
+    row(
+        "start packed, slide heading: wall reaction",
+        "",
+        &["experiment.start_length=10", "extractor.slide_heading=wall-reaction"],
+    ),
 ];
 
+/// The start and slide-heading readings under which the corridor table is reproduced (§1.5), and
+/// the corridor length calibrated for them on `random` alone.
+const PACKED_KEEP: &[&str] = &["experiment.start_length=10", "extractor.slide_heading=keep"];
+const PACKED_LENGTH: u32 = 78;
+
 /// Markdown of a calibration on the physics `physics` around `chosen`.
-fn calibration(md: &mut String, physics: &str, lengths: &[u32], chosen: u32, runs: u64) -> Result<(), Error> {
-    let set = format!("world.physics={physics}");
+fn calibration(
+    md: &mut String,
+    physics: &str,
+    extra: &[&str],
+    lengths: &[u32],
+    chosen: u32,
+    runs: u64,
+) -> Result<(), Error> {
+    let mut sets = vec![format!("world.physics={physics}")];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    let set_args: String = sets.iter().map(|s| format!(" --set {s}")).collect();
     let list: Vec<String> = lengths.iter().map(u32::to_string).collect();
-    writeln!(md, "\n#### Calibration on the {physics} world (random alone, seed 2000, {runs} runs a length)\n")?;
+    let with = if extra.is_empty() { String::new() } else { format!(", {}", extra.join(", ")) };
+    writeln!(md, "\n#### Calibration on the {physics} world{with} (random alone, seed 2000, {runs} runs a length)\n")?;
     writeln!(
         md,
-        "`cargo run --release -p altruist-experiments --example calibrate_corridor -- --runs {runs} --seed 2000 --set {set} {}`\n",
+        "`cargo run --release -p altruist-experiments --example calibrate_corridor -- --runs {runs} --seed 2000{set_args} {}`\n",
         list.join(" ")
     )?;
     writeln!(md, "| length | mean | 95 % CI | median | timeouts |\n|---:|---:|---|---:|---:|")?;
-    for Calibration { length, summary: s, timeouts, .. } in calibrate(lengths, runs, 2000, None, &[set])? {
+    for Calibration { length, summary: s, timeouts, .. } in calibrate(lengths, runs, 2000, None, &sets)? {
         let ci = s.ci95.map_or(String::new(), |c| format!("[{:.1}, {:.1}]", c.low, c.high));
         let mark = if length == chosen { " **(chosen)**" } else { "" };
         writeln!(md, "| {length}{mark} | {:.1} | {ci} | {:.1} | {timeouts} |", s.mean, s.median)?;
@@ -99,8 +129,8 @@ fn main() -> Result<(), Error> {
     let mut md = String::new();
 
     // 1. Calibration (random alone) on both physics.
-    calibration(&mut md, "pixel", &[90, 91, 92, 93, 94], CORRIDOR_LENGTH_PIXEL, scale(2000))?;
-    calibration(&mut md, "continuous", &[51, 52, 53, 54, 55], CORRIDOR_LENGTH, scale(2000))?;
+    calibration(&mut md, "pixel", &[], &[90, 91, 92, 93, 94], CORRIDOR_LENGTH_PIXEL, scale(2000))?;
+    calibration(&mut md, "continuous", &[], &[51, 52, 53, 54, 55], CORRIDOR_LENGTH, scale(2000))?;
 
     // 2. The corridor study on both physics, at the command; one thread gives the same.
     for physics in ["pixel", "continuous"] {
@@ -180,6 +210,21 @@ fn main() -> Result<(), Error> {
         }
     }
 
+    // 3b. The table under the packed start and the kept heading, on a corridor calibrated for them.
+    calibration(&mut md, "pixel", &PACKED_KEEP[..1], &[74, 75, 76, 77, 78], PACKED_LENGTH, scale(2000))?;
+    let length = format!("world.map.length={PACKED_LENGTH}");
+    let mut overrides: Vec<String> = PACKED_KEEP.iter().map(|s| s.to_string()).collect();
+    overrides.push(length.clone());
+    let opts = ExperimentOptions { runs: Some(scale(2000)), seed: 11, overrides, ..ExperimentOptions::default() };
+    let t = Instant::now();
+    let packed = experiment::run("corridor", &opts)?;
+    let wall = t.elapsed().as_secs_f64();
+    save(&packed, &out.join("corridor-packed-keep"))?;
+    let set_args: String = PACKED_KEEP.iter().chain([&length.as_str()]).map(|s| format!(" --set {s}")).collect();
+    writeln!(md, "\n#### Corridor study, pixel world, packed start and kept heading ({wall:.1} s)\n")?;
+    writeln!(md, "`altruist experiment corridor --runs 2000 --seed 11{set_args}`\n")?;
+    corridor_table(&mut md, &packed)?;
+
     // 4. The other experiments, on both physics where they run on either.
     for (name, sets, runs) in [
         ("deadlock", &[][..], 200),
@@ -187,6 +232,7 @@ fn main() -> Result<(), Error> {
         ("recruitment", &[][..], 200),
         ("recruitment", &["world.physics=continuous"][..], 200),
         ("extractor", &[][..], 10),
+        ("extractor", &["extractor.slide_heading=keep"][..], 10),
         ("alpha", &[][..], 40),
         ("alpha", &["world.physics=pixel"][..], 40),
         ("alpha", &["robots.count=100"][..], 40),

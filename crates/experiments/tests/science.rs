@@ -118,6 +118,36 @@ fn on_the_pixel_corridor_random_is_calibrated_and_every_paper_type_beats_it() {
 }
 
 #[test]
+fn the_paper_table_holds_under_a_packed_start_and_a_kept_heading() {
+    // docs/REPRODUCTION.md §1.5: the 30 robots packed on the dead end's first 10 cells, the slider
+    // keeping its heading, on the corridor calibrated for that start on `random` alone (78 cells).
+    // 500 runs a type at seed 11: random within 10 % of 226, each improvement within ±5 points of
+    // the paper's, and the paper's order. Not the defaults: this pins the finding, not a claim.
+    use altruist_experiments::experiment::{self, ExperimentOptions};
+    let opts = ExperimentOptions {
+        runs: Some(500),
+        seed: SEED,
+        overrides: [
+            "experiment.types=random,sliding,altruism-goal,repulsion",
+            "experiment.start_length=10",
+            "extractor.slide_heading=keep",
+            "world.map.length=78",
+        ]
+        .map(String::from)
+        .to_vec(),
+        ..ExperimentOptions::default()
+    };
+    let report = experiment::run("corridor", &opts).unwrap();
+    assert_eq!(report.summary["random_within_10pct_of_226"], true, "{}", report.text_table);
+    assert_eq!(report.summary["order_as_paper"], true, "{}", report.text_table);
+    let types = report.summary["types"].as_array().unwrap();
+    for (t, paper) in types[1..].iter().zip(altruist_experiments::corridor::PAPER_IMPROVEMENT) {
+        let got = t["improvement_pct"].as_f64().unwrap();
+        assert!((got - paper).abs() <= 5.0, "{}: {got:.1} % against the paper's {paper} %", t["name"]);
+    }
+}
+
+#[test]
 fn a_line_that_waits_for_the_cell_ahead_is_hindered_and_emits() {
     // The synchronous pixel step: in the corridor, robots behind robots that move on wait, are
     // hindered, and emit a falling signal, so repulsion is heard (Fig. 2b). Under the chain rule a
