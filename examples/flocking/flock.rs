@@ -16,6 +16,7 @@
 //!   `γ1 = 1`), and the bird moves `speed = 0.7` along it, across the wrap.
 
 use altruist_sim::StepRng;
+use altruist_sim::fast::{Batches, InBatches};
 use altruist_sim::model::{
     Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine,
 };
@@ -189,7 +190,7 @@ pub struct FlockMetrics {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scan {
     /// The birds of a row of grid cells eight at a time, a SIMD lane each, every candidate read
-    /// once for them (`Behaviour::sense_batch`); each lane adds its terms in neighbour order.
+    /// once for them (`Batches::sense_batch`); each lane adds its terms in neighbour order.
     Batch,
     /// One neighbour at a time, added in order (`Neighbours::for_each_within_by_lane`, lanes
     /// ignored): the batches' reference, equal to the bit.
@@ -278,32 +279,10 @@ impl Flocking {
     }
 }
 
-impl Behaviour for Flocking {
-    type Tasks = FlockTasks;
-    type Candidates = [Candidate; 1];
-    /// The bird's last move (a copy of the step's `velocity`, kept by the behaviour so that the lane
-    /// scan gathers it from 8-byte records rather than from the step's whole state).
-    type State = Vec2;
-    /// What the bird's batch sensed (with `Scan::Batch`).
-    type Scratch = FlockNeighbourhood;
-    type Metrics = FlockMetrics;
-    type Tally = ();
-
-    const SENSES_NEIGHBOURS: bool = true;
+impl Batches for Flocking {
     /// Its last move, for the neighbours' consistency.
-    const SHOWS_A_VECTOR: bool = true;
-    const SENSES_IN_BATCHES: bool = true;
-
-    fn tasks(&self) -> &FlockTasks {
-        &self.tasks
-    }
-
     fn shown(&self, _state: &RobotState, last: &Vec2) -> Vec2 {
         *last
-    }
-
-    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut StepRng) -> (Activity, Vec2) {
-        (Activity::Task(0), Vec2::ZERO)
     }
 
     fn sense_batch(&self, _env: &Env<'_>, batch: &SenseBatch<'_, Self::State>, out: &mut [FlockNeighbourhood]) {
@@ -333,6 +312,29 @@ impl Behaviour for Flocking {
                 consistency: Vec2::new(vx[l], vy[l]),
             };
         }
+    }
+}
+
+impl Behaviour for Flocking {
+    type Tasks = FlockTasks;
+    type Candidates = [Candidate; 1];
+    /// The bird's last move (a copy of the step's `velocity`, kept by the behaviour so that the lane
+    /// scan gathers it from 8-byte records rather than from the step's whole state).
+    type State = Vec2;
+    /// What the bird's batch sensed (with `Scan::Batch`).
+    type Scratch = FlockNeighbourhood;
+    type Metrics = FlockMetrics;
+    type Tally = ();
+
+    type Fast = InBatches;
+    const SENSES_NEIGHBOURS: bool = true;
+
+    fn tasks(&self) -> &FlockTasks {
+        &self.tasks
+    }
+
+    fn start(&self, _scenario: &Scenario, _robot_id: RobotId, _rng: &mut StepRng) -> (Activity, Vec2) {
+        (Activity::Task(0), Vec2::ZERO)
     }
 
     fn perceive(

@@ -5,8 +5,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// The rooms, bottom first: a room may use only the rooms before it.
-const ROOMS: [&str; 7] = ["seeding", "space", "scenario", "physics", "fast", "step", "behaviours"];
+/// The rooms, bottom first: a room may use only the rooms before it. `fast` sits above `step`:
+/// its speed paths are written in the step's terms, which reaches them through `Behaviour::Fast`.
+const ROOMS: [&str; 7] = ["seeding", "space", "scenario", "physics", "step", "fast", "behaviours"];
 
 /// `text` without comments and without `#[cfg(test)] mod … { … }` blocks.
 fn code_of(text: &str) -> String {

@@ -15,6 +15,7 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 use wide::CmpNe;
 
+use crate::fast::{InLanes, Lanes};
 use crate::scenario::world::World;
 use crate::scenario::{RobotReaction, Scenario, WallReaction};
 use crate::space::exact::ExactSum;
@@ -291,7 +292,7 @@ impl Extractor {
         }
     }
 
-    /// [`Behaviour::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
+    /// [`Lanes::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
     /// (up to [`LANES`] of each): [`Extractor::perceive_at`]
     /// and the task set's `evaluate` for eight robots at once, the mines and the explore turn's
     /// draws robot by robot, the turn, the base, the energy and the candidates in lanes. Explorers
@@ -307,7 +308,7 @@ impl Extractor {
         rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
+    ) -> (R, u32) {
         let (sc, world) = (env.scenario, env.world);
         let r = &sc.robots;
         let n = positions.len();
@@ -398,7 +399,21 @@ impl Extractor {
             to_mine: Vec2Lanes::select(sees_mine, Vec2Lanes::new(ox, oy).normalize_or_zero(), Vec2Lanes::zero()),
             heading,
         };
-        (Some(then(&self.tasks.evaluate_lanes(&senses))), left)
+        (then(&self.tasks.evaluate_lanes(&senses)), left)
+    }
+}
+
+impl Lanes for Extractor {
+    #[inline]
+    fn evaluate_lanes<R>(
+        &self,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, Self::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [ExtractorScratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (R, u32) {
+        self.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 }
 
@@ -409,8 +424,7 @@ impl Behaviour for Extractor {
     type Scratch = ExtractorScratch;
     type Metrics = Metrics;
     type Tally = ExtractorTally;
-
-    const EVALUATES_IN_LANES: bool = true;
+    type Fast = InLanes;
 
     fn tasks(&self) -> &ExtractorTasks {
         &self.tasks
@@ -437,18 +451,6 @@ impl Behaviour for Extractor {
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
         self.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch)
-    }
-
-    #[inline]
-    fn evaluate_lanes<R>(
-        &self,
-        env: &Env<'_>,
-        robots: &LaneRobots<'_, Self::State>,
-        rngs: &mut [StepRng; LANES],
-        scratch: &mut [ExtractorScratch; LANES],
-        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
-        self.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
     }
 
     fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {

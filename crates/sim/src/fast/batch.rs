@@ -6,7 +6,7 @@
 //! its own neighbours among them in the order in which [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
 //! reports them to that robot alone, with the same offsets and `d²` to the bit. A behaviour that
 //! adds a term per neighbour in each lane (masked lanes adding `+0`) therefore gets, lane by lane,
-//! the sum that a plain sequential loop over that query gives: [`Behaviour::sense_batch`](crate::Behaviour::sense_batch) and a
+//! the sum that a plain sequential loop over that query gives: [`Batches::sense_batch`](crate::fast::Batches::sense_batch) and a
 //! per-robot scalar reference agree to the bit.
 
 use altruist_model::fast::lanes::LANE_INDEX;
@@ -86,7 +86,7 @@ impl<'a, S> CandidateLanes<'a, S> {
         &self.by_slot.own[self.slot]
     }
 
-    /// The vector the candidate shows ([`Behaviour::shown`](crate::Behaviour::shown); zero when the behaviour shows none).
+    /// The vector the candidate shows ([`Batches::shown`](crate::fast::Batches::shown)).
     #[inline(always)]
     pub fn shown(&self) -> Vec2 {
         match (self.by_slot.shown_x.get(self.slot), self.by_slot.shown_y.get(self.slot)) {

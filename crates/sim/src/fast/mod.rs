@@ -1,4 +1,134 @@
-//! The step's speed paths: sensing eight robots of one row of grid cells at once, a SIMD lane
-//! each, equal to the robot-by-robot reference to the bit.
+//! The step's speed paths, each equal to the robot-by-robot reference to the bit, as opt-in
+//! traits: a behaviour implements one only if it has that path, and names it in
+//! [`Behaviour::Fast`]: [`InLanes`] for [`Lanes`], [`InBatches`] for [`Batches`].
+//!
+//! This room sits above `step`: the traits are written in the step's terms (a behaviour, its
+//! [`Env`]), and the step reaches them only through [`FastPaths`], which it defines.
 
 pub mod batch;
+
+use altruist_model::fast::selection::TaskLanes;
+use glam::Vec2;
+
+use crate::fast::batch::SenseBatch;
+use crate::seeding::StepRng;
+use crate::space::neighbours::{LANES, f32x8};
+use crate::space::robots::RobotState;
+use crate::step::behaviour::{BatchPass, Behaviour, Env, FastPaths, LaneRobots};
+
+/// A behaviour that perceives and evaluates eight robots of consecutive slots at once; the step
+/// then runs lines 1–3 of Algorithm 1 over them in SIMD lanes. Chosen by [`InLanes`].
+pub trait Lanes: Behaviour {
+    /// [`Behaviour::perceive`] and then the task set's `evaluate` for up to [`LANES`] robots at
+    /// once, lane `l` for robot `l` of `robots`, handed to `then` (one [`TaskLanes`] per
+    /// candidate, in `evaluate`'s order). Each lane must get, to the bit, what those hooks give
+    /// that robot, draw from `rngs[l]` what `perceive` draws, and leave `scratch[l]` (which
+    /// holds the default) as `perceive` would. Returns what `then` returns and the bits of the
+    /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
+    /// calls `perceive` and `evaluate` for those robots one by one.
+    fn evaluate_lanes<R>(
+        &self,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, Self::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [Self::Scratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> (R, u32);
+}
+
+/// A behaviour that senses its neighbours in batches: eight robots in consecutive slots of one
+/// row of grid cells at a time, a SIMD lane each, every candidate neighbour read once for the
+/// batch. Its robots show the lane scans a vector. Chosen by [`InBatches`]; only with
+/// [`Behaviour::SENSES_NEIGHBOURS`].
+pub trait Batches: Behaviour {
+    /// The vector a robot shows its neighbours' lane scans (its last move, say), from its state
+    /// at the end of the last step: [`CandidateLanes::shown`](batch::CandidateLanes::shown) and
+    /// [`NeighbourLanes::shown`](crate::NeighbourLanes::shown) load it by lanes.
+    fn shown(&self, state: &RobotState, own: &Self::State) -> Vec2;
+
+    /// Write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
+    /// then receives for it.
+    fn sense_batch(&self, env: &Env<'_>, batch: &SenseBatch<'_, Self::State>, scratch: &mut [Self::Scratch]);
+}
+
+/// The lane path of a [`Lanes`] behaviour, as its [`Behaviour::Fast`].
+#[derive(Clone, Copy, Debug)]
+pub enum InLanes {}
+
+impl<B: Lanes> FastPaths<B> for InLanes {
+    const IN_LANES: bool = true;
+
+    #[inline(always)]
+    fn evaluate_lanes<R>(
+        behaviour: &B,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, B::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [B::Scratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> Option<(R, u32)> {
+        Some(behaviour.evaluate_lanes(env, robots, rngs, scratch, then))
+    }
+}
+
+/// The batch path of a [`Batches`] behaviour, as its [`Behaviour::Fast`].
+#[derive(Clone, Copy, Debug)]
+pub enum InBatches {}
+
+impl<B: Batches> FastPaths<B> for InBatches {
+    const IN_BATCHES: bool = {
+        assert!(B::SENSES_NEIGHBOURS, "a behaviour that senses in batches must declare SENSES_NEIGHBOURS");
+        true
+    };
+
+    #[inline(always)]
+    fn shown(behaviour: &B, state: &RobotState, own: &B::State) -> Vec2 {
+        behaviour.shown(state, own)
+    }
+
+    fn sense_batches(behaviour: &B, pass: &BatchPass<'_, B::State>, out: &mut [B::Scratch]) {
+        sense_rows(behaviour, pass, 0..pass.grid.row_count(), out, 0);
+    }
+}
+
+/// Slots under which a range of cells is sensed on one thread.
+const BATCH_GRAIN: usize = 2048;
+
+/// [`Batches::sense_batch`] for the robots of `rows`, eight at a time, into `out`, whose first
+/// entry is slot `offset`; halves the rows on rayon's pool while they hold enough robots (no
+/// allocation).
+pub(crate) fn sense_rows<B: Batches>(
+    behaviour: &B,
+    pass: &BatchPass<'_, B::State>,
+    rows: std::ops::Range<usize>,
+    out: &mut [B::Scratch],
+    offset: usize,
+) {
+    let grid = pass.grid;
+    if pass.parallel && out.len() > BATCH_GRAIN && rows.len() > 1 {
+        let mid = rows.start + rows.len() / 2;
+        let split = grid.row_slots(mid).start;
+        let (low, high) = out.split_at_mut(split - offset);
+        rayon::join(
+            || sense_rows(behaviour, pass, rows.start..mid, low, offset),
+            || sense_rows(behaviour, pass, mid..rows.end, high, split),
+        );
+        return;
+    }
+    for row in rows {
+        let slots = grid.row_slots(row);
+        let mut first = slots.start;
+        while first < slots.end {
+            // Up to eight robots, within two cells' width of the first (a sparse row's robots
+            // far apart would make the batch's block of candidates wide).
+            let (x, reach) = (&pass.by_slot.x, 2.0 * grid.cell_size());
+            let mut len = 1;
+            while len < LANES && first + len < slots.end && x[first + len] - x[first] <= reach {
+                len += 1;
+            }
+            let batch = SenseBatch::new(grid, pass.robots, pass.by_slot, pass.periodic, first, len);
+            behaviour.sense_batch(&pass.env, &batch, &mut out[first - offset..first - offset + len]);
+            first += len;
+        }
+    }
+}

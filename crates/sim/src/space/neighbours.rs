@@ -173,8 +173,8 @@ impl<'a, S> NeighbourLanes<'a, S> {
         (f32x8::from(x), f32x8::from(y))
     }
 
-    /// Every lane's robot's shown vector ([`Behaviour::shown`](crate::Behaviour::shown)), as two lane vectors (`x`, `y`):
-    /// two loads for a whole chunk. Zero when the behaviour shows none.
+    /// Every lane's robot's shown vector ([`Batches::shown`](crate::fast::Batches::shown)), as two
+    /// lane vectors (`x`, `y`): two loads for a whole chunk. Zero when the behaviour shows none.
     #[inline(always)]
     pub fn shown(&self) -> (f32x8, f32x8) {
         if let (Some(x), Some(y)) = (as_lanes(self.shown_x, self.first), as_lanes(self.shown_y, self.first))

@@ -3,19 +3,21 @@
 //! before the physics executes it. ORCA for the `orca` robot type (`altruist-orca`) is one.
 
 use std::fmt::Debug;
+use std::marker::PhantomData;
 
 use altruist_model::fast::selection::TaskLanes;
 use altruist_model::{Activity, Decision, Motion, TaskSet};
 use glam::Vec2;
 
-use crate::fast::batch::SenseBatch;
 use crate::scenario::Scenario;
 use crate::scenario::world::World;
 use crate::seeding::StepRng;
 use crate::space::ids::RobotId;
 use crate::space::neighbours::{LANES, f32x8};
 use crate::space::robots::{RobotState, RobotsView};
-use crate::step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
+use crate::step::behaviour::{
+    BatchPass, Behaviour, Effects, Env, ExchangeRobots, FastPaths, LaneRobots, Moved, Sensing,
+};
 use crate::step::metrics::SwarmMetrics;
 
 /// What replaces a robot's displacement: a collision-avoidance layer for robots of behaviour `B`.
@@ -39,7 +41,8 @@ pub trait Avoidance<B: Behaviour>: Clone + Debug + Send + Sync {
     fn moved(&self, _moved: &mut Moved) {}
 }
 
-/// Robots of behaviour `B` whose displacement `A` replaces. Every other hook is `B`'s.
+/// Robots of behaviour `B` whose displacement `A` replaces. Every other hook is `B`'s, and so
+/// are its speed paths ([`Avoiding`]).
 #[derive(Clone, Debug)]
 pub struct WithAvoidance<B, A> {
     /// The robots' behaviour.
@@ -55,19 +58,12 @@ impl<B: Behaviour, A: Avoidance<B>> Behaviour for WithAvoidance<B, A> {
     type Scratch = B::Scratch;
     type Metrics = B::Metrics;
     type Tally = B::Tally;
+    type Fast = Avoiding<B::Fast>;
     const SENSES_NEIGHBOURS: bool = true;
-    const SHOWS_A_VECTOR: bool = B::SHOWS_A_VECTOR;
-    const SENSES_IN_BATCHES: bool = B::SENSES_IN_BATCHES;
-    const EVALUATES_IN_LANES: bool = B::EVALUATES_IN_LANES;
 
     #[inline]
     fn tasks(&self) -> &B::Tasks {
         self.behaviour.tasks()
-    }
-
-    #[inline]
-    fn shown(&self, state: &RobotState, own: &B::State) -> Vec2 {
-        self.behaviour.shown(state, own)
     }
 
     fn start(&self, scenario: &Scenario, robot_id: RobotId, rng: &mut StepRng) -> (Activity, B::State) {
@@ -83,23 +79,6 @@ impl<B: Behaviour, A: Avoidance<B>> Behaviour for WithAvoidance<B, A> {
         scratch: &mut B::Scratch,
     ) -> <B::Tasks as TaskSet>::Perception {
         self.behaviour.perceive(env, robot, rng, scratch)
-    }
-
-    #[inline]
-    fn sense_batch(&self, env: &Env<'_>, batch: &SenseBatch<'_, B::State>, scratch: &mut [B::Scratch]) {
-        self.behaviour.sense_batch(env, batch, scratch);
-    }
-
-    #[inline]
-    fn evaluate_lanes<R>(
-        &self,
-        env: &Env<'_>,
-        robots: &LaneRobots<'_, B::State>,
-        rngs: &mut [StepRng; LANES],
-        scratch: &mut [B::Scratch; LANES],
-        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
-        self.behaviour.evaluate_lanes(env, robots, rngs, scratch, then)
     }
 
     #[inline]
@@ -165,5 +144,40 @@ impl<B: Behaviour, A: Avoidance<B>> Behaviour for WithAvoidance<B, A> {
 
     fn sanitize(&self, scenario: &Scenario, own: &mut B::State) {
         self.behaviour.sanitize(scenario, own);
+    }
+}
+
+/// The speed paths of [`WithAvoidance`]: `F`, those of the behaviour under the layer.
+#[derive(Clone, Copy, Debug)]
+pub struct Avoiding<F>(PhantomData<F>);
+
+impl<B, A, F> FastPaths<WithAvoidance<B, A>> for Avoiding<F>
+where
+    B: Behaviour<Fast = F>,
+    A: Avoidance<B>,
+    F: FastPaths<B>,
+{
+    const IN_LANES: bool = F::IN_LANES;
+    const IN_BATCHES: bool = F::IN_BATCHES;
+
+    #[inline(always)]
+    fn shown(layered: &WithAvoidance<B, A>, state: &RobotState, own: &B::State) -> Vec2 {
+        F::shown(&layered.behaviour, state, own)
+    }
+
+    #[inline(always)]
+    fn evaluate_lanes<R>(
+        layered: &WithAvoidance<B, A>,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, B::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [B::Scratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> Option<(R, u32)> {
+        F::evaluate_lanes(&layered.behaviour, env, robots, rngs, scratch, then)
+    }
+
+    fn sense_batches(layered: &WithAvoidance<B, A>, pass: &BatchPass<'_, B::State>, out: &mut [B::Scratch]) {
+        F::sense_batches(&layered.behaviour, pass, out);
     }
 }

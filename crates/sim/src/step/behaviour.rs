@@ -10,19 +10,24 @@
 //! The extractor robots of §4.1 are the first implementation ([`crate::Extractor`]). A robot that
 //! needs none of the optional hooks implements the narrow [`crate::Robot`] instead, which is a
 //! `Behaviour` with their defaults.
+//!
+//! Speed paths are opt-in traits of [`crate::fast`], above the step, chosen by the type that
+//! [`Behaviour::Fast`] names, never by a flag; the step reaches them through [`FastPaths`]
+//! ([`Scalar`]: none, every robot perceived alone).
 
 use std::fmt::Debug;
 
-use crate::seeding::StepRng;
-use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet, fast::selection::TaskLanes};
+use altruist_model::fast::selection::TaskLanes;
+use altruist_model::{Activity, Candidate, Decision, Interaction, Motion, TaskSet};
 use glam::Vec2;
 
-use crate::fast::batch::SenseBatch;
 use crate::scenario::Scenario;
 use crate::scenario::world::World;
+use crate::seeding::StepRng;
+use crate::space::grid::NeighbourGrid;
 use crate::space::ids::{RobotId, Slot};
-use crate::space::neighbours::{LANES, Neighbours, f32x8};
-use crate::space::robots::{RobotState, RobotsView};
+use crate::space::neighbours::{BySlot, LANES, Neighbours, f32x8};
+use crate::space::robots::{Columns, RobotState, RobotsView};
 use crate::step::metrics::{Merge, SwarmMetrics};
 use crate::step::plan::Plan;
 
@@ -49,31 +54,6 @@ pub struct Sensing<'a, S> {
     pub own: &'a S,
     /// The other robots around it, as published at the end of the last step.
     pub neighbours: Neighbours<'a, S>,
-}
-
-/// Up to [`LANES`] robots of consecutive slots, for [`Behaviour::evaluate_lanes`]: each slice
-/// holds one entry per robot, robot `l` in lane `l`.
-pub struct LaneRobots<'a, S> {
-    /// Their ids.
-    pub robot_ids: &'a [RobotId],
-    /// Their centres.
-    pub positions: &'a [Vec2],
-    /// The step's part of their states.
-    pub states: &'a [RobotState],
-    /// The behaviour's part.
-    pub own: &'a [S],
-}
-
-impl<S> LaneRobots<'_, S> {
-    /// How many robots (at most [`LANES`]).
-    pub fn len(&self) -> usize {
-        self.positions.len()
-    }
-
-    /// No robots.
-    pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
-    }
 }
 
 /// One robot after the move, for its update.
@@ -187,37 +167,15 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// ([`Behaviour::tally`], on the update's threads: no pass of their own over the robots) and
     /// merged in any order, for [`Behaviour::metrics`]; `()` for none.
     type Tally: Merge + Copy + Debug + Default + Send + Sync;
+    /// Its speed paths ([`crate::fast`]): [`Scalar`] for none.
+    type Fast: FastPaths<Self>;
 
     /// Whether [`Behaviour::perceive`] reads [`Sensing::neighbours`]: the step then builds the
     /// neighbour grid every step, even for robots without signals. (default: false)
     const SENSES_NEIGHBOURS: bool = false;
 
-    /// Whether each robot shows its neighbours' lane scans a vector, [`Behaviour::shown`]: the step
-    /// then copies it after each rebuild of the grid, by field and in the grid's slot order, and
-    /// [`NeighbourLanes::shown`](crate::NeighbourLanes::shown) loads a chunk's as two vector loads. Only with
-    /// [`Behaviour::SENSES_NEIGHBOURS`]. (default: false)
-    const SHOWS_A_VECTOR: bool = false;
-
-    /// Whether the step first senses the robots in batches, [`Behaviour::sense_batch`], before
-    /// each robot perceives: eight robots in consecutive slots of one row of grid cells at a time,
-    /// a SIMD lane each, every candidate neighbour read once for the batch. Only with [`Behaviour::SENSES_NEIGHBOURS`].
-    /// (default: false)
-    const SENSES_IN_BATCHES: bool = false;
-
-    /// Whether the step perceives and evaluates eight robots of consecutive slots at once,
-    /// [`Behaviour::evaluate_lanes`], and runs lines 1–3 of Algorithm 1 over them in SIMD lanes.
-    /// (default: false)
-    const EVALUATES_IN_LANES: bool = false;
-
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
-
-    /// The vector a robot shows its neighbours' lane scans (its last move, say), from its state at
-    /// the end of the last step. Read only when [`Behaviour::SHOWS_A_VECTOR`]. (default: zero)
-    #[inline]
-    fn shown(&self, _state: &RobotState, _own: &Self::State) -> Vec2 {
-        Vec2::ZERO
-    }
 
     /// The activity and state every robot starts with; `rng` is the run's start stream, drawn in
     /// robot-id order.
@@ -232,31 +190,6 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
         rng: &mut StepRng,
         scratch: &mut Self::Scratch,
     ) -> <Self::Tasks as TaskSet>::Perception;
-
-    /// Sense a batch of robots of one row of grid cells at once (with [`Behaviour::SENSES_IN_BATCHES`]):
-    /// write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
-    /// then receives for it. (default: nothing)
-    fn sense_batch(&self, _env: &Env<'_>, _batch: &SenseBatch<'_, Self::State>, _scratch: &mut [Self::Scratch]) {}
-
-    /// With [`Behaviour::EVALUATES_IN_LANES`]: [`Behaviour::perceive`] and then the task set's
-    /// `evaluate` for up to [`LANES`] robots at once, lane `l` for robot `l` of `robots`, handed
-    /// to `then` (one [`TaskLanes`] per candidate, in `evaluate`'s order). Each lane must get, to
-    /// the bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
-    /// leave `scratch[l]` (which holds what the robot sensed in its batch, with
-    /// [`Behaviour::SENSES_IN_BATCHES`], else the default) as `perceive` would. Returns what `then` returns and the bits of the
-    /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
-    /// calls `perceive` and `evaluate` for those robots one by one. (default: every lane left,
-    /// `then` not called)
-    fn evaluate_lanes<R>(
-        &self,
-        _env: &Env<'_>,
-        _robots: &LaneRobots<'_, Self::State>,
-        _rngs: &mut [StepRng; LANES],
-        _scratch: &mut [Self::Scratch; LANES],
-        _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (Option<R>, u32) {
-        (None, u32::MAX)
-    }
 
     /// After lines 1–6: note what the decision means for the behaviour; `false` forbids the move
     /// (a robot out of energy). (default: may move)
@@ -326,8 +259,91 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     fn sanitize(&self, _scenario: &Scenario, _own: &mut Self::State) {}
 }
 
-/// Whether the step senses `B`'s robots in batches: it asks for them and senses its neighbours.
+/// The speed paths the step takes for robots of behaviour `B`, as [`Behaviour::Fast`]. Each is
+/// equal to the robot-by-robot reference to the bit; the defaults are that reference.
+pub trait FastPaths<B: Behaviour> {
+    /// The step perceives and evaluates eight robots at a time ([`FastPaths::evaluate_lanes`]).
+    const IN_LANES: bool = false;
+
+    /// The step senses the robots in batches before they perceive ([`FastPaths::sense_batches`])
+    /// and copies the vector each shows ([`FastPaths::shown`]) for the lane scans.
+    const IN_BATCHES: bool = false;
+
+    /// The vector a robot shows its neighbours' lane scans. (default: zero)
+    #[inline(always)]
+    fn shown(_behaviour: &B, _state: &RobotState, _own: &B::State) -> Vec2 {
+        Vec2::ZERO
+    }
+
+    /// The perception and candidates of up to [`LANES`] robots, handed to `then`, and the lanes
+    /// left to the robot-by-robot hooks, as [`crate::fast::Lanes::evaluate_lanes`]. (default:
+    /// none, `then` not called)
+    #[inline(always)]
+    fn evaluate_lanes<R>(
+        _behaviour: &B,
+        _env: &Env<'_>,
+        _robots: &LaneRobots<'_, B::State>,
+        _rngs: &mut [StepRng; LANES],
+        _scratch: &mut [B::Scratch; LANES],
+        _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> Option<(R, u32)> {
+        None
+    }
+
+    /// What every robot senses in its batch, into `out` by grid slot. (default: nothing)
+    #[inline(always)]
+    fn sense_batches(_behaviour: &B, _pass: &BatchPass<'_, B::State>, _out: &mut [B::Scratch]) {}
+}
+
+/// No speed path: the step perceives every robot alone.
+#[derive(Clone, Copy, Debug)]
+pub enum Scalar {}
+
+impl<B: Behaviour> FastPaths<B> for Scalar {}
+
+/// Whether the step takes `B`'s lane path.
 #[inline(always)]
-pub(crate) const fn senses_in_batches<B: Behaviour>() -> bool {
-    B::SENSES_NEIGHBOURS && B::SENSES_IN_BATCHES
+pub(crate) const fn in_lanes<B: Behaviour>() -> bool {
+    <B::Fast as FastPaths<B>>::IN_LANES
+}
+
+/// Whether the step takes `B`'s batch path.
+#[inline(always)]
+pub(crate) const fn in_batches<B: Behaviour>() -> bool {
+    <B::Fast as FastPaths<B>>::IN_BATCHES
+}
+
+/// Up to [`LANES`] robots of consecutive slots, for the lane path: each slice holds one entry per
+/// robot, robot `l` in lane `l`.
+pub struct LaneRobots<'a, S> {
+    /// Their ids.
+    pub robot_ids: &'a [RobotId],
+    /// Their centres.
+    pub positions: &'a [Vec2],
+    /// The step's part of their states.
+    pub states: &'a [RobotState],
+    /// The behaviour's part.
+    pub own: &'a [S],
+}
+
+impl<S> LaneRobots<'_, S> {
+    /// How many robots (at most [`LANES`]).
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// No robots.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+}
+
+/// What the batch pass reads: the run, the signal grid and the robots in its slot order.
+pub struct BatchPass<'a, S> {
+    pub(crate) env: Env<'a>,
+    pub(crate) grid: &'a NeighbourGrid,
+    pub(crate) robots: &'a Columns<S>,
+    pub(crate) by_slot: &'a BySlot<S>,
+    pub(crate) periodic: bool,
+    pub(crate) parallel: bool,
 }

@@ -1,7 +1,8 @@
 //! The synchronous step and its seams: the [`behaviour::Behaviour`] a kind of robot implements
-//! (or the narrow [`robot::Robot`]), an avoidance layer over it, sensing (`sense.rs`), the update
-//! (`update.rs`), the simulation that runs them (`sim.rs`: sense → decide → move → exchange →
-//! update, signals double-buffered), its totals and the observer it reports to.
+//! (or the narrow [`robot::Robot`]) and how the step reaches its speed paths, an avoidance layer
+//! over it, sensing (`sense.rs`), the update (`update.rs`), the simulation that runs them
+//! (`sim.rs`: sense → decide → move → exchange → update, signals double-buffered), its totals and
+//! the observer it reports to.
 
 pub mod avoidance;
 pub mod behaviour;

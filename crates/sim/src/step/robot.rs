@@ -5,7 +5,7 @@
 //! its move does to its state and to its interactive satisfaction `I`. The step does the rest for
 //! it — the signals, Algorithm 1, the vectors, the moves, `P` and `I` — exactly as for the paper's
 //! robots. Every `Robot` is a [`Behaviour`], the full seam, whose other hooks (a serial exchange
-//! for shared resources, totals, the SIMD paths) keep their defaults; a robot that needs them
+//! for shared resources, totals) keep their defaults, with no speed path; a robot that needs them
 //! implements [`Behaviour`] itself, as [`crate::Extractor`] does. Totals of a `Robot` are read
 //! from [`crate::Simulation::robots`] or through an [`crate::Observer`].
 //!
@@ -53,7 +53,7 @@ use crate::scenario::world::World;
 use crate::seeding::StepRng;
 use crate::space::ids::RobotId;
 use crate::space::robots::RobotsView;
-use crate::step::behaviour::{Behaviour, Effects, Env, Moved, Sensing};
+use crate::step::behaviour::{Behaviour, Effects, Env, Moved, Scalar, Sensing};
 use crate::step::metrics::SwarmMetrics;
 
 /// The most primitive behaviours a [`Robot`]'s task set may list.
@@ -95,6 +95,7 @@ impl<R: Robot> Behaviour for R {
     type Scratch = Option<R::State>;
     type Metrics = ();
     type Tally = ();
+    type Fast = Scalar;
     const SENSES_NEIGHBOURS: bool = R::SENSES_NEIGHBOURS;
 
     #[inline]

@@ -19,7 +19,7 @@ use crate::space::grid::NeighbourGrid;
 use crate::space::ids::RobotId;
 use crate::space::neighbours::{BySlot, Neighbours};
 use crate::space::robots::{Broadcast, Columns, RobotState};
-use crate::step::behaviour::{Behaviour, Env, LaneRobots, Sensing, senses_in_batches};
+use crate::step::behaviour::{Behaviour, Env, FastPaths, LaneRobots, Sensing, in_batches, in_lanes};
 use crate::step::plan::Plan;
 
 /// What sensing reads: the published state of the step.
@@ -74,11 +74,8 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let sc = self.env.scenario;
         // What the behaviour perceives, and Algorithm 1, lines 1–6.
         let sensing = self.sensing(i);
-        let mut scratch = if senses_in_batches::<B>() {
-            self.batch_scratch[self.slot_of_robot[i] as usize]
-        } else {
-            B::Scratch::default()
-        };
+        let mut scratch =
+            if in_batches::<B>() { self.batch_scratch[self.slot_of_robot[i] as usize] } else { B::Scratch::default() };
         let perception = self.behaviour.perceive(&self.env, &sensing, rng, &mut scratch);
         let mut candidates = B::Candidates::default();
         // One candidate per task (the buffer may be longer: checked when the simulation is built).
@@ -94,7 +91,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     /// [`SenseContext::plan`] for the robots of slots `first..first + plans.len()` (at most
     /// [`LANES`]): their signals sensed in SIMD lanes where they lie close together
     /// ([`SenseContext::sense_signals_lanes`]), and their perception, candidates and lines 1–3 too
-    /// when the behaviour evaluates in lanes ([`Behaviour::evaluate_lanes`]); to the bit what
+    /// when the behaviour evaluates in lanes ([`crate::fast::Lanes`]); to the bit what
     /// `plan` gives each robot.
     #[inline]
     pub fn plan_lanes(
@@ -127,21 +124,25 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         };
         // What each robot sensed in its batch, as `perceive` receives it.
         let mut scratch: [B::Scratch; LANES] = std::array::from_fn(|l| {
-            if senses_in_batches::<B>() && l < n {
+            if in_batches::<B>() && l < n {
                 self.batch_scratch[self.slot_of_robot[first + l] as usize]
             } else {
                 B::Scratch::default()
             }
         });
-        let (choices, left) = if B::EVALUATES_IN_LANES {
+        let in_lanes = if in_lanes::<B>() {
             let state = |l: usize| &robots.states[(first + l).min(range.end - 1)];
             let current = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| current_task(state(l).activity)));
             let personal = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| state(l).personal));
-            self.behaviour.evaluate_lanes(&self.env, &lane_robots, &mut rngs, &mut scratch, |candidates| {
+            B::Fast::evaluate_lanes(self.behaviour, &self.env, &lane_robots, &mut rngs, &mut scratch, |candidates| {
                 lines_1_to_3_lanes(&scan_lanes(candidates, current), personal).lanes(candidates)
             })
         } else {
-            (None, u32::MAX)
+            None
+        };
+        let (choices, left) = match in_lanes {
+            Some((choices, left)) => (Some(choices), left),
+            None => (None, u32::MAX),
         };
         for l in 0..n {
             let i = first + l;

@@ -10,7 +10,6 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::fast::batch::SenseBatch;
 use crate::physics::continuous::ContinuousDiscs;
 use crate::physics::dispatch::PhysicsModel;
 use crate::physics::periodic::PeriodicPoints;
@@ -25,7 +24,7 @@ use crate::space::ids::{RobotId, Slot};
 use crate::space::neighbours::{BySlot, LANES};
 use crate::space::raster::Raster;
 use crate::space::robots::{Broadcast, Columns, RobotState, RobotsView};
-use crate::step::behaviour::{Behaviour, Env, ExchangeRobots, senses_in_batches};
+use crate::step::behaviour::{BatchPass, Behaviour, Env, ExchangeRobots, FastPaths, in_batches, in_lanes};
 use crate::step::metrics::{Merge, SwarmMetrics, SwarmTally};
 use crate::step::plan::Plan;
 use crate::step::sense::SenseContext;
@@ -77,7 +76,7 @@ pub struct Simulation<B: Behaviour> {
     swarm: SwarmMetrics,
     metrics: B::Metrics,
     parallel: bool,
-    /// Sense in SIMD lanes where the behaviour can ([`Behaviour::EVALUATES_IN_LANES`]).
+    /// Sense in SIMD lanes where the behaviour can ([`crate::fast::Lanes`]).
     lanes: bool,
     sort_every: u32,
     /// How many times the robots were re-ordered (their ids, the signal grid's keys, moved to
@@ -161,7 +160,7 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     /// Senses eight robots at a time in SIMD lanes, where the behaviour can
-    /// ([`Behaviour::EVALUATES_IN_LANES`]), or every robot alone: the scalar reference. Results do
+    /// ([`crate::fast::Lanes`]), or every robot alone: the scalar reference. Results do
     /// not depend on it. (default: true)
     pub fn set_sensing_in_lanes(&mut self, lanes: bool) {
         self.lanes = lanes;
@@ -303,11 +302,11 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<u8>()
                 + self.physics.bytes_per_robot()
                 + 1
-                + if senses_in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
+                + if in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
             // The grids' arrays, and the behaviour states' copy in slot order if it senses them.
             grids: NeighbourGrid::bytes_per_robot()
                 + self.physics.grid_bytes_per_robot()
-                + if B::SENSES_NEIGHBOURS { BySlot::<B::State>::bytes_per_robot(B::SHOWS_A_VECTOR) } else { 0 },
+                + if B::SENSES_NEIGHBOURS { BySlot::<B::State>::bytes_per_robot(in_batches::<B>()) } else { 0 },
         }
     }
 
@@ -326,12 +325,12 @@ impl<B: Behaviour> Simulation<B> {
         }
         if B::SENSES_NEIGHBOURS {
             let behaviour = &self.behaviour;
-            let shown = |s: &RobotState, o: &B::State| behaviour.shown(s, o);
+            let shown = |s: &RobotState, o: &B::State| B::Fast::shown(behaviour, s, o);
             let robots = (&self.robots.positions[..], &self.robots.states[..], &self.robots.own[..]);
-            self.by_slot.copy(self.grid.cell_order(), robots, (shown, B::SHOWS_A_VECTOR), self.parallel);
+            self.by_slot.copy(self.grid.cell_order(), robots, (shown, in_batches::<B>()), self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
-        if senses_in_batches::<B>() {
+        if in_batches::<B>() {
             self.sense_batches();
         }
         self.sense_all();
@@ -350,7 +349,8 @@ impl<B: Behaviour> Simulation<B> {
         observer.on_step(self);
     }
 
-    /// [`Behaviour::sense_batch`] for every row of cells' robots, eight at a time, into `batch_scratch`.
+    /// The behaviour's batch path ([`crate::fast::Batches`]) for every row of cells' robots, eight
+    /// at a time, into `batch_scratch`.
     fn sense_batches(&mut self) {
         let n = self.robots.positions.len();
         let order = self.grid.cell_order();
@@ -359,16 +359,15 @@ impl<B: Behaviour> Simulation<B> {
             self.slot_of_robot[i as usize] = slot as u32;
         }
         self.batch_scratch.resize(n, B::Scratch::default());
-        let batches = Batches {
+        let pass = BatchPass {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
-            behaviour: &self.behaviour,
             grid: &self.grid,
             robots: &self.robots,
             by_slot: &self.by_slot,
             periodic: self.physics.periodic(),
             parallel: self.parallel,
         };
-        batches.run(0..self.grid.row_count(), &mut self.batch_scratch, 0);
+        B::Fast::sense_batches(&self.behaviour, &pass, &mut self.batch_scratch);
     }
 
     fn sense_all(&mut self) {
@@ -389,7 +388,7 @@ impl<B: Behaviour> Simulation<B> {
         // Eight robots at a time where it pays: a behaviour that evaluates in lanes, or signals to
         // sense in a bounded world (`SenseContext::sense_signals_lanes`).
         let signals_in_lanes = self.scenario.features.signals && !self.physics.periodic();
-        if self.lanes && (B::EVALUATES_IN_LANES || signals_in_lanes) {
+        if self.lanes && (in_lanes::<B>() || signals_in_lanes) {
             type Chunks<'a, S> = ((&'a mut [Plan<S>], &'a mut [MoveRequest]), &'a mut [u8]);
             let f = |(k, ((plans, requests), takes_part)): (usize, Chunks<'_, B::Scratch>)| {
                 ctx.plan_lanes(k * LANES, plans, requests, takes_part);
@@ -523,50 +522,6 @@ impl<B: Behaviour> Simulation<B> {
         match &mut self.physics {
             PhysicsModel::Continuous(p) => p,
             _ => panic!("not continuous"),
-        }
-    }
-}
-
-/// The batch-sensing pass over a range of rows of cells ([`Simulation::sense_batches`]).
-struct Batches<'a, B: Behaviour> {
-    env: Env<'a>,
-    behaviour: &'a B,
-    grid: &'a NeighbourGrid,
-    robots: &'a Columns<B::State>,
-    by_slot: &'a BySlot<B::State>,
-    periodic: bool,
-    parallel: bool,
-}
-
-/// Slots under which a range of cells is sensed on one thread.
-const BATCH_GRAIN: usize = 2048;
-
-impl<B: Behaviour> Batches<'_, B> {
-    /// Senses the robots of `rows` into `out`, whose first entry is slot `offset`; halves the rows
-    /// on rayon's pool while they hold enough robots (no allocation).
-    fn run(&self, rows: std::ops::Range<usize>, out: &mut [B::Scratch], offset: usize) {
-        if self.parallel && out.len() > BATCH_GRAIN && rows.len() > 1 {
-            let mid = rows.start + rows.len() / 2;
-            let split = self.grid.row_slots(mid).start;
-            let (low, high) = out.split_at_mut(split - offset);
-            rayon::join(|| self.run(rows.start..mid, low, offset), || self.run(mid..rows.end, high, split));
-            return;
-        }
-        for row in rows {
-            let slots = self.grid.row_slots(row);
-            let mut first = slots.start;
-            while first < slots.end {
-                // Up to eight robots, within two cells' width of the first (a sparse row's robots
-                // far apart would make the batch's block of candidates wide).
-                let (x, reach) = (&self.by_slot.x, 2.0 * self.grid.cell_size());
-                let mut len = 1;
-                while len < LANES && first + len < slots.end && x[first + len] - x[first] <= reach {
-                    len += 1;
-                }
-                let batch = SenseBatch::new(self.grid, self.robots, self.by_slot, self.periodic, first, len);
-                self.behaviour.sense_batch(&self.env, &batch, &mut out[first - offset..first - offset + len]);
-                first += len;
-            }
         }
     }
 }
