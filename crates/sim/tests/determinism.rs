@@ -82,8 +82,8 @@ fn parallel_step_equals_serial_step_to_the_bit() {
 fn sensing_in_lanes_equals_each_robot_sensed_alone_to_the_bit() {
     use altruist_sim::{PhysicsKind, RobotReaction, WallReaction};
     let extractor = Scenario::builtin("extractor").unwrap();
-    // Every explore heading a reaction (left by the lanes to the robot-by-robot hooks), the ties
-    // by id (no draw before the turn), no signals (the lanes' scan not used).
+    // Every explore heading a reaction (drawn robot by robot, taken into the lanes), the ties by
+    // id (no draw before the turn), no signals (the lanes' scan not used).
     let mut reacting = extractor.clone();
     reacting.robots.wall_reaction = WallReaction::Reflect;
     reacting.robots.robot_reaction = RobotReaction::NewHeading;

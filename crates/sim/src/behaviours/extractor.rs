@@ -9,7 +9,7 @@ use altruist_model::fast::selection::TaskLanes;
 use altruist_model::{
     Activity, Candidate, Decision, ExtractorEvents, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting,
     Motion, SlideHeading,
-    extractor::{explore_heading, explore_turn_angle, extractor_interaction, random_heading},
+    extractor::{explore_turn_angle, extractor_interaction, random_heading, unit_at_angle},
 };
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
@@ -177,10 +177,85 @@ impl Extractor {
 
 /// What a robot sees of the mines: the nearest usable one within perception range (its distance
 /// and the vector to it), the usable mine it stands in, and whether it stands in an empty one.
+#[derive(Clone, Copy)]
 struct MinesSeen {
     sighting: Option<(f32, Vec2)>,
     at_mine: u32,
     in_empty_mine: bool,
+}
+
+/// How a robot's explore heading changes this step: the correlated walk turns `from` by
+/// `angle`, unless a reaction draws a `new` heading.
+#[derive(Clone, Copy)]
+struct Walk {
+    from: Vec2,
+    angle: f32,
+    new: Option<Vec2>,
+}
+
+/// What a robot reads of the world on its own, robot by robot in both paths: the mines, the
+/// base signal when it follows the map (zero on the straight line, which [`perceived`] computes)
+/// and its walk, with the draws that `perceive` makes.
+#[derive(Clone, Copy)]
+struct Reading {
+    mines: MinesSeen,
+    base: (Vec2, f32),
+    walk: Walk,
+}
+
+/// The inputs of [`perceived`] for one robot (`L = f32`) or eight (`f32x8`, lane `l` robot
+/// `l`'s), from their [`Reading`]s.
+struct Readings<L: Lane> {
+    position: Vec2Lanes<L>,
+    /// The base signal off the straight line.
+    to_base: Vec2Lanes<L>,
+    base_distance: L,
+    sees_mine: L::Mask,
+    /// The sighted mine's distance (any value without one).
+    mine_distance: L,
+    walk_from: Vec2Lanes<L>,
+    /// The walk's turn as a unit vector.
+    turn: Vec2Lanes<L>,
+    drawn: L::Mask,
+    drawn_heading: Vec2Lanes<L>,
+}
+
+/// What [`perceived`] gives: the base, the energy the way back needs, the mine's closeness (zero
+/// without one) and the explore heading.
+struct Perceived<L: Lane> {
+    to_base: Vec2Lanes<L>,
+    at_base: L::Mask,
+    energy_to_base: L,
+    closeness: L,
+    heading: Vec2Lanes<L>,
+}
+
+/// Fig. 4's perception of what the robots read, written once for one robot and for eight: the
+/// scalar path is this in one lane, so the two agree to the bit.
+#[inline(always)]
+fn perceived<L: Lane>(env: &Env<'_>, x: &Readings<L>) -> Perceived<L> {
+    let (r, world) = (&env.scenario.robots, env.world);
+    let base = world.base.position;
+    let (to_base, base_distance) = if world.base_signal_is_straight() {
+        let straight = Vec2Lanes::new(L::splat(base.x) - x.position.x, L::splat(base.y) - x.position.y);
+        (straight.normalize_or_zero(), straight.length())
+    } else {
+        (x.to_base, x.base_distance)
+    };
+    let from_base = Vec2Lanes::new(x.position.x - L::splat(base.x), x.position.y - L::splat(base.y));
+    let at_base = from_base.length().le(L::splat(world.base.radius));
+    let energy_to_base = base_distance * L::splat(r.energy_per_distance)
+        + base_distance / L::splat(r.speed) * L::splat(r.energy_per_step);
+    let (zero, one) = (L::splat(0.0), L::splat(1.0));
+    let closeness = (one - x.mine_distance / L::splat(r.perception_range + 1e-6)).clamp(zero, one);
+    let turned = turned_heading_lanes(x.walk_from, x.turn);
+    Perceived {
+        to_base,
+        at_base,
+        energy_to_base,
+        closeness: L::select(x.sees_mine, closeness, zero),
+        heading: Vec2Lanes::select(x.drawn, x.drawn_heading, turned),
+    }
 }
 
 /// Whether an explorer's heading this step is a reaction: to a wall that cut its last step, or
@@ -214,196 +289,73 @@ fn mines_seen(world: &World, perception_range: f32, p: Vec2) -> MinesSeen {
     MinesSeen { sighting, at_mine, in_empty_mine }
 }
 
-impl Extractor {
-    /// What a robot at `p` with state `s` and `own` perceives ([`Behaviour::perceive`]; the
-    /// extractor makes no neighbour queries).
-    #[inline(always)]
-    fn perceive_at(
-        &self,
-        env: &Env<'_>,
-        p: Vec2,
-        s: &RobotState,
-        own: &ExtractorState,
-        rng: &mut StepRng,
-        scratch: &mut ExtractorScratch,
-    ) -> ExtractorPerception {
-        let (sc, world) = (env.scenario, env.world);
-        let r = &sc.robots;
-
-        // The mines and the base.
-        let MinesSeen { sighting, at_mine, in_empty_mine } = mines_seen(world, r.perception_range, p);
-        let (to_base, base_distance) = world.base_signal_at(p);
-        let at_base = p.distance(world.base.position) <= world.base.radius;
-        let energy_to_base = base_distance * r.energy_per_distance + base_distance / r.speed * r.energy_per_step;
-
-        // The explore heading: a correlated random walk, with the wall reaction after a cut step
-        // (or a slid one, `extractor.slide_heading`) and the robot reaction after a move another
-        // robot blocked.
-        let turn = sc.extractor.explore_turn;
-        let heading = if reacts(sc, s, own) {
-            if s.wall_cut || own.slid {
-                match r.wall_reaction {
-                    WallReaction::NewHeading => random_heading(rng),
-                    // The wall is within a step (a cut step) or line 8's safety distance (a slid one).
-                    WallReaction::Reflect => match world
-                        .raster
-                        .nearest_obstacle(p, (r.radius + r.speed).max(sc.model.obstacle_safety_distance))
-                    {
-                        Some(to_wall) if to_wall.length_squared() > 0.0 => {
-                            let n = to_wall.normalize();
-                            let mut reflected = own.heading - 2.0 * own.heading.dot(n) * n;
-                            // In a corner the mirror of the nearest wall points into the other one:
-                            // reflected on both, the walk turns back.
-                            let probe = p + reflected.normalize_or_zero() * (r.radius + r.speed);
-                            let (x, y) = world.raster.cell_of(probe);
-                            if world.raster.is_blocked(x, y) {
-                                reflected = -own.heading;
-                            }
-                            explore_heading(reflected, turn, rng)
-                        }
-                        _ => random_heading(rng),
-                    },
-                    WallReaction::Keep => explore_heading(own.heading, turn, rng),
-                }
-            } else {
-                random_heading(rng)
-            }
-        } else {
-            explore_heading(own.heading, turn, rng)
-        };
-        *scratch =
-            ExtractorScratch { heading, in_empty_mine, at_mine, load_mine: NO_MINE, extracted: 0.0, slid: false };
-
-        ExtractorPerception {
-            current: s.activity,
-            energy: own.energy,
-            energy_max: r.energy_max,
-            energy_to_base,
-            load: own.load,
-            load_max: r.load_max,
-            at_base,
-            to_base,
-            at_mine: at_mine != NO_MINE,
-            mine: sighting.map(|(d, offset)| MineSighting {
-                offset,
-                closeness: (1.0 - d / (r.perception_range + 1e-6)).clamp(0.0, 1.0),
-            }),
-            heading,
-        }
+/// The explore heading's change: a correlated random walk, with the wall reaction after a cut
+/// step (or a slid one, `extractor.slide_heading`) and the robot reaction after a move another
+/// robot blocked.
+#[inline(always)]
+fn walk(env: &Env<'_>, p: Vec2, s: &RobotState, own: &ExtractorState, rng: &mut StepRng) -> Walk {
+    let (sc, world) = (env.scenario, env.world);
+    let r = &sc.robots;
+    let turn = |from: Vec2, rng: &mut StepRng| Walk {
+        from,
+        angle: explore_turn_angle(sc.extractor.explore_turn, rng),
+        new: None,
+    };
+    let drawn = |rng: &mut StepRng| Walk { from: own.heading, angle: 0.0, new: Some(random_heading(rng)) };
+    if !reacts(sc, s, own) {
+        return turn(own.heading, rng);
     }
+    if !(s.wall_cut || own.slid) {
+        return drawn(rng);
+    }
+    match r.wall_reaction {
+        WallReaction::NewHeading => drawn(rng),
+        // The wall is within a step (a cut step) or line 8's safety distance (a slid one).
+        WallReaction::Reflect => {
+            match world.raster.nearest_obstacle(p, (r.radius + r.speed).max(sc.model.obstacle_safety_distance)) {
+                Some(to_wall) if to_wall.length_squared() > 0.0 => {
+                    let n = to_wall.normalize();
+                    let mut reflected = own.heading - 2.0 * own.heading.dot(n) * n;
+                    // In a corner the mirror of the nearest wall points into the other one:
+                    // reflected on both, the walk turns back.
+                    let probe = p + reflected.normalize_or_zero() * (r.radius + r.speed);
+                    let (x, y) = world.raster.cell_of(probe);
+                    if world.raster.is_blocked(x, y) {
+                        reflected = -own.heading;
+                    }
+                    turn(reflected, rng)
+                }
+                _ => drawn(rng),
+            }
+        }
+        WallReaction::Keep => turn(own.heading, rng),
+    }
+}
 
-    /// [`Lanes::evaluate_lanes`] of the robots at `positions` with states `states` and `own`
-    /// (up to [`LANES`] of each): [`Extractor::perceive_at`]
-    /// and the task set's `evaluate` for eight robots at once, the mines and the explore turn's
-    /// draws robot by robot, the turn, the base, the energy and the candidates in lanes. Explorers
-    /// whose heading is a reaction (to a wall or a robot) are left to `perceive`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn evaluate_lanes_at<R>(
-        &self,
-        env: &Env<'_>,
-        positions: &[Vec2],
-        states: &[RobotState],
-        own: &[ExtractorState],
-        rngs: &mut [StepRng; LANES],
-        scratch: &mut [ExtractorScratch; LANES],
-        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (R, u32) {
-        let (sc, world) = (env.scenario, env.world);
-        let r = &sc.robots;
-        let n = positions.len();
-        let mut left = 0u32;
-        let last = n.saturating_sub(1);
-        let mut lane = [[0.0f32; LANES]; 12];
-        let mut flags = [[false; LANES]; 3];
-        let mut angles = [0.0f32; LANES];
-        for l in 0..LANES {
-            let k = l.min(last);
-            let (p, s, own) = (positions[k], &states[k], &own[k]);
-            if l < n && reacts(sc, s, own) {
-                left |= 1 << l;
-            }
-            let seen = mines_seen(world, r.perception_range, p);
-            // Explore's turn: drawn here, turned in lanes below.
-            if l < n && left >> l & 1 == 0 {
-                angles[l] = explore_turn_angle(sc.extractor.explore_turn, &mut rngs[l]);
-            }
-            scratch[l] = ExtractorScratch {
-                heading: own.heading,
-                in_empty_mine: seen.in_empty_mine,
-                at_mine: seen.at_mine,
-                load_mine: NO_MINE,
-                extracted: 0.0,
-                slid: false,
-            };
-            let (d, offset) = seen.sighting.unwrap_or((0.0, Vec2::ZERO));
-            let recharging = matches!(
-                s.activity,
-                Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
-            );
-            let (to_base, base_distance) =
-                if world.base_signal_is_straight() { (Vec2::ZERO, 0.0) } else { world.base_signal_at(p) };
-            for (column, v) in lane.iter_mut().zip([
-                p.x,
-                p.y,
-                own.energy,
-                own.load,
-                own.heading.x,
-                own.heading.y,
-                d,
-                offset.x,
-                offset.y,
-                to_base.x,
-                to_base.y,
-                base_distance,
-            ]) {
-                column[l] = v;
-            }
-            for (column, v) in flags.iter_mut().zip([recharging, seen.at_mine != NO_MINE, seen.sighting.is_some()]) {
-                column[l] = v;
-            }
-        }
-        let [x, y, energy, load, hx, hy, d, ox, oy, bx, by, bd] = lane.map(f32x8::from);
-        let heading = turned_heading_lanes(Vec2Lanes::new(hx, hy), unit_at_angle_lanes(f32x8::from(angles)));
-        let (heading_x, heading_y) = (heading.x.as_array_ref(), heading.y.as_array_ref());
-        for (l, s) in scratch.iter_mut().enumerate() {
-            s.heading = Vec2::new(heading_x[l], heading_y[l]);
-        }
-        let mask = |bits: [bool; LANES]| f32x8::from(bits.map(|b| if b { 1.0f32 } else { 0.0 })).cmp_ne(f32x8::ZERO);
-        let [recharging, at_mine, sees_mine] = flags.map(mask);
-        let p = Vec2Lanes::new(x, y);
-        let base = world.base.position;
-        let (to_base, base_distance) = if world.base_signal_is_straight() {
-            let straight = Vec2Lanes::new(f32x8::splat(base.x) - p.x, f32x8::splat(base.y) - p.y);
-            (straight.normalize_or_zero(), straight.length())
-        } else {
-            (Vec2Lanes::new(bx, by), bd)
-        };
-        let from_base = Vec2Lanes::new(p.x - f32x8::splat(base.x), p.y - f32x8::splat(base.y));
-        let at_base = from_base.length().le(f32x8::splat(world.base.radius));
-        let energy_to_base = base_distance * f32x8::splat(r.energy_per_distance)
-            + base_distance / f32x8::splat(r.speed) * f32x8::splat(r.energy_per_step);
-        let closeness = (f32x8::ONE - d / f32x8::splat(r.perception_range + 1e-6)).clamp(f32x8::ZERO, f32x8::ONE);
-        let senses = ExtractorSenses {
-            recharging,
-            energy,
-            energy_max: f32x8::splat(r.energy_max),
-            energy_to_base,
-            load,
-            load_max: f32x8::splat(r.load_max),
-            at_base,
-            to_base,
-            at_mine,
-            sees_mine,
-            closeness: sees_mine.blend(closeness, f32x8::ZERO),
-            to_mine: Vec2Lanes::select(sees_mine, Vec2Lanes::new(ox, oy).normalize_or_zero(), Vec2Lanes::zero()),
-            heading,
-        };
-        (then(&self.tasks.evaluate_lanes(&senses)), left)
+/// What the robot at `p` reads on its own ([`Reading`]).
+#[inline(always)]
+fn read(env: &Env<'_>, p: Vec2, s: &RobotState, own: &ExtractorState, rng: &mut StepRng) -> Reading {
+    let world = env.world;
+    let mines = mines_seen(world, env.scenario.robots.perception_range, p);
+    let base = if world.base_signal_is_straight() { (Vec2::ZERO, 0.0) } else { world.base_signal_at(p) };
+    Reading { mines, base, walk: walk(env, p, s, own, rng) }
+}
+
+/// What a robot hands on to the exchange and the update after perceiving.
+#[inline(always)]
+fn perceived_scratch(mines: &MinesSeen, heading: Vec2) -> ExtractorScratch {
+    ExtractorScratch {
+        heading,
+        in_empty_mine: mines.in_empty_mine,
+        at_mine: mines.at_mine,
+        load_mine: NO_MINE,
+        extracted: 0.0,
+        slid: false,
     }
 }
 
 impl Lanes for Extractor {
+    /// The readings robot by robot, then the perception and Fig. 4's candidates in lanes.
     #[inline]
     fn evaluate_lanes<R>(
         &self,
@@ -412,8 +364,86 @@ impl Lanes for Extractor {
         rngs: &mut [StepRng; LANES],
         scratch: &mut [ExtractorScratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (R, u32) {
-        self.evaluate_lanes_at(env, robots.positions, robots.states, robots.own, rngs, scratch, then)
+    ) -> R {
+        let r = &env.scenario.robots;
+        let n = robots.len();
+        let mut column = [[0.0f32; LANES]; 15];
+        let mut flags = [[false; LANES]; 4];
+        // Lanes past the robots repeat the last one, with a copy of its generator.
+        let last = n - 1;
+        for l in 0..LANES {
+            let k = l.min(last);
+            let (p, s, own) = (robots.positions[k], &robots.states[k], &robots.own[k]);
+            let Reading { mines: seen, base: (to_base, base_distance), walk } = read(env, p, s, own, &mut rngs[l]);
+            let (d, offset) = seen.sighting.unwrap_or((0.0, Vec2::ZERO));
+            let new = walk.new.unwrap_or(Vec2::ZERO);
+            let recharging = matches!(
+                s.activity,
+                Activity::Task(id) if id == ExtractorTask::Recharge.id() || id == ExtractorTask::MoveToBase.id()
+            );
+            for (c, v) in column.iter_mut().zip([
+                p.x,
+                p.y,
+                to_base.x,
+                to_base.y,
+                base_distance,
+                d,
+                offset.x,
+                offset.y,
+                walk.from.x,
+                walk.from.y,
+                walk.angle,
+                new.x,
+                new.y,
+                own.energy,
+                own.load,
+            ]) {
+                c[l] = v;
+            }
+            for (c, v) in
+                flags.iter_mut().zip([recharging, seen.at_mine != NO_MINE, seen.sighting.is_some(), walk.new.is_some()])
+            {
+                c[l] = v;
+            }
+            // The heading comes from the lanes below.
+            scratch[l] = perceived_scratch(&seen, Vec2::ZERO);
+        }
+        let [x, y, bx, by, bd, d, ox, oy, fx, fy, angle, nx, ny, energy, load] = column.map(f32x8::from);
+        let mask = |bits: [bool; LANES]| f32x8::from(bits.map(|b| if b { 1.0f32 } else { 0.0 })).cmp_ne(f32x8::ZERO);
+        let [recharging, at_mine, sees_mine, drawn] = flags.map(mask);
+        let got = perceived(
+            env,
+            &Readings {
+                position: Vec2Lanes::new(x, y),
+                to_base: Vec2Lanes::new(bx, by),
+                base_distance: bd,
+                sees_mine,
+                mine_distance: d,
+                walk_from: Vec2Lanes::new(fx, fy),
+                turn: unit_at_angle_lanes(angle),
+                drawn,
+                drawn_heading: Vec2Lanes::new(nx, ny),
+            },
+        );
+        for (l, s) in scratch.iter_mut().enumerate() {
+            s.heading = got.heading.lane(l);
+        }
+        let senses = ExtractorSenses {
+            recharging,
+            energy,
+            energy_max: f32x8::splat(r.energy_max),
+            energy_to_base: got.energy_to_base,
+            load,
+            load_max: f32x8::splat(r.load_max),
+            at_base: got.at_base,
+            to_base: got.to_base,
+            at_mine,
+            sees_mine,
+            closeness: got.closeness,
+            to_mine: Vec2Lanes::select(sees_mine, Vec2Lanes::new(ox, oy).normalize_or_zero(), Vec2Lanes::zero()),
+            heading: got.heading,
+        };
+        then(&self.tasks.evaluate_lanes(&senses))
     }
 }
 
@@ -450,7 +480,37 @@ impl Behaviour for Extractor {
         rng: &mut StepRng,
         scratch: &mut ExtractorScratch,
     ) -> ExtractorPerception {
-        self.perceive_at(env, robot.position, robot.state, robot.own, rng, scratch)
+        let (p, s, own, r) = (robot.position, robot.state, robot.own, &env.scenario.robots);
+        let Reading { mines, base: (to_base, base_distance), walk } = read(env, p, s, own, rng);
+        let got = perceived::<f32>(
+            env,
+            &Readings {
+                position: p.into(),
+                to_base: to_base.into(),
+                base_distance,
+                sees_mine: mines.sighting.is_some(),
+                mine_distance: mines.sighting.map_or(0.0, |(d, _)| d),
+                walk_from: walk.from.into(),
+                turn: unit_at_angle(walk.angle).into(),
+                drawn: walk.new.is_some(),
+                drawn_heading: walk.new.unwrap_or(Vec2::ZERO).into(),
+            },
+        );
+        let heading = got.heading.into();
+        *scratch = perceived_scratch(&mines, heading);
+        ExtractorPerception {
+            current: s.activity,
+            energy: own.energy,
+            energy_max: r.energy_max,
+            energy_to_base: got.energy_to_base,
+            load: own.load,
+            load_max: r.load_max,
+            at_base: got.at_base,
+            to_base: got.to_base.into(),
+            at_mine: mines.at_mine != NO_MINE,
+            mine: mines.sighting.map(|(_, offset)| MineSighting { offset, closeness: got.closeness }),
+            heading,
+        }
     }
 
     fn decided(&self, robot: &Sensing<'_, Self::State>, decision: &Decision, scratch: &mut ExtractorScratch) -> bool {

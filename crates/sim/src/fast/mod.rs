@@ -21,11 +21,9 @@ use crate::step::behaviour::{BatchPass, Behaviour, Env, FastPaths, LaneRobots};
 pub trait Lanes: Behaviour {
     /// [`Behaviour::perceive`] and then the task set's `evaluate` for up to [`LANES`] robots at
     /// once, lane `l` for robot `l` of `robots`, handed to `then` (one [`TaskLanes`] per
-    /// candidate, in `evaluate`'s order). Each lane must get, to the bit, what those hooks give
-    /// that robot, draw from `rngs[l]` what `perceive` draws, and leave `scratch[l]` (which
-    /// holds the default) as `perceive` would. Returns what `then` returns and the bits of the
-    /// lanes it leaves to those hooks, whose generators it must not have drawn from: the step
-    /// calls `perceive` and `evaluate` for those robots one by one.
+    /// candidate, in `evaluate`'s order), whose result it returns. Each lane must get, to the
+    /// bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
+    /// leave `scratch[l]` (which holds the default) as `perceive` would.
     fn evaluate_lanes<R>(
         &self,
         env: &Env<'_>,
@@ -33,7 +31,7 @@ pub trait Lanes: Behaviour {
         rngs: &mut [StepRng; LANES],
         scratch: &mut [Self::Scratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> (R, u32);
+    ) -> R;
 }
 
 /// A behaviour that senses its neighbours in batches: eight robots in consecutive slots of one
@@ -66,7 +64,7 @@ impl<B: Lanes> FastPaths<B> for InLanes {
         rngs: &mut [StepRng; LANES],
         scratch: &mut [B::Scratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> Option<(R, u32)> {
+    ) -> Option<R> {
         Some(behaviour.evaluate_lanes(env, robots, rngs, scratch, then))
     }
 }

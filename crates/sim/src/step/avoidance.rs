@@ -173,7 +173,7 @@ where
         rngs: &mut [StepRng; LANES],
         scratch: &mut [B::Scratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> Option<(R, u32)> {
+    ) -> Option<R> {
         F::evaluate_lanes(&layered.behaviour, env, robots, rngs, scratch, then)
     }
 

@@ -275,9 +275,8 @@ pub trait FastPaths<B: Behaviour> {
         Vec2::ZERO
     }
 
-    /// The perception and candidates of up to [`LANES`] robots, handed to `then`, and the lanes
-    /// left to the robot-by-robot hooks, as [`crate::fast::Lanes::evaluate_lanes`]. (default:
-    /// none, `then` not called)
+    /// The perception and candidates of up to [`LANES`] robots, handed to `then`, as
+    /// [`crate::fast::Lanes::evaluate_lanes`]. (default: none, `then` not called)
     #[inline(always)]
     fn evaluate_lanes<R>(
         _behaviour: &B,
@@ -286,7 +285,7 @@ pub trait FastPaths<B: Behaviour> {
         _rngs: &mut [StepRng; LANES],
         _scratch: &mut [B::Scratch; LANES],
         _then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
-    ) -> Option<(R, u32)> {
+    ) -> Option<R> {
         None
     }
 

@@ -130,7 +130,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 B::Scratch::default()
             }
         });
-        let in_lanes = if in_lanes::<B>() {
+        let choices = if in_lanes::<B>() {
             let state = |l: usize| &robots.states[(first + l).min(range.end - 1)];
             let current = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| current_task(state(l).activity)));
             let personal = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| state(l).personal));
@@ -140,15 +140,11 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         } else {
             None
         };
-        let (choices, left) = match in_lanes {
-            Some((choices, left)) => (Some(choices), left),
-            None => (None, u32::MAX),
-        };
         for l in 0..n {
             let i = first + l;
             let choice = match &choices {
-                Some(choices) if left >> l & 1 == 0 => choices[l],
-                _ => {
+                Some(choices) => choices[l],
+                None => {
                     takes_part[l] =
                         self.plan_sensed(i, &mut rngs[l], &summaries[l], overlaps[l], &mut plans[l], &mut requests[l])
                             as u8;
