@@ -7,12 +7,13 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 
 use altruist_sim::behaviours::extractor::{Extractor, ExtractorScratch, ExtractorState};
+use altruist_sim::fast::FastPaths;
 use altruist_sim::scenario::Scenario;
 use altruist_sim::scenario::world::builtin_raster;
 use altruist_sim::space::raster::Raster;
 use altruist_sim::step::avoidance::{Avoidance, WithAvoidance};
 use altruist_sim::step::behaviour::{Env, Moved, Sensing};
-use altruist_sim::{OrcaParams, RobotId, SimError, Simulation};
+use altruist_sim::{Behaviour, OrcaParams, RobotId, SimError, Simulation};
 
 /// dodgy_2d's vectors are glam 0.29's (ours are 0.34's): the one conversion each way.
 #[inline]
@@ -185,6 +186,9 @@ pub struct Orca {
 
 /// The `orca` robot type: the extractor robots whose displacement is ORCA's.
 pub type OrcaRobots = WithAvoidance<Extractor, Orca>;
+
+// They keep the extractor's lane path: checked as the crate compiles.
+const _: () = assert!(<<OrcaRobots as Behaviour>::Fast as FastPaths<OrcaRobots>>::IN_LANES);
 
 impl Orca {
     /// ORCA for `scenario` (its `orca` parameters) on `raster`.

@@ -1,11 +1,14 @@
 //! The step's speed paths, each equal to the robot-by-robot reference to the bit, as opt-in
 //! traits: a behaviour implements one only if it has that path, and names it in
-//! [`Behaviour::Fast`]: [`InLanes`] for [`Lanes`], [`InBatches`] for [`Batches`].
+//! [`Behaviour::Fast`]: [`InLanes`] for [`Lanes`], [`InBatches`] for [`Batches`], [`Scalar`]
+//! for none.
 //!
 //! This room sits above `step`: the traits are written in the step's terms (a behaviour, its
 //! [`Env`]), and the step reaches them only through [`FastPaths`], which it defines.
 
 pub mod batch;
+
+pub use crate::step::behaviour::{FastPaths, Scalar};
 
 use altruist_model::fast::selection::TaskLanes;
 use glam::Vec2;
@@ -14,7 +17,7 @@ use crate::fast::batch::SenseBatch;
 use crate::seeding::StepRng;
 use crate::space::neighbours::{LANES, f32x8};
 use crate::space::robots::RobotState;
-use crate::step::behaviour::{BatchPass, Behaviour, Env, FastPaths, LaneRobots};
+use crate::step::behaviour::{BatchPass, Behaviour, Env, LaneRobots};
 
 /// A behaviour that perceives and evaluates eight robots of consecutive slots at once; the step
 /// then runs lines 1–3 of Algorithm 1 over them in SIMD lanes. Chosen by [`InLanes`].
