@@ -170,7 +170,8 @@ impl Extractor {
         Extractor {
             tasks: ExtractorTasks { params: scenario.extractor },
             loaders: vec![0; scenario.world.mines.len()],
-            queue: Vec::new(),
+            // Room for every robot: the exchange never allocates in a step.
+            queue: Vec::with_capacity(scenario.robots.count as usize),
         }
     }
 }

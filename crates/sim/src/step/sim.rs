@@ -134,7 +134,8 @@ impl<B: Behaviour> Simulation<B> {
             plans: vec![Plan::default(); n],
             requests: vec![MoveRequest::default(); n],
             takes_part: vec![0; n],
-            taking_part: Vec::new(),
+            // Room for every robot from the start: the exchange's list never grows in a step.
+            taking_part: Vec::with_capacity(n),
             step: 0,
             swarm: SwarmMetrics::default(),
             metrics: B::Metrics::default(),
@@ -296,10 +297,11 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<B::State>()
                 + size_of::<Broadcast>()
                 + 2 * size_of::<u32>(),
-            // Plan, move request, the exchange's flag, the physics' arrays, the re-sort's bit.
+            // Plan, move request, the exchange's flag and list, the physics' arrays, the re-sort's bit.
             scratch: size_of::<Plan<B::Scratch>>()
                 + size_of::<MoveRequest>()
                 + size_of::<u8>()
+                + size_of::<Slot>()
                 + self.physics.bytes_per_robot()
                 + 1
                 + if in_batches::<B>() { size_of::<B::Scratch>() + size_of::<u32>() } else { 0 },
