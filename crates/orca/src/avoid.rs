@@ -5,6 +5,7 @@ use std::borrow::Cow;
 use altruist_model::{Activity, Decision, ExtractorTask};
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
+use smallvec::SmallVec;
 
 use altruist_sim::behaviours::extractor::{Extractor, ExtractorScratch, ExtractorState};
 use altruist_sim::fast::FastPaths;
@@ -154,7 +155,7 @@ impl WallRects {
     }
 
     /// The rectangles within `range` of `p`, ascending, into `out`.
-    pub fn near(&self, p: Vec2, range: f32, out: &mut Vec<u32>) {
+    pub fn near(&self, p: Vec2, range: f32, out: &mut NearWalls) {
         out.clear();
         let cell = |v: f32, n: u32| ((v / self.bucket).floor().max(0.0) as u32).min(n - 1);
         let (bx0, bx1) = (cell(p.x - range, self.columns), cell(p.x + range, self.columns));
@@ -175,6 +176,14 @@ impl WallRects {
         out.dedup();
     }
 }
+
+/// Neighbours ORCA takes without a heap allocation (RVO2's usual 10 fit).
+const INLINE_NEIGHBOURS: usize = 16;
+/// Wall rectangles ORCA takes without a heap allocation.
+const INLINE_WALLS: usize = 32;
+
+/// The wall rectangles near a robot ([`WallRects::near`]): on the stack up to 32.
+pub type NearWalls = SmallVec<[u32; INLINE_WALLS]>;
 
 /// ORCA's collision avoidance as a layer over the extractor robots of §4.1 (see the module
 /// documentation): the `orca` robot type is [`OrcaRobots`].
@@ -233,7 +242,7 @@ impl Orca {
             avoidance_responsibility: 1.0,
         };
         let sum_radius2 = (2.0 * r.radius) * (2.0 * r.radius);
-        let agents: Vec<Cow<'_, Agent>> = neighbours
+        let agents: SmallVec<[Cow<'_, Agent>; INLINE_NEIGHBOURS]> = neighbours
             .iter()
             .filter(|(offset, v)| {
                 // dodgy_2d draws a direction from rand's thread generator when two robots are in
@@ -257,9 +266,9 @@ impl Orca {
                 })
             })
             .collect();
-        let mut near = Vec::new();
+        let mut near = NearWalls::new();
         self.walls.near(p, o.obstacle_time_horizon * max_speed + r.radius, &mut near);
-        let obstacles: Vec<Cow<'_, Obstacle>> =
+        let obstacles: SmallVec<[Cow<'_, Obstacle>; INLINE_WALLS]> =
             near.iter().map(|&k| Cow::Borrowed(&self.walls.polygons[k as usize])).collect();
         let options = AvoidanceOptions {
             obstacle_margin: r.radius,
@@ -300,13 +309,23 @@ impl Avoidance<Extractor> for Orca {
         scratch: &mut ExtractorScratch,
     ) -> Vec2 {
         let o = &self.params;
-        let mut near: Vec<(f32, RobotId, Vec2, Vec2)> = Vec::new();
+        // The `neighbour_count` nearest, ties by id, kept sorted as they come: the first
+        // `neighbour_count` of all of them sorted (a total order), without holding the others.
+        let keep = o.neighbour_count as usize;
+        let mut near: SmallVec<[(f32, RobotId, Vec2, Vec2); INLINE_NEIGHBOURS]> = SmallVec::new();
         robot.neighbours.for_each_within(o.neighbour_distance, |n| {
-            near.push((n.distance_squared, n.robot_id, n.offset, n.state.velocity));
+            let entry = (n.distance_squared, n.robot_id, n.offset, n.state.velocity);
+            let before = |a: &(f32, RobotId, Vec2, Vec2)| a.0.total_cmp(&entry.0).then(a.1.cmp(&entry.1)).is_lt();
+            let at = near.partition_point(before);
+            if at < keep {
+                if near.len() == keep {
+                    near.pop();
+                }
+                near.insert(at, entry);
+            }
         });
-        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        near.truncate(o.neighbour_count as usize);
-        let neighbours: Vec<(Vec2, Vec2)> = near.iter().map(|&(_, _, offset, v)| (offset, v)).collect();
+        let neighbours: SmallVec<[(Vec2, Vec2); INLINE_NEIGHBOURS]> =
+            near.iter().map(|&(_, _, offset, v)| (offset, v)).collect();
         let v = self.velocity(env, robot.position, robot.state.velocity, displacement, &neighbours);
         // As the paper's explorer that slides along an obstacle takes the sliding direction as its
         // heading (the extractor's reading), an explorer that ORCA turns takes ORCA's direction:
@@ -356,10 +375,10 @@ mod tests {
         }
         let walls = WallRects::new(&raster);
         assert_eq!(walls.len(), 5 + 4);
-        let mut out = Vec::new();
+        let mut out = NearWalls::new();
         walls.near(Vec2::new(1.5, 1.5), 0.6, &mut out);
         // The bottom row and the left column only (the world's edges are a cell further).
-        assert_eq!(out, vec![0, 1]);
+        assert_eq!(out[..], [0, 1]);
     }
 
     #[test]

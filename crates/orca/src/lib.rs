@@ -45,4 +45,4 @@
 mod avoid;
 
 pub use altruist_sim::OrcaParams;
-pub use avoid::{Orca, OrcaRobots, WallRects, wall_rectangles};
+pub use avoid::{NearWalls, Orca, OrcaRobots, WallRects, wall_rectangles};
