@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, on a fresh machine too: installs what the tests need (Debian's Chromium and
 # ChromeDriver for the browser tests; Debian's rustc-web and its std sources for the WebAssembly
-# module, through scripts/build-web.sh), then formatting, lints and every test of the workspace, then
+# module, through scripts/build-web.sh), then the model crate for a Cortex-M4F with no standard
+# library (scripts/build-thumbv7em.sh), then formatting, lints and every test of the workspace, then
 # the sweep on a real one-node Slurm cluster (scripts/slurm-test.sh installs and starts it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +27,8 @@ fi
 
 # The simulator's .wasm, which the static-site test (tests/web_site.rs) serves to Chromium.
 bash scripts/build-web.sh --locked
+# The model crate with no standard library, for a Cortex-M4F: fails if the model uses std.
+bash scripts/build-thumbv7em.sh --locked
 
 # Every package of the lock file, for every target: tests/layering.rs reads `cargo metadata --offline`.
 cargo fetch --locked --quiet

@@ -2,7 +2,9 @@
 //! dependencies) only on crates of lower layers, and the model, the simulator and the viewer's
 //! protocol (which the WebAssembly module builds on) pull in no image, HTTP, async or
 //! command-line library, directly or through another crate. Read from
-//! `cargo metadata`; a new crate must be given a layer here (and in ARCHITECTURE.md).
+//! `cargo metadata`; a new crate must be given a layer here (and in ARCHITECTURE.md). The model
+//! has no standard library: it asks none of its dependencies for `std`, and the test command builds
+//! it for a microcontroller.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
@@ -151,4 +153,80 @@ fn the_test_support_is_only_a_dev_dependency() {
     let packages = meta["packages"].as_array().expect("packages");
     let support = packages.iter().find(|p| p["name"] == "altruist-test-support").expect("in the workspace");
     assert_eq!(support["publish"], serde_json::json!([]), "publish = false");
+}
+
+/// The features `requested` (plus `default` when `with_default`) turn on in `package`, expanded
+/// through its `[features]` table (`dep:x` and `x/f` entries name other crates and are left out).
+fn enabled_features(package: &Value, requested: &[String], with_default: bool) -> BTreeSet<String> {
+    let table = package["features"].as_object().cloned().unwrap_or_default();
+    let mut todo: Vec<String> = requested.to_vec();
+    if with_default && table.contains_key("default") {
+        todo.push("default".to_string());
+    }
+    let mut on = BTreeSet::new();
+    while let Some(f) = todo.pop() {
+        if f.contains('/') || f.starts_with("dep:") || !on.insert(f.clone()) {
+            continue;
+        }
+        if let Some(implied) = table.get(&f).and_then(Value::as_array) {
+            todo.extend(implied.iter().filter_map(|v| v.as_str().map(str::to_string)));
+        }
+    }
+    on
+}
+
+/// The model is `#![no_std]` (scripts/build-thumbv7em.sh builds it for a Cortex-M4F). A dependency
+/// declared with its default features (glam's, serde's, thiserror's and wide's include `std`) would
+/// still build on this machine, where std exists, and only the microcontroller build would fail:
+/// this says which dependency at once.
+#[test]
+fn the_model_is_no_std_and_asks_no_dependency_for_std() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let lib = std::fs::read_to_string(root.join("crates/model/src/lib.rs")).expect("model lib.rs");
+    assert!(lib.lines().any(|l| l.trim() == "#![no_std]"), "crates/model/src/lib.rs lost #![no_std]");
+    let lines: Vec<&str> = lib.lines().map(str::trim).collect();
+    for (i, line) in lines.iter().enumerate() {
+        if line.starts_with("extern crate std") {
+            assert!(i > 0 && lines[i - 1] == "#[cfg(test)]", "the model links std outside its tests: {line}");
+        }
+    }
+    let test_all = std::fs::read_to_string(root.join("scripts/test-all.sh")).expect("scripts/test-all.sh");
+    assert!(
+        test_all.lines().any(|l| l.trim_start().starts_with("bash scripts/build-thumbv7em.sh")),
+        "scripts/test-all.sh no longer builds the model for thumbv7em-none-eabihf"
+    );
+
+    let meta = metadata();
+    let packages = meta["packages"].as_array().expect("packages");
+    let model = packages.iter().find(|p| p["name"] == "altruist-model").expect("in the workspace");
+    let node = meta["resolve"]["nodes"]
+        .as_array()
+        .expect("resolve nodes")
+        .iter()
+        .find(|n| n["id"] == model["id"])
+        .expect("the model resolved");
+    let mut problems = Vec::new();
+    for dep in model["dependencies"].as_array().expect("dependencies") {
+        if !dep["kind"].is_null() {
+            continue; // dev- and build-dependencies run on the host
+        }
+        let name = dep["name"].as_str().expect("name");
+        let id = node["deps"]
+            .as_array()
+            .expect("deps")
+            .iter()
+            .filter_map(|d| d["pkg"].as_str())
+            .find(|id| packages.iter().any(|p| p["id"] == *id && p["name"] == name))
+            .unwrap_or_else(|| panic!("{name} is not resolved for the model"));
+        let package = packages.iter().find(|p| p["id"] == id).expect("resolved package");
+        let requested: Vec<String> = dep["features"]
+            .as_array()
+            .map(|fs| fs.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
+            .unwrap_or_default();
+        let on = enabled_features(package, &requested, dep["uses_default_features"] == true);
+        if on.contains("std") {
+            problems.push(format!("altruist-model turns on {name}'s `std` feature (features {on:?})"));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

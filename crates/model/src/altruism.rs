@@ -113,6 +113,8 @@ fn stronger(s: &PerceivedSignal, best: Option<&PerceivedSignal>, salt: Option<u6
 
 #[cfg(test)]
 mod tests {
+    use std::vec::Vec;
+
     use super::*;
 
     fn sig(source: u32, offset: Vec2, intensity: f32, sign: f32) -> PerceivedSignal {

@@ -127,7 +127,7 @@ impl ExtractorParams {
         check_range("extractor.return_intensity_empty", self.return_intensity_empty, 0.0, 1.0, "0 ≤ value ≤ 1")?;
         check_range("extractor.energy_margin", self.energy_margin, 1.0, f32::MAX, "≥ 1")?;
         check_range("extractor.recharge_below", self.recharge_below, 0.0, 1.0, "0 ≤ value ≤ 1")?;
-        check_range("extractor.explore_turn", self.explore_turn, 0.0, std::f32::consts::PI, "0 ≤ value ≤ π")?;
+        check_range("extractor.explore_turn", self.explore_turn, 0.0, core::f32::consts::PI, "0 ≤ value ≤ π")?;
         Ok(())
     }
 }
@@ -292,7 +292,7 @@ pub fn symmetric_uniform<R: Rng + ?Sized>(a: f32, rng: &mut R) -> f32 {
 /// FreeBSD's `__kernel_cosdf` and `__kernel_sindf` at `x` (`|x| ≤ π/4`): `(cos x, sin x)` in
 /// `f64`, in one lane (`f64`) or four (`f64x4`); `k` makes a constant.
 #[inline(always)]
-pub(crate) fn sin_cos_kernel<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>>(
+pub(crate) fn sin_cos_kernel<T: Copy + core::ops::Add<Output = T> + core::ops::Mul<Output = T>>(
     x: T,
     k: impl Fn(f64) -> T,
 ) -> (T, T) {
@@ -335,7 +335,7 @@ pub fn unit_at_angle(angle: f32) -> Vec2 {
 
 /// A uniformly random unit heading.
 pub fn random_heading<R: Rng + ?Sized>(rng: &mut R) -> Vec2 {
-    Vec2::from_angle(rng.random_range(-std::f32::consts::PI..std::f32::consts::PI))
+    Vec2::from_angle(rng.random_range(-core::f32::consts::PI..core::f32::consts::PI))
 }
 
 #[cfg(test)]

@@ -8,7 +8,12 @@
 //! `V = γ1·V_goal + γ2·V_obs + γ3·V_alt` (line 9).
 //!
 //! Nothing here does I/O, reads a clock, spawns a thread or keeps a global: every random draw comes
-//! from a generator passed in. A controller written against this crate could run on a robot.
+//! from a generator passed in. The crate is `#![no_std]`, with `alloc` for two owned values (the
+//! surface grid and an error's field name), and builds for a Cortex-M4F microcontroller
+//! (`thumbv7em-none-eabihf`, `scripts/build-thumbv7em.sh`, which the test command runs): a
+//! controller written against it runs on a small robot. Its float functions are libm's (glam's
+//! `libm` feature, `libm::floorf`) or its own (`unit_at_angle`'s sine and cosine), the same code on
+//! every target, so a robot computes what the simulator does; there is no feature to turn on.
 //!
 //! ```
 //! use altruist_model::{altruism_vector, select, Activity, Candidate, ModelParams,
@@ -33,9 +38,15 @@
 //! assert!(d.goal.x > 0.0); // toward the caller
 //! ```
 
+// Always, tests too (they link std for themselves below): the code tested is the code shipped.
+#![no_std]
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 #![warn(missing_docs)]
+
+extern crate alloc;
+#[cfg(test)]
+extern crate std;
 
 pub mod altruism;
 pub mod extractor;

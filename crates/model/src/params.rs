@@ -1,5 +1,7 @@
 //! The model's parameters: plain data, validated once where they enter.
 
+use alloc::string::String;
+
 use serde::{Deserialize, Serialize};
 
 /// A parameter outside the range the model is defined on.
@@ -213,6 +215,8 @@ impl Default for Features {
 
 #[cfg(test)]
 mod tests {
+    use std::string::ToString;
+
     use super::*;
 
     #[test]

@@ -5,6 +5,8 @@
 //! the edge of its range, `Z(x) = −Σ_j I_j · max(0, 1 − ‖x − x_j‖ / range)`. Peaks are blocking
 //! zones (negative `I`), pits attractive zones (positive `I`).
 
+use alloc::{vec, vec::Vec};
+
 use glam::Vec2;
 
 /// How much of a signal is felt at `distance` from its emitter (1 at the emitter, 0 at `range`).
@@ -32,9 +34,10 @@ pub fn dissatisfaction_grid(
     if columns == 0 || rows == 0 || range <= 0.0 || !(cell.x > 0.0 && cell.y > 0.0) {
         return values;
     }
+    // libm's floor and ceil (`core` has none): exact, like std's.
     let span = |c: f32, side: f32, n: u32| {
-        let lo = ((c - range) / side - 0.5).floor().max(0.0) as u32;
-        let hi = (((c + range) / side - 0.5).ceil().max(0.0) as u32).min(n - 1);
+        let lo = libm::floorf((c - range) / side - 0.5).max(0.0) as u32;
+        let hi = (libm::ceilf((c + range) / side - 0.5).max(0.0) as u32).min(n - 1);
         lo..=hi
     };
     for (p, intensity) in emitted {

@@ -111,7 +111,7 @@ pub fn unit_at_angle_lanes(angle: f32x8) -> Vec2Lanes<f32x8> {
     let a = angle.to_array();
     let (mut cos, mut sin) = ([0.0f32; LANES], [0.0f32; LANES]);
     for half in 0..2 {
-        let x = f64x4::from(std::array::from_fn::<f64, 4, _>(|k| a[4 * half + k] as f64));
+        let x = f64x4::from(core::array::from_fn::<f64, 4, _>(|k| a[4 * half + k] as f64));
         let (c, s) = sin_cos_kernel(x, f64x4::splat);
         for k in 0..4 {
             (cos[4 * half + k], sin[4 * half + k]) = (c.as_array_ref()[k] as f32, s.as_array_ref()[k] as f32);

@@ -17,7 +17,7 @@
 //! assert_eq!(v.to_array(), [0.0, 3.0, 0.5, 0.0, 0.0, 9.0, 0.0, 1.0]);
 //! ```
 
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
 pub use wide::f32x8;
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
@@ -30,11 +30,11 @@ pub const LANE_INDEX: [f32; LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
 
 /// One robot's number (`f32`) or eight robots' (`f32x8`).
 pub trait Lane:
-    Copy + std::fmt::Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+    Copy + core::fmt::Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
     /// A condition in each lane: `bool`, or a lane with all bits set for true.
     type Mask: Copy
-        + std::fmt::Debug
+        + core::fmt::Debug
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;

@@ -160,7 +160,7 @@ impl TaskChoiceLanes<f32x8> {
         let (task, x, y) = (task.as_array_ref(), x.as_array_ref(), y.as_array_ref());
         let (motion, survival, chosen) = (mask_bits(motion), mask_bits(self.survival), mask_bits(self.chosen));
         let intensity = self.intensity.as_array_ref();
-        std::array::from_fn(|l| TaskChoice {
+        core::array::from_fn(|l| TaskChoice {
             survival: survival >> l & 1 != 0,
             task: (chosen >> l & 1 != 0).then(|| ChosenTask {
                 task: task[l] as TaskId,
@@ -174,6 +174,8 @@ impl TaskChoiceLanes<f32x8> {
 
 #[cfg(test)]
 mod tests {
+    use std::vec::Vec;
+
     use super::*;
     use crate::selection::lines_1_to_3;
     use proptest::prelude::*;
