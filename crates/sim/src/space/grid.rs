@@ -80,6 +80,38 @@ impl NeighbourGrid {
         (clamped_cell(p.x * self.inv_cell, self.columns - 1), clamped_cell(p.y * self.inv_cell, self.rows - 1))
     }
 
+    /// The `(column, row)` of the cell holding `p` (clamped into the grid).
+    pub fn cell_of(&self, p: Vec2) -> (u32, u32) {
+        self.cell_coords(p)
+    }
+
+    /// Every cell that a query of `radius` around `p` reads, `(column, row)`, row by row: those
+    /// of [`NeighbourGrid::for_each_within`], or in a periodic world the ones of the block across
+    /// the edges (a cell more on each side, since the wrap rounds; every cell when the block
+    /// spans the period).
+    pub fn cells_within(&self, p: Vec2, radius: f32, periodic: bool) -> Vec<(u32, u32)> {
+        let axis = |c: f32, n: u32| -> Vec<u32> {
+            if !periodic {
+                return Vec::new();
+            }
+            let (lo, hi) =
+                (((c - radius) * self.inv_cell).floor() as i64 - 1, ((c + radius) * self.inv_cell).floor() as i64 + 1);
+            if hi - lo + 1 >= n as i64 {
+                return (0..n).collect();
+            }
+            let mut cells: Vec<u32> = (lo..=hi).map(|k| k.rem_euclid(n as i64) as u32).collect();
+            cells.sort_unstable();
+            cells
+        };
+        if periodic {
+            let (xs, ys) = (axis(p.x, self.columns), axis(p.y, self.rows));
+            return ys.iter().flat_map(|&y| xs.iter().map(move |&x| (x, y))).collect();
+        }
+        let (x0, y0) = self.cell_coords(p - radius);
+        let (x1, y1) = self.cell_coords(p + radius);
+        (y0..=y1).flat_map(|y| (x0..=x1).map(move |x| (x, y))).collect()
+    }
+
     /// The row-major index of the cell holding `p` (clamped into the grid).
     #[inline]
     fn cell_index(&self, p: Vec2) -> u32 {

@@ -16,7 +16,7 @@ pub(crate) struct Broadcast {
 }
 
 /// The part of a robot's state that the architecture itself needs (Algorithm 1, `P`, `I`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobotState {
     /// Displacement in the last step (`V_motion`).
     pub velocity: Vec2,

@@ -34,6 +34,23 @@ use crate::step::update::UpdateContext;
 /// Re-sort the robots into grid-cell order every this many steps, unless told otherwise.
 pub const DEFAULT_SORT_EVERY: u32 = 16;
 
+/// The signal grid (cells of the signal range, or of a move when that is longer) and the
+/// scenario's physics on `world`: what a simulation and a robot deciding elsewhere
+/// (`step/remote.rs`) both sense and aim with.
+pub(super) fn grid_and_physics(scenario: &Scenario, world: &World) -> (NeighbourGrid, PhysicsModel) {
+    let r = &scenario.robots;
+    let grid_cell = r.signal_range.max(2.0 * r.radius + r.speed);
+    let grid = NeighbourGrid::new(world.raster.world_size(), grid_cell);
+    let physics = match scenario.world.physics {
+        PhysicsKind::Continuous => PhysicsModel::Continuous(ContinuousDiscs::new(world, r, grid_cell)),
+        PhysicsKind::Periodic => PhysicsModel::Periodic(PeriodicPoints::new(world, r)),
+        PhysicsKind::Pixel => {
+            PhysicsModel::Pixel(PixelGrid::new(world, r, scenario.world.pixel_speed, scenario.world.pixel_moves))
+        }
+    };
+    (grid, physics)
+}
+
 /// Bytes per robot of a simulation, by kind (see [`Simulation::memory_per_robot`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MemoryPerRobot {
@@ -53,10 +70,10 @@ pub struct MemoryPerRobot {
 /// §4.1 unless said otherwise).
 #[derive(Clone, Debug)]
 pub struct Simulation<B: Behaviour> {
-    scenario: Scenario,
-    world: World,
-    behaviour: B,
-    robots: Columns<B::State>,
+    pub(super) scenario: Scenario,
+    pub(super) world: World,
+    pub(super) behaviour: B,
+    pub(super) robots: Columns<B::State>,
     /// The signal grid: cells of the signal range, rebuilt every step (ordered by id in a cell).
     grid: NeighbourGrid,
     /// The positions and behaviour states in the signal grid's slot order, for a behaviour that
@@ -66,20 +83,22 @@ pub struct Simulation<B: Behaviour> {
     /// that senses in batches; empty otherwise).
     batch_scratch: Vec<B::Scratch>,
     slot_of_robot: Vec<u32>,
-    physics: PhysicsModel,
-    plans: Vec<Plan<B::Scratch>>,
-    requests: Vec<MoveRequest>,
+    pub(super) physics: PhysicsModel,
+    pub(super) plans: Vec<Plan<B::Scratch>>,
+    pub(super) requests: Vec<MoveRequest>,
     /// Whether each robot takes part in this step's exchange ([`Behaviour::takes_part`]: 1, else
     /// 0), and the slots of those that do.
-    takes_part: Vec<u8>,
+    pub(super) takes_part: Vec<u8>,
     taking_part: Vec<Slot>,
-    step: u64,
+    pub(super) step: u64,
     swarm: SwarmMetrics,
     metrics: B::Metrics,
     parallel: bool,
     /// Sense in SIMD lanes where the behaviour can ([`Behaviour::EVALUATES_IN_LANES`]).
     lanes: bool,
     sort_every: u32,
+    /// A step begun by `begin_remote_step` waits for its commands (`step/remote.rs`).
+    pub(super) remote_begun: bool,
     /// How many times the robots were re-ordered (their ids, the signal grid's keys, moved to
     /// other slots): a grid rebuilt on the same count may keep its slots.
     reorders: u64,
@@ -115,15 +134,7 @@ impl<B: Behaviour> Simulation<B> {
                 (RobotState::at_rest(activity), own)
             })
             .unzip();
-        let grid_cell = r.signal_range.max(2.0 * r.radius + r.speed);
-        let grid = NeighbourGrid::new(world.raster.world_size(), grid_cell);
-        let physics = match scenario.world.physics {
-            PhysicsKind::Continuous => PhysicsModel::Continuous(ContinuousDiscs::new(&world, r, grid_cell)),
-            PhysicsKind::Periodic => PhysicsModel::Periodic(PeriodicPoints::new(&world, r)),
-            PhysicsKind::Pixel => {
-                PhysicsModel::Pixel(PixelGrid::new(&world, r, scenario.world.pixel_speed, scenario.world.pixel_moves))
-            }
-        };
+        let (grid, physics) = grid_and_physics(scenario, &world);
         let mut sim = Simulation {
             behaviour,
             robots: Columns::new(positions, states, own),
@@ -143,6 +154,7 @@ impl<B: Behaviour> Simulation<B> {
             lanes: true,
             sort_every: DEFAULT_SORT_EVERY,
             reorders: 0,
+            remote_begun: false,
             scenario: scenario.clone(),
             world,
         };
@@ -313,6 +325,14 @@ impl<B: Behaviour> Simulation<B> {
 
     /// One synchronous step: sense and decide, move, exchange, update; then `observer` is told.
     pub fn step(&mut self, observer: &mut impl Observer<B>) {
+        self.begin_step();
+        self.sense_all();
+        self.end_step(observer);
+    }
+
+    /// The step before sensing: the signal grid, the re-sort, the physics' preparation, the
+    /// batches. `step/remote.rs` runs it too, before the robots decide elsewhere.
+    pub(super) fn begin_step(&mut self) {
         let sort_now = self.sort_every > 0 && self.step.is_multiple_of(self.sort_every as u64);
         // The signal grid serves the signals, the contacts when the physics has no grid of its
         // own, and the re-sort; robots without signals in a dense world need only the contacts.
@@ -334,7 +354,11 @@ impl<B: Behaviour> Simulation<B> {
         if senses_in_batches::<B>() {
             self.sense_batches();
         }
-        self.sense_all();
+    }
+
+    /// The step after sensing, from the plans and move requests: move, exchange, update, totals,
+    /// then `observer` is told.
+    pub(super) fn end_step(&mut self, observer: &mut impl Observer<B>) {
         let ctx = MoveContext {
             robots: &self.scenario.robots,
             ids: &self.robots.ids,
