@@ -21,6 +21,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("altruist-maps", 2),
     ("altruist-orca", 2),
     ("altruist-protocol", 2),
+    // Robots as processes over Zenoh (a library and the `altruist-swarm` binary).
+    ("altruist-swarm", 2),
     ("altruist-render", 3),
     ("altruist-experiments", 3),
     ("altruist-viewer", 4),

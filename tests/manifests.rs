@@ -90,14 +90,14 @@ fn every_crate_has_its_metadata_a_readme_and_the_workspace_lints() {
     let root = read(&manifests()[0]);
     let lints = &root["workspace"]["lints"];
     assert_eq!(lints["rust"]["unsafe_code"].as_str(), Some("deny"));
-    for lib in ["experiments", "maps", "orca", "render", "viewer"] {
+    for lib in ["experiments", "maps", "orca", "render", "viewer", "swarm"] {
         let text =
             std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
                 .unwrap();
         assert!(text.contains("#![forbid(unsafe_code)]"), "{lib}");
     }
     // Every library crate denies `unwrap` outside its tests.
-    for lib in ["io", "model", "sim", "maps", "render", "experiments", "viewer", "web", "python"] {
+    for lib in ["io", "model", "sim", "maps", "render", "experiments", "viewer", "web", "python", "swarm"] {
         let text =
             std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("crates").join(lib).join("src/lib.rs"))
                 .unwrap();
