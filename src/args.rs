@@ -116,7 +116,7 @@ pub enum Command {
     #[command(subcommand)]
     Scenario(ScenarioCommand),
     /// Reproduce one of the paper's results: corridor, deadlock, recruitment, alpha, extractor; or orca (ORCA
-    /// beside them).
+    /// beside them), network (signals lost or late).
     Experiment(ExperimentArgs),
     /// The live viewer in the browser.
     Serve(ServeArgs),
@@ -281,7 +281,8 @@ pub struct WebArgs {
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
     /// corridor (§4.2), deadlock (§2.3, Fig. 2b), recruitment (§2.3, Fig. 2a), alpha (§5), extractor
-    /// (§4.2's claims on the extractor) or orca.
+    /// (§4.2's claims on the extractor), orca, or network (the corridor and the extractor with signals
+    /// lost or late).
     pub name: String,
     /// Runs per robot type or arm (default: the experiment's own, e.g. 500 for corridor).
     #[arg(long, allow_negative_numbers = true, value_parser = whole_u64)]

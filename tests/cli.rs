@@ -210,7 +210,7 @@ fn experiment_bad_input_is_refused() {
     for (args, expected) in [
         (
             vec!["experiment", "nope"],
-            "error: unknown experiment `nope`: expected one of corridor, deadlock, recruitment, alpha, orca, extractor",
+            "error: unknown experiment `nope`: expected one of corridor, deadlock, recruitment, alpha, orca, extractor, network",
         ),
         (vec!["experiment", "corridor", "--runs", "0"], "error: --runs 0: expected at least 2 runs"),
         (vec!["experiment", "corridor", "--threads", "0"], "error: --threads 0: expected at least 1 thread"),

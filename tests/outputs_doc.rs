@@ -54,6 +54,24 @@ const CASES: &[(&str, &[&str], &str, Format)] = &[
         "summary.json",
         Format::Json,
     ),
+    ("### network: runs.csv", NETWORK, "runs.csv", Format::Csv),
+    ("### network: summary.json", NETWORK, "summary.json", Format::Json),
+];
+
+/// A small network grid: two cells, two runs each.
+const NETWORK: &[&str] = &[
+    "experiment",
+    "network",
+    "--runs",
+    "2",
+    "--set",
+    "experiment.loss=0,0.5",
+    "--set",
+    "experiment.delay=0",
+    "--set",
+    "experiment.extractor_runs=2",
+    "--out",
+    "out",
 ];
 
 /// Fields every experiment's summary has, documented once above the sections, and the parts of

@@ -237,6 +237,20 @@ fn main() -> Result<(), Error> {
         ("alpha", &["world.physics=pixel"][..], 40),
         ("alpha", &["robots.count=100"][..], 40),
         ("orca", &[][..], 20),
+        // Not in the paper: signals lost or late (the corridor on pixels, the extractor on discs).
+        ("network", &[][..], 200),
+        ("network", &["world.physics=continuous", "experiment.extractor=false"][..], 200),
+        ("network", &["world.physics=pixel", "experiment.corridor=false"][..], 200),
+        (
+            "network",
+            &[
+                "world.physics=continuous",
+                "experiment.loss=0,0.9,1",
+                "experiment.delay=0,16",
+                "experiment.range=0.5,1,2",
+            ][..],
+            200,
+        ),
     ] {
         let o = ExperimentOptions {
             runs: Some(scale(runs)),

@@ -30,7 +30,7 @@ use crate::output::{OutputError, Table, write_runs_csv, write_summary_json};
 use crate::overrides::{OverrideError, apply_set, split_assignment};
 use crate::runner::{Progress, RunError, run_batch};
 use crate::stats::StatsError;
-use crate::{alpha, corridor, deadlock, extractor, orca, recruitment};
+use crate::{alpha, corridor, deadlock, extractor, network, orca, recruitment};
 
 /// A caller's own scenario modifier, applied after the `KEY=VALUE` overrides.
 pub type Modifier = Arc<dyn Fn(Scenario) -> Result<Scenario, String> + Send + Sync>;
@@ -182,7 +182,7 @@ pub struct ExperimentInfo {
 }
 
 /// The experiments, in the paper's order of appearance in the issue.
-pub const EXPERIMENTS: [ExperimentInfo; 6] = [
+pub const EXPERIMENTS: [ExperimentInfo; 7] = [
     ExperimentInfo {
         name: "corridor",
         default_runs: 500,
@@ -213,6 +213,11 @@ pub const EXPERIMENTS: [ExperimentInfo; 6] = [
         default_runs: 10,
         description: "§4.2: the extractor's exploration along walls, recruitment by relayed calls, repulsion from empty mines and delivered volume, with and without signals, on both physics",
     },
+    ExperimentInfo {
+        name: "network",
+        default_runs: 200,
+        description: "not in the paper (its future work): the corridor's first arrival and the extractor's delivery and recruitment when signals are lost (0–50 %) or late (0–5 steps)",
+    },
 ];
 
 /// The experiments' names.
@@ -238,6 +243,7 @@ pub fn run(name: &str, opts: &ExperimentOptions) -> Result<ExperimentReport, Exp
         "alpha" => alpha::run(&ctx),
         "orca" => orca::run(&ctx),
         "extractor" => extractor::run(&ctx),
+        "network" => network::run(&ctx),
         _ => Err(ExperimentError::Unknown(name.into())),
     }
 }

@@ -9,7 +9,8 @@
 //! - [`experiment`]: the paper's experiments behind one entry point, [`experiment::run`]
 //!   (`altruist experiment NAME`): [`corridor`] (§4.2, Fig. 6), [`deadlock`] (§2.3, Fig. 2b),
 //!   [`recruitment`] (§2.3, Fig. 2a), [`alpha`] (§5) and [`extractor`] (§4.2's claims on the
-//!   extractor); [`overrides`] applies `--set KEY=VALUE`;
+//!   extractor), and [`network`] (the corridor and the extractor over a lossy, late network);
+//!   [`overrides`] applies `--set KEY=VALUE`;
 //! - [`sweep`]: grids over any scenario keys × seeded runs (`altruist sweep`), in shards that merge
 //!   byte for byte;
 //! - [`series`]: a run's metrics per step and every robot's trajectory, as observers;
@@ -50,6 +51,7 @@ pub mod experiment;
 pub mod extractor;
 pub mod limits;
 pub mod measures;
+pub mod network;
 pub mod orca;
 pub mod output;
 pub mod overrides;

@@ -272,3 +272,68 @@ fn the_corridor_start_places_every_run_of_a_2000_run_study() {
         }
     }
 }
+
+#[test]
+fn network_in_process_cell_is_the_corridor_and_extractor_run_to_the_bit() {
+    // Cell loss 0, delay 0 is the ordinary run: its corridor times are the corridor experiment's
+    // `repulsion` and `sliding` times, run for run; its extractor is the ordinary extractor.
+    let grid = ["experiment.loss=0,0.5", "experiment.delay=0,2", "experiment.extractor_runs=3", "steps=300"];
+    let net = experiment::run("network", &opts(6, Some(2), &grid)).unwrap();
+    let corridor =
+        experiment::run("corridor", &opts(6, Some(2), &["experiment.types=sliding,repulsion", "steps=300"])).unwrap();
+    let times = |r: &ExperimentReport, part: &str, arm: &str| -> Vec<Value> {
+        let (p, a, t) = (col_index(r, "part"), col_index(r, "arm"), col_index(r, "time"));
+        r.runs
+            .rows()
+            .iter()
+            .filter(|row| (part.is_empty() || row[p] == Value::Text(part.into())) && row[a] == Value::Text(arm.into()))
+            .map(|row| row[t].clone())
+            .collect()
+    };
+    let corridor_times = |ty: &str| -> Vec<Value> {
+        let (k, t) = (col_index(&corridor, "type"), col_index(&corridor, "time"));
+        corridor.runs.rows().iter().filter(|row| row[k] == Value::Text(ty.into())).map(|row| row[t].clone()).collect()
+    };
+    assert_eq!(times(&net, "corridor", "loss 0 delay 0 range ×1"), corridor_times("repulsion"));
+    assert_eq!(times(&net, "corridor", "sliding (no signal)"), corridor_times("sliding"));
+    assert_eq!(times(&net, "corridor", "loss 0 delay 0 range ×1").len(), 6);
+    // Four cells and the reference, in each part.
+    let arms = net.summary["corridor"].as_array().unwrap();
+    assert_eq!(arms.len(), 5);
+    assert!(arms[0]["cell"].is_null() && arms[1]["cell"]["loss"] == 0.0 && arms[2]["cell"]["loss"] == 0.5);
+    assert_eq!(arms[1]["change_vs_in_process_pct"], 0.0);
+    let extractor = net.summary["extractor"].as_array().unwrap();
+    assert_eq!(extractor.len(), 5);
+    assert_eq!(extractor[0]["signals"], false);
+    assert_eq!(extractor[1]["delivered"]["n"], 3);
+    // A lossy, late cell changes the run.
+    assert_ne!(arms[4]["time"], arms[1]["time"], "loss 0.5 delay 2 = in-process?");
+    // The same files on one thread and on three.
+    let three = experiment::run("network", &opts(6, Some(3), &grid)).unwrap();
+    assert_eq!(json_text(&net), json_text(&three));
+    assert_eq!(net.runs.to_csv(), three.runs.to_csv());
+}
+
+#[test]
+fn network_knobs_and_keys_are_checked() {
+    for (bad, says) in [
+        ("experiment.loss=2", "loss=P"),
+        ("experiment.delay=99", "delay=D"),
+        ("experiment.range=0", "range=F"),
+        ("experiment.nope=1", "nope"),
+        ("network.loss=0.1", "sets this itself"),
+        ("features.signals=false", "sets this itself"),
+    ] {
+        let e = experiment::run("network", &opts(2, None, &[bad])).unwrap_err();
+        assert!(e.to_string().contains(says), "{bad}: {e}");
+    }
+    // A corridor-only override runs with the extractor left out.
+    let only = ["experiment.extractor=false", "experiment.loss=0", "experiment.delay=0", "world.map.length=60"];
+    let r = experiment::run("network", &opts(2, None, &only)).unwrap();
+    assert!(r.summary["extractor"].as_array().unwrap().is_empty());
+    assert_eq!(r.summary["corridor"].as_array().unwrap().len(), 2);
+}
+
+fn col_index(report: &ExperimentReport, name: &str) -> usize {
+    report.runs.columns().iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"))
+}

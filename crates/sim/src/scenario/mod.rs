@@ -4,6 +4,7 @@
 pub mod capacity;
 pub mod explain;
 pub(crate) mod map_size;
+pub mod network;
 pub mod orca;
 pub mod overrides;
 pub(crate) mod placement;
@@ -327,6 +328,10 @@ pub struct Scenario {
     /// The `orca` robot type's collision avoidance (not in the paper; RVO2's defaults).
     #[serde(default)]
     pub orca: crate::scenario::orca::OrcaParams,
+    /// The network the signals travel over (not in the paper; its ideal one by default, and then
+    /// left out of a written scenario).
+    #[serde(default, skip_serializing_if = "network::NetworkParams::is_ideal")]
+    pub network: network::NetworkParams,
 }
 
 fn one_u64() -> u64 {
@@ -403,6 +408,7 @@ impl Scenario {
         }
         check_range("step.still_fraction", s.still_fraction, 0.0, 1.0, "0 ≤ value ≤ 1")?;
         self.orca.validate()?;
+        self.network.validate()?;
         if let MapSpec::Extractor { tiles_x, tiles_y } = self.world.map
             && (tiles_x == 0 || tiles_y == 0 || tiles_x as u64 * tiles_y as u64 > MAX_EXTRACTOR_TILES)
         {
@@ -484,6 +490,7 @@ pub fn extractor() -> Scenario {
         },
         step: StepParams::default(),
         orca: crate::scenario::orca::OrcaParams::default(),
+        network: network::NetworkParams::default(),
     }
 }
 
@@ -533,6 +540,7 @@ pub fn corridor_on(physics: PhysicsKind) -> Scenario {
         },
         step: StepParams::default(),
         orca: crate::scenario::orca::OrcaParams::default(),
+        network: network::NetworkParams::default(),
     }
 }
 

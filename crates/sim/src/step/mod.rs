@@ -8,6 +8,7 @@
 pub mod avoidance;
 pub mod behaviour;
 pub mod metrics;
+pub(crate) mod network;
 pub(crate) mod plan;
 pub mod remote;
 pub mod robot;

@@ -154,6 +154,11 @@ pub enum RemoteError {
     /// The behaviour senses its neighbours' own states, which the network does not carry.
     #[error("this behaviour senses its neighbours' states: it cannot decide from the signals alone")]
     SensesNeighbours,
+    /// The scenario simulates a lossy or late network (`[network]`), which a real one replaces.
+    #[error(
+        "the scenario's [network] loses or delays signals in the simulator: robots as processes use the real network"
+    )]
+    SimulatedNetwork,
     /// No command came for a robot.
     #[error("no command for robot {robot} at step {step}")]
     Missing {
@@ -191,6 +196,9 @@ impl<B: Behaviour> Simulation<B> {
     pub fn begin_remote_step(&mut self) -> Result<(Vec<RobotReport<B::State>>, Vec<f32>), RemoteError> {
         if B::SENSES_NEIGHBOURS {
             return Err(RemoteError::SensesNeighbours);
+        }
+        if self.network.is_some() {
+            return Err(RemoteError::SimulatedNetwork);
         }
         self.begin_step();
         self.remote_begun = true;
@@ -351,6 +359,7 @@ impl<B: Behaviour> RemoteRobot<B> {
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, me.step),
+            network: None,
         };
         let mut plan = Plan::default();
         let mut request = MoveRequest::default();

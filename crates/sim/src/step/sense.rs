@@ -20,6 +20,7 @@ use crate::space::ids::RobotId;
 use crate::space::neighbours::{BySlot, Neighbours};
 use crate::space::robots::{Broadcast, Columns, RobotState};
 use crate::step::behaviour::{Behaviour, Env, FastPaths, LaneRobots, Sensing, in_batches, in_lanes};
+use crate::step::network::SignalNetwork;
 use crate::step::plan::Plan;
 
 /// What sensing reads: the published state of the step.
@@ -43,6 +44,8 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub periodic: bool,
     /// The step's move priorities.
     pub priorities: StepPriorities,
+    /// The lossy or late network the signals travel over (`None`: the paper's ideal one).
+    pub network: Option<&'a SignalNetwork>,
 }
 
 impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
@@ -188,7 +191,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     ) -> bool {
         let sc = self.env.scenario;
         let (r, model, features) = (&sc.robots, &sc.model, &sc.features);
-        if self.periodic || !features.signals {
+        if self.periodic || !features.signals || self.network.is_some() {
             return false;
         }
         let robots = self.robots;
@@ -310,6 +313,9 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let sense_signals = features.signals;
         let (broadcast, ids) = (&robots.broadcast, &robots.ids);
         let me = i as u32;
+        if let Some(network) = self.network {
+            return self.sense_over(network, i, summary);
+        }
         // Without signals only the contact check needs the neighbours: ask for those in contact.
         let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
         let solid = self.physics.solid();
@@ -334,6 +340,60 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             grid.for_each_within(p, range, |j, q, d2| visit.visit(j, q - p, d2));
         }
         (visit.summary, visit.overlaps)
+    }
+
+    /// [`SenseContext::sense_signals`] over a lossy or late network: the contacts from the
+    /// current positions, the signals from what arrives at this step (sent `delay` steps ago, from
+    /// where its emitter was then, each message lost or not by the network's verdict).
+    fn sense_over(&self, network: &SignalNetwork, i: usize, mut summary: SignalSummary) -> (SignalSummary, u32) {
+        let sc = self.env.scenario;
+        let (r, model) = (&sc.robots, &sc.model);
+        let robots = self.robots;
+        let p = robots.positions[i];
+        let me = i as u32;
+        let receiver = robots.ids[i].0;
+        let contact2 = (2.0 * r.radius) * (2.0 * r.radius);
+        let mut overlaps = 0u32;
+        if self.physics.solid() {
+            self.contacts.for_each_within(p, 2.0 * r.radius, |j, _, d2| {
+                if j > me && d2 < contact2 {
+                    overlaps += 1;
+                }
+            });
+        }
+        let Some(sent) = self.env.step.checked_sub(network.delay()) else {
+            return (summary, overlaps);
+        };
+        if !sc.features.signals {
+            return (summary, overlaps);
+        }
+        let Some((by_id, moved)) = network.arriving(self.env.step) else {
+            return (summary, overlaps);
+        };
+        let followed_source = robots.states[i].followed.map(|f| f.source);
+        let range2 = r.signal_range * r.signal_range;
+        let (ids, broadcast) = (&robots.ids, &robots.broadcast);
+        self.grid.for_each_within(p, r.signal_range + moved, |j, _, _| {
+            if j == me {
+                return;
+            }
+            let emitter = ids[j as usize].0;
+            // Without a delay what arrives is the broadcast being sensed (`by_id` is empty).
+            let (position, b) = match by_id.get(emitter as usize) {
+                Some(published) => (published.position, published.broadcast),
+                None => (robots.positions[j as usize], broadcast[j as usize]),
+            };
+            if !b.emitting || position.distance_squared(p) > range2 || network.lost(sent, receiver, emitter) {
+                return;
+            }
+            summary.add(
+                PerceivedSignal { source: emitter, offset: position - p, signal: b.signal },
+                followed_source,
+                model.k_altruism,
+                model.min_signal_distance,
+            );
+        });
+        (summary, overlaps)
     }
 
     /// A robot's summary before it senses any signal. Line 5's ties at random: a key per emitter,

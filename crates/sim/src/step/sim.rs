@@ -26,6 +26,7 @@ use crate::space::raster::Raster;
 use crate::space::robots::{Broadcast, Columns, RobotState, RobotsView};
 use crate::step::behaviour::{BatchPass, Behaviour, Env, ExchangeRobots, FastPaths, in_batches, in_lanes};
 use crate::step::metrics::{Merge, SwarmMetrics, SwarmTally};
+use crate::step::network::SignalNetwork;
 use crate::step::plan::Plan;
 use crate::step::sense::SenseContext;
 use crate::step::update::UpdateContext;
@@ -98,6 +99,8 @@ pub struct Simulation<B: Behaviour> {
     sort_every: u32,
     /// A step begun by `begin_remote_step` waits for its commands (`step/remote.rs`).
     pub(super) remote_begun: bool,
+    /// The network the signals travel over, when it is not the paper's ideal one.
+    pub(super) network: Option<SignalNetwork>,
     /// How many times the robots were re-ordered (their ids, the signal grid's keys, moved to
     /// other slots): a grid rebuilt on the same count may keep its slots.
     reorders: u64,
@@ -134,6 +137,14 @@ impl<B: Behaviour> Simulation<B> {
             })
             .unzip();
         let (grid, physics) = grid_and_physics(scenario, &world);
+        let network = SignalNetwork::new(scenario.network, scenario.seed, n);
+        if network.is_some() && physics.periodic() {
+            return Err(SimError::Param(altruist_model::ParamError::out_of_range(
+                "network.delay",
+                scenario.network.delay as f64,
+                "the ideal network (loss 0, delay 0) on a periodic world",
+            )));
+        }
         let mut sim = Simulation {
             behaviour,
             robots: Columns::new(positions, states, own),
@@ -155,6 +166,7 @@ impl<B: Behaviour> Simulation<B> {
             sort_every: DEFAULT_SORT_EVERY,
             reorders: 0,
             remote_begun: false,
+            network,
             scenario: scenario.clone(),
             world,
         };
@@ -308,7 +320,8 @@ impl<B: Behaviour> Simulation<B> {
                 + size_of::<RobotState>()
                 + size_of::<B::State>()
                 + size_of::<Broadcast>()
-                + 2 * size_of::<u32>(),
+                + 2 * size_of::<u32>()
+                + self.network.as_ref().map_or(0, SignalNetwork::bytes_per_robot),
             // Plan, move request, the exchange's flag and list, the physics' arrays, the re-sort's bit.
             scratch: size_of::<Plan<B::Scratch>>()
                 + size_of::<MoveRequest>()
@@ -352,6 +365,10 @@ impl<B: Behaviour> Simulation<B> {
             self.by_slot.copy(self.grid.cell_order(), robots, (shown, in_batches::<B>()), self.parallel);
         }
         self.physics.prepare(&self.robots.positions);
+        if let Some(network) = &mut self.network {
+            let robots = &self.robots;
+            network.record(self.step, &robots.positions, &robots.ids, &robots.broadcast);
+        }
         if in_batches::<B>() {
             self.sense_batches();
         }
@@ -409,6 +426,7 @@ impl<B: Behaviour> Simulation<B> {
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
             priorities: StepPriorities::new(self.scenario.seed, self.step),
+            network: self.network.as_ref(),
         };
         let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
         // Eight robots at a time where it pays: a behaviour that evaluates in lanes, or signals to
