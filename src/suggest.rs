@@ -66,8 +66,12 @@ fn placed_of(text: &str) -> Option<(u64, u64)> {
 fn scenario_keys() -> Vec<String> {
     let mut keys = Vec::new();
     for name in Scenario::builtin_names() {
-        if let Some(s) = Scenario::builtin(name)
-            && let Ok(value) = serde_json::to_value(&s)
+        if let Some(mut s) = Scenario::builtin(name)
+            && let Ok(value) = {
+                // The ideal network is not written: a lossy one names its keys.
+                s.network = altruist_sim::NetworkParams { loss: 0.5, delay: 1 };
+                serde_json::to_value(&s)
+            }
         {
             flatten("", &value, &mut keys);
         }
@@ -186,6 +190,8 @@ mod tests {
         assert!(far.contains("; `model` has `alpha`,"), "{far}");
         let top = refused("qqqqqqqqq=1");
         assert!(top.contains("a scenario has `"), "{top}");
+        let near = refused("network.lose=0.1");
+        assert!(near.contains("`network.loss`"), "{near}");
         assert!(top.contains("`model`"), "{top}");
     }
 

@@ -61,6 +61,13 @@ pub fn apply_set(scenario: &Scenario, assignment: &str) -> Result<Scenario, Over
         return Ok(s);
     }
     let mut root = toml::Value::try_from(scenario).map_err(|e| err(assignment, e.to_string()))?;
+    // The ideal network is left out of a written scenario: its keys are there to be set all the same.
+    if let Some(table) = root.as_table_mut()
+        && !table.contains_key("network")
+    {
+        let network = toml::Value::try_from(scenario.network).map_err(|e| err(assignment, e.to_string()))?;
+        table.insert("network".into(), network);
+    }
     let mut slot = &mut root;
     for part in key.split('.') {
         let (name, index) = match part.split_once('[') {
@@ -200,6 +207,18 @@ mod tests {
         let both = text.replace("[robots]\n", "[robots]\ntype = \"random\"\n");
         let e = Scenario::from_toml_str(&both).unwrap_err();
         assert!(e.message.starts_with("robots.type = \"random\" sets the features"), "{}", e.message);
+    }
+
+    #[test]
+    fn network_keys_are_set_although_the_ideal_network_is_not_written() {
+        let s = Scenario::builtin("extractor").unwrap();
+        let lossy = apply_set(&apply_set(&s, "network.loss=0.25").unwrap(), "network.delay=3").unwrap();
+        assert_eq!((lossy.network.loss, lossy.network.delay), (0.25, 3));
+        assert_eq!(apply_set(&lossy, "network.loss=0").unwrap().network.loss, 0.0);
+        let e = apply_set(&s, "network.delay=17").unwrap_err();
+        assert!(e.to_string().contains("network.delay"), "{e}");
+        let e = apply_set(&s, "network.lose=0.1").unwrap_err();
+        assert!(e.to_string().contains("unknown parameter `network.lose`"), "{e}");
     }
 
     #[test]
