@@ -6,8 +6,18 @@
 //! `Ready`; once every robot is ready the world says `Go`; each robot publishes its signal under
 //! its cell (`altruist/<swarm>/signal/<cx>/<cy>/<id>`), waits for the signals its perception says
 //! it must hear, decides alone (`RemoteRobot::decide`: Algorithm 1 and the physics' aim) and sends
-//! its command; the world moves, exchanges and updates. The run is the in-process run to the bit
-//! (`tests/lockstep.rs`). A message that does not decode is counted and dropped.
+//! its command; the world moves, exchanges and updates. With no robot lost the run is the
+//! in-process run to the bit (`tests/lockstep.rs`).
+//!
+//! On the free-running clock ([`run::Clock::Free`]) the world steps at a fixed period without
+//! waiting, each robot decides on its latest perception and the signals it heard, and the world
+//! moves each robot with the latest command it has of it, or keeps its last one
+//! ([`run::replay`]; `tests/free.rs`).
+//!
+//! Under either clock a robot the world has heard nothing from for [`run::Options::lost_after`]
+//! is lost: held still ([`run::still`]), never waited for again, left out of what the others
+//! must hear, and named in the world's summary (`tests/lost.rs`). A message that does not decode
+//! is counted and dropped.
 //!
 //! ```
 //! use altruist_swarm::keys::Keys;
@@ -50,6 +60,16 @@ pub enum SwarmError {
         endpoint: String,
         /// Why not.
         reason: String,
+    },
+    /// A flag's value is not one the run can use.
+    #[error("bad {flag} `{value}`: {reason}")]
+    Flag {
+        /// The flag.
+        flag: &'static str,
+        /// What was given.
+        value: String,
+        /// Why not.
+        reason: &'static str,
     },
     /// Nothing came in time.
     #[error("timed out after {seconds} s waiting for {what}")]
