@@ -1,13 +1,25 @@
 //! A robot lost mid-run in lock-step: ten robot processes, one killed (`Child::kill`) once the
 //! world has sent it the perception of step 100. The world stops waiting for it after
 //! `--lost-after`, holds it still, stops telling it its perception, plays every step, exits 0
-//! and names it, with the step it was lost at, in its summary.
+//! and names it, with the step it was lost at, in its summary. And a robot that says ready but
+//! never signals nor commands (played by the test): the robots waiting for its signal are told
+//! to stop waiting, and it alone is lost.
 
 mod common;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::channel;
+use std::thread;
 use std::time::{Duration, Instant};
 
+use altruist_sim::step::remote::RemoteRobot;
+use altruist_sim::{Extractor, Simulation, builtin_raster};
+use altruist_swarm::keys::Keys;
+use altruist_swarm::scenario;
+use altruist_swarm::schema::{Message, decode, encode};
 use common::{Run, drain, summary, until_step};
+use zenoh::Wait;
 
 #[test]
 fn a_robot_process_killed_mid_run_is_lost_and_the_world_plays_every_step() {
@@ -46,4 +58,80 @@ fn a_robot_process_killed_mid_run_is_lost_and_the_world_plays_every_step() {
     assert_eq!(summary["late"], 0);
     assert_eq!(summary["kept"], 0);
     eprintln!("{robots} robots, {steps} steps, killed at {killed_at:?}, done in {elapsed:?}: {summary}");
+}
+
+#[test]
+fn a_robot_silent_after_its_ready_is_lost_alone() {
+    let (robots, steps, silent) = (10u32, 30u64, 9u32);
+    // At step 0 some robot hears the silent one's cell: it waits for a signal that never comes.
+    let scenario = scenario("extractor", robots, 3).expect("scenario");
+    let (reports, _) = Simulation::new(&scenario).expect("sim").begin_remote_step().expect("step 0");
+    let raster = builtin_raster(&scenario.world.map).expect("map").expect("a built-in map");
+    let cells = RemoteRobot::new(&scenario, raster, Extractor::new(&scenario)).expect("robot");
+    let position_of = |id: u32| reports.iter().find(|r| r.robot_id == id).expect("a report").position;
+    let waiting = (0..robots)
+        .filter(|&id| id != silent && cells.cells_heard(position_of(id)).contains(&cells.cell_of(position_of(silent))))
+        .count();
+    assert!(waiting > 0, "no robot hears robot {silent} at step 0");
+
+    let run = Run::new("silent", robots, &[]);
+    let started = Instant::now();
+    let world = run.world(&["--steps", &steps.to_string(), "--lost-after", "1"]);
+    let mut children = run.robot_processes(0..silent);
+    // The silent robot: hello, then ready for every perception; no signal, no command.
+    let config = altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&run.endpoint))
+        .expect("config");
+    let session = zenoh::open(config).wait().expect("a client session");
+    let keys = Keys::new(&run.swarm);
+    let (tx, rx) = channel();
+    let _perceptions = session
+        .declare_subscriber(keys.perception(silent))
+        .callback(move |sample| {
+            let _ = tx.send(sample.payload().to_bytes().into_owned());
+        })
+        .wait()
+        .expect("a subscriber");
+    let done = Arc::new(AtomicBool::new(false));
+    let silent_robot = {
+        let (done, keys, session) = (done.clone(), keys.clone(), session.clone());
+        thread::spawn(move || {
+            let (mut readies, mut perceived) = (0u32, false);
+            while !done.load(Ordering::Relaxed) {
+                match rx.recv_timeout(Duration::from_millis(200)) {
+                    Ok(bytes) => {
+                        if let Ok(Message::Perception { report, .. }) = decode(&bytes) {
+                            perceived = true;
+                            let ready = Message::Ready { step: report.step, robot_id: silent };
+                            session.put(keys.ready(silent), encode(&ready)).wait().expect("put");
+                            readies += 1;
+                        }
+                    }
+                    Err(_) if !perceived => {
+                        let hello = Message::Hello { robot_id: silent };
+                        session.put(keys.ready(silent), encode(&hello)).wait().expect("put");
+                    }
+                    Err(_) => {}
+                }
+            }
+            readies
+        })
+    };
+
+    let out = world.wait_with_output().expect("world ends");
+    done.store(true, Ordering::Relaxed);
+    let readies = silent_robot.join().expect("the silent robot");
+    let elapsed = started.elapsed();
+    let summary = summary(&out);
+    for (robot_id, c) in children.0.iter_mut().enumerate() {
+        let status = c.wait().expect("robot ends");
+        assert!(status.success(), "robot {robot_id} failed: {status}");
+    }
+    assert_eq!(summary["steps"], steps, "{summary}");
+    assert_eq!(summary["lost"], 1, "{summary}");
+    assert_eq!(summary["lost_robots"][0]["robot_id"], silent, "{summary}");
+    assert_eq!(summary["lost_robots"][0]["step"], 0, "{summary}");
+    // It was perceived at step 0 only (perhaps twice: the world told it, too, to stop waiting).
+    assert!((1..=2).contains(&readies), "{readies} readies");
+    assert_eq!(summary["on_time"].as_u64(), Some((robots as u64 - 1) * steps), "{summary}");
+    eprintln!("{waiting} robots waited for the silent one; {steps} steps in {elapsed:?}: {summary}");
 }

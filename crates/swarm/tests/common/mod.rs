@@ -82,8 +82,13 @@ impl Run {
 
     /// Starts one robot process per robot, `robot_id` its index in the list.
     pub fn robots(&self) -> Killed {
+        self.robot_processes(0..self.robots)
+    }
+
+    /// Starts one robot process for each of `robot_ids`, in that order.
+    pub fn robot_processes(&self, robot_ids: impl IntoIterator<Item = u32>) -> Killed {
         let mut children = Killed(Vec::new());
-        for robot_id in 0..self.robots {
+        for robot_id in robot_ids {
             let robot = Command::new(BIN)
                 .arg("robot")
                 .args(self.common())
