@@ -65,7 +65,8 @@ pub struct Options {
     pub endpoints: Vec<String>,
     /// The longest wait for the robots to connect (the world) or for the world (a robot).
     pub timeout: Duration,
-    /// How long the world waits for one robot's message of a step before it counts it lost.
+    /// How long the world waits for one robot's message of a step before it counts it lost
+    /// (unused by a robot process).
     pub lost_after: Duration,
     /// The clock.
     pub clock: Clock,

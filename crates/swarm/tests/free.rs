@@ -75,3 +75,19 @@ fn moved(all: &[Seen]) -> usize {
     }
     ends.values().filter(|(a, b)| a.position.distance(b.position) > 0.45).count()
 }
+
+#[test]
+fn a_rate_or_a_lost_after_that_is_not_a_positive_time_ends_with_exit_code_2() {
+    for args in [
+        &["world", "--clock", "free", "--rate", "0"][..],
+        &["robot", "--clock", "free", "--rate", "inf", "--ids", "0"][..],
+        &["world", "--lost-after", "0"][..],
+        &["world", "--lost-after=-1"][..],
+    ] {
+        let out = std::process::Command::new(common::BIN).args(args).output().expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("altruist-swarm: bad --"), "{stderr}");
+    }
+}

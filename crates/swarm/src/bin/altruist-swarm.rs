@@ -116,7 +116,7 @@ fn main() -> ExitCode {
             println!("{}", serde_json::to_string(&summary).unwrap_or_default());
             Ok(())
         }),
-        // A robot waits for nobody: it is never counted lost by itself.
+        // Only the world counts robots lost: a robot's `lost_after` is unused.
         Command::Robot { common, ids } => common.options(common.timeout.max(1) as f64).and_then(|o| {
             if let Some(&id) = ids.iter().find(|&&id| id >= o.scenario.robots.count) {
                 return Err(SwarmError::Endpoint {
