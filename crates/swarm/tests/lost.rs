@@ -3,7 +3,7 @@
 //! `--lost-after`, holds it still, stops telling it its perception, plays every step, exits 0
 //! and names it, with the step it was lost at, in its summary. And a robot that says ready but
 //! never signals nor commands (played by the test): the robots waiting for its signal are told
-//! to stop waiting, and it alone is lost.
+//! to stop waiting, and it alone is lost; when it comes back, it is ignored.
 
 mod common;
 
@@ -14,10 +14,11 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use altruist_sim::step::remote::RemoteRobot;
-use altruist_sim::{Extractor, Simulation, builtin_raster};
+use altruist_sim::{Extractor, ExtractorState, Simulation, builtin_raster};
 use altruist_swarm::keys::Keys;
+use altruist_swarm::run::still;
 use altruist_swarm::scenario;
-use altruist_swarm::schema::{Message, decode, encode};
+use altruist_swarm::schema::{Message, WireScratch, decode, encode, map_command, map_report};
 use common::{Run, drain, summary, until_step};
 use zenoh::Wait;
 
@@ -84,33 +85,40 @@ fn a_robot_silent_after_its_ready_is_lost_alone() {
     let session = zenoh::open(config).wait().expect("a client session");
     let keys = Keys::new(&run.swarm);
     let (tx, rx) = channel();
-    let _perceptions = session
-        .declare_subscriber(keys.perception(silent))
-        .callback(move |sample| {
-            let _ = tx.send(sample.payload().to_bytes().into_owned());
-        })
-        .wait()
-        .expect("a subscriber");
+    let listen = |key: String| {
+        let tx = tx.clone();
+        session
+            .declare_subscriber(key)
+            .callback(move |sample| {
+                let _ = tx.send(sample.payload().to_bytes().into_owned());
+            })
+            .wait()
+            .expect("a subscriber")
+    };
+    let _subscribers = [listen(keys.perception(silent)), listen(keys.go())];
     let done = Arc::new(AtomicBool::new(false));
+    // Once lost (from step 1 on), it comes back: ready and a command for every step it sees go.
     let silent_robot = {
         let (done, keys, session) = (done.clone(), keys.clone(), session.clone());
         thread::spawn(move || {
-            let (mut readies, mut perceived) = (0u32, false);
+            let (mut readies, mut last_report) = (0u32, None);
+            let put = |key: String, m: Message| session.put(key, encode(&m)).wait().expect("put");
             while !done.load(Ordering::Relaxed) {
-                match rx.recv_timeout(Duration::from_millis(200)) {
-                    Ok(bytes) => {
-                        if let Ok(Message::Perception { report, .. }) = decode(&bytes) {
-                            perceived = true;
-                            let ready = Message::Ready { step: report.step, robot_id: silent };
-                            session.put(keys.ready(silent), encode(&ready)).wait().expect("put");
-                            readies += 1;
-                        }
+                match rx.recv_timeout(Duration::from_millis(200)).map(|bytes| decode(&bytes)) {
+                    Ok(Ok(Message::Perception { report, .. })) => {
+                        put(keys.ready(silent), Message::Ready { step: report.step, robot_id: silent });
+                        readies += 1;
+                        last_report = Some(map_report(&report, ExtractorState::from));
                     }
-                    Err(_) if !perceived => {
-                        let hello = Message::Hello { robot_id: silent };
-                        session.put(keys.ready(silent), encode(&hello)).wait().expect("put");
+                    Ok(Ok(Message::Go { step })) if step > 0 => {
+                        let Some(report) = last_report else { continue };
+                        put(keys.ready(silent), Message::Ready { step, robot_id: silent });
+                        let mut command = map_command(&still(&report), WireScratch::from);
+                        command.step = step;
+                        put(keys.command(silent), Message::Command(command));
                     }
-                    Err(_) => {}
+                    Err(_) if last_report.is_none() => put(keys.ready(silent), Message::Hello { robot_id: silent }),
+                    _ => {}
                 }
             }
             readies
@@ -132,6 +140,8 @@ fn a_robot_silent_after_its_ready_is_lost_alone() {
     assert_eq!(summary["lost_robots"][0]["step"], 0, "{summary}");
     // It was perceived at step 0 only (perhaps twice: the world told it, too, to stop waiting).
     assert!((1..=2).contains(&readies), "{readies} readies");
+    // Back from step 1 on, it was ignored: its readies and commands are stale, never used.
     assert_eq!(summary["on_time"].as_u64(), Some((robots as u64 - 1) * steps), "{summary}");
+    assert!(summary["stale"].as_u64().is_some_and(|s| s >= 2 * (steps - 2)), "{summary}");
     eprintln!("{waiting} robots waited for the silent one; {steps} steps in {elapsed:?}: {summary}");
 }
