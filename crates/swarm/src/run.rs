@@ -273,8 +273,8 @@ impl World<'_> {
         }
     }
 
-    /// Each robot not lost and not `also_left_out`, with the signals it must hear: the robots
-    /// in its cells that are neither lost nor in `also_left_out`.
+    /// Each robot not lost, with the signals it must hear: the robots in its cells that are
+    /// neither lost nor in `also_left_out`.
     fn expected(&self, reports: &[RobotReport<ExtractorState>], also_left_out: &BTreeSet<u32>) -> BTreeMap<u32, u32> {
         let counted = |id: u32| !self.is_lost(id) && !also_left_out.contains(&id);
         let signals: Vec<SignalReport> = reports.iter().filter(|r| counted(r.robot_id)).map(SignalReport::of).collect();
