@@ -24,6 +24,7 @@ pub mod keys;
 pub mod net;
 pub mod run;
 pub mod schema;
+pub mod watch;
 
 use altruist_sim::{Frame, Scenario, Simulation};
 
