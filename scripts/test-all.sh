@@ -70,5 +70,17 @@ rm -rf target/wheels
 ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_REFERENCE="$PWD/target/debug/examples/reference" \
   "$PY_VENV/bin/python" -m pytest -p no:cacheprovider crates/python/tests
 disk "after the python package"
+# Python again, as a stranger to the code: the `eclipse-zenoh` client from PyPI, in a virtual
+# environment of its own, subscribes to a real run of `altruist-swarm` (world + 12 robot processes,
+# which `cargo test --workspace` built for crates/swarm/tests) and decodes the signals from the
+# schema in docs/DISTRIBUTED.md alone. An install that fails fails the suite.
+echo "test-all: python zenoh subscriber"
+ZENOH_VENV=target/zenoh-venv
+[ -x "$ZENOH_VENV/bin/python" ] || "$PY_BASE" -m venv "$ZENOH_VENV"
+"$ZENOH_VENV/bin/python" -m pip install -q --disable-pip-version-check "eclipse-zenoh>=1.10.2,<1.11"
+[ -x target/debug/altruist-swarm ] || { echo "test-all: target/debug/altruist-swarm was not built by cargo test" >&2; exit 1; }
+ALTRUIST_BIN="$PWD/target/debug/altruist" ALTRUIST_SWARM_BIN="$PWD/target/debug/altruist-swarm" \
+  "$ZENOH_VENV/bin/python" crates/swarm/python/test_subscriber.py
+disk "after the python zenoh subscriber"
 bash scripts/slurm-test.sh target/debug/altruist
 disk "end"
