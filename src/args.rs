@@ -265,6 +265,13 @@ pub struct ServeArgs {
     /// requests naming another host are refused.
     #[arg(long = "allow-host")]
     pub allow_host: Vec<String>,
+    /// Watch a run of robots as processes instead: connect as a Zenoh client to the world's
+    /// endpoint (e.g. tcp/127.0.0.1:7447) and show each robot's last signal and its age.
+    #[arg(long, value_name = "ENDPOINT", conflicts_with_all = ["robot_type"])]
+    pub zenoh: Option<String>,
+    /// The swarm's name to watch, with --zenoh (as given to altruist-swarm).
+    #[arg(long, requires = "zenoh", default_value = "swarm")]
+    pub swarm: String,
 }
 
 /// `altruist web`.

@@ -5,6 +5,9 @@ use crate::plan::{InputError, load_scenario};
 
 /// Checks the arguments, binds, prints the address, and serves until Ctrl-C.
 pub fn execute(args: &ServeArgs, limits: &crate::limits::Limits) -> anyhow::Result<()> {
+    if let Some(endpoint) = &args.zenoh {
+        return live(args, endpoint, limits);
+    }
     let (mut scenario, raster) = load_scenario(&args.scenario, limits)?;
     if let Some(robot_type) = args.robot_type {
         scenario = crate::plan::apply_set(&scenario, &robot_type.assignment())?;
@@ -50,4 +53,78 @@ fn open_browser(url: &str) {
     if let Err(e) = webbrowser::open(url) {
         eprintln!("warning: could not open a browser ({e}); visit {url}");
     }
+}
+
+/// `altruist serve --zenoh ENDPOINT`: the live table of a run of robots as processes, fed by
+/// `altruist-swarm`'s watcher, on the viewer's live page and `/live.json`.
+fn live(args: &ServeArgs, endpoint: &str, limits: &crate::limits::Limits) -> anyhow::Result<()> {
+    use altruist_swarm::watch::{Snapshot, Watcher};
+    use altruist_viewer::live::{LiveConfig, LiveRobot, LiveTable, bind_live};
+
+    if !altruist_swarm::keys::Keys::valid_swarm(&args.swarm) {
+        return Err(InputError(format!(
+            "--swarm {}: a swarm name is one key chunk, without '/', '*', '$', '?' or '#'",
+            args.swarm
+        ))
+        .into());
+    }
+    let endpoints = vec![endpoint.to_string()];
+    // The endpoint's form is input; failing to reach it is not.
+    altruist_swarm::net::config(altruist_swarm::net::Role::Robot, &endpoints)
+        .map_err(|e| InputError(format!("--zenoh: {e}")))?;
+    // The scenario gives the plot its world (the page fits the robots without one).
+    let (scenario, raster) = load_scenario(&args.scenario, limits)?;
+    let world = match raster {
+        Some(r) => Some(r.world_size()),
+        None => altruist_sim::builtin_raster(&scenario.world.map).ok().flatten().map(|r| r.world_size()),
+    };
+    let watcher = Watcher::open(&endpoints, &args.swarm)
+        .map_err(|e| anyhow::anyhow!("cannot watch swarm `{}` at {endpoint}: {e}", args.swarm))?;
+    let source_name = format!("{} @ {endpoint}", args.swarm);
+    let table = move |s: Snapshot| LiveTable {
+        source: source_name.clone(),
+        world: world.map(|w| [w.x, w.y]),
+        newest_step: s.newest_step,
+        signals: s.signals,
+        malformed: s.malformed,
+        robots: s
+            .robots
+            .into_iter()
+            .map(|r| LiveRobot {
+                robot_id: r.robot_id,
+                step: r.step,
+                cell: r.cell,
+                x: r.x,
+                y: r.y,
+                intensity: r.intensity,
+                variation: r.variation,
+                sign: r.sign,
+                emitting: r.emitting,
+                age_steps: r.age_steps,
+                age_seconds: r.age_seconds,
+            })
+            .collect(),
+    };
+    let source = std::sync::Arc::new(move || table(watcher.snapshot()));
+    let mut config = LiveConfig::default();
+    config.host = args.host.clone();
+    config.port = args.port;
+    config.token = args.token.clone();
+    config.allowed_hosts = args.allow_host.clone();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start the server runtime: {e}"))?;
+    runtime.block_on(async {
+        let server = bind_live(config, source).await.map_err(|e| InputError(e.to_string()))?;
+        if !altruist_viewer::is_loopback(&args.host) {
+            eprintln!("warning: serving on {} — reachable from other machines", args.host);
+        }
+        let url = server.url();
+        println!("altruist live viewer of swarm `{}` at {url} (Ctrl-C to stop)", args.swarm);
+        if args.open {
+            open_browser(&url);
+        }
+        server.run().await.map_err(anyhow::Error::from)
+    })
 }

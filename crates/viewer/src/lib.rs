@@ -30,7 +30,8 @@
 //! # }
 //! ```
 //!
-//! The protocol is described in [`protocol`] and in `docs/VIEWER.md`.
+//! The protocol is described in [`protocol`] and in `docs/VIEWER.md`. [`live`] serves a run played
+//! elsewhere (robots as processes): the last signal of each robot, from a source the caller feeds.
 
 #![forbid(unsafe_code)]
 // Library code reports errors; it never unwraps (tests may).
@@ -39,6 +40,7 @@
 
 /// The protocol, from `altruist-protocol`: the same module the WebAssembly module speaks.
 pub use altruist_protocol as protocol;
+pub mod live;
 mod server;
 mod session;
 

@@ -31,12 +31,18 @@ struct Shared {
     /// The initial simulation, cloned for each new tab.
     template: Simulation,
     simulations: Arc<Semaphore>,
+    guard: Guard,
+}
+
+/// Who may be answered: the `Host` names and the token (shared with the live viewer).
+#[derive(Clone, Debug)]
+pub(crate) struct Guard {
     /// Only loopback `Host` headers are accepted (against DNS rebinding) when bound to loopback.
-    loopback_only: bool,
+    pub(crate) loopback_only: bool,
     /// The `Host` names accepted on another address (empty: any, with the token).
-    allowed_hosts: Vec<String>,
+    pub(crate) allowed_hosts: Vec<String>,
     /// The secret the page and its WebSocket must carry as `?token=…`.
-    token: Option<String>,
+    pub(crate) token: Option<String>,
 }
 
 /// A bound server: [`Server::local_addr`] is known, [`Server::run`] serves.
@@ -73,9 +79,11 @@ impl Server {
             origin,
             template,
             simulations: Arc::new(Semaphore::new(caps.max_simulations)),
-            loopback_only: is_loopback(&config.host),
-            allowed_hosts: config.allowed_hosts,
-            token: config.token,
+            guard: Guard {
+                loopback_only: is_loopback(&config.host),
+                allowed_hosts: config.allowed_hosts,
+                token: config.token,
+            },
         });
         Ok(Server { listener, addr, shared })
     }
@@ -87,7 +95,7 @@ impl Server {
 
     /// The page's URL, `http://host:port/`, with `?token=…` when there is a token.
     pub fn url(&self) -> String {
-        match &self.shared.token {
+        match &self.shared.guard.token {
             Some(t) => format!("http://{}/?token={t}", authority(self.addr)),
             None => format!("http://{}/", authority(self.addr)),
         }
@@ -112,7 +120,7 @@ impl Server {
     }
 }
 
-fn asset(content_type: &'static str, body: &'static str) -> Response {
+pub(crate) fn asset(content_type: &'static str, body: &'static str) -> Response {
     let mut r = body.into_response();
     let h = r.headers_mut();
     h.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
@@ -132,7 +140,12 @@ fn asset(content_type: &'static str, body: &'static str) -> Response {
 /// loopback, or not in the allow-list when there is one; the page or its WebSocket without the
 /// token when there is one (`uri`: `None` for the static scripts, which hold no secret); and
 /// WebSocket upgrades from another origin.
-fn check_request(shared: &Shared, headers: &HeaderMap, uri: Option<&Uri>, websocket: bool) -> Result<(), Response> {
+pub(crate) fn check_request(
+    shared: &Guard,
+    headers: &HeaderMap,
+    uri: Option<&Uri>,
+    websocket: bool,
+) -> Result<(), Response> {
     let host = headers.get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("");
     let name = host_name(host);
     if shared.loopback_only {
@@ -180,28 +193,28 @@ fn host_name(host: &str) -> &str {
 }
 
 async fn index(State(shared): State<Arc<Shared>>, headers: HeaderMap, uri: Uri) -> Response {
-    match check_request(&shared, &headers, Some(&uri), false) {
+    match check_request(&shared.guard, &headers, Some(&uri), false) {
         Ok(()) => asset("text/html; charset=utf-8", INDEX_HTML),
         Err(r) => r,
     }
 }
 
 async fn script(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
-    match check_request(&shared, &headers, None, false) {
+    match check_request(&shared.guard, &headers, None, false) {
         Ok(()) => asset("text/javascript; charset=utf-8", VIEWER_JS),
         Err(r) => r,
     }
 }
 
 async fn style(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
-    match check_request(&shared, &headers, None, false) {
+    match check_request(&shared.guard, &headers, None, false) {
         Ok(()) => asset("text/css; charset=utf-8", VIEWER_CSS),
         Err(r) => r,
     }
 }
 
 async fn upgrade(State(shared): State<Arc<Shared>>, headers: HeaderMap, uri: Uri, ws: WebSocketUpgrade) -> Response {
-    if let Err(r) = check_request(&shared, &headers, Some(&uri), true) {
+    if let Err(r) = check_request(&shared.guard, &headers, Some(&uri), true) {
         return r;
     }
     let limit = shared.caps.transport_limit();
