@@ -142,6 +142,30 @@ fn model_sim_and_protocol_reach_no_image_http_async_or_cli_library() {
     }
 }
 
+/// Zenoh stays in the swarm crate: the viewer serves a live run from a generic source (its
+/// `live` module), and the binary, which depends on both, wires the swarm's watcher to it. No
+/// other library of ours reaches Zenoh, directly or through another crate.
+#[test]
+fn only_the_swarm_crate_and_the_binary_reach_zenoh() {
+    let meta = metadata();
+    let (names, deps) = graph(&meta);
+    let mut reaching = Vec::new();
+    for (root, _) in LAYERS {
+        let Some(start) = names.iter().find(|(_, n)| n == root).map(|(id, _)| id.clone()) else { continue };
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![start];
+        while let Some(id) = todo.pop() {
+            if seen.insert(id.clone()) {
+                todo.extend(deps[&id].iter().cloned());
+            }
+        }
+        if seen.iter().any(|id| names[id] == "zenoh") {
+            reaching.push(*root);
+        }
+    }
+    assert_eq!(reaching, ["altruist-swarm", "altruist"], "the crates that reach zenoh");
+}
+
 #[test]
 fn the_test_support_is_only_a_dev_dependency() {
     let meta = metadata();
