@@ -34,6 +34,7 @@ pub mod keys;
 pub mod net;
 pub mod run;
 pub mod schema;
+pub mod watch;
 
 use altruist_sim::{Frame, Scenario, Simulation};
 
