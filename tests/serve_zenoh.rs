@@ -10,7 +10,7 @@ use std::process::{Child, Command, Stdio};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use altruist_swarm::run::{Options, run_robots, run_world};
+use altruist_swarm::run::{Clock, Options, run_robots, run_world};
 use altruist_swarm::{in_process, scenario};
 use serde_json::Value;
 
@@ -56,6 +56,8 @@ fn serve_zenoh_shows_every_robots_last_signal_as_the_run_published_it() {
         scenario: scenario("extractor", robots, 11).expect("scenario"),
         endpoints: vec![endpoint.clone()],
         timeout: Duration::from_secs(60),
+        lost_after: Duration::from_secs(60),
+        clock: Clock::LockStep,
     };
     let started = Instant::now();
     let world = {
