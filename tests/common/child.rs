@@ -98,6 +98,11 @@ pub fn spawn_limited(dir: &Path, args: &[&str], env: &[(&str, &str)], address_sp
         cmd.env(k, v);
     }
     if let Some(bytes) = address_space {
+        // One malloc arena: glibc reserves 64 MB of address space for each thread's arena as the
+        // thread first contends (4 threads: 240 MB reserved for 43 MB used), so whether a limited
+        // child ran out depended on its threads' timing, not on its memory. With one arena the
+        // address space is what the child uses.
+        cmd.env("MALLOC_ARENA_MAX", "1");
         let limit = libc::rlimit { rlim_cur: bytes as libc::rlim_t, rlim_max: bytes as libc::rlim_t };
         // SAFETY: setrlimit is async-signal-safe and touches only the child.
         unsafe {
