@@ -111,7 +111,7 @@ def test_experiment_errors_are_value_errors():
         altruist.experiment("corridor", runs=2, threads=0)
     with pytest.raises(ValueError, match=r"unknown parameter `model\.alhpa`"):
         altruist.experiment("corridor", runs=2, model__alhpa=0.3)
-    assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha", "orca", "extractor"]
+    assert altruist.experiment_names() == ["corridor", "deadlock", "recruitment", "alpha", "orca", "extractor", "network"]
 
 
 def test_a_refused_experiment_raises_value_error_and_the_interpreter_lives_on():
