@@ -407,10 +407,6 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
     Ok(ExperimentReport { name: "network".into(), text_table, summary: to_json(&summary)?, runs, scenario })
 }
 
-fn ci(s: &Stats, digits: usize) -> String {
-    s.text(digits)
-}
-
 fn pct(v: Option<f64>, low: Option<f64>, high: Option<f64>) -> String {
     match (v, low, high) {
         (Some(v), Some(l), Some(h)) => format!("{v:+.1} [{l:+.1}, {h:+.1}]"),
@@ -433,7 +429,7 @@ fn render(
                 r.arm.as_str().into(),
                 r.robot_type.into(),
                 r.time.n.into(),
-                ci(&r.time, 1).into(),
+                r.time.text(1).into(),
                 r.timeouts.into(),
                 pct(r.change_vs_in_process_pct, r.change_ci95_low, r.change_ci95_high).into(),
             ])?;
@@ -462,12 +458,12 @@ fn render(
             t.push_row(vec![
                 r.arm.as_str().into(),
                 r.delivered.n.into(),
-                ci(&r.delivered, 1).into(),
+                r.delivered.text(1).into(),
                 pct(r.delivered_vs_in_process_pct, None, None).into(),
                 r.delivered_vs_no_signals.map(|x| format!("{x:.2}")).into(),
-                ci(&r.arrivals, 1).into(),
-                ci(&r.via_relay, 1).into(),
-                ci(&r.crowded_samples, 1).into(),
+                r.arrivals.text(1).into(),
+                r.via_relay.text(1).into(),
+                r.crowded_samples.text(1).into(),
             ])?;
         }
         if !out.is_empty() {

@@ -3,23 +3,14 @@
 //! steps, and stays deterministic whatever the threads.
 
 use altruist_sim::step::remote::RemoteError;
-use altruist_sim::{Frame, PhysicsKind, Scenario, Simulation};
+use altruist_sim::{PhysicsKind, Scenario, Simulation};
+
+mod common;
+use common::bits;
 
 /// Every number of a frame and the architecture's totals, as bits.
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let f: Frame = sim.frame();
-    let mut out = vec![f.step];
-    for r in &f.robots {
-        for x in [r.position.x, r.position.y, r.velocity.x, r.velocity.y, r.personal, r.energy, r.load] {
-            out.push(x.to_bits() as u64);
-        }
-        for x in [r.signal.intensity, r.signal.variation, r.signal.sign] {
-            out.push(x.to_bits() as u64);
-        }
-        out.push(r.emitting as u64);
-        out.push(altruist_sim::activity_index(r.activity) as u64);
-    }
-    out.push(f.metrics.delivered.to_bits());
+fn with_totals(sim: &Simulation) -> Vec<u64> {
+    let mut out = bits(&sim.frame());
     let w = sim.swarm_metrics();
     out.extend([w.mean_interactive.to_bits(), w.emitting as u64, w.altruists as u64]);
     out
@@ -32,7 +23,7 @@ fn trace(scenario: &Scenario, steps: u64, parallel: bool, lanes: bool) -> Vec<Ve
     (0..steps)
         .map(|_| {
             sim.step(&mut ());
-            bits(&sim)
+            with_totals(&sim)
         })
         .collect()
 }

@@ -3,8 +3,7 @@
 //! the in-process run of the same scenario and seed to the bit; garbage published on the world's
 //! and the robots' keys mid-run is counted and dropped, and the run goes on.
 
-use std::net::TcpListener;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -12,24 +11,10 @@ use altruist_swarm::keys::Keys;
 use altruist_swarm::{frame_hash, in_process, scenario};
 use zenoh::Wait;
 
-const BIN: &str = env!("CARGO_BIN_EXE_altruist-swarm");
+mod common;
+use common::{BIN, Killed, free_port};
 
-/// A loopback port nothing listens on now.
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0").expect("bind").local_addr().expect("addr").port()
-}
-
-struct Killed(Vec<Child>);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn common(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
+fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
     ["--swarm", swarm, "--scenario", "extractor", "--robots", &robots.to_string(), "--seed", "3"]
         .iter()
         .map(|s| s.to_string())
@@ -45,7 +30,7 @@ fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
     let started = Instant::now();
     let world = Command::new(BIN)
         .arg("world")
-        .args(common(&swarm, robots, &endpoint))
+        .args(process_args(&swarm, robots, &endpoint))
         .args(["--steps", &steps.to_string()])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -62,7 +47,7 @@ fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
     for id in 0..robots {
         let robot = Command::new(BIN)
             .arg("robot")
-            .args(common(&swarm, robots, &endpoint))
+            .args(process_args(&swarm, robots, &endpoint))
             .args(["--ids", &id.to_string()])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

@@ -4,8 +4,7 @@
 //! signals are the in-process run's robots at that step, to the bit (lock-step is the in-process
 //! run), under the keys of their cells.
 
-use std::net::TcpListener;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -16,19 +15,10 @@ use altruist_swarm::watch::Watcher;
 use altruist_swarm::{in_process, scenario};
 use zenoh::Wait;
 
-const BIN: &str = env!("CARGO_BIN_EXE_altruist-swarm");
+mod common;
+use common::{BIN, Killed, free_port};
 
-struct Killed(Vec<Child>);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn common(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
+fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
     let robots = robots.to_string();
     ["--swarm", swarm, "--robots", &robots, "--seed", "5", "--endpoints", endpoint, "--timeout", "60"]
         .iter()
@@ -39,14 +29,14 @@ fn common(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
 #[test]
 fn the_watcher_keeps_every_robots_last_signal_as_the_run_published_it() {
     let (robots, steps) = (8u32, 120u64);
-    let port = TcpListener::bind("127.0.0.1:0").expect("bind").local_addr().expect("addr").port();
+    let port = free_port();
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let swarm = format!("watch{}", std::process::id());
     let started = Instant::now();
     let mut children = Killed(Vec::new());
     let world = Command::new(BIN)
         .arg("world")
-        .args(common(&swarm, robots, &endpoint))
+        .args(process_args(&swarm, robots, &endpoint))
         .args(["--steps", &steps.to_string()])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -63,7 +53,7 @@ fn the_watcher_keeps_every_robots_last_signal_as_the_run_published_it() {
     for id in 0..robots {
         let robot = Command::new(BIN)
             .arg("robot")
-            .args(common(&swarm, robots, &endpoint))
+            .args(process_args(&swarm, robots, &endpoint))
             .args(["--ids", &id.to_string()])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
