@@ -30,15 +30,10 @@ pub fn execute(args: &ServeArgs, limits: &crate::limits::Limits) -> anyhow::Resu
     config.port = args.port;
     config.token = args.token.clone();
     config.allowed_hosts = args.allow_host.clone();
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .map_err(|e| anyhow::anyhow!("cannot start the server runtime: {e}"))?;
+    let runtime = server_runtime()?;
     runtime.block_on(async {
         let server = altruist_viewer::bind(config).await.map_err(|e| InputError(e.to_string()))?;
-        if !altruist_viewer::is_loopback(&args.host) {
-            eprintln!("warning: serving on {} — reachable from other machines", args.host);
-        }
+        warn_if_exposed(&args.host);
         let url = server.url();
         println!("altruist viewer at {url} (Ctrl-C to stop)");
         if args.open {
@@ -111,15 +106,10 @@ fn live(args: &ServeArgs, endpoint: &str, limits: &crate::limits::Limits) -> any
     config.port = args.port;
     config.token = args.token.clone();
     config.allowed_hosts = args.allow_host.clone();
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .map_err(|e| anyhow::anyhow!("cannot start the server runtime: {e}"))?;
+    let runtime = server_runtime()?;
     runtime.block_on(async {
         let server = bind_live(config, source).await.map_err(|e| InputError(e.to_string()))?;
-        if !altruist_viewer::is_loopback(&args.host) {
-            eprintln!("warning: serving on {} — reachable from other machines", args.host);
-        }
+        warn_if_exposed(&args.host);
         let url = server.url();
         println!("altruist live viewer of swarm `{}` at {url} (Ctrl-C to stop)", args.swarm);
         if args.open {
@@ -127,4 +117,19 @@ fn live(args: &ServeArgs, endpoint: &str, limits: &crate::limits::Limits) -> any
         }
         server.run().await.map_err(anyhow::Error::from)
     })
+}
+
+/// The runtime both servers run on.
+fn server_runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start the server runtime: {e}"))
+}
+
+/// Says so on stderr when `host` is reachable from other machines.
+fn warn_if_exposed(host: &str) {
+    if !altruist_viewer::is_loopback(host) {
+        eprintln!("warning: serving on {host} — reachable from other machines");
+    }
 }
