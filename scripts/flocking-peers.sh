@@ -9,7 +9,9 @@
 # `Flocking/Mesa` model, run on Mesa 3.3 from PyPI in a virtualenv). Everything is built under
 # target/peers/. For each workload the peer runs first, then ours, and the peer's figure goes to
 # target/peers/peers.txt, which the example reads (`--peers`) to print ratios against figures
-# measured in this run. RUNS (default 5) runs per figure; medians; one thread everywhere.
+# measured in this run. RUNS (default 5) runs per figure; medians; one thread everywhere. Ours runs
+# twice: built for baseline x86-64, then for this CPU (`-C target-cpu=native`, in target/native-release;
+# the same results to the bit, which scripts/test-all.sh checks on the golden runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -lt 2 ]; then
@@ -41,18 +43,28 @@ if [ ! -x "$out/mesa-venv/bin/python" ]; then
 fi
 
 cargo build --release --quiet --example flocking
-ours=target/release/examples/flocking
+CARGO_TARGET_DIR=target/native-release RUSTFLAGS="-C target-cpu=native" \
+  cargo build --release --quiet --example flocking
+baseline=target/release/examples/flocking
+native=target/native-release/release/examples/flocking
+# Ours, both builds, with the same arguments.
+ours() {
+  echo "-- ours, built for baseline x86-64"
+  "$baseline" "$@"
+  echo "-- ours, built for this CPU"
+  "$native" "$@"
+}
 peers="$out/peers.txt"
 : > "$peers"
 
 echo "== Mesa $("$out/mesa-venv/bin/python" -c 'import mesa; print(mesa.__version__)'), ABMFrameworksComparison Flocking small/large (model built inside the clock, as its script does)"
 (cd "$abmfc/Flocking/Mesa" && "$OLDPWD/$out/mesa-venv/bin/python" "$OLDPWD/scripts/peers/mesa_flocking.py" . "$runs") | tee -a "$peers"
-"$ours" small large --runs $((runs * 4)) --peers "$peers"
+ours small large --runs $((runs * 4)) --peers "$peers"
 
 for n in 1000 10000 100000; do
   side=$(python3 -c "import math; print(f'{math.sqrt($n / 0.1):.4f}')")
   echo "== krABMaga 0.6.2 flockers, $n birds"
   "$krabmaga" "$n" "$runs" | tee -a "$peers"
-  "$ours" --birds "$n" --side "$side" --vision 10 --steps 200 --rules krabmaga --runs "$runs" --peers "$peers"
-  "$ours" --birds "$n" --side "$side" --vision 10 --steps 200 --rules agents --runs "$runs" --peers "$peers"
+  ours --birds "$n" --side "$side" --vision 10 --steps 200 --rules krabmaga --runs "$runs" --peers "$peers"
+  ours --birds "$n" --side "$side" --vision 10 --steps 200 --rules agents --runs "$runs" --peers "$peers"
 done

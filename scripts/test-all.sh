@@ -2,7 +2,8 @@
 # The whole test suite, on a fresh machine too: installs what the tests need (Debian's Chromium and
 # ChromeDriver for the browser tests; Debian's rustc-web and its std sources for the WebAssembly
 # module, through scripts/build-web.sh), then the model crate for a Cortex-M4F with no standard
-# library (scripts/build-thumbv7em.sh), then formatting, lints and every test of the workspace, then
+# library (scripts/build-thumbv7em.sh), then formatting, lints and every test of the workspace (and
+# the lane, determinism and golden-run tests again on a build for this CPU), then
 # the sweep on a real one-node Slurm cluster (scripts/slurm-test.sh installs and starts it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +37,16 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
 disk "after the tests"
+# The same bits on the CPU it runs on: the model's and the simulation's lane tests (each against
+# its scalar reference), the determinism tests and the golden runs, built for this machine's
+# instruction set (`-C target-cpu=native`: AVX2 and FMA on this machine kind, where wide's `f32x8`
+# is one AVX register and std's floor one instruction) against files written by baseline builds.
+native_features=$(rustc -C target-cpu=native --print cfg | sed -n 's/^target_feature="\(avx[^"]*\|fma\|sse4.1\)"$/\1/p' | tr '\n' ' ')
+echo "test-all: lanes, determinism and golden runs on a build for this CPU: ${native_features:-baseline features only}"
+native=(env CARGO_TARGET_DIR=target/native RUSTFLAGS="-C target-cpu=native" cargo test --locked --quiet)
+"${native[@]}" -p altruist-model --lib
+"${native[@]}" -p altruist-sim --lib --test golden --test determinism
+disk "after the tests for this CPU"
 
 # Each library crate packages as crates.io would take it. Named together, so that cargo resolves
 # each one's altruist dependencies from the ones packaged before it (they are not on the registry).
