@@ -39,7 +39,7 @@ use crate::experiment::{
 };
 use crate::extractor::{Outcome, measure, physics_name};
 use crate::measures::{Stats, clean};
-use crate::output::Table;
+use crate::output::{Table, Value};
 use crate::overrides::split_assignment;
 use crate::stats::improvement;
 
@@ -282,23 +282,19 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                 Ok((seed, first_arrival(&mut sim)))
             })?;
             for (i, (seed, a)) in outcomes.iter().enumerate() {
-                runs.push_row(vec![
-                    "corridor".into(),
-                    arm.as_str().into(),
-                    cell.map(|c| clean(c.loss)).into(),
-                    cell.map(|c| c.delay).into(),
-                    cell.map(|c| clean(c.range)).into(),
-                    features.signals.into(),
-                    i.into(),
-                    (*seed).into(),
-                    a.time.into(),
-                    a.first_arrival.is_none().into(),
-                    None::<f64>.into(),
-                    None::<u32>.into(),
-                    None::<u32>.into(),
-                    None::<u32>.into(),
-                    a.overlaps.into(),
-                ])?;
+                runs.push_row(run_row(
+                    ("corridor", arm, *cell, features.signals),
+                    (i, *seed),
+                    [
+                        a.time.into(),
+                        a.first_arrival.is_none().into(),
+                        None::<f64>.into(),
+                        None::<u32>.into(),
+                        None::<u32>.into(),
+                        None::<u32>.into(),
+                        a.overlaps.into(),
+                    ],
+                ))?;
             }
             timeouts.push(outcomes.iter().filter(|(_, a)| a.first_arrival.is_none()).count());
             times.push(outcomes.iter().map(|(_, a)| a.time).collect());
@@ -342,23 +338,19 @@ pub(crate) fn run(ctx: &Context<'_>) -> Result<ExperimentReport, ExperimentError
                 Ok((seed, measure(&mut sim)))
             })?;
             for (i, (seed, x)) in o.iter().enumerate() {
-                runs.push_row(vec![
-                    "extractor".into(),
-                    arm.as_str().into(),
-                    cell.map(|c| clean(c.loss)).into(),
-                    cell.map(|c| c.delay).into(),
-                    cell.map(|c| clean(c.range)).into(),
-                    (*signals).into(),
-                    i.into(),
-                    (*seed).into(),
-                    None::<f64>.into(),
-                    None::<bool>.into(),
-                    x.delivered.into(),
-                    x.counts.arrivals.into(),
-                    x.counts.via_relay.into(),
-                    x.counts.crowded_samples.into(),
-                    x.overlaps.into(),
-                ])?;
+                runs.push_row(run_row(
+                    ("extractor", arm, *cell, *signals),
+                    (i, *seed),
+                    [
+                        None::<f64>.into(),
+                        None::<bool>.into(),
+                        x.delivered.into(),
+                        x.counts.arrivals.into(),
+                        x.counts.via_relay.into(),
+                        x.counts.crowded_samples.into(),
+                        x.overlaps.into(),
+                    ],
+                ))?;
             }
             outcomes.push(o);
         }
@@ -482,6 +474,27 @@ fn render(
         "the first cell (loss 0, delay 0, range ×1) is the in-process run; a message is lost or late on its own\n",
     );
     Ok(out)
+}
+
+/// A row of `runs.csv`: its study, arm, cell (empty for a reference arm) and whether signals are
+/// on, then the run and its seed, then the study's seven measures.
+fn run_row(
+    (study, arm, cell, signals): (&str, &str, Option<Cell>, bool),
+    (run, seed): (usize, u64),
+    measures: [Value; 7],
+) -> Vec<Value> {
+    let mut row = vec![
+        study.into(),
+        arm.into(),
+        cell.map(|c| clean(c.loss)).into(),
+        cell.map(|c| c.delay).into(),
+        cell.map(|c| clean(c.range)).into(),
+        signals.into(),
+        run.into(),
+        seed.into(),
+    ];
+    row.extend(measures);
+    row
 }
 
 #[cfg(test)]

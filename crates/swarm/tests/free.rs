@@ -24,12 +24,7 @@ fn ten_robots_on_a_free_clock_move_and_a_killed_one_is_kept_then_lost() {
     let out = world.wait_with_output().expect("world ends");
     let elapsed = started.elapsed();
     let summary = summary(&out);
-    for (robot_id, c) in children.0.iter_mut().enumerate() {
-        let status = c.wait().expect("robot ends");
-        if robot_id as u32 != victim {
-            assert!(status.success(), "robot {robot_id} failed: {status}");
-        }
-    }
+    children.expect_success(Some(victim));
     all.extend(drain(&perceptions));
 
     assert_eq!(summary["steps"], steps, "{summary}");

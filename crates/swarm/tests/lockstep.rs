@@ -12,7 +12,7 @@ use altruist_swarm::{frame_hash, in_process, scenario};
 use zenoh::Wait;
 
 mod common;
-use common::{BIN, Killed, free_port};
+use common::{BIN, Killed, free_port, summary};
 
 fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
     ["--swarm", swarm, "--scenario", "extractor", "--robots", &robots.to_string(), "--seed", "3"]
@@ -78,12 +78,8 @@ fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let sent = noise.join().expect("noise");
     let elapsed = started.elapsed();
-    for c in &mut children.0 {
-        let status = c.wait().expect("robot ends");
-        assert!(status.success(), "a robot process failed: {status}");
-    }
-    assert!(out.status.success(), "world: {}", String::from_utf8_lossy(&out.stderr));
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the world prints JSON");
+    children.expect_success(None);
+    let summary = summary(&out);
 
     let alone = in_process(&scenario("extractor", robots, 3).expect("scenario"), steps).expect("runs");
     assert_eq!(summary["steps"], steps);

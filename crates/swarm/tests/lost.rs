@@ -38,12 +38,7 @@ fn a_robot_process_killed_mid_run_is_lost_and_the_world_plays_every_step() {
     let out = world.wait_with_output().expect("world ends");
     let elapsed = started.elapsed();
     let summary = summary(&out);
-    for (robot_id, c) in children.0.iter_mut().enumerate() {
-        let status = c.wait().expect("robot ends");
-        if robot_id as u32 != victim {
-            assert!(status.success(), "robot {robot_id} failed: {status}");
-        }
-    }
+    children.expect_success(Some(victim));
     // The last perception the world sent the victim is that of the step it was lost at.
     let last_perceived = drain(&perceptions).iter().map(|s| s.step).max().unwrap_or(seen.step).max(seen.step);
 
@@ -130,10 +125,7 @@ fn a_robot_silent_after_its_ready_is_lost_alone() {
     let readies = silent_robot.join().expect("the silent robot");
     let elapsed = started.elapsed();
     let summary = summary(&out);
-    for (robot_id, c) in children.0.iter_mut().enumerate() {
-        let status = c.wait().expect("robot ends");
-        assert!(status.success(), "robot {robot_id} failed: {status}");
-    }
+    children.expect_success(None);
     assert_eq!(summary["steps"], steps, "{summary}");
     assert_eq!(summary["lost"], 1, "{summary}");
     assert_eq!(summary["lost_robots"][0]["robot_id"], silent, "{summary}");

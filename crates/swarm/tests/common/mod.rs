@@ -22,6 +22,17 @@ pub fn free_port() -> u16 {
 
 /// Child processes, killed and reaped when dropped (a failed assertion leaves none behind).
 pub struct Killed(pub Vec<Child>);
+impl Killed {
+    /// Waits for every child, child `k` being robot `k`: each must have exited 0 but `killed`'s.
+    pub fn expect_success(&mut self, killed: Option<u32>) {
+        for (robot_id, c) in self.0.iter_mut().enumerate() {
+            let status = c.wait().expect("robot ends");
+            if Some(robot_id as u32) != killed {
+                assert!(status.success(), "robot {robot_id} failed: {status}");
+            }
+        }
+    }
+}
 impl Drop for Killed {
     fn drop(&mut self) {
         for c in &mut self.0 {
