@@ -9,7 +9,7 @@ mod flock;
 #[allow(dead_code)]
 mod sequential;
 
-use altruist_sim::{RobotState, Simulation};
+use altruist_sim::{RobotState, SimdPath, Simulation};
 use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
 use glam::Vec2;
 use sequential::{Rules, SequentialFlock, SequentialScan};
@@ -108,6 +108,8 @@ fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
     let mut parallel = serial.clone();
     serial.set_parallel(false);
     serial.set_sort_every(0);
+    // The baseline's lanes on one thread, the widest on the pool (each thread dispatches its own).
+    serial.set_simd_path(SimdPath::Sse2).expect("every CPU has the baseline");
     parallel.set_parallel(true);
     parallel.set_sort_every(1);
     serial.run(12, &mut ());
@@ -141,6 +143,16 @@ fn the_lane_scan_and_the_batches_give_their_scalar_references_flock_to_the_bit()
         let (batch, sequential) = (run(Scan::Batch), run(Scan::Sequential));
         assert_eq!(flock_bits(&batch), flock_bits(&sequential), "{} birds", config.birds);
         assert_eq!(batch.metrics(), sequential.metrics());
+        // On every instruction set this CPU has (the default is the widest).
+        assert_eq!(batch.simd_path(), SimdPath::detect());
+        for path in SimdPath::available() {
+            let behaviour = Flocking::new(FlockRules::default(), config.vision);
+            let mut on = Simulation::with_behaviour(&scenario, behaviour).expect("valid");
+            on.set_simd_path(path).expect("available");
+            on.run(60, &mut ());
+            assert_eq!(flock_bits(&on), flock_bits(&sequential), "{} birds on {path}", config.birds);
+            assert_eq!(on.metrics(), sequential.metrics());
+        }
         // And the flock moved: not a test of two runs that did nothing.
         let (p0, _) = flock::birds(&flock::simulation(&config, FlockRules::default(), 21).expect("valid"));
         let (p1, _) = flock::birds(&lanes);

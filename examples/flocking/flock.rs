@@ -22,7 +22,7 @@ use altruist_sim::model::{
 };
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
-    Behaviour, Effects, Env, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotState, RobotsView,
+    Behaviour, Effects, Env, Isa, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotState, RobotsView,
     Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
 };
 use glam::Vec2;
@@ -285,24 +285,34 @@ impl Batches for Flocking {
         *last
     }
 
-    fn sense_batch(&self, _env: &Env<'_>, batch: &SenseBatch<'_, Self::State>, out: &mut [FlockNeighbourhood]) {
+    #[inline(always)]
+    fn sense_batch<K: Isa>(
+        &self,
+        _env: &Env<'_>,
+        batch: &SenseBatch<'_, Self::State, K>,
+        out: &mut [FlockNeighbourhood],
+    ) {
         if self.scan != Scan::Batch {
             return;
         }
-        let z = f32x8::ZERO;
+        let (z, one) = (batch.splat(0.0), batch.splat(1.0));
         let (mut count, mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z, z);
-        batch.for_each_candidate(self.vision, |c| {
-            let (ox, oy) = (c.offset_x, c.offset_y);
-            let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-            let last = c.shown();
-            count += c.keep_splat(1.0);
-            cx += c.keep(ox);
-            cy += c.keep(oy);
-            ax += c.keep(ox * inv);
-            ay += c.keep(oy * inv);
-            vx += c.keep_splat(last.x);
-            vy += c.keep_splat(last.y);
-        });
+        batch.for_each_candidate(
+            self.vision,
+            #[inline(always)]
+            |c| {
+                let (ox, oy) = (c.offset_x, c.offset_y);
+                let inv = one / (c.distance_squared * c.distance_squared + one);
+                let last = c.shown();
+                count += c.keep(one);
+                cx += c.keep(ox);
+                cy += c.keep(oy);
+                ax += c.keep(ox * inv);
+                ay += c.keep(oy * inv);
+                vx += c.keep_splat(last.x);
+                vy += c.keep_splat(last.y);
+            },
+        );
         let [count, cx, cy, ax, ay, vx, vy] = [count, cx, cy, ax, ay, vx, vy].map(|v| v.to_array());
         for (l, n) in out.iter_mut().enumerate() {
             *n = FlockNeighbourhood {

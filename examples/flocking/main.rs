@@ -12,8 +12,11 @@
 //! cargo run --release --example flocking -- large          # 400 birds, 150×150, vision 15, 100 steps (Agents.jl rules)
 //! cargo run --release --example flocking -- krabmaga       # 1k/10k/100k birds, 0.1 per unit², vision 10, 200 steps
 //! cargo run --release --example flocking -- --birds N --side L --vision V --steps S [--runs 20] [--seed S]
-//!     [--rules agents|krabmaga] [--peers FILE]
+//!     [--rules agents|krabmaga] [--peers FILE] [--simd off|sse2|avx2]
 //! ```
+//!
+//! `--simd` forces the instruction set of `Simulation`'s batch scan (krABMaga's rules; default:
+//! the widest the CPU has); every path gives the same flock to the bit.
 //!
 //! Ratios against peers: with `--peers FILE` (written by `scripts/flocking-peers.sh`, which runs
 //! krABMaga 0.6's flockers and Mesa 3.3 just before), against the figures measured in that run;
@@ -32,6 +35,7 @@ mod sequential;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use altruist_sim::SimdPath;
 use flock::{Config, FlockRules, Shape};
 use sequential::{Rules, SequentialFlock};
 
@@ -55,7 +59,13 @@ impl RuleSet {
 
 /// Runs one seeded flock for `config.steps` steps; returns the wall time of the steps and the
 /// mean neighbours per bird at the start and the end (untimed).
-fn run_once(config: Config, rules: RuleSet, seed: u64, measure: bool) -> Result<(Duration, f32, f32), String> {
+fn run_once(
+    config: Config,
+    rules: RuleSet,
+    seed: u64,
+    simd: SimdPath,
+    measure: bool,
+) -> Result<(Duration, f32, f32), String> {
     match rules {
         RuleSet::Agents => {
             let mut flock = SequentialFlock::new(config, Rules::default(), seed);
@@ -70,6 +80,7 @@ fn run_once(config: Config, rules: RuleSet, seed: u64, measure: bool) -> Result<
             let rules = FlockRules::default();
             let mut sim = flock::simulation(&config, rules, seed).map_err(|e| e.to_string())?;
             sim.set_parallel(false);
+            sim.set_simd_path(simd).map_err(|e| e.to_string())?;
             let shape = |sim: &altruist_sim::Simulation<flock::Flocking>| {
                 let (p, v) = flock::birds(sim);
                 Shape::of(config.side, config.vision, 1.0, &p, &v).neighbours
@@ -168,20 +179,26 @@ fn report(
     rules: RuleSet,
     runs: u32,
     seed: u64,
+    simd: SimdPath,
     reference: Option<Reference>,
 ) -> Result<(), String> {
     let mut times = Vec::with_capacity(runs as usize);
     for r in 0..runs as u64 {
-        times.push(run_once(config, rules, seed.wrapping_add(r), false)?.0);
+        times.push(run_once(config, rules, seed.wrapping_add(r), simd, false)?.0);
     }
     times.sort();
     let median = times[times.len() / 2];
     let rate = config.bird_steps() as f64 / median.as_secs_f64();
     let ms = median.as_secs_f64() * 1e3;
     // The flock's crowding at the start and the end of a run (untimed): the work per bird-step.
-    let (_, start, end) = run_once(config, rules, seed, true)?;
+    let (_, start, end) = run_once(config, rules, seed, simd, true)?;
+    // The batch scan's instruction set, for the rules that run on `Simulation`.
+    let on = match rules {
+        RuleSet::Krabmaga => format!(", {simd}"),
+        RuleSet::Agents => String::new(),
+    };
     print!(
-        "{label:>9} ({}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
+        "{label:>9} ({}{on}): {} birds, side {}, vision {}, {} steps: median {ms:.3} ms over {runs} runs (min {:.3}, \
          max {:.3}), {:.2} M bird-steps/s, neighbours per bird {start:.1} → {end:.1}",
         rules.label(),
         config.birds,
@@ -207,7 +224,7 @@ fn report(
 fn usage(why: &str) -> ExitCode {
     eprintln!(
         "flocking: {why}\nusage: flocking small | large | krabmaga\n       flocking --birds N --side L --vision V \
-         --steps S [--runs 20] [--seed S] [--rules agents|krabmaga] [--peers FILE]"
+         --steps S [--runs 20] [--seed S] [--rules agents|krabmaga] [--peers FILE] [--simd off|sse2|avx2]"
     );
     ExitCode::from(2)
 }
@@ -220,6 +237,7 @@ fn main() -> ExitCode {
     let mut presets: Vec<&str> = Vec::new();
     let mut rules = RuleSet::Agents;
     let mut peers: Option<Peers> = None;
+    let mut simd = SimdPath::detect();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = || it.next().and_then(|v| v.parse::<f64>().ok()).filter(|v| v.is_finite() && *v >= 0.0);
@@ -231,6 +249,11 @@ fn main() -> ExitCode {
                     Err(e) => return usage(&e),
                 },
                 None => return usage("--peers needs a file"),
+            },
+            "--simd" => match it.next().map(|v| v.parse::<SimdPath>().and_then(SimdPath::checked)) {
+                Some(Ok(path)) => simd = path,
+                Some(Err(e)) => return usage(&format!("--simd: {e}")),
+                None => return usage("--simd needs off, sse2 or avx2"),
             },
             "--rules" => match it.next().map(String::as_str) {
                 Some("agents") => rules = RuleSet::Agents,
@@ -288,7 +311,7 @@ fn main() -> ExitCode {
         }
     }
     for (label, config, rules, reference) in jobs {
-        if let Err(e) = report(&label, config, rules, runs, seed, reference) {
+        if let Err(e) = report(&label, config, rules, runs, seed, simd, reference) {
             eprintln!("flocking: {e}");
             return ExitCode::from(2);
         }

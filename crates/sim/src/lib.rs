@@ -34,6 +34,7 @@ pub use behaviours::extractor::{
 };
 pub use behaviours::frame::{ExtractorRobots, Frame, MetricsLog, MineFrame, Recorder, RobotFrame};
 pub use fast::batch::{CandidateLanes, SenseBatch};
+pub use space::simd::{F32x8, Isa, SimdError, SimdPath};
 pub use scenario::network::NetworkParams;
 pub use scenario::orca::OrcaParams;
 pub use scenario::robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};

@@ -7,48 +7,50 @@
 //! reports them to that robot alone, with the same offsets and `d²` to the bit. A behaviour that
 //! adds a term per neighbour in each lane (masked lanes adding `+0`) therefore gets, lane by lane,
 //! the sum that a plain sequential loop over that query gives: [`Batches::sense_batch`](crate::fast::Batches::sense_batch) and a
-//! per-robot scalar reference agree to the bit.
+//! per-robot scalar reference agree to the bit, on every [`Isa`] (the lanes' instruction set,
+//! [`crate::space::simd`]).
 
 use altruist_model::fast::lanes::LANE_INDEX;
 use glam::Vec2;
-use wide::{CmpEq, CmpLe, CmpLt, f32x8};
 
+use crate::space::simd::{F32x8, Isa};
 use crate::physics::nearest_image;
 use crate::space::grid::NeighbourGrid;
 use crate::space::ids::RobotId;
 use crate::space::neighbours::{BySlot, LANES};
 use crate::space::robots::{Columns, RobotState};
 
-/// Up to [`LANES`] robots of one row of grid cells sensing together: lane `l` is the robot in grid
-/// slot `first + l`.
+/// Up to [`LANES`] robots of one row of grid cells sensing together, in lanes of the instruction
+/// set `K`: lane `l` is the robot in grid slot `first + l`.
 #[derive(Clone, Copy, Debug)]
-pub struct SenseBatch<'a, S> {
+pub struct SenseBatch<'a, S, K: Isa> {
     grid: &'a NeighbourGrid,
     robots: &'a Columns<S>,
     by_slot: &'a BySlot<S>,
     periodic: bool,
     first: usize,
     len: usize,
+    isa: K,
     /// The sensing robots' positions (lanes past `len` repeat the last robot's).
-    x: f32x8,
-    y: f32x8,
+    x: F32x8<K>,
+    y: F32x8<K>,
     /// All bits set in the lanes of sensing robots.
-    valid: f32x8,
+    valid: F32x8<K>,
 }
 
 /// One candidate neighbour as the batch's robots see it: lane `l` holds the vector from robot `l`
 /// to the candidate (its nearest image in a periodic world) and whether it is a neighbour of
 /// robot `l` (within the radius, not robot `l` itself).
 #[derive(Clone, Copy, Debug)]
-pub struct CandidateLanes<'a, S> {
+pub struct CandidateLanes<'a, S, K: Isa> {
     /// `x` of the vector from each sensing robot to the candidate.
-    pub offset_x: f32x8,
+    pub offset_x: F32x8<K>,
     /// `y` of that vector.
-    pub offset_y: f32x8,
+    pub offset_y: F32x8<K>,
     /// `offset_x² + offset_y²`.
-    pub distance_squared: f32x8,
+    pub distance_squared: F32x8<K>,
     /// All bits set in the lanes of the robots the candidate is a neighbour of, zero elsewhere.
-    pub mask: f32x8,
+    pub mask: F32x8<K>,
     /// Bit `l` set when the candidate is a neighbour of lane `l`'s robot (never zero).
     pub bits: u32,
     slot: usize,
@@ -58,17 +60,23 @@ pub struct CandidateLanes<'a, S> {
     by_slot: &'a BySlot<S>,
 }
 
-impl<'a, S> CandidateLanes<'a, S> {
+impl<'a, S, K: Isa> CandidateLanes<'a, S, K> {
     /// `v` in the lanes of the robots the candidate is a neighbour of, `+0` in the others.
     #[inline(always)]
-    pub fn keep(&self, v: f32x8) -> f32x8 {
+    pub fn keep(&self, v: F32x8<K>) -> F32x8<K> {
         v & self.mask
     }
 
     /// `v` in every lane, masked as [`CandidateLanes::keep`].
     #[inline(always)]
-    pub fn keep_splat(&self, v: f32) -> f32x8 {
-        f32x8::splat(v) & self.mask
+    pub fn keep_splat(&self, v: f32) -> F32x8<K> {
+        self.mask.splat_like(v) & self.mask
+    }
+
+    /// `v` in every lane, unmasked.
+    #[inline(always)]
+    pub fn splat(&self, v: f32) -> F32x8<K> {
+        self.mask.splat_like(v)
     }
 
     /// The candidate's id.
@@ -96,10 +104,54 @@ impl<'a, S> CandidateLanes<'a, S> {
     }
 }
 
-impl<'a, S> SenseBatch<'a, S> {
+/// What [`SenseBatch::for_each_candidate`] measures every candidate with: a method rather than a
+/// closure called from three places, so that each inlines it (into the AVX2 path's function too).
+struct Visit<'a, 'f, S, K: Isa, F> {
+    r2: F32x8<K>,
+    first: usize,
+    len: usize,
+    isa: K,
+    entries: &'a [u32],
+    ids: &'a [RobotId],
+    states: &'a [RobotState],
+    by_slot: &'a BySlot<S>,
+    f: &'f mut F,
+}
+
+impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>)> Visit<'a, '_, S, K, F> {
+    /// Candidate slot `k` against the lanes in `lanes`, measured as `(offset_x, offset_y)`.
+    #[inline(always)]
+    fn visit(&mut self, k: usize, (offset_x, offset_y): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+        let distance_squared = offset_x * offset_x + offset_y * offset_y;
+        let mut mask = distance_squared.cmp_le(self.r2) & lanes;
+        let own_lane = k.wrapping_sub(self.first);
+        if own_lane < self.len {
+            mask = mask & F32x8::from_array(self.isa, NOT_LANE[own_lane].0.map(f32::from_bits));
+        }
+        let bits = mask.move_mask();
+        if bits != 0 {
+            (self.f)(&CandidateLanes {
+                offset_x,
+                offset_y,
+                distance_squared,
+                mask,
+                bits,
+                slot: k,
+                memory: self.entries[k],
+                ids: self.ids,
+                states: self.states,
+                by_slot: self.by_slot,
+            });
+        }
+    }
+}
+
+impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
     /// The batch of the robots in grid slots `first..first + len` (`1 ≤ len ≤ LANES`, one row of
     /// cells).
+    #[inline(always)]
     pub(crate) fn new(
+        isa: K,
         grid: &'a NeighbourGrid,
         robots: &'a Columns<S>,
         by_slot: &'a BySlot<S>,
@@ -112,8 +164,19 @@ impl<'a, S> SenseBatch<'a, S> {
             let k = first + l.min(len - 1);
             (xs[l], ys[l]) = (by_slot.x[k], by_slot.y[k]);
         }
-        let valid = f32x8::from(LANE_INDEX).cmp_lt(f32x8::splat(len as f32));
-        SenseBatch { grid, robots, by_slot, periodic, first, len, x: f32x8::from(xs), y: f32x8::from(ys), valid }
+        let valid = F32x8::from_array(isa, LANE_INDEX.map(|l| if l < len as f32 { ALL_BITS } else { 0.0 }));
+        SenseBatch {
+            grid,
+            robots,
+            by_slot,
+            periodic,
+            first,
+            len,
+            isa,
+            x: F32x8::from_array(isa, xs),
+            y: F32x8::from_array(isa, ys),
+            valid,
+        }
     }
 
     /// Number of sensing robots (lanes `0..len()`).
@@ -126,12 +189,25 @@ impl<'a, S> SenseBatch<'a, S> {
         self.len == 0
     }
 
+    /// The instruction set of its lanes.
+    #[inline(always)]
+    pub fn isa(&self) -> K {
+        self.isa
+    }
+
+    /// `v` in every lane.
+    #[inline(always)]
+    pub fn splat(&self, v: f32) -> F32x8<K> {
+        F32x8::splat(self.isa, v)
+    }
+
     /// Lane `l`'s robot's id.
     pub fn robot_id(&self, l: usize) -> RobotId {
         self.robots.ids[self.grid.cell_order()[self.first + l] as usize]
     }
 
     /// Lane `l`'s robot's position.
+    #[inline(always)]
     pub fn position(&self, l: usize) -> Vec2 {
         Vec2::new(self.by_slot.x[self.first + l], self.by_slot.y[self.first + l])
     }
@@ -140,74 +216,58 @@ impl<'a, S> SenseBatch<'a, S> {
     /// least one of the batch's robots; lane `l` of it sees robot `l`'s neighbours in the order
     /// and with the offsets of [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
     /// for that robot alone.
-    #[inline]
-    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, S>)) {
-        let r2 = f32x8::splat(radius * radius);
+    #[inline(always)]
+    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, S, K>)) {
+        let isa = self.isa;
         let (xs, ys, entries) = (&self.by_slot.x[..], &self.by_slot.y[..], self.grid.cell_order());
-        let (ids, states, by_slot) = (&self.robots.ids[..], &self.robots.states[..], self.by_slot);
         let extent = self.grid.extent();
-        // One candidate slot `k` against the lanes in `lanes`, measured as `frame` says.
-        let mut visit = |k: usize, (offset_x, offset_y): (f32x8, f32x8), lanes: f32x8| {
-            let distance_squared = offset_x * offset_x + offset_y * offset_y;
-            let mut mask = distance_squared.cmp_le(r2) & lanes;
-            let own_lane = k.wrapping_sub(self.first);
-            if own_lane < self.len {
-                mask &= NOT_LANE[own_lane].to_f32x8();
-            }
-            let bits = mask.move_mask() as u32;
-            if bits != 0 {
-                f(&CandidateLanes {
-                    offset_x,
-                    offset_y,
-                    distance_squared,
-                    mask,
-                    bits,
-                    slot: k,
-                    memory: entries[k],
-                    ids,
-                    states,
-                    by_slot,
-                });
-            }
+        let mut visit = Visit {
+            r2: F32x8::splat(isa, radius * radius),
+            first: self.first,
+            len: self.len,
+            isa,
+            entries,
+            ids: &self.robots.ids[..],
+            states: &self.robots.states[..],
+            by_slot: self.by_slot,
+            f: &mut f,
         };
-        let near = |d: f32x8, e: f32| {
-            let a = d.to_array().map(|v| nearest_image(v, e));
-            f32x8::from(a)
-        };
+        let near = |d: F32x8<K>, e: f32| F32x8::from_array(isa, d.to_array().map(|v| nearest_image(v, e)));
         // Every robot in its nearest image: the per-robot query's case of a radius of half the
         // period or more.
         if self.periodic && (2.0 * radius >= extent.x || 2.0 * radius >= extent.y) {
             for k in 0..xs.len() {
-                let (dx, dy) = (f32x8::splat(xs[k]) - self.x, f32x8::splat(ys[k]) - self.y);
-                visit(k, (near(dx, extent.x), near(dy, extent.y)), self.valid);
+                let (dx, dy) = (F32x8::splat(isa, xs[k]) - self.x, F32x8::splat(isa, ys[k]) - self.y);
+                visit.visit(k, (near(dx, extent.x), near(dy, extent.y)), self.valid);
             }
             return;
         }
         let (lo, hi) = self.bounds();
         let whole = self.grid.for_each_block_range((lo, hi), radius, self.periodic, |range, shift| {
             // `q − (p − shift)`, as the per-robot query measures a shifted range.
-            let (ox, oy) = (self.x - f32x8::splat(shift.x), self.y - f32x8::splat(shift.y));
+            let (ox, oy) = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
             for k in range {
-                visit(k, (f32x8::splat(xs[k]) - ox, f32x8::splat(ys[k]) - oy), self.valid);
+                visit.visit(k, (F32x8::splat(isa, xs[k]) - ox, F32x8::splat(isa, ys[k]) - oy), self.valid);
             }
         });
         if whole {
             return;
         }
         // The block is a period wide: each robot on its own ranges, in its own lane.
-        for (l, not_lane) in NOT_LANE.iter().enumerate().take(self.len) {
+        for l in 0..self.len {
             let p = self.position(l);
-            let lane = not_lane.to_f32x8().cmp_eq(f32x8::ZERO);
+            let lane = F32x8::from_array(isa, LANE_INDEX.map(|k| if k == l as f32 { ALL_BITS } else { 0.0 }));
             self.grid.for_each_slot_range_periodic(p, radius, |range, shift| {
-                let (ox, oy) = (self.x - f32x8::splat(shift.x), self.y - f32x8::splat(shift.y));
+                let (ox, oy) = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
                 for k in range {
-                    visit(k, (f32x8::splat(xs[k]) - ox, f32x8::splat(ys[k]) - oy), lane);
+                    visit.visit(k, (F32x8::splat(isa, xs[k]) - ox, F32x8::splat(isa, ys[k]) - oy), lane);
                 }
             });
         }
     }
 
     /// The smallest box holding the batch's robots.
+    #[inline(always)]
     fn bounds(&self) -> (Vec2, Vec2) {
         let (mut lo, mut hi) = (self.position(0), self.position(0));
         for l in 1..self.len {
@@ -218,16 +278,12 @@ impl<'a, S> SenseBatch<'a, S> {
     }
 }
 
+/// A lane with every bit set (a NaN), for masks.
+const ALL_BITS: f32 = f32::from_bits(u32::MAX);
+
 /// A lane mask as bits (all set but in one lane).
 #[derive(Clone, Copy)]
 struct LaneBits([u32; LANES]);
-
-impl LaneBits {
-    #[inline(always)]
-    fn to_f32x8(self) -> f32x8 {
-        f32x8::from(self.0.map(f32::from_bits))
-    }
-}
 
 /// `NOT_LANE[l]`: every bit set except in lane `l`.
 const NOT_LANE: [LaneBits; LANES] = {
@@ -244,6 +300,9 @@ const NOT_LANE: [LaneBits; LANES] = {
 mod tests {
     use super::*;
     use crate::behaviours::extractor::ExtractorState;
+    #[cfg(target_arch = "x86_64")]
+    use crate::space::simd::Avx2;
+    use crate::space::simd::{Portable, SimdPath, Sse2};
     use crate::space::neighbours::Neighbours;
 
     /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
@@ -263,6 +322,54 @@ mod tests {
 
     /// Count, `Σo`, `Σ o/(d²²+1)` and `Σ heading` as bits.
     type Sums = (u32, [u32; 6]);
+
+    /// Every robot's sums by batches in lanes of `isa`, by memory index.
+    #[inline(always)]
+    fn batch_sums<K: Isa>(
+        isa: K,
+        grid: &NeighbourGrid,
+        columns: &Columns<ExtractorState>,
+        by_slot: &BySlot<ExtractorState>,
+        periodic: bool,
+        radius: f32,
+    ) -> Vec<Sums> {
+        let mut out = vec![(0u32, [0u32; 6]); columns.ids.len()];
+        for row in 0..grid.row_count() {
+            let slots = grid.row_slots(row);
+            let mut first = slots.start;
+            while first < slots.end {
+                let len = (slots.end - first).min(LANES);
+                let batch = SenseBatch::new(isa, grid, columns, by_slot, periodic, first, len);
+                let z = batch.splat(0.0);
+                let one = batch.splat(1.0);
+                let (mut count, mut acc) = (z, [z; 6]);
+                batch.for_each_candidate(radius, |c| {
+                    let inv = one / (c.distance_squared * c.distance_squared + one);
+                    let (ox, oy, h) = (c.offset_x, c.offset_y, c.shown());
+                    assert_eq!(c.own().heading, h, "shown and own disagree");
+                    count += c.keep_splat(1.0);
+                    let terms = [
+                        c.keep(ox),
+                        c.keep(oy),
+                        c.keep(ox * inv),
+                        c.keep(oy * inv),
+                        c.keep_splat(h.x),
+                        c.keep_splat(h.y),
+                    ];
+                    for (a, t) in acc.iter_mut().zip(terms) {
+                        *a += t;
+                    }
+                });
+                for l in 0..len {
+                    let i = grid.cell_order()[first + l] as usize;
+                    assert_eq!(batch.robot_id(l), columns.ids[i]);
+                    out[i] = (count.to_array()[l] as u32, acc.map(|a| a.to_array()[l].to_bits()));
+                }
+                first += len;
+            }
+        }
+        out
+    }
 
     #[test]
     fn a_batch_gives_each_robot_its_sequential_sums_to_the_bit() {
@@ -301,47 +408,30 @@ mod tests {
                 *want = (count, acc.map(f32::to_bits));
             }
             let (mut seen, mut neighbours) = (0, 0u64);
-            for row in 0..grid.row_count() {
-                let slots = grid.row_slots(row);
-                let mut first = slots.start;
-                while first < slots.end {
-                    let len = (slots.end - first).min(LANES);
-                    let batch = SenseBatch::new(&grid, &columns, &by_slot, periodic, first, len);
-                    let z = f32x8::ZERO;
-                    let (mut count, mut acc) = (z, [z; 6]);
-                    batch.for_each_candidate(radius, |c| {
-                        let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
-                        let (ox, oy, h) = (c.offset_x, c.offset_y, c.shown());
-                        assert_eq!(c.own().heading, h, "shown and own disagree");
-                        count += c.keep_splat(1.0);
-                        let terms = [
-                            c.keep(ox),
-                            c.keep(oy),
-                            c.keep(ox * inv),
-                            c.keep(oy * inv),
-                            c.keep_splat(h.x),
-                            c.keep_splat(h.y),
-                        ];
-                        for (a, t) in acc.iter_mut().zip(terms) {
-                            *a += t;
-                        }
-                    });
-                    for l in 0..len {
-                        let i = grid.cell_order()[first + l] as usize;
-                        assert_eq!(batch.robot_id(l), columns.ids[i]);
-                        let got: Sums = (count.to_array()[l] as u32, acc.map(|a| a.to_array()[l].to_bits()));
-                        assert_eq!(
-                            got, sequential[i],
-                            "robot {i}, extent {extent}, radius {radius}, periodic {periodic}"
-                        );
-                        neighbours += got.0 as u64;
-                        seen += 1;
+            for path in SimdPath::available() {
+                let got = match path {
+                    SimdPath::Off => batch_sums(Portable, &grid, &columns, &by_slot, periodic, radius),
+                    SimdPath::Sse2 => batch_sums(Sse2, &grid, &columns, &by_slot, periodic, radius),
+                    #[cfg(target_arch = "x86_64")]
+                    SimdPath::Avx2 => {
+                        let v3 = pulp::x86::V3::try_new().expect("available");
+                        v3.vectorize(|| batch_sums(Avx2(v3), &grid, &columns, &by_slot, periodic, radius))
                     }
-                    first += len;
+                    #[cfg(not(target_arch = "x86_64"))]
+                    SimdPath::Avx2 => unreachable!("not available"),
+                };
+                for (i, got) in got.iter().enumerate() {
+                    assert_eq!(
+                        *got, sequential[i],
+                        "robot {i}, extent {extent}, radius {radius}, periodic {periodic}, path {path}"
+                    );
+                    neighbours += got.0 as u64;
+                    seen += 1;
                 }
             }
-            assert_eq!(seen, n, "every robot in one batch");
-            assert!(neighbours > 2 * n as u64, "too sparse to test: {neighbours}");
+            let paths = SimdPath::available().count();
+            assert_eq!(seen, n * paths, "every robot in one batch, on each path");
+            assert!(neighbours > (2 * n * paths) as u64, "too sparse to test: {neighbours}");
         }
     }
 }

@@ -14,6 +14,7 @@ use altruist_model::fast::selection::TaskLanes;
 use glam::Vec2;
 
 use crate::fast::batch::SenseBatch;
+use crate::space::simd::{Isa, Portable, SimdPath, Sse2};
 use crate::seeding::StepRng;
 use crate::space::neighbours::{LANES, f32x8};
 use crate::space::robots::RobotState;
@@ -48,8 +49,11 @@ pub trait Batches: Behaviour {
     fn shown(&self, state: &RobotState, own: &Self::State) -> Vec2;
 
     /// Write what robot `l` of `batch` senses into `scratch[l]`, which [`Behaviour::perceive`]
-    /// then receives for it.
-    fn sense_batch(&self, env: &Env<'_>, batch: &SenseBatch<'_, Self::State>, scratch: &mut [Self::Scratch]);
+    /// then receives for it. The lanes are of the instruction set `K` the step runs on
+    /// ([`crate::space::simd`]); mark the implementation and the closure it hands
+    /// [`SenseBatch::for_each_candidate`] `#[inline(always)]`, so that the AVX2 path compiles them
+    /// for AVX2 (a function that is not inlined runs without it: the same result, much slower).
+    fn sense_batch<K: Isa>(&self, env: &Env<'_>, batch: &SenseBatch<'_, Self::State, K>, scratch: &mut [Self::Scratch]);
 }
 
 /// The lane path of a [`Lanes`] behaviour, as its [`Behaviour::Fast`].
@@ -116,6 +120,38 @@ pub(crate) fn sense_rows<B: Batches>(
         );
         return;
     }
+    match pass.simd {
+        SimdPath::Off => rows_on(Portable, behaviour, pass, rows, out, offset),
+        SimdPath::Sse2 => rows_on(Sse2, behaviour, pass, rows, out, offset),
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx2 => match pulp::x86::V3::try_new() {
+            Some(v3) => {
+                let isa = crate::space::simd::Avx2(v3);
+                v3.vectorize(
+                    #[inline(always)]
+                    || rows_on(isa, behaviour, pass, rows, out, offset),
+                )
+            }
+            // Not reached: a simulation takes this path only where the CPU has it.
+            None => rows_on(Sse2, behaviour, pass, rows, out, offset),
+        },
+        #[cfg(not(target_arch = "x86_64"))]
+        SimdPath::Avx2 => rows_on(Sse2, behaviour, pass, rows, out, offset),
+    }
+}
+
+/// [`sense_rows`] on one thread, in lanes of `isa`: inlined into the function its dispatch
+/// compiles for that instruction set.
+#[inline(always)]
+fn rows_on<B: Batches, K: Isa>(
+    isa: K,
+    behaviour: &B,
+    pass: &BatchPass<'_, B::State>,
+    rows: std::ops::Range<usize>,
+    out: &mut [B::Scratch],
+    offset: usize,
+) {
+    let grid = pass.grid;
     for row in rows {
         let slots = grid.row_slots(row);
         let mut first = slots.start;
@@ -127,7 +163,7 @@ pub(crate) fn sense_rows<B: Batches>(
             while len < LANES && first + len < slots.end && x[first + len] - x[first] <= reach {
                 len += 1;
             }
-            let batch = SenseBatch::new(grid, pass.robots, pass.by_slot, pass.periodic, first, len);
+            let batch = SenseBatch::new(isa, grid, pass.robots, pass.by_slot, pass.periodic, first, len);
             behaviour.sense_batch(&pass.env, &batch, &mut out[first - offset..first - offset + len]);
             first += len;
         }

@@ -544,6 +544,7 @@ impl NeighbourGrid {
     /// (the low part of a wrapped axis first), then the row's cells in order. Every robot within
     /// `radius` of a point of the box is in a range, once. `false`, without calling `f`, when in a
     /// periodic world the box is a period wide or more.
+    #[inline(always)]
     pub(crate) fn for_each_block_range(
         &self,
         (lo, hi): (Vec2, Vec2),
@@ -551,31 +552,33 @@ impl NeighbourGrid {
         periodic: bool,
         mut f: impl FnMut(std::ops::Range<usize>, Vec2),
     ) -> bool {
-        let mut row_ranges = |cy: u32, x0: u32, x1: u32, shift: Vec2| {
-            let row = cy as usize * self.columns as usize;
-            let (start, end) = (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
-            if start < end {
-                f(start..end, shift);
-            }
-        };
-        if !periodic {
-            let (x0, y0) = self.cell_coords(lo - radius);
-            let (x1, y1) = self.cell_coords(hi + radius);
-            for cy in y0..=y1 {
-                row_ranges(cy, x0, x1, Vec2::ZERO);
-            }
-            return true;
-        }
         let (blo, bhi) = (lo - radius, hi + radius);
-        if bhi.x - blo.x >= self.extent.x || bhi.y - blo.y >= self.extent.y {
-            return false;
-        }
-        let xs = self.segments_between(blo.x, bhi.x, self.extent.x, self.columns);
-        let ys = self.segments_between(blo.y, bhi.y, self.extent.y, self.rows);
+        // The rows and the columns of the box, each as up to two segments with their shifts: one
+        // call site of `f`, so that it inlines.
+        let (xs, ys) = if periodic {
+            if bhi.x - blo.x >= self.extent.x || bhi.y - blo.y >= self.extent.y {
+                return false;
+            }
+            (
+                self.segments_between(blo.x, bhi.x, self.extent.x, self.columns),
+                self.segments_between(blo.y, bhi.y, self.extent.y, self.rows),
+            )
+        } else {
+            let ((x0, y0), (x1, y1)) = (self.cell_coords(blo), self.cell_coords(bhi));
+            (
+                Segments { ranges: [(x0, x1, 0.0), (0, 0, 0.0)], len: 1 },
+                Segments { ranges: [(y0, y1, 0.0), (0, 0, 0.0)], len: 1 },
+            )
+        };
         for &(y0, y1, sy) in ys.as_slice() {
             for cy in y0..=y1 {
+                let row = cy as usize * self.columns as usize;
                 for &(x0, x1, sx) in xs.as_slice() {
-                    row_ranges(cy, x0, x1, Vec2::new(sx, sy));
+                    let (start, end) =
+                        (self.starts[row + x0 as usize] as usize, self.starts[row + x1 as usize + 1] as usize);
+                    if start < end {
+                        f(start..end, Vec2::new(sx, sy));
+                    }
                 }
             }
         }

@@ -345,4 +345,6 @@ pub struct BatchPass<'a, S> {
     pub(crate) by_slot: &'a BySlot<S>,
     pub(crate) periodic: bool,
     pub(crate) parallel: bool,
+    /// The instruction set of the batch scan's lanes.
+    pub(crate) simd: crate::space::simd::SimdPath,
 }

@@ -10,6 +10,7 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::SimError;
+use crate::space::simd::{SimdError, SimdPath};
 use crate::physics::continuous::ContinuousDiscs;
 use crate::physics::dispatch::PhysicsModel;
 use crate::physics::periodic::PeriodicPoints;
@@ -96,6 +97,8 @@ pub struct Simulation<B: Behaviour> {
     parallel: bool,
     /// Sense in SIMD lanes where the behaviour can ([`crate::fast::Lanes`]).
     lanes: bool,
+    /// The instruction set of the batch scan ([`crate::fast::Batches`]).
+    simd: SimdPath,
     sort_every: u32,
     /// A step begun by `begin_remote_step` waits for its commands (`step/remote.rs`).
     pub(super) remote_begun: bool,
@@ -163,6 +166,7 @@ impl<B: Behaviour> Simulation<B> {
             metrics: B::Metrics::default(),
             parallel: n >= 4096,
             lanes: true,
+            simd: SimdPath::detect(),
             sort_every: DEFAULT_SORT_EVERY,
             reorders: 0,
             remote_begun: false,
@@ -189,6 +193,19 @@ impl<B: Behaviour> Simulation<B> {
     /// not depend on it. (default: true)
     pub fn set_sensing_in_lanes(&mut self, lanes: bool) {
         self.lanes = lanes;
+    }
+
+    /// Runs the batch scan ([`crate::fast::Batches`]) on `path`'s instructions, or says that this
+    /// CPU cannot. Results do not depend on it. (default: the widest the CPU has,
+    /// [`SimdPath::detect`])
+    pub fn set_simd_path(&mut self, path: SimdPath) -> Result<(), SimdError> {
+        self.simd = path.checked()?;
+        Ok(())
+    }
+
+    /// The instruction set the batch scan runs on.
+    pub fn simd_path(&self) -> SimdPath {
+        self.simd
     }
 
     /// Re-sorts the robots in memory into grid-cell order every `every` steps (0: never), for
@@ -409,6 +426,7 @@ impl<B: Behaviour> Simulation<B> {
             by_slot: &self.by_slot,
             periodic: self.physics.periodic(),
             parallel: self.parallel,
+            simd: self.simd,
         };
         B::Fast::sense_batches(&self.behaviour, &pass, &mut self.batch_scratch);
     }
