@@ -9,8 +9,8 @@ mod flock;
 #[allow(dead_code)]
 mod sequential;
 
-use altruist_sim::{RobotState, SimdPath, Simulation};
-use flock::{Config, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
+use altruist_sim::{Observer, RobotState, SimdPath, Simulation};
+use flock::{Config, FlockMetrics, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
 use glam::Vec2;
 use sequential::{Rules, SequentialFlock, SequentialScan};
 
@@ -116,6 +116,51 @@ fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
     parallel.run(12, &mut ());
     assert_eq!(flock::birds(&serial), flock::birds(&parallel));
     assert_eq!(serial.metrics(), parallel.metrics());
+}
+
+/// The flock's totals each step, as an observer that reads them (`wants`) or says it does not.
+struct Totals {
+    wants: bool,
+    seen: Vec<FlockMetrics>,
+}
+
+impl Observer<Flocking> for Totals {
+    fn on_step(&mut self, sim: &Simulation<Flocking>) {
+        self.seen.push(*sim.metrics());
+    }
+
+    fn wants_metrics(&self) -> bool {
+        self.wants
+    }
+}
+
+#[test]
+fn a_run_computes_the_flocks_totals_on_the_steps_read_and_on_its_last() {
+    let config = Config::krabmaga(1000);
+    let start = flock::simulation(&config, FlockRules::default(), 5).expect("valid");
+    // Step by step: the totals of every step.
+    let mut stepped = start.clone();
+    let mut each = Vec::new();
+    for _ in 0..20 {
+        stepped.step(&mut ());
+        each.push(*stepped.metrics());
+    }
+    assert!(each.windows(2).all(|w| w[0].polarisation != w[1].polarisation), "the flock changes: {each:?}");
+    // A run whose observer reads them sees the same, step by step.
+    let (mut read, mut reads) = (start.clone(), Totals { wants: true, seen: Vec::new() });
+    read.run(20, &mut reads);
+    assert_eq!(reads.seen, each);
+    // A run with no observer, or one that reads none, leaves them to its last step: the same
+    // flock, the same totals at the end.
+    let (mut blind, mut unread) = (start.clone(), Totals { wants: false, seen: Vec::new() });
+    blind.run(20, &mut ((), &mut unread));
+    assert_eq!(flock_bits(&blind), flock_bits(&stepped));
+    assert_eq!(blind.metrics(), stepped.metrics());
+    assert_eq!(unread.seen[..19], [*start.metrics(); 19], "computed on steps nobody read");
+    assert_eq!(unread.seen[19], each[19]);
+    let mut alone = start.clone();
+    alone.run(20, &mut ());
+    assert_eq!(alone.metrics(), stepped.metrics());
 }
 
 /// Positions and moves as bits, in id order.

@@ -338,6 +338,8 @@ impl Behaviour for Flocking {
 
     type Fast = InBatches;
     const SENSES_NEIGHBOURS: bool = true;
+    /// Polarisation is a function of the birds' last moves.
+    const METRICS_OF_STATE: bool = true;
 
     fn tasks(&self) -> &FlockTasks {
         &self.tasks

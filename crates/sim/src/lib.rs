@@ -34,7 +34,6 @@ pub use behaviours::extractor::{
 };
 pub use behaviours::frame::{ExtractorRobots, Frame, MetricsLog, MineFrame, Recorder, RobotFrame};
 pub use fast::batch::{CandidateLanes, SenseBatch};
-pub use space::simd::{F32x8, Isa, SimdError, SimdPath};
 pub use scenario::network::NetworkParams;
 pub use scenario::orca::OrcaParams;
 pub use scenario::robot_kind::{ORCA_FEATURES, RobotKind, features_conflict};
@@ -48,6 +47,7 @@ pub use space::ids::{RobotId, Slot};
 pub use space::neighbours::{LANES, Neighbour, NeighbourLanes, Neighbours, f32x8, lane_sum};
 pub use space::raster::{Raster, RasterError};
 pub use space::robots::{RobotState, RobotsView};
+pub use space::simd::{F32x8, Isa, SimdError, SimdPath};
 pub use step::avoidance::{Avoidance, WithAvoidance};
 pub use step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 pub use step::metrics::{Merge, SwarmMetrics};

@@ -13,12 +13,12 @@
 use altruist_model::fast::lanes::LANE_INDEX;
 use glam::Vec2;
 
-use crate::space::simd::{F32x8, Isa};
 use crate::physics::nearest_image;
 use crate::space::grid::NeighbourGrid;
 use crate::space::ids::RobotId;
 use crate::space::neighbours::{BySlot, LANES};
 use crate::space::robots::{Columns, RobotState};
+use crate::space::simd::{F32x8, Isa};
 
 /// Up to [`LANES`] robots of one row of grid cells sensing together, in lanes of the instruction
 /// set `K`: lane `l` is the robot in grid slot `first + l`.
@@ -300,10 +300,10 @@ const NOT_LANE: [LaneBits; LANES] = {
 mod tests {
     use super::*;
     use crate::behaviours::extractor::ExtractorState;
+    use crate::space::neighbours::Neighbours;
     #[cfg(target_arch = "x86_64")]
     use crate::space::simd::Avx2;
     use crate::space::simd::{Portable, SimdPath, Sse2};
-    use crate::space::neighbours::Neighbours;
 
     /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
     /// their slot-order copies (the heading shown).

@@ -14,10 +14,10 @@ use altruist_model::fast::selection::TaskLanes;
 use glam::Vec2;
 
 use crate::fast::batch::SenseBatch;
-use crate::space::simd::{Isa, Portable, SimdPath, Sse2};
 use crate::seeding::StepRng;
 use crate::space::neighbours::{LANES, f32x8};
 use crate::space::robots::RobotState;
+use crate::space::simd::{Isa, Portable, SimdPath, Sse2};
 use crate::step::behaviour::{BatchPass, Behaviour, Env, LaneRobots};
 
 /// A behaviour that perceives and evaluates eight robots of consecutive slots at once; the step

@@ -174,6 +174,12 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// neighbour grid every step, even for robots without signals. (default: false)
     const SENSES_NEIGHBOURS: bool = false;
 
+    /// Whether [`Behaviour::metrics`] derives the totals from its arguments alone, overwriting
+    /// every field (nothing carried from step to step, nothing added by the exchange):
+    /// [`crate::Simulation::run`] then computes them only on the steps an observer reads and on
+    /// its last. (default: false)
+    const METRICS_OF_STATE: bool = false;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
 

@@ -260,7 +260,7 @@ impl<B: Behaviour> Simulation<B> {
             self.takes_part[i] = c.takes_part as u8;
         }
         self.remote_begun = false;
-        self.end_step(observer);
+        self.end_step(observer, true);
         Ok(())
     }
 }

@@ -10,7 +10,6 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::space::simd::{SimdError, SimdPath};
 use crate::physics::continuous::ContinuousDiscs;
 use crate::physics::dispatch::PhysicsModel;
 use crate::physics::periodic::PeriodicPoints;
@@ -25,6 +24,7 @@ use crate::space::ids::{RobotId, Slot};
 use crate::space::neighbours::{BySlot, LANES};
 use crate::space::raster::Raster;
 use crate::space::robots::{Broadcast, Columns, RobotState, RobotsView};
+use crate::space::simd::{SimdError, SimdPath};
 use crate::step::behaviour::{BatchPass, Behaviour, Env, ExchangeRobots, FastPaths, in_batches, in_lanes};
 use crate::step::metrics::{Merge, SwarmMetrics, SwarmTally};
 use crate::step::network::SignalNetwork;
@@ -178,7 +178,7 @@ impl<B: Behaviour> Simulation<B> {
         for (s, own) in sim.robots.states.iter().zip(&sim.robots.own) {
             sim.behaviour.tally(&mut tally.1, s, own);
         }
-        sim.finish_metrics(tally);
+        sim.finish_metrics(tally, true);
         Ok(sim)
     }
 
@@ -289,10 +289,16 @@ impl<B: Behaviour> Simulation<B> {
         self.robots.own[k.index()] = own;
     }
 
-    /// Runs `steps` steps, reporting each to `observer`.
+    /// Runs `steps` steps, reporting each to `observer`. The behaviour's totals are computed at
+    /// every step, except those of a behaviour that derives them from the state alone
+    /// ([`Behaviour::METRICS_OF_STATE`]): on the steps whose observer reads them
+    /// ([`Observer::wants_metrics`]) and on the last.
     pub fn run(&mut self, steps: u64, observer: &mut impl Observer<B>) {
-        for _ in 0..steps {
-            self.step(observer);
+        for k in 0..steps {
+            let totals = !B::METRICS_OF_STATE || k + 1 == steps || observer.wants_metrics();
+            self.begin_step();
+            self.sense_all();
+            self.end_step(observer, totals);
         }
     }
 
@@ -354,11 +360,12 @@ impl<B: Behaviour> Simulation<B> {
         }
     }
 
-    /// One synchronous step: sense and decide, move, exchange, update; then `observer` is told.
+    /// One synchronous step: sense and decide, move, exchange, update, totals; then `observer` is
+    /// told.
     pub fn step(&mut self, observer: &mut impl Observer<B>) {
         self.begin_step();
         self.sense_all();
-        self.end_step(observer);
+        self.end_step(observer, true);
     }
 
     /// The step before sensing: the signal grid, the re-sort, the physics' preparation, the
@@ -391,9 +398,9 @@ impl<B: Behaviour> Simulation<B> {
         }
     }
 
-    /// The step after sensing, from the plans and move requests: move, exchange, update, totals,
-    /// then `observer` is told.
-    pub(super) fn end_step(&mut self, observer: &mut impl Observer<B>) {
+    /// The step after sensing, from the plans and move requests: move, exchange, update, totals
+    /// (the behaviour's only if `totals`), then `observer` is told.
+    pub(super) fn end_step(&mut self, observer: &mut impl Observer<B>, totals: bool) {
         let ctx = MoveContext {
             robots: &self.scenario.robots,
             ids: &self.robots.ids,
@@ -405,7 +412,7 @@ impl<B: Behaviour> Simulation<B> {
         self.exchange();
         let tally = self.update_all();
         self.step += 1;
-        self.finish_metrics(tally);
+        self.finish_metrics(tally, totals);
         observer.on_step(self);
     }
 
@@ -533,9 +540,12 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     /// The totals at the end of the step: the architecture's from the update's tally, then the
-    /// behaviour's.
-    fn finish_metrics(&mut self, (tally, behaviour_tally): (SwarmTally, B::Tally)) {
+    /// behaviour's (if `behaviour_totals`).
+    fn finish_metrics(&mut self, (tally, behaviour_tally): (SwarmTally, B::Tally), behaviour_totals: bool) {
         self.swarm = tally.finish(self.step, self.swarm.overlaps + tally.overlaps());
+        if !behaviour_totals {
+            return;
+        }
         let Simulation { behaviour, world, swarm, robots, metrics, parallel, .. } = self;
         behaviour.metrics(world, swarm, &behaviour_tally, robots.view_on(*parallel), metrics);
     }
@@ -546,14 +556,30 @@ impl<B: Behaviour> Simulation<B> {
 pub trait Observer<B: Behaviour> {
     /// Called after every step, with the state at the end of it.
     fn on_step(&mut self, _sim: &Simulation<B>) {}
+
+    /// Whether [`Observer::on_step`] reads the behaviour's totals ([`Simulation::metrics`]), which
+    /// [`Simulation::run`] may otherwise leave uncomputed until its last step
+    /// ([`Behaviour::METRICS_OF_STATE`]). (default: true)
+    fn wants_metrics(&self) -> bool {
+        true
+    }
 }
 
-impl<B: Behaviour> Observer<B> for () {}
+/// No observer: it reads nothing.
+impl<B: Behaviour> Observer<B> for () {
+    fn wants_metrics(&self) -> bool {
+        false
+    }
+}
 
 impl<B: Behaviour, X: Observer<B>, Y: Observer<B>> Observer<B> for (X, Y) {
     fn on_step(&mut self, sim: &Simulation<B>) {
         self.0.on_step(sim);
         self.1.on_step(sim);
+    }
+
+    fn wants_metrics(&self) -> bool {
+        self.0.wants_metrics() || self.1.wants_metrics()
     }
 }
 
@@ -563,11 +589,19 @@ impl<B: Behaviour, O: Observer<B>> Observer<B> for Option<O> {
             o.on_step(sim);
         }
     }
+
+    fn wants_metrics(&self) -> bool {
+        self.as_ref().is_some_and(|o| o.wants_metrics())
+    }
 }
 
 impl<B: Behaviour, O: Observer<B> + ?Sized> Observer<B> for &mut O {
     fn on_step(&mut self, sim: &Simulation<B>) {
         (**self).on_step(sim);
+    }
+
+    fn wants_metrics(&self) -> bool {
+        (**self).wants_metrics()
     }
 }
 
