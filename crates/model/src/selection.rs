@@ -174,6 +174,7 @@ pub struct TaskChoice {
 }
 
 /// Line 2: `task_m`, the triggered non-survival task of largest `Int` (ties: the first listed).
+#[inline]
 pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
     let mut task_m: Option<&Candidate> = None;
     for c in candidates.iter().filter(|c| c.triggered && !c.survival) {
@@ -188,6 +189,8 @@ pub fn strongest_task(candidates: &[Candidate]) -> Option<&Candidate> {
 ///
 /// Reading of lines 2–3: the current task `task_c` stays (with `F = P`) only while it is a
 /// primitive behaviour whose `Cond` holds; otherwise `task_m` is `task_n`, with `F = Int(task_m)`.
+/// Inlined, so that a task set of known size (one task, say) runs it unrolled.
+#[inline]
 pub fn lines_1_to_3(candidates: &[Candidate], current: Activity, personal: f32) -> TaskChoice {
     // Line 1: "if survival function triggered": the first listed has priority (subsumption).
     if let Some(survival) = candidates.iter().find(|c| c.survival && c.triggered) {

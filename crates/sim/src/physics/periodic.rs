@@ -8,6 +8,9 @@ use super::*;
 #[derive(Clone, Debug)]
 pub struct PeriodicPoints {
     extent: Vec2,
+    /// The map has no obstacle (as built: a run does not change its cells, from which the world's
+    /// path lengths are derived too).
+    open: bool,
     outcomes: Vec<MoveOutcome>,
 }
 
@@ -16,6 +19,7 @@ impl PeriodicPoints {
     pub fn new(world: &World, robots: &RobotParams) -> PeriodicPoints {
         PeriodicPoints {
             extent: world.raster.world_size(),
+            open: world.raster.blocked_count() == 0,
             outcomes: vec![MoveOutcome::default(); robots.count as usize],
         }
     }
@@ -24,6 +28,10 @@ impl PeriodicPoints {
 impl Physics for PeriodicPoints {
     #[inline]
     fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
+        // A map without obstacles (the flock's square): every target is free, the first scale's.
+        if self.open {
+            return Aim { target: wrap(from + displacement, self.extent), wall_cut: false };
+        }
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
             let t = wrap(from + displacement * scale, self.extent);
