@@ -10,8 +10,11 @@
 # target/peers/. For each workload the peer runs first, then ours, and the peer's figure goes to
 # target/peers/peers.txt, which the example reads (`--peers`) to print ratios against figures
 # measured in this run. RUNS (default 5) runs per figure; medians; one thread everywhere. Ours runs
-# twice: built for baseline x86-64, then for this CPU (`-C target-cpu=native`, in target/native-release;
-# the same results to the bit, which scripts/test-all.sh checks on the golden runs).
+# the krABMaga rules (on `Simulation`) three times: the baseline x86-64 build with its batch scan
+# forced to SSE2 (`--simd sse2`), the same build choosing at run time (AVX2 where the CPU has it),
+# and a build for this CPU (`-C target-cpu=native`, in target/native-release); the Agents.jl rules
+# (a loop outside `Simulation`, no run-time choice) twice, on the two builds. Every path gives the
+# same flock to the bit (tests/flocking.rs; scripts/test-all.sh checks the native build's golden runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -lt 2 ]; then
@@ -47,10 +50,18 @@ CARGO_TARGET_DIR=target/native-release RUSTFLAGS="-C target-cpu=native" \
   cargo build --release --quiet --example flocking
 baseline=target/release/examples/flocking
 native=target/native-release/release/examples/flocking
-# Ours, both builds, with the same arguments.
+# Ours, with the same arguments: the baseline build on SSE2 and dispatched (krABMaga's rules,
+# `--simd` given), then the build for this CPU.
 ours() {
-  echo "-- ours, built for baseline x86-64"
-  "$baseline" "$@"
+  if [[ " $* " == *" --rules krabmaga "* ]]; then
+    echo "-- ours, built for baseline x86-64, batch scan forced to SSE2"
+    "$baseline" "$@" --simd sse2
+    echo "-- ours, built for baseline x86-64, batch scan chosen at run time"
+    "$baseline" "$@"
+  else
+    echo "-- ours, built for baseline x86-64"
+    "$baseline" "$@"
+  fi
   echo "-- ours, built for this CPU"
   "$native" "$@"
 }

@@ -3,7 +3,9 @@
 //! a synchronous step (sense → decide → move → update) that reports through an [`Observer`].
 //!
 //! The model itself (Algorithm 1, eq. 1–2, `P` and `I`) lives in `altruist-model`; this crate runs
-//! it for many robots. It does no file I/O: map files are read by `altruist-maps`.
+//! it for many robots. It does no file I/O: map files are read by `altruist-maps`. Its batch scan
+//! runs on the widest instruction set the CPU has, chosen at run time ([`SimdPath`]), with the same
+//! results on each.
 //!
 //! ```
 //! use altruist_sim::{Scenario, Simulation};
