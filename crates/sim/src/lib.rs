@@ -49,7 +49,7 @@ pub use space::ids::{RobotId, Slot};
 pub use space::neighbours::{LANES, Neighbour, NeighbourLanes, Neighbours, f32x8, lane_sum};
 pub use space::raster::{Raster, RasterError};
 pub use space::robots::{RobotState, RobotsView};
-pub use space::simd::{F32x8, Isa, SimdError, SimdPath};
+pub use space::simd::{F32x8, Isa, OnIsa, SimdError, SimdPath};
 pub use step::avoidance::{Avoidance, WithAvoidance};
 pub use step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 pub use step::metrics::{Merge, SwarmMetrics};

@@ -301,9 +301,7 @@ mod tests {
     use super::*;
     use crate::behaviours::extractor::ExtractorState;
     use crate::space::neighbours::Neighbours;
-    #[cfg(target_arch = "x86_64")]
-    use crate::space::simd::Avx2;
-    use crate::space::simd::{Portable, SimdPath, Sse2};
+    use crate::space::simd::{OnIsa, SimdPath};
 
     /// `n` robots at random in a shuffled memory order (those of the lane scan's tests), with
     /// their slot-order copies (the heading shown).
@@ -371,6 +369,23 @@ mod tests {
         out
     }
 
+    /// [`batch_sums`] as work for [`SimdPath::dispatch`].
+    struct BatchSums<'a> {
+        grid: &'a NeighbourGrid,
+        columns: &'a Columns<ExtractorState>,
+        by_slot: &'a BySlot<ExtractorState>,
+        periodic: bool,
+        radius: f32,
+    }
+
+    impl OnIsa for BatchSums<'_> {
+        type Output = Vec<Sums>;
+        #[inline(always)]
+        fn run<K: Isa>(self, isa: K) -> Vec<Sums> {
+            batch_sums(isa, self.grid, self.columns, self.by_slot, self.periodic, self.radius)
+        }
+    }
+
     #[test]
     fn a_batch_gives_each_robot_its_sequential_sums_to_the_bit() {
         // Periodic worlds with a block inside the period, a block a period wide (each robot on
@@ -409,17 +424,8 @@ mod tests {
             }
             let (mut seen, mut neighbours) = (0, 0u64);
             for path in SimdPath::available() {
-                let got = match path {
-                    SimdPath::Off => batch_sums(Portable, &grid, &columns, &by_slot, periodic, radius),
-                    SimdPath::Sse2 => batch_sums(Sse2, &grid, &columns, &by_slot, periodic, radius),
-                    #[cfg(target_arch = "x86_64")]
-                    SimdPath::Avx2 => {
-                        let v3 = pulp::x86::V3::try_new().expect("available");
-                        v3.vectorize(|| batch_sums(Avx2(v3), &grid, &columns, &by_slot, periodic, radius))
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    SimdPath::Avx2 => unreachable!("not available"),
-                };
+                let got =
+                    path.dispatch(BatchSums { grid: &grid, columns: &columns, by_slot: &by_slot, periodic, radius });
                 for (i, got) in got.iter().enumerate() {
                     assert_eq!(
                         *got, sequential[i],

@@ -17,7 +17,7 @@ use crate::fast::batch::SenseBatch;
 use crate::seeding::StepRng;
 use crate::space::neighbours::{LANES, f32x8};
 use crate::space::robots::RobotState;
-use crate::space::simd::{Isa, Portable, SimdPath, Sse2};
+use crate::space::simd::{Isa, OnIsa};
 use crate::step::behaviour::{BatchPass, Behaviour, Env, LaneRobots};
 
 /// A behaviour that perceives and evaluates eight robots of consecutive slots at once; the step
@@ -120,23 +120,24 @@ pub(crate) fn sense_rows<B: Batches>(
         );
         return;
     }
-    match pass.simd {
-        SimdPath::Off => rows_on(Portable, behaviour, pass, rows, out, offset),
-        SimdPath::Sse2 => rows_on(Sse2, behaviour, pass, rows, out, offset),
-        #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx2 => match pulp::x86::V3::try_new() {
-            Some(v3) => {
-                let isa = crate::space::simd::Avx2(v3);
-                v3.vectorize(
-                    #[inline(always)]
-                    || rows_on(isa, behaviour, pass, rows, out, offset),
-                )
-            }
-            // Not reached: a simulation takes this path only where the CPU has it.
-            None => rows_on(Sse2, behaviour, pass, rows, out, offset),
-        },
-        #[cfg(not(target_arch = "x86_64"))]
-        SimdPath::Avx2 => rows_on(Sse2, behaviour, pass, rows, out, offset),
+    pass.simd.dispatch(Rows { behaviour, pass, rows, out, offset });
+}
+
+/// [`sense_rows`]' work on one thread, for [`SimdPath::dispatch`].
+struct Rows<'a, 'p, B: Batches> {
+    behaviour: &'a B,
+    pass: &'a BatchPass<'p, B::State>,
+    rows: std::ops::Range<usize>,
+    out: &'a mut [B::Scratch],
+    offset: usize,
+}
+
+impl<B: Batches> OnIsa for Rows<'_, '_, B> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<K: Isa>(self, isa: K) {
+        rows_on(isa, self.behaviour, self.pass, self.rows, self.out, self.offset);
     }
 }
 

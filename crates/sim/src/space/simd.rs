@@ -80,6 +80,27 @@ impl SimdPath {
         Err(SimdError::Unavailable(self, names.join(", ")))
     }
 
+    /// Runs `op` in lanes of this path's instruction set: for `avx2`, inside a function compiled
+    /// for AVX2, into which `op` (marked `#[inline(always)]`) and what it inlines are compiled.
+    /// A path the CPU lacks (never chosen: [`SimdPath::checked`]) runs on the baseline.
+    #[inline(always)]
+    pub fn dispatch<Op: OnIsa>(self, op: Op) -> Op::Output {
+        match self {
+            SimdPath::Off => op.run(Portable),
+            SimdPath::Sse2 => op.run(Sse2),
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx2 => match pulp::x86::V3::try_new() {
+                Some(v3) => v3.vectorize(
+                    #[inline(always)]
+                    || op.run(Avx2(v3)),
+                ),
+                None => op.run(Sse2),
+            },
+            #[cfg(not(target_arch = "x86_64"))]
+            SimdPath::Avx2 => op.run(Sse2),
+        }
+    }
+
     /// Its name, as `--simd` spells it.
     pub fn name(self) -> &'static str {
         match self {
@@ -108,6 +129,14 @@ impl FromStr for SimdPath {
             _ => Err(SimdError::Unknown(s.to_owned())),
         }
     }
+}
+
+/// Work generic over the instruction set of its lanes, run by [`SimdPath::dispatch`].
+pub trait OnIsa {
+    /// What it returns.
+    type Output;
+    /// Runs in lanes of `isa`; mark it `#[inline(always)]`.
+    fn run<K: Isa>(self, isa: K) -> Self::Output;
 }
 
 /// An instruction set for eight `f32` lanes: a zero-sized token whose existence proves the CPU
@@ -305,11 +334,11 @@ impl Isa for Sse2 {
     }
 }
 
-/// One 256-bit AVX register: the `avx2` path. Only [`SimdPath::Avx2`]'s dispatch makes one, inside
-/// the function it compiles for AVX2.
+/// One 256-bit AVX register: the `avx2` path. Only [`SimdPath::dispatch`] makes one, inside the
+/// function it compiles for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy, Debug)]
-pub struct Avx2(pub(crate) pulp::x86::V3);
+pub struct Avx2(pulp::x86::V3);
 
 #[cfg(target_arch = "x86_64")]
 impl Isa for Avx2 {
@@ -375,13 +404,19 @@ mod tests {
         bits
     }
 
-    fn each_path(a: [f32; 8], b: [f32; 8]) -> Vec<(SimdPath, Vec<u32>)> {
-        let mut out = vec![(SimdPath::Off, ops(Portable, a, b)), (SimdPath::Sse2, ops(Sse2, a, b))];
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v3) = pulp::x86::V3::try_new() {
-            out.push((SimdPath::Avx2, v3.vectorize(|| ops(Avx2(v3), a, b))));
+    /// [`ops`] as work for [`SimdPath::dispatch`].
+    struct Ops([f32; 8], [f32; 8]);
+
+    impl OnIsa for Ops {
+        type Output = Vec<u32>;
+        #[inline(always)]
+        fn run<K: Isa>(self, isa: K) -> Vec<u32> {
+            ops(isa, self.0, self.1)
         }
-        out
+    }
+
+    fn each_path(a: [f32; 8], b: [f32; 8]) -> Vec<(SimdPath, Vec<u32>)> {
+        SimdPath::available().map(|path| (path, path.dispatch(Ops(a, b)))).collect()
     }
 
     fn lane() -> impl Strategy<Value = f32> {

@@ -296,9 +296,7 @@ impl<B: Behaviour> Simulation<B> {
     pub fn run(&mut self, steps: u64, observer: &mut impl Observer<B>) {
         for k in 0..steps {
             let totals = !B::METRICS_OF_STATE || k + 1 == steps || observer.wants_metrics();
-            self.begin_step();
-            self.sense_all();
-            self.end_step(observer, totals);
+            self.step_with(observer, totals);
         }
     }
 
@@ -363,9 +361,14 @@ impl<B: Behaviour> Simulation<B> {
     /// One synchronous step: sense and decide, move, exchange, update, totals; then `observer` is
     /// told.
     pub fn step(&mut self, observer: &mut impl Observer<B>) {
+        self.step_with(observer, true);
+    }
+
+    /// [`Simulation::step`], with the behaviour's totals only if `totals`.
+    fn step_with(&mut self, observer: &mut impl Observer<B>, totals: bool) {
         self.begin_step();
         self.sense_all();
-        self.end_step(observer, true);
+        self.end_step(observer, totals);
     }
 
     /// The step before sensing: the signal grid, the re-sort, the physics' preparation, the
