@@ -297,7 +297,8 @@ impl Batches for Flocking {
         }
         let (z, one) = (batch.splat(0.0), batch.splat(1.0));
         let (mut count, mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z, z);
-        batch.for_each_candidate(
+        // Every term masked: the block's candidates without a branch on the mask.
+        batch.for_each_candidate_in_block(
             self.vision,
             #[inline(always)]
             |c| {

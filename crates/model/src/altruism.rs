@@ -66,6 +66,16 @@ pub fn tie_key(salt: u64, source: u32) -> u64 {
 }
 
 impl SignalSummary {
+    /// The summary of a robot that perceives no signal (and draws no tie salt): the default.
+    pub const EMPTY: SignalSummary = SignalSummary {
+        strongest: None,
+        strongest_repulsive: None,
+        followed: None,
+        repulsion: Vec2::ZERO,
+        count: 0,
+        tie_salt: None,
+    };
+
     /// An empty summary that breaks ties between equally strong signals at random: `salt` is drawn
     /// by the perceiver from the generator it is given (line 5's reading, `model.ties = "random"`).
     pub fn with_random_ties(salt: u64) -> SignalSummary {

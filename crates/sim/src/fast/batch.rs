@@ -51,10 +51,13 @@ pub struct CandidateLanes<'a, S, K: Isa> {
     pub distance_squared: F32x8<K>,
     /// All bits set in the lanes of the robots the candidate is a neighbour of, zero elsewhere.
     pub mask: F32x8<K>,
-    /// Bit `l` set when the candidate is a neighbour of lane `l`'s robot (never zero).
+    /// Bit `l` set when the candidate is a neighbour of lane `l`'s robot (never zero from
+    /// [`SenseBatch::for_each_candidate`]; maybe zero from
+    /// [`SenseBatch::for_each_candidate_in_block`]).
     pub bits: u32,
     slot: usize,
-    memory: u32,
+    shown: Vec2,
+    entries: &'a [u32],
     ids: &'a [RobotId],
     states: &'a [RobotState],
     by_slot: &'a BySlot<S>,
@@ -81,12 +84,12 @@ impl<'a, S, K: Isa> CandidateLanes<'a, S, K> {
 
     /// The candidate's id.
     pub fn robot_id(&self) -> RobotId {
-        self.ids[self.memory as usize]
+        self.ids[self.entries[self.slot] as usize]
     }
 
     /// The candidate's step state.
     pub fn state(&self) -> &'a RobotState {
-        &self.states[self.memory as usize]
+        &self.states[self.entries[self.slot] as usize]
     }
 
     /// The candidate's behaviour state.
@@ -97,20 +100,23 @@ impl<'a, S, K: Isa> CandidateLanes<'a, S, K> {
     /// The vector the candidate shows ([`Batches::shown`](crate::fast::Batches::shown)).
     #[inline(always)]
     pub fn shown(&self) -> Vec2 {
-        match (self.by_slot.shown_x.get(self.slot), self.by_slot.shown_y.get(self.slot)) {
-            (Some(&x), Some(&y)) => Vec2::new(x, y),
-            _ => Vec2::ZERO,
-        }
+        self.shown
     }
 }
 
-/// What [`SenseBatch::for_each_candidate`] measures every candidate with: a method rather than a
-/// closure called from three places, so that each inlines it (into the AVX2 path's function too).
-struct Visit<'a, 'f, S, K: Isa, F> {
+/// What [`SenseBatch::for_each_candidate`] measures every candidate with: methods rather than
+/// closures called from several places, so that each inlines them (into the AVX2 path's function
+/// too). With `DENSE`, `f` sees every candidate of the block, its mask maybe zero; without, only
+/// the neighbours of some lane.
+struct Visit<'a, 'f, S, K: Isa, F, const DENSE: bool> {
     r2: F32x8<K>,
     first: usize,
     len: usize,
     isa: K,
+    xs: &'a [f32],
+    ys: &'a [f32],
+    shown_x: &'a [f32],
+    shown_y: &'a [f32],
     entries: &'a [u32],
     ids: &'a [RobotId],
     states: &'a [RobotState],
@@ -118,18 +124,16 @@ struct Visit<'a, 'f, S, K: Isa, F> {
     f: &'f mut F,
 }
 
-impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>)> Visit<'a, '_, S, K, F> {
-    /// Candidate slot `k` against the lanes in `lanes`, measured as `(offset_x, offset_y)`.
+impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visit<'a, '_, S, K, F, DENSE> {
+    /// Candidate slot `k`, showing `shown`, against the lanes in `lanes` (the candidate's own lane
+    /// already cleared), measured as `(offset_x, offset_y)`.
     #[inline(always)]
-    fn visit(&mut self, k: usize, (offset_x, offset_y): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+    fn visit(&mut self, k: usize, shown: Vec2, (offset_x, offset_y): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
         let distance_squared = offset_x * offset_x + offset_y * offset_y;
-        let mut mask = distance_squared.cmp_le(self.r2) & lanes;
-        let own_lane = k.wrapping_sub(self.first);
-        if own_lane < self.len {
-            mask = mask & F32x8::from_array(self.isa, NOT_LANE[own_lane].0.map(f32::from_bits));
-        }
+        let mask = distance_squared.cmp_le(self.r2) & lanes;
         let bits = mask.move_mask();
-        if bits != 0 {
+        // Dense: no branch on the mask, which a scan of a crowd mispredicts one time in three.
+        if DENSE || bits != 0 {
             (self.f)(&CandidateLanes {
                 offset_x,
                 offset_y,
@@ -137,18 +141,64 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>)> Visit<'a, '_, S, K, F> 
                 mask,
                 bits,
                 slot: k,
-                memory: self.entries[k],
+                shown,
+                entries: self.entries,
                 ids: self.ids,
                 states: self.states,
                 by_slot: self.by_slot,
             });
         }
     }
+
+    /// `lanes` without lane `k − first` when slot `k` is one of the batch's robots.
+    #[inline(always)]
+    fn without_own(&self, k: usize, lanes: F32x8<K>) -> F32x8<K> {
+        let own = k.wrapping_sub(self.first);
+        if own < self.len {
+            lanes & F32x8::from_array(self.isa, NOT_LANE[own % LANES].0.map(f32::from_bits))
+        } else {
+            lanes
+        }
+    }
+
+    /// The slots of `range`, measured from the lanes' origins `(ox, oy)` as `q − o`: the
+    /// batch's own slots (a run of at most [`LANES`]) apart, so that the loop over the others
+    /// has no test of its own.
+    #[inline(always)]
+    fn span(&mut self, range: std::ops::Range<usize>, origin: (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+        let own_start = self.first.clamp(range.start, range.end);
+        let own_end = (self.first + self.len).clamp(range.start, range.end);
+        if own_start == own_end {
+            // The rows of cells above and below the batch's own.
+            self.run(range, origin, lanes);
+            return;
+        }
+        self.run(range.start..own_start, origin, lanes);
+        for k in own_start..own_end {
+            let (x, y, shown) = (self.xs[k], self.ys[k], Vec2::new(self.shown_x[k], self.shown_y[k]));
+            let offsets = (F32x8::splat(self.isa, x) - origin.0, F32x8::splat(self.isa, y) - origin.1);
+            let not_own = F32x8::from_array(self.isa, NOT_LANE[(k - self.first) % LANES].0.map(f32::from_bits));
+            self.visit(k, shown, offsets, lanes & not_own);
+        }
+        self.run(own_end..range.end, origin, lanes);
+    }
+
+    /// The slots of `range`, none of them the batch's robots.
+    #[inline(always)]
+    fn run(&mut self, range: std::ops::Range<usize>, (ox, oy): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+        let start = range.start;
+        let (xs, ys) = (&self.xs[range.clone()], &self.ys[range.clone()]);
+        let (sx, sy) = (&self.shown_x[range.clone()], &self.shown_y[range]);
+        for (j, (((&x, &y), &shown_x), &shown_y)) in xs.iter().zip(ys).zip(sx).zip(sy).enumerate() {
+            let offsets = (F32x8::splat(self.isa, x) - ox, F32x8::splat(self.isa, y) - oy);
+            self.visit(start + j, Vec2::new(shown_x, shown_y), offsets, lanes);
+        }
+    }
 }
 
 impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
     /// The batch of the robots in grid slots `first..first + len` (`1 ≤ len ≤ LANES`, one row of
-    /// cells).
+    /// cells); `by_slot` holds the vectors the robots show.
     #[inline(always)]
     pub(crate) fn new(
         isa: K,
@@ -159,11 +209,14 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
         first: usize,
         len: usize,
     ) -> Self {
-        let (mut xs, mut ys) = ([0.0f32; LANES], [0.0f32; LANES]);
-        for l in 0..LANES {
-            let k = first + l.min(len - 1);
-            (xs[l], ys[l]) = (by_slot.x[k], by_slot.y[k]);
-        }
+        assert!(
+            by_slot.shown_x.len() == by_slot.x.len() && by_slot.shown_y.len() == by_slot.x.len(),
+            "a batch needs the vectors its candidates show"
+        );
+        // Lanes past `len` repeat the last robot's position.
+        let (bx, by) = (&by_slot.x[first..first + len], &by_slot.y[first..first + len]);
+        let xs = std::array::from_fn(|l| bx[l.min(len - 1)]);
+        let ys = std::array::from_fn(|l| by[l.min(len - 1)]);
         let valid = F32x8::from_array(isa, LANE_INDEX.map(|l| if l < len as f32 { ALL_BITS } else { 0.0 }));
         SenseBatch {
             grid,
@@ -217,38 +270,57 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
     /// and with the offsets of [`Neighbours::for_each_within_by_lane`](crate::Neighbours::for_each_within_by_lane)
     /// for that robot alone.
     #[inline(always)]
-    pub fn for_each_candidate(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, S, K>)) {
+    pub fn for_each_candidate(&self, radius: f32, f: impl FnMut(&CandidateLanes<'a, S, K>)) {
+        self.scan::<false>(radius, f);
+    }
+
+    /// [`SenseBatch::for_each_candidate`] for every candidate of the block, also those that are
+    /// no lane's neighbour (their mask zero): for a behaviour whose terms are all masked
+    /// ([`CandidateLanes::keep`]), which then adds `+0` in their place (a sum that starts at `+0`
+    /// keeps its bits), without a branch on the mask. Each lane's neighbours come in the same
+    /// order.
+    #[inline(always)]
+    pub fn for_each_candidate_in_block(&self, radius: f32, f: impl FnMut(&CandidateLanes<'a, S, K>)) {
+        self.scan::<true>(radius, f);
+    }
+
+    #[inline(always)]
+    fn scan<const DENSE: bool>(&self, radius: f32, mut f: impl FnMut(&CandidateLanes<'a, S, K>)) {
         let isa = self.isa;
-        let (xs, ys, entries) = (&self.by_slot.x[..], &self.by_slot.y[..], self.grid.cell_order());
-        let extent = self.grid.extent();
-        let mut visit = Visit {
+        let by_slot = self.by_slot;
+        let mut visit = Visit::<'a, '_, S, K, _, DENSE> {
             r2: F32x8::splat(isa, radius * radius),
             first: self.first,
             len: self.len,
             isa,
-            entries,
+            xs: &by_slot.x[..],
+            ys: &by_slot.y[..],
+            shown_x: &by_slot.shown_x[..],
+            shown_y: &by_slot.shown_y[..],
+            entries: self.grid.cell_order(),
             ids: &self.robots.ids[..],
             states: &self.robots.states[..],
-            by_slot: self.by_slot,
+            by_slot,
             f: &mut f,
         };
+        let extent = self.grid.extent();
         let near = |d: F32x8<K>, e: f32| F32x8::from_array(isa, d.to_array().map(|v| nearest_image(v, e)));
         // Every robot in its nearest image: the per-robot query's case of a radius of half the
         // period or more.
         if self.periodic && (2.0 * radius >= extent.x || 2.0 * radius >= extent.y) {
-            for k in 0..xs.len() {
-                let (dx, dy) = (F32x8::splat(isa, xs[k]) - self.x, F32x8::splat(isa, ys[k]) - self.y);
-                visit.visit(k, (near(dx, extent.x), near(dy, extent.y)), self.valid);
+            for k in 0..by_slot.x.len() {
+                let (x, y) = (F32x8::splat(isa, by_slot.x[k]), F32x8::splat(isa, by_slot.y[k]));
+                let shown = Vec2::new(by_slot.shown_x[k], by_slot.shown_y[k]);
+                let offsets = (near(x - self.x, extent.x), near(y - self.y, extent.y));
+                visit.visit(k, shown, offsets, visit.without_own(k, self.valid));
             }
             return;
         }
         let (lo, hi) = self.bounds();
         let whole = self.grid.for_each_block_range((lo, hi), radius, self.periodic, |range, shift| {
             // `q − (p − shift)`, as the per-robot query measures a shifted range.
-            let (ox, oy) = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
-            for k in range {
-                visit.visit(k, (F32x8::splat(isa, xs[k]) - ox, F32x8::splat(isa, ys[k]) - oy), self.valid);
-            }
+            let origin = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
+            visit.span(range, origin, self.valid);
         });
         if whole {
             return;
@@ -258,10 +330,8 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
             let p = self.position(l);
             let lane = F32x8::from_array(isa, LANE_INDEX.map(|k| if k == l as f32 { ALL_BITS } else { 0.0 }));
             self.grid.for_each_slot_range_periodic(p, radius, |range, shift| {
-                let (ox, oy) = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
-                for k in range {
-                    visit.visit(k, (F32x8::splat(isa, xs[k]) - ox, F32x8::splat(isa, ys[k]) - oy), lane);
-                }
+                let origin = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
+                visit.span(range, origin, lane);
             });
         }
     }
@@ -330,6 +400,7 @@ mod tests {
         by_slot: &BySlot<ExtractorState>,
         periodic: bool,
         radius: f32,
+        in_block: bool,
     ) -> Vec<Sums> {
         let mut out = vec![(0u32, [0u32; 6]); columns.ids.len()];
         for row in 0..grid.row_count() {
@@ -341,7 +412,7 @@ mod tests {
                 let z = batch.splat(0.0);
                 let one = batch.splat(1.0);
                 let (mut count, mut acc) = (z, [z; 6]);
-                batch.for_each_candidate(radius, |c| {
+                let mut add = |c: &CandidateLanes<'_, ExtractorState, K>| {
                     let inv = one / (c.distance_squared * c.distance_squared + one);
                     let (ox, oy, h) = (c.offset_x, c.offset_y, c.shown());
                     assert_eq!(c.own().heading, h, "shown and own disagree");
@@ -357,7 +428,15 @@ mod tests {
                     for (a, t) in acc.iter_mut().zip(terms) {
                         *a += t;
                     }
-                });
+                };
+                if in_block {
+                    batch.for_each_candidate_in_block(radius, &mut add);
+                } else {
+                    batch.for_each_candidate(radius, |c| {
+                        assert_ne!(c.bits, 0, "a candidate that is no lane's neighbour");
+                        add(c);
+                    });
+                }
                 for l in 0..len {
                     let i = grid.cell_order()[first + l] as usize;
                     assert_eq!(batch.robot_id(l), columns.ids[i]);
@@ -376,18 +455,19 @@ mod tests {
         by_slot: &'a BySlot<ExtractorState>,
         periodic: bool,
         radius: f32,
+        in_block: bool,
     }
 
     impl OnIsa for BatchSums<'_> {
         type Output = Vec<Sums>;
         #[inline(always)]
         fn run<K: Isa>(self, isa: K) -> Vec<Sums> {
-            batch_sums(isa, self.grid, self.columns, self.by_slot, self.periodic, self.radius)
+            batch_sums(isa, self.grid, self.columns, self.by_slot, self.periodic, self.radius, self.in_block)
         }
     }
 
     #[test]
-    fn a_batch_gives_each_robot_its_sequential_sums_to_the_bit() {
+    fn a_batch_gives_each_robot_its_sequential_sums_to_the_bit_with_or_without_the_mask_test() {
         // Periodic worlds with a block inside the period, a block a period wide (each robot on
         // its own) and a radius past half the period (nearest images); bounded worlds.
         for (extent, cell, radius, periodic) in [
@@ -423,20 +503,20 @@ mod tests {
                 *want = (count, acc.map(f32::to_bits));
             }
             let (mut seen, mut neighbours) = (0, 0u64);
-            for path in SimdPath::available() {
-                let got =
-                    path.dispatch(BatchSums { grid: &grid, columns: &columns, by_slot: &by_slot, periodic, radius });
-                for (i, got) in got.iter().enumerate() {
+            for (path, in_block) in SimdPath::available().flat_map(|p| [(p, false), (p, true)]) {
+                let sums = BatchSums { grid: &grid, columns: &columns, by_slot: &by_slot, periodic, radius, in_block };
+                for (i, got) in path.dispatch(sums).iter().enumerate() {
                     assert_eq!(
                         *got, sequential[i],
-                        "robot {i}, extent {extent}, radius {radius}, periodic {periodic}, path {path}"
+                        "robot {i}, extent {extent}, radius {radius}, periodic {periodic}, path {path}, \
+                         in block {in_block}"
                     );
                     neighbours += got.0 as u64;
                     seen += 1;
                 }
             }
-            let paths = SimdPath::available().count();
-            assert_eq!(seen, n * paths, "every robot in one batch, on each path");
+            let paths = 2 * SimdPath::available().count();
+            assert_eq!(seen, n * paths, "every robot in one batch, on each path and by either call");
             assert!(neighbours > (2 * n * paths) as u64, "too sparse to test: {neighbours}");
         }
     }

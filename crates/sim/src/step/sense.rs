@@ -58,8 +58,20 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let robots = self.robots;
         let robot_id = robots.ids[i];
         let mut rng = robot_rng(sc.seed, self.env.step, robot_id.0);
+        if self.senses_nothing() {
+            // What `sense_signals` gives then, without building and copying a summary.
+            return self.plan_sensed(i, &mut rng, &SignalSummary::EMPTY, 0, out_plan, out_request);
+        }
         let (summary, overlaps) = self.sense_signals(i, &mut rng);
         self.plan_sensed(i, &mut rng, &summary, overlaps, out_plan, out_request)
+    }
+
+    /// Whether a robot senses nothing of the others but what its behaviour asks for: no signals
+    /// (over no network), and no contacts to count (a periodic world's points, or a physics that
+    /// is not solid).
+    #[inline(always)]
+    fn senses_nothing(&self) -> bool {
+        !self.env.scenario.features.signals && self.network.is_none() && (self.periodic || !self.physics.solid())
     }
 
     /// [`SenseContext::plan`] once the signals are sensed: what the behaviour perceives,
@@ -317,8 +329,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             return self.sense_over(network, i, summary);
         }
         let solid = self.physics.solid();
-        // Nothing to sense: no signals, and no contacts to count (or a periodic world's points).
-        if !sense_signals && (self.periodic || !solid) {
+        if self.senses_nothing() {
             return (summary, 0);
         }
         // Without signals only the contact check needs the neighbours: ask for those in contact.
