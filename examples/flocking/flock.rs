@@ -350,6 +350,7 @@ impl Behaviour for Flocking {
         (Activity::Task(0), Vec2::ZERO)
     }
 
+    #[inline(always)]
     fn perceive(
         &self,
         _env: &Env<'_>,

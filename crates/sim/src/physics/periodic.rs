@@ -26,7 +26,7 @@ impl PeriodicPoints {
 }
 
 impl Physics for PeriodicPoints {
-    #[inline]
+    #[inline(always)]
     fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
         // A map without obstacles (the flock's square): every target is free, the first scale's.
         if self.open {
