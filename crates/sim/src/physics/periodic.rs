@@ -23,15 +23,11 @@ impl PeriodicPoints {
             outcomes: vec![MoveOutcome::default(); robots.count as usize],
         }
     }
-}
 
-impl Physics for PeriodicPoints {
-    #[inline(always)]
-    fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
-        // A map without obstacles (the flock's square): every target is free, the first scale's.
-        if self.open {
-            return Aim { target: wrap(from + displacement, self.extent), wall_cut: false };
-        }
+    /// [`Physics::aim`] in a map with obstacles: the move at full, half and quarter length, the
+    /// first whose target is free.
+    #[inline(never)]
+    fn aim_probed(&self, world: &World, from: Vec2, displacement: Vec2) -> Aim {
         let mut aim = Aim { target: from, wall_cut: false };
         for scale in [1.0, 0.5, 0.25] {
             let t = wrap(from + displacement * scale, self.extent);
@@ -44,6 +40,19 @@ impl Physics for PeriodicPoints {
             aim.wall_cut = true;
         }
         aim
+    }
+}
+
+impl Physics for PeriodicPoints {
+    /// Inlined into the step's plan (the flock's aim is one wrap); the probes of a map with
+    /// obstacles are a call of their own.
+    #[inline(always)]
+    fn aim<R: Rng>(&self, world: &World, _robots: &RobotParams, from: Vec2, displacement: Vec2, _rng: &mut R) -> Aim {
+        // A map without obstacles (the flock's square): every target is free, the first scale's.
+        if self.open {
+            return Aim { target: wrap(from + displacement, self.extent), wall_cut: false };
+        }
+        self.aim_probed(world, from, displacement)
     }
 
     fn prepare(&mut self, _positions: &[Vec2]) {}

@@ -329,7 +329,8 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             return self.sense_over(network, i, summary);
         }
         let solid = self.physics.solid();
-        if self.senses_nothing() {
+        // Nothing to sense: no signals, and no contacts to count (or a periodic world's points).
+        if !sense_signals && (self.periodic || !solid) {
             return (summary, 0);
         }
         // Without signals only the contact check needs the neighbours: ask for those in contact.
