@@ -127,6 +127,12 @@ mod tests {
 
     use super::*;
 
+    #[test]
+    fn the_empty_summary_is_the_default_one() {
+        // Two spellings (a constant for the step, a derived `Default` that compiles to zeroing).
+        assert_eq!(SignalSummary::EMPTY, SignalSummary::default());
+    }
+
     fn sig(source: u32, offset: Vec2, intensity: f32, sign: f32) -> PerceivedSignal {
         PerceivedSignal { source, offset, signal: Signal { intensity, variation: sign * 0.1, sign } }
     }

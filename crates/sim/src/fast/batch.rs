@@ -154,11 +154,13 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visi
     #[inline(always)]
     fn without_own(&self, k: usize, lanes: F32x8<K>) -> F32x8<K> {
         let own = k.wrapping_sub(self.first);
-        if own < self.len {
-            lanes & F32x8::from_array(self.isa, NOT_LANE[own % LANES].0.map(f32::from_bits))
-        } else {
-            lanes
-        }
+        if own < self.len { lanes & self.not_lane(own) } else { lanes }
+    }
+
+    /// Every bit set but in lane `l` (`l < LANES`).
+    #[inline(always)]
+    fn not_lane(&self, l: usize) -> F32x8<K> {
+        F32x8::from_array(self.isa, NOT_LANE[l % LANES].0.map(f32::from_bits))
     }
 
     /// The slots of `range`, measured from the lanes' origins `(ox, oy)` as `q − o`: the
@@ -177,8 +179,8 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visi
         for k in own_start..own_end {
             let (x, y, shown) = (self.xs[k], self.ys[k], Vec2::new(self.shown_x[k], self.shown_y[k]));
             let offsets = (F32x8::splat(self.isa, x) - origin.0, F32x8::splat(self.isa, y) - origin.1);
-            let not_own = F32x8::from_array(self.isa, NOT_LANE[(k - self.first) % LANES].0.map(f32::from_bits));
-            self.visit(k, shown, offsets, lanes & not_own);
+            // A slot of the batch's own: no test of `without_own` needed.
+            self.visit(k, shown, offsets, lanes & self.not_lane(k - self.first));
         }
         self.run(own_end..range.end, origin, lanes);
     }

@@ -328,11 +328,10 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         if let Some(network) = self.network {
             return self.sense_over(network, i, summary);
         }
-        let solid = self.physics.solid();
-        // Nothing to sense: no signals, and no contacts to count (or a periodic world's points).
-        if !sense_signals && (self.periodic || !solid) {
+        if self.senses_nothing() {
             return (summary, 0);
         }
+        let solid = self.physics.solid();
         // Without signals only the contact check needs the neighbours: ask for those in contact.
         let (grid, range) = if sense_signals { (self.grid, r.signal_range) } else { (self.contacts, 2.0 * r.radius) };
         let mut visit = NeighbourVisit {
