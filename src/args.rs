@@ -272,6 +272,10 @@ pub struct ServeArgs {
     /// The swarm's name to watch, with --zenoh (as given to altruist-swarm).
     #[arg(long, requires = "zenoh", default_value = "swarm")]
     pub swarm: String,
+    /// With --zenoh, how long to keep trying to reach the world before giving up, in seconds
+    /// (0: one try), so the viewer may start before the world does.
+    #[arg(long, value_name = "SECONDS", requires = "zenoh", default_value_t = 30)]
+    pub wait: u64,
 }
 
 /// `altruist web`.

@@ -65,7 +65,7 @@ fn live(args: &ServeArgs, endpoint: &str, limits: &crate::limits::Limits) -> any
     }
     let endpoints = vec![endpoint.to_string()];
     // The endpoint's form is input; failing to reach it is not.
-    altruist_swarm::net::config(altruist_swarm::net::Role::Robot, &endpoints)
+    altruist_swarm::net::config(altruist_swarm::net::Role::Robot, &endpoints, std::time::Duration::ZERO)
         .map_err(|e| InputError(format!("--zenoh: {e}")))?;
     // The scenario gives the plot its world (the page fits the robots without one).
     let (scenario, raster) = load_scenario(&args.scenario, limits)?;
@@ -73,8 +73,10 @@ fn live(args: &ServeArgs, endpoint: &str, limits: &crate::limits::Limits) -> any
         Some(r) => Some(r.world_size()),
         None => altruist_sim::builtin_raster(&scenario.world.map).ok().flatten().map(|r| r.world_size()),
     };
-    let watcher = Watcher::open(&endpoints, &args.swarm)
-        .map_err(|e| anyhow::anyhow!("cannot watch swarm `{}` at {endpoint}: {e}", args.swarm))?;
+    let wait = std::time::Duration::from_secs(args.wait);
+    let watcher = Watcher::open(&endpoints, &args.swarm, wait).map_err(|e| {
+        anyhow::anyhow!("cannot watch swarm `{}` at {endpoint} (tried for {}s): {e}", args.swarm, args.wait)
+    })?;
     let source_name = format!("{} @ {endpoint}", args.swarm);
     let table = move |s: Snapshot| LiveTable {
         source: source_name.clone(),

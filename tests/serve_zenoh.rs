@@ -1,8 +1,9 @@
 //! `altruist serve --zenoh ENDPOINT`: the live table of a run of robots as processes. A world and
 //! its robots play over Zenoh on loopback (lock-step, on threads of this test through
-//! `altruist_swarm::run`), the command line watches them, and `GET /live.json` gives every robot,
-//! steps that advance, ages never negative, and at the end the last step's signals: the in-process
-//! run's robots at that step, to the bit. Bad input is one line and exit code 2.
+//! `altruist_swarm::run`), the command line watches them (started before the world, which it
+//! waits for), and `GET /live.json` gives every robot, steps that advance, ages never negative,
+//! and at the end the last step's signals: the in-process run's robots at that step, to the bit.
+//! Bad input is one line and exit code 2.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -60,23 +61,20 @@ fn serve_zenoh_shows_every_robots_last_signal_as_the_run_published_it() {
         clock: Clock::LockStep,
     };
     let started = Instant::now();
-    let world = {
-        let o = options.clone();
-        thread::spawn(move || run_world(&o, steps))
-    };
-    let listening = Instant::now() + Duration::from_secs(30);
-    while TcpStream::connect(("127.0.0.1", zport)).is_err() {
-        assert!(Instant::now() < listening, "the world never listened on {endpoint}");
-        thread::sleep(Duration::from_millis(20));
-    }
+    // The viewer starts before the world and keeps trying to reach it (`--wait`).
     let mut serve = Killed(
         Command::new(BIN)
-            .args(["serve", "--zenoh", &endpoint, "--swarm", &swarm, "--port", "0"])
+            .args(["serve", "--zenoh", &endpoint, "--swarm", &swarm, "--port", "0", "--wait", "60"])
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
             .expect("serve starts"),
     );
+    thread::sleep(Duration::from_millis(300));
+    let world = {
+        let o = options.clone();
+        thread::spawn(move || run_world(&o, steps))
+    };
     let mut line = String::new();
     BufReader::new(serve.0.stdout.take().expect("stdout")).read_line(&mut line).expect("serve prints its address");
     let url = line.split_whitespace().find(|w| w.starts_with("http://")).expect("a URL").to_string();
@@ -165,10 +163,19 @@ fn serve_zenoh_refuses_bad_input_in_one_line() {
         assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
         assert!(out.stdout.is_empty(), "{args:?}");
     }
-    // Nothing listens there: a failure to connect, not bad input.
+    // Nothing listens there: a failure to connect, not bad input; once (`--wait 0`), or after
+    // trying for the wait.
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let out = Command::new(BIN).args(["serve", "--zenoh", &endpoint, "--port", "0"]).output().expect("runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("cannot watch swarm `swarm`"), "{stderr}");
+    for wait in [0u64, 1] {
+        let tried = Instant::now();
+        let out = Command::new(BIN)
+            .args(["serve", "--zenoh", &endpoint, "--port", "0", "--wait", &wait.to_string()])
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(&format!("cannot watch swarm `swarm` at {endpoint} (tried for {wait}s)")), "{stderr}");
+        assert!(tried.elapsed() >= Duration::from_secs(wait), "gave up before --wait {wait}");
+    }
 }

@@ -463,7 +463,7 @@ pub fn run_world(options: &Options, steps: u64) -> Result<WorldSummary, SwarmErr
     let sim = Simulation::new(scenario)?;
     let raster = builtin_raster(&scenario.world.map)?.ok_or(altruist_sim::SimError::MapNotLoaded)?;
     let cells = RemoteRobot::new(scenario, raster.clone(), Extractor::new(scenario))?;
-    let session = open(Role::World, &options.endpoints)?;
+    let session = open(Role::World, &options.endpoints, Duration::ZERO)?;
     let keys = Keys::new(&options.swarm);
     let (tx, rx) = channel();
     let _ready = subscribe(&session, keys.all_ready(), &tx)?;
@@ -550,7 +550,7 @@ pub fn run_robots(options: &Options, ids: &[u32]) -> Result<RobotSummary, SwarmE
     let scenario = &options.scenario;
     let raster = builtin_raster(&scenario.world.map)?.ok_or(altruist_sim::SimError::MapNotLoaded)?;
     let mut robot = RemoteRobot::new(scenario, raster, Extractor::new(scenario))?;
-    let session = open(Role::Robot, &options.endpoints)?;
+    let session = open(Role::Robot, &options.endpoints, options.timeout)?;
     let keys = Keys::new(&options.swarm);
     let (tx, rx) = channel();
     let mut fixed = Vec::new();

@@ -29,7 +29,7 @@
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use altruist_sim::step::remote::SignalReport;
 use serde::Serialize;
@@ -200,16 +200,16 @@ fn locked(table: &Mutex<Table>) -> MutexGuard<'_, Table> {
 }
 
 impl Watcher {
-    /// Connects to `endpoints` (e.g. `tcp/127.0.0.1:7447`) and subscribes to swarm `swarm`'s
-    /// signals.
-    pub fn open(endpoints: &[String], swarm: &str) -> Result<Watcher, SwarmError> {
+    /// Connects to `endpoints` (e.g. `tcp/127.0.0.1:7447`), trying for up to `wait` while the
+    /// world is not there yet, and subscribes to swarm `swarm`'s signals.
+    pub fn open(endpoints: &[String], swarm: &str, wait: Duration) -> Result<Watcher, SwarmError> {
         if !Keys::valid_swarm(swarm) {
             return Err(SwarmError::Endpoint {
                 endpoint: swarm.to_string(),
                 reason: "a swarm name is one key chunk: no '/', '*', '$', '?' or '#'".into(),
             });
         }
-        let session = open(Role::Robot, endpoints)?;
+        let session = open(Role::Robot, endpoints, wait)?;
         let table = Arc::new(Mutex::new(Table::new(swarm)));
         let fed = table.clone();
         let subscriber = session

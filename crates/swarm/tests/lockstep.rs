@@ -12,7 +12,7 @@ use altruist_swarm::{frame_hash, in_process, scenario};
 use zenoh::Wait;
 
 mod common;
-use common::{BIN, Killed, free_port, summary};
+use common::{BIN, Killed, WAIT, free_port, summary};
 
 fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
     ["--swarm", swarm, "--scenario", "extractor", "--robots", &robots.to_string(), "--seed", "3"]
@@ -28,21 +28,7 @@ fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let swarm = format!("lockstep{}", std::process::id());
     let started = Instant::now();
-    let world = Command::new(BIN)
-        .arg("world")
-        .args(process_args(&swarm, robots, &endpoint))
-        .args(["--steps", &steps.to_string()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("world starts");
-    // The world listens before a robot connects.
-    let port = endpoint.rsplit(':').next().expect("port").to_string();
-    let listening = Instant::now() + Duration::from_secs(30);
-    while std::net::TcpStream::connect(format!("127.0.0.1:{port}")).is_err() {
-        assert!(Instant::now() < listening, "the world never listened on {endpoint}");
-        thread::sleep(Duration::from_millis(20));
-    }
+    // The robots start before the world: each keeps trying to reach it (for `--timeout`).
     let mut children = Killed(Vec::new());
     for id in 0..robots {
         let robot = Command::new(BIN)
@@ -55,10 +41,19 @@ fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
             .expect("robot starts");
         children.0.push(robot);
     }
+    thread::sleep(Duration::from_millis(300));
+    let world = Command::new(BIN)
+        .arg("world")
+        .args(process_args(&swarm, robots, &endpoint))
+        .args(["--steps", &steps.to_string()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("world starts");
     // Garbage on a command key and on a signal key, every 20 ms until the world is done.
     let keys = Keys::new(&swarm);
-    let config =
-        altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&endpoint)).expect("config");
+    let config = altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&endpoint), WAIT)
+        .expect("config");
     let session = zenoh::open(config).wait().expect("a client session");
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let noise = {

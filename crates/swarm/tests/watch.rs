@@ -16,7 +16,7 @@ use altruist_swarm::{in_process, scenario};
 use zenoh::Wait;
 
 mod common;
-use common::{BIN, Killed, free_port};
+use common::{BIN, Killed, WAIT, free_port};
 
 fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
     let robots = robots.to_string();
@@ -42,13 +42,9 @@ fn the_watcher_keeps_every_robots_last_signal_as_the_run_published_it() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("world starts");
-    let listening = Instant::now() + Duration::from_secs(30);
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(Instant::now() < listening, "the world never listened on {endpoint}");
-        thread::sleep(Duration::from_millis(20));
-    }
-    // Subscribed before any robot connects: it hears the run from step 0.
-    let watcher = Watcher::open(std::slice::from_ref(&endpoint), &swarm).expect("the watcher connects");
+    // Subscribed before any robot connects (it keeps trying until the world listens): it hears
+    // the run from step 0.
+    let watcher = Watcher::open(std::slice::from_ref(&endpoint), &swarm, WAIT).expect("the watcher connects");
     assert_eq!(watcher.snapshot().newest_step, None);
     for id in 0..robots {
         let robot = Command::new(BIN)
@@ -63,7 +59,7 @@ fn the_watcher_keeps_every_robots_last_signal_as_the_run_published_it() {
     }
     // Garbage on a signal key, which the watcher subscribes to as well.
     let keys = Keys::new(&swarm);
-    let noise = altruist_swarm::net::open(altruist_swarm::net::Role::Robot, std::slice::from_ref(&endpoint))
+    let noise = altruist_swarm::net::open(altruist_swarm::net::Role::Robot, std::slice::from_ref(&endpoint), WAIT)
         .expect("a client session");
     for _ in 0..5 {
         noise.put(keys.signal((0, 0), 999), b"not a signal".to_vec()).wait().expect("put");

@@ -3,10 +3,9 @@
 
 #![allow(dead_code)]
 
-use std::net::{TcpListener, TcpStream};
+use std::net::TcpListener;
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::mpsc::{Receiver, channel};
-use std::thread;
 use std::time::{Duration, Instant};
 
 use altruist_sim::model::Vec2;
@@ -14,6 +13,9 @@ use altruist_swarm::schema::{Message, decode};
 use zenoh::Wait;
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_altruist-swarm");
+
+/// How long a test's client session keeps trying to reach the world.
+pub const WAIT: Duration = Duration::from_secs(30);
 
 /// A loopback port nothing listens on now.
 pub fn free_port() -> u16 {
@@ -72,23 +74,17 @@ impl Run {
             .collect()
     }
 
-    /// Starts the world with `args` and waits until it listens.
+    /// Starts the world with `args`. Robots and client sessions keep trying to reach it (for
+    /// `--timeout` and [`WAIT`]), so nothing waits here.
     pub fn world(&self, args: &[&str]) -> Child {
-        let world = Command::new(BIN)
+        Command::new(BIN)
             .arg("world")
             .args(self.common())
             .args(args)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
-            .expect("world starts");
-        let port = self.endpoint.rsplit(':').next().expect("port").to_string();
-        let listening = Instant::now() + Duration::from_secs(30);
-        while TcpStream::connect(format!("127.0.0.1:{port}")).is_err() {
-            assert!(Instant::now() < listening, "the world never listened on {}", self.endpoint);
-            thread::sleep(Duration::from_millis(20));
-        }
-        world
+            .expect("world starts")
     }
 
     /// Starts one robot process per robot, `robot_id` its index in the list.
@@ -117,7 +113,7 @@ impl Run {
     /// (`3` or `*`): each one's robot, step and position.
     pub fn watch_perceptions(&self, pattern: &str) -> (Watch, Receiver<Seen>) {
         let config =
-            altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&self.endpoint))
+            altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&self.endpoint), WAIT)
                 .expect("config");
         let session = zenoh::open(config).wait().expect("a client session");
         let (tx, rx) = channel();
