@@ -51,9 +51,8 @@ pub fn config(role: Role, endpoints: &[String], wait: Duration) -> Result<Config
         Role::Robot => {
             set(&mut c, "mode", "\"client\"")?;
             set(&mut c, "connect/endpoints", &list)?;
-            // Whole milliseconds, at least one for any wait above zero (zero is a single try).
-            let wait_ms = wait.as_millis().min(i64::MAX as u128) as i64;
-            let wait_ms = if wait.is_zero() { 0 } else { wait_ms.max(1) };
+            // Whole milliseconds, rounded up: a wait above zero is never a single try.
+            let wait_ms = wait.as_nanos().div_ceil(1_000_000).min(i64::MAX as u128);
             set(&mut c, "connect/timeout_ms", &wait_ms.to_string())?;
             let retry = format!(
                 "{{period_init_ms: {}, period_max_ms: {}, period_increase_factor: 2.0}}",

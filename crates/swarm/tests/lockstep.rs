@@ -3,7 +3,7 @@
 //! the in-process run of the same scenario and seed to the bit; garbage published on the world's
 //! and the robots' keys mid-run is counted and dropped, and the run goes on.
 
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -12,49 +12,20 @@ use altruist_swarm::{frame_hash, in_process, scenario};
 use zenoh::Wait;
 
 mod common;
-use common::{BIN, Killed, WAIT, free_port, summary};
-
-fn process_args(swarm: &str, robots: u32, endpoint: &str) -> Vec<String> {
-    ["--swarm", swarm, "--scenario", "extractor", "--robots", &robots.to_string(), "--seed", "3"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(["--endpoints".to_string(), endpoint.to_string(), "--timeout".to_string(), "60".to_string()])
-        .collect()
-}
+use common::{BIN, Run, summary};
 
 #[test]
 fn thirty_robot_processes_in_lock_step_give_the_in_process_run_to_the_bit() {
     let (robots, steps) = (30u32, 500u64);
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let swarm = format!("lockstep{}", std::process::id());
+    let run = Run::new("lockstep", robots, &[]);
     let started = Instant::now();
     // The robots start before the world: each keeps trying to reach it (for `--timeout`).
-    let mut children = Killed(Vec::new());
-    for id in 0..robots {
-        let robot = Command::new(BIN)
-            .arg("robot")
-            .args(process_args(&swarm, robots, &endpoint))
-            .args(["--ids", &id.to_string()])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("robot starts");
-        children.0.push(robot);
-    }
+    let mut children = run.robots();
     thread::sleep(Duration::from_millis(300));
-    let world = Command::new(BIN)
-        .arg("world")
-        .args(process_args(&swarm, robots, &endpoint))
-        .args(["--steps", &steps.to_string()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("world starts");
+    let world = run.world(&["--steps", &steps.to_string()]);
     // Garbage on a command key and on a signal key, every 20 ms until the world is done.
-    let keys = Keys::new(&swarm);
-    let config = altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&endpoint), WAIT)
-        .expect("config");
-    let session = zenoh::open(config).wait().expect("a client session");
+    let keys = Keys::new(&run.swarm);
+    let session = run.client();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let noise = {
         let (stop, keys, session) = (stop.clone(), keys.clone(), session.clone());

@@ -75,13 +75,7 @@ fn a_robot_silent_after_its_ready_is_lost_alone() {
     let world = run.world(&["--steps", &steps.to_string(), "--lost-after", "1"]);
     let mut children = run.robot_processes(0..silent);
     // The silent robot: hello, then ready for every perception; no signal, no command.
-    let config = altruist_swarm::net::config(
-        altruist_swarm::net::Role::Robot,
-        std::slice::from_ref(&run.endpoint),
-        common::WAIT,
-    )
-    .expect("config");
-    let session = zenoh::open(config).wait().expect("a client session");
+    let session = run.client();
     let keys = Keys::new(&run.swarm);
     let (tx, rx) = channel();
     let listen = |key: String| {

@@ -109,13 +109,16 @@ impl Run {
         children
     }
 
-    /// A client session (no scouting) and what it hears of the perceptions under `pattern`
-    /// (`3` or `*`): each one's robot, step and position.
+    /// A client session of the world's (no scouting), once it has reached the world.
+    pub fn client(&self) -> zenoh::Session {
+        altruist_swarm::net::open(altruist_swarm::net::Role::Robot, std::slice::from_ref(&self.endpoint), WAIT)
+            .expect("a client session")
+    }
+
+    /// A client session and what it hears of the perceptions under `pattern` (`3` or `*`): each
+    /// one's robot, step and position.
     pub fn watch_perceptions(&self, pattern: &str) -> (Watch, Receiver<Seen>) {
-        let config =
-            altruist_swarm::net::config(altruist_swarm::net::Role::Robot, std::slice::from_ref(&self.endpoint), WAIT)
-                .expect("config");
-        let session = zenoh::open(config).wait().expect("a client session");
+        let session = self.client();
         let (tx, rx) = channel();
         let subscriber = session
             .declare_subscriber(format!("altruist/{}/perception/{pattern}", self.swarm))
