@@ -198,6 +198,15 @@ fn the_lane_scan_and_the_batches_give_their_scalar_references_flock_to_the_bit()
             assert_eq!(flock_bits(&on), flock_bits(&sequential), "{} birds on {path}", config.birds);
             assert_eq!(on.metrics(), sequential.metrics());
         }
+        // Planned eight birds at a time in lanes (the default) or each bird alone, by each scan.
+        for scan in [Scan::Batch, Scan::Sequential] {
+            let behaviour = Flocking { scan, ..Flocking::new(FlockRules::default(), config.vision) };
+            let mut alone = Simulation::with_behaviour(&scenario, behaviour).expect("valid");
+            alone.set_sensing_in_lanes(false);
+            alone.run(60, &mut ());
+            assert_eq!(flock_bits(&alone), flock_bits(&sequential), "{} birds, {scan:?} alone", config.birds);
+            assert_eq!(alone.metrics(), sequential.metrics());
+        }
         // And the flock moved: not a test of two runs that did nothing.
         let (p0, _) = flock::birds(&flock::simulation(&config, FlockRules::default(), 21).expect("valid"));
         let (p1, _) = flock::birds(&lanes);

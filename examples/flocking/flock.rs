@@ -16,14 +16,17 @@
 //!   `γ1 = 1`), and the bird moves `speed = 0.7` along it, across the wrap.
 
 use altruist_sim::StepRng;
-use altruist_sim::fast::{Batches, InBatches};
+use altruist_sim::fast::{Batches, InBatchesAndLanes, Lanes};
+use altruist_sim::model::fast::lanes::{Lane, Vec2Lanes};
+use altruist_sim::model::fast::selection::TaskLanes;
 use altruist_sim::model::{
-    Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine,
+    Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine_lanes,
 };
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
-    Behaviour, Effects, Env, Isa, LANES, MapSpec, Moved, NeighbourGrid, RobotId, RobotParams, RobotState, RobotsView,
-    Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8, lane_sum,
+    Behaviour, Effects, Env, Isa, LANES, LaneRobots, MapSpec, Moved, NeighbourGrid, Neighbours, RobotId, RobotParams,
+    RobotState, RobotsView, Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8,
+    lane_sum,
 };
 use glam::Vec2;
 use rand::RngExt;
@@ -138,6 +141,20 @@ impl FlockTasks {
     /// The goal vector of the flock task: cohesion, avoidance and consistency through line 9's
     /// combination, plus randomness and momentum, normalised (zero when they cancel).
     pub fn goal(&self, s: &FlockSums) -> Vec2 {
+        let v = |v: Vec2| Vec2Lanes::<f32>::from(v);
+        let sums = (s.count as f32, v(s.cohere), v(s.avoid), v(s.consistency));
+        self.goal_lanes(sums, v(s.random), v(s.last)).into()
+    }
+
+    /// [`FlockTasks::goal`] in lanes (one bird: `L = f32`): from the neighbours' number and sums
+    /// `(N, Σo, Σ o·(1/(|o|⁴+1)), Σ last_j)`, the random unit vector and the bird's last move.
+    #[inline(always)]
+    pub fn goal_lanes<L: Lane>(
+        &self,
+        (count, cohere, avoid, consistency): (L, Vec2Lanes<L>, Vec2Lanes<L>, Vec2Lanes<L>),
+        random: Vec2Lanes<L>,
+        last: Vec2Lanes<L>,
+    ) -> Vec2Lanes<L> {
         let r = &self.rules;
         let gains = ModelParams {
             gamma_goal: r.cohesion,
@@ -145,15 +162,17 @@ impl FlockTasks {
             gamma_altruism: r.consistency,
             ..ModelParams::default()
         };
-        let (cohesion, avoidance, consistency) = if s.count > 0 {
-            // One division: `1/N` (the sums' means are products with it).
-            let inv = 1.0 / s.count as f32;
-            (s.cohere * (0.1 * inv), s.avoid * (-400.0 * inv), s.consistency * (inv * inv))
-        } else {
-            (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)
-        };
-        let d =
-            combine(&gains, cohesion, avoidance, consistency) + r.randomness * 0.05 * s.random + r.momentum * s.last;
+        // One division: `1/N` (the sums' means are products with it); none without neighbours.
+        let inv = L::splat(1.0) / count;
+        let seen = count.gt(L::splat(0.0));
+        let zero = Vec2Lanes::zero();
+        let mean = |v: Vec2Lanes<L>, k: L| Vec2Lanes::select(seen, v.scale(k), zero);
+        let cohesion = mean(cohere, L::splat(0.1) * inv);
+        let avoidance = mean(avoid, L::splat(-400.0) * inv);
+        let consistency = mean(consistency, inv * inv);
+        let d = combine_lanes(&gains, cohesion, avoidance, consistency)
+            .plus(random.scale(L::splat(r.randomness * 0.05)))
+            .plus(last.scale(L::splat(r.momentum)));
         d.normalize_or_zero()
     }
 }
@@ -219,13 +238,36 @@ impl Flocking {
         Flocking { tasks: FlockTasks { rules }, vision, scan: Scan::Batch }
     }
 
+    /// The neighbours' sums as the scan reads them: the batch's (`sensed`), or a query of
+    /// `neighbours`' (asked for only then).
+    #[inline(always)]
+    fn neighbourhood<'a>(
+        &self,
+        neighbours: impl FnOnce() -> Neighbours<'a, Vec2>,
+        sensed: &FlockNeighbourhood,
+        s: &mut FlockSums,
+    ) {
+        match self.scan {
+            Scan::Batch => s.set_neighbourhood(sensed),
+            Scan::Sequential => self.sums_in_order(&neighbours(), s),
+            Scan::Lanes => self.sums_in_lanes(&neighbours(), s),
+            Scan::Scalar => self.sums_by_lane(&neighbours(), s),
+        }
+    }
+
+    /// The random unit vector of a bird (or zero), from two draws of its generator.
+    #[inline(always)]
+    fn random_draws(rng: &mut StepRng) -> Vec2 {
+        Vec2::new(rng.random::<f32>() * 2.0 - 1.0, rng.random::<f32>() * 2.0 - 1.0)
+    }
+
     /// The sums over the neighbours in SIMD lanes.
     #[inline]
-    fn sums_in_lanes(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
+    fn sums_in_lanes(&self, robot: &Neighbours<'_, Vec2>, s: &mut FlockSums) {
         let z = f32x8::ZERO;
         let (mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z);
         let mut count = 0;
-        robot.neighbours.for_each_lanes_within(self.vision, |c| {
+        robot.for_each_lanes_within(self.vision, |c| {
             count += c.count();
             let (ox, oy) = (c.offset_x, c.offset_y);
             let inv = f32x8::ONE / (c.distance_squared * c.distance_squared + f32x8::ONE);
@@ -245,9 +287,9 @@ impl Flocking {
     }
 
     /// The sums one neighbour at a time, added in order: the batches' reference.
-    fn sums_in_order(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
+    fn sums_in_order(&self, robot: &Neighbours<'_, Vec2>, s: &mut FlockSums) {
         let mut n = FlockNeighbourhood::default();
-        robot.neighbours.for_each_within_by_lane(self.vision, |_, nb| {
+        robot.for_each_within_by_lane(self.vision, |_, nb| {
             let (o, d2) = (nb.offset, nb.distance_squared);
             let inv = 1.0 / (d2 * d2 + 1.0);
             n.count += 1;
@@ -259,10 +301,10 @@ impl Flocking {
     }
 
     /// The same sums one neighbour at a time, each added in its lane: the lanes' reference.
-    fn sums_by_lane(&self, robot: &Sensing<'_, Vec2>, s: &mut FlockSums) {
+    fn sums_by_lane(&self, robot: &Neighbours<'_, Vec2>, s: &mut FlockSums) {
         let mut acc = [[0.0f32; LANES]; 6];
         let mut count = 0;
-        robot.neighbours.for_each_within_by_lane(self.vision, |l, n| {
+        robot.for_each_within_by_lane(self.vision, |l, n| {
             count += 1;
             let (o, d2) = (n.offset, n.distance_squared);
             let inv = 1.0 / (d2 * d2 + 1.0);
@@ -326,6 +368,40 @@ impl Batches for Flocking {
     }
 }
 
+impl Lanes for Flocking {
+    /// The neighbours' sums and the generator's draws bird by bird, then the random unit vector
+    /// and the goal in lanes.
+    #[inline(always)]
+    fn evaluate_lanes<R>(
+        &self,
+        _env: &Env<'_>,
+        robots: &LaneRobots<'_, Vec2>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [FlockNeighbourhood; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> R {
+        // Lanes past the birds repeat the last one.
+        let mut column = [[0.0f32; LANES]; 11];
+        for l in 0..LANES {
+            let k = l.min(robots.len() - 1);
+            let mut s = FlockSums { last: robots.states[k].velocity, ..FlockSums::default() };
+            self.neighbourhood(|| robots.neighbours(k), &scratch[l], &mut s);
+            let random = Self::random_draws(&mut rngs[l]);
+            let values =
+                [s.count as f32, s.cohere.x, s.cohere.y, s.avoid.x, s.avoid.y, s.consistency.x, s.consistency.y];
+            for (c, v) in column.iter_mut().zip(values.into_iter().chain([random.x, random.y, s.last.x, s.last.y])) {
+                c[l] = v;
+            }
+        }
+        let [count, cx, cy, ax, ay, vx, vy, rx, ry, lx, ly] = column.map(f32x8::from);
+        let sums = (count, Vec2Lanes::new(cx, cy), Vec2Lanes::new(ax, ay), Vec2Lanes::new(vx, vy));
+        let random = Vec2Lanes::new(rx, ry).normalize_or_zero();
+        let goal = self.tasks.goal_lanes(sums, random, Vec2Lanes::new(lx, ly));
+        let triggered = <f32x8 as Lane>::mask(true);
+        then(&[TaskLanes { task: 0, survival: false, motion: true, triggered, intensity: f32x8::ONE, goal }])
+    }
+}
+
 impl Behaviour for Flocking {
     type Tasks = FlockTasks;
     type Candidates = [Candidate; 1];
@@ -337,7 +413,7 @@ impl Behaviour for Flocking {
     type Metrics = FlockMetrics;
     type Tally = ();
 
-    type Fast = InBatches;
+    type Fast = InBatchesAndLanes;
     const SENSES_NEIGHBOURS: bool = true;
     /// Polarisation is a function of the birds' last moves.
     const METRICS_OF_STATE: bool = true;
@@ -361,14 +437,8 @@ impl Behaviour for Flocking {
         // The periodic physics measures a step's displacement to the nearest image (across the
         // wrap): it is the bird's last move as it is.
         let mut s = FlockSums { last: robot.state.velocity, ..FlockSums::default() };
-        match self.scan {
-            Scan::Batch => s.set_neighbourhood(sensed),
-            Scan::Sequential => self.sums_in_order(robot, &mut s),
-            Scan::Lanes => self.sums_in_lanes(robot, &mut s),
-            Scan::Scalar => self.sums_by_lane(robot, &mut s),
-        }
-        let r = Vec2::new(rng.random::<f32>() * 2.0 - 1.0, rng.random::<f32>() * 2.0 - 1.0);
-        s.random = r.normalize_or_zero();
+        self.neighbourhood(|| robot.neighbours, sensed, &mut s);
+        s.random = Self::random_draws(rng).normalize_or_zero();
         s
     }
 

@@ -73,6 +73,13 @@ fn sensing_in_lanes_equals_each_robot_sensed_alone_to_the_bit() {
     let corridor = Scenario::builtin("corridor").unwrap();
     let mut corridor_pixel = corridor.clone();
     corridor_pixel.world.physics = PhysicsKind::Pixel;
+    // Lines 7 and 8 off (no sliding, no repulsion): the lanes compute line 9 and the speed's
+    // clamp too, with the signals and lines 4–6 on, on discs and on pixels (priorities drawn).
+    let mut unslid = extractor.clone();
+    (unslid.features.sliding, unslid.features.repulsion) = (false, false);
+    let mut corridor_unslid = corridor_pixel.clone();
+    corridor_unslid.features.sliding = false;
+    corridor_unslid.features.repulsion = false;
     for (name, s, steps) in [
         ("extractor", &extractor, 1500),
         ("reacting", &reacting, 600),
@@ -80,6 +87,8 @@ fn sensing_in_lanes_equals_each_robot_sensed_alone_to_the_bit() {
         ("extractor-large-3000", &large, 60),
         ("corridor", &corridor, 400),
         ("corridor-pixel", &corridor_pixel, 300),
+        ("unslid", &unslid, 1000),
+        ("corridor-pixel-unslid", &corridor_unslid, 300),
     ] {
         let alone = run_sensing(s, steps, false, false);
         for parallel in [false, true] {

@@ -218,6 +218,30 @@ impl<L: Lane> Vec2Lanes<L> {
         Vec2Lanes { x: L::select(usable, self.x * rcp, zero), y: L::select(usable, self.y * rcp, zero) }
     }
 
+    /// As glam's `clamp_length_max`: `max · (v / |v|)` when `|v|² > max²`, else `v`.
+    #[inline(always)]
+    pub fn clamp_length_max(self, max: f32) -> Self {
+        let length_squared = self.length_squared();
+        let long = length_squared.gt(L::splat(max * max));
+        let (length, max) = (length_squared.sqrt(), L::splat(max));
+        Vec2Lanes {
+            x: L::select(long, max * (self.x / length), self.x),
+            y: L::select(long, max * (self.y / length), self.y),
+        }
+    }
+
+    /// `v · k` in every lane.
+    #[inline(always)]
+    pub fn scale(self, k: L) -> Self {
+        Vec2Lanes { x: self.x * k, y: self.y * k }
+    }
+
+    /// `self + other`.
+    #[inline(always)]
+    pub fn plus(self, other: Self) -> Self {
+        Vec2Lanes { x: self.x + other.x, y: self.y + other.y }
+    }
+
     /// `if mask { t } else { f }`, lane by lane.
     #[inline(always)]
     pub fn select(mask: L::Mask, t: Self, f: Self) -> Self {
@@ -275,6 +299,8 @@ mod tests {
             let picked = f32x8::select(va.lt(vb), va * vb, va - vb);
             let unit = v.normalize_or_zero();
             let length = v.length();
+            // Under, near and over a length of one (the inputs reach 1.4e3).
+            let (short, long) = (v.clamp_length_max(1.0), v.clamp_length_max(700.0));
             for l in 0..LANES {
                 let s = glam::Vec2::new(a[l], b[l]);
                 prop_assert_eq!(clamped.to_array()[l].to_bits(), a[l].clamp(-1.0, 1.0).to_bits());
@@ -284,9 +310,30 @@ mod tests {
                 prop_assert_eq!(length.to_array()[l].to_bits(), s.length().to_bits());
                 let scalar = Vec2Lanes::<f32>::from(s).normalize_or_zero();
                 prop_assert_eq!(glam::Vec2::from(scalar), s.normalize_or_zero());
+                for (got, max) in [(short, 1.0), (long, 700.0)] {
+                    let want = s.clamp_length_max(max);
+                    prop_assert_eq!((got.lane(l).x.to_bits(), got.lane(l).y.to_bits()), (want.x.to_bits(), want.y.to_bits()));
+                }
             }
             prop_assert_eq!(mask_bits(va.lt(vb)), (0..LANES).filter(|&l| a[l] < b[l]).map(|l| 1 << l).sum::<u32>());
         }
+    }
+
+    #[test]
+    fn clamping_in_lanes_shortens_only_the_long_vectors() {
+        let v = Vec2Lanes::new(
+            f32x8::from([3.0, 0.6, 0.0, -0.0, 1.0, 0.0, -6.0, 0.3]),
+            f32x8::from([4.0, 0.8, 0.0, 0.0, 0.0, 2.0, -8.0, 0.4]),
+        );
+        let c = v.clamp_length_max(1.0);
+        // (3, 4) has length 5: (0.6, 0.8); (0.6, 0.8) and (1, 0) are not longer than one.
+        assert_eq!(c.lane(0), glam::Vec2::new(0.6, 0.8));
+        assert_eq!(c.lane(1), glam::Vec2::new(0.6, 0.8));
+        assert_eq!(c.lane(4), glam::Vec2::X);
+        assert_eq!(c.lane(5), glam::Vec2::Y);
+        assert_eq!(c.lane(6), glam::Vec2::new(-0.6, -0.8));
+        assert_eq!(c.lane(7), glam::Vec2::new(0.3, 0.4));
+        assert_eq!((c.lane(2), c.lane(3).x.to_bits()), (glam::Vec2::ZERO, (-0.0f32).to_bits()));
     }
 
     #[test]

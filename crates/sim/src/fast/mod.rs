@@ -1,7 +1,7 @@
 //! The step's speed paths, each equal to the robot-by-robot reference to the bit, as opt-in
 //! traits: a behaviour implements one only if it has that path, and names it in
-//! [`Behaviour::Fast`]: [`InLanes`] for [`Lanes`], [`InBatches`] for [`Batches`], [`Scalar`]
-//! for none.
+//! [`Behaviour::Fast`]: [`InLanes`] for [`Lanes`], [`InBatches`] for [`Batches`],
+//! [`InBatchesAndLanes`] for both, [`Scalar`] for none.
 //!
 //! This room sits above `step`: the traits are written in the step's terms (a behaviour, its
 //! [`Env`]), and the step reaches them only through [`FastPaths`], which it defines.
@@ -27,7 +27,8 @@ pub trait Lanes: Behaviour {
     /// once, lane `l` for robot `l` of `robots`, handed to `then` (one [`TaskLanes`] per
     /// candidate, in `evaluate`'s order), whose result it returns. Each lane must get, to the
     /// bit, what those hooks give that robot, draw from `rngs[l]` what `perceive` draws, and
-    /// leave `scratch[l]` (which holds the default) as `perceive` would.
+    /// leave `scratch[l]` as `perceive` would (it holds what `perceive` receives: the default,
+    /// or what the robot sensed in its batch for [`InBatchesAndLanes`]).
     fn evaluate_lanes<R>(
         &self,
         env: &Env<'_>,
@@ -93,6 +94,38 @@ impl<B: Batches> FastPaths<B> for InBatches {
 
     fn sense_batches(behaviour: &B, pass: &BatchPass<'_, B::State>, out: &mut [B::Scratch]) {
         sense_rows(behaviour, pass, 0..pass.grid.row_count(), out, 0);
+    }
+}
+
+/// Both paths of a behaviour that senses in batches ([`Batches`]) and perceives and evaluates
+/// in lanes ([`Lanes`]), as its [`Behaviour::Fast`]: the batches sense, then each eight robots
+/// of consecutive slots perceive what their batches sensed, in lanes.
+#[derive(Clone, Copy, Debug)]
+pub enum InBatchesAndLanes {}
+
+impl<B: Batches + Lanes> FastPaths<B> for InBatchesAndLanes {
+    const IN_LANES: bool = true;
+    const IN_BATCHES: bool = <InBatches as FastPaths<B>>::IN_BATCHES;
+
+    #[inline(always)]
+    fn shown(behaviour: &B, state: &RobotState, own: &B::State) -> Vec2 {
+        behaviour.shown(state, own)
+    }
+
+    fn sense_batches(behaviour: &B, pass: &BatchPass<'_, B::State>, out: &mut [B::Scratch]) {
+        <InBatches as FastPaths<B>>::sense_batches(behaviour, pass, out);
+    }
+
+    #[inline(always)]
+    fn evaluate_lanes<R>(
+        behaviour: &B,
+        env: &Env<'_>,
+        robots: &LaneRobots<'_, B::State>,
+        rngs: &mut [StepRng; LANES],
+        scratch: &mut [B::Scratch; LANES],
+        then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
+    ) -> Option<R> {
+        Some(behaviour.evaluate_lanes(env, robots, rngs, scratch, then))
     }
 }
 

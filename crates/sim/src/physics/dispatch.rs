@@ -86,6 +86,11 @@ impl Physics for PhysicsModel {
     }
 
     #[inline]
+    fn reads_priorities(&self) -> bool {
+        each_physics!(self, p => p.reads_priorities())
+    }
+
+    #[inline]
     fn solid(&self) -> bool {
         each_physics!(self, p => p.solid())
     }

@@ -23,7 +23,8 @@ use crate::space::ids::RobotId;
 pub struct MoveRequest {
     /// The target position, or the robot's own position when it does not move.
     pub target: Vec2,
-    /// Rank in move conflicts (higher wins, ties by robot id); set when `wants_move`.
+    /// Rank in move conflicts (higher wins, ties by robot id); set when `wants_move`, if the
+    /// physics reads it ([`Physics::reads_priorities`]; 0 otherwise).
     pub priority: u64,
     /// The target differs from the position.
     pub wants_move: bool,
@@ -92,6 +93,12 @@ pub trait Physics {
     /// Whether the world wraps around (neighbours are seen across the edges).
     fn periodic(&self) -> bool {
         false
+    }
+
+    /// Whether [`Physics::execute`] reads the requests' [`MoveRequest::priority`] (to resolve
+    /// conflicts): the step draws no priority for a physics whose moves never conflict.
+    fn reads_priorities(&self) -> bool {
+        true
     }
 
     /// Whether robots are discs that must never overlap (the step then counts overlaps).

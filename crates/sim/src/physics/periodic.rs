@@ -82,6 +82,11 @@ impl Physics for PeriodicPoints {
         true
     }
 
+    /// Points never conflict: every accepted move is taken as it is.
+    fn reads_priorities(&self) -> bool {
+        false
+    }
+
     fn solid(&self) -> bool {
         false
     }

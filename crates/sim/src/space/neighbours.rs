@@ -616,3 +616,11 @@ pub(crate) mod lane_tests {
         assert_eq!(lane_sum([0.0; LANES]).to_bits(), 0);
     }
 }
+
+impl<S> Clone for Neighbours<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S> Copy for Neighbours<'_, S> {}

@@ -329,9 +329,17 @@ pub struct LaneRobots<'a, S> {
     pub states: &'a [RobotState],
     /// The behaviour's part.
     pub own: &'a [S],
+    /// The other robots around lane 0's robot (the queries of the others: [`LaneRobots::neighbours`]).
+    pub(crate) around: Neighbours<'a, S>,
 }
 
-impl<S> LaneRobots<'_, S> {
+impl<'a, S> LaneRobots<'a, S> {
+    /// The other robots around lane `l`'s robot, as [`Sensing::neighbours`] shows them to it.
+    #[inline(always)]
+    pub fn neighbours(&self, l: usize) -> Neighbours<'a, S> {
+        Neighbours { me: self.around.me + l as u32, origin: self.positions[l], ..self.around }
+    }
+
     /// How many robots (at most [`LANES`]).
     pub fn len(&self) -> usize {
         self.positions.len()

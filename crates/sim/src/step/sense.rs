@@ -5,10 +5,14 @@
 
 use crate::seeding::StepRng;
 use altruist_model::fast::lanes::LANE_INDEX;
+use altruist_model::fast::lanes::Vec2Lanes;
 use altruist_model::fast::lanes::{LANES, f32x8};
 use altruist_model::fast::selection::{current_task, lines_1_to_3_lanes, scan_lanes};
 use altruist_model::selection::lines_4_to_6;
-use altruist_model::{Decision, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, motion, select};
+use altruist_model::{
+    Decision, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, lines_7_and_8_off, motion, motion_of_goal,
+    select, velocity_of_goal_lanes,
+};
 use glam::Vec2;
 use rand::Rng;
 use wide::{CmpLe, CmpLt};
@@ -124,9 +128,10 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             let robot_id = robots.ids[(first + l).min(range.end - 1)];
             robot_rng(sc.seed, self.env.step, robot_id.0)
         });
-        let mut summaries = [SignalSummary::default(); LANES];
+        let mut summaries = [SignalSummary::EMPTY; LANES];
         let mut overlaps = [0u32; LANES];
-        if !self.sense_signals_lanes(first, n, &mut rngs, &mut summaries, &mut overlaps) {
+        // Sensing nothing: what `sense_signals` gives then, the empty summary and no overlaps.
+        if !self.senses_nothing() && !self.sense_signals_lanes(first, n, &mut rngs, &mut summaries, &mut overlaps) {
             for l in 0..n {
                 (summaries[l], overlaps[l]) = self.sense_signals(first + l, &mut rngs[l]);
             }
@@ -136,6 +141,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             positions: &robots.positions[range.clone()],
             states: &robots.states[range.clone()],
             own: &robots.own[range.clone()],
+            around: self.sensing(first).neighbours,
         };
         // What each robot sensed in its batch, as `perceive` receives it.
         let mut scratch: [B::Scratch; LANES] = std::array::from_fn(|l| {
@@ -155,35 +161,76 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         } else {
             None
         };
+        let Some(choices) = choices else {
+            for l in 0..n {
+                let (plan, request) = (&mut plans[l], &mut requests[l]);
+                takes_part[l] =
+                    self.plan_sensed(first + l, &mut rngs[l], &summaries[l], overlaps[l], plan, request) as u8;
+            }
+            return;
+        };
+        // Lines 4–6, robot by robot (they read each robot's own signals); lanes past the robots
+        // repeat the last one's decision.
+        let decision = |l: usize| {
+            let (l, state) = (l.min(n - 1), &robots.states[(first + l).min(range.end - 1)]);
+            lines_4_to_6(&self.selection_state(state), &choices[l], &summaries[l], &sc.model, self.altruism_enabled())
+        };
+        let decisions: [Decision; LANES] = std::array::from_fn(decision);
+        if lines_7_and_8_off(&sc.features) {
+            self.finish_lanes(first, &mut rngs, &overlaps, &decisions, scratch, plans, requests, takes_part);
+            return;
+        }
         for l in 0..n {
-            let i = first + l;
-            let choice = match &choices {
-                Some(choices) => choices[l],
-                None => {
-                    takes_part[l] =
-                        self.plan_sensed(i, &mut rngs[l], &summaries[l], overlaps[l], &mut plans[l], &mut requests[l])
-                            as u8;
-                    continue;
-                }
-            };
-            let sensing = self.sensing(i);
-            let decision = lines_4_to_6(
-                &self.selection_state(sensing.state),
-                &choice,
-                &summaries[l],
-                &sc.model,
-                self.altruism_enabled(),
-            );
+            let sensing = self.sensing(first + l);
+            let (plan, request) = (&mut plans[l], &mut requests[l]);
             takes_part[l] = self.finish(
                 &sensing,
                 &mut rngs[l],
                 &summaries[l],
                 overlaps[l],
-                &decision,
+                &decisions[l],
                 scratch[l],
-                &mut plans[l],
-                &mut requests[l],
+                plan,
+                request,
             ) as u8;
+        }
+    }
+
+    /// [`SenseContext::finish`] for the robots of [`SenseContext::plan_lanes`] when lines 7 and 8
+    /// are off, so that their `V` and displacement depend on their goals alone: those in lanes,
+    /// the behaviour's hooks and the physics' target robot by robot.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn finish_lanes(
+        &self,
+        first: usize,
+        rngs: &mut [StepRng; LANES],
+        overlaps: &[u32; LANES],
+        decisions: &[Decision; LANES],
+        mut scratch: [B::Scratch; LANES],
+        plans: &mut [Plan<B::Scratch>],
+        requests: &mut [MoveRequest],
+        takes_part: &mut [u8],
+    ) {
+        let sc = self.env.scenario;
+        // Lines 7–9 (line 9 alone) for every lane, and at most the speed long; a robot that does
+        // not move ignores its lane.
+        let goal = |c: fn(Vec2) -> f32| f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| c(decisions[l].goal)));
+        let velocity = velocity_of_goal_lanes(&sc.model, Vec2Lanes::new(goal(|g| g.x), goal(|g| g.y)));
+        let displacement = velocity.clamp_length_max(1.0).scale(f32x8::splat(sc.robots.speed));
+        for (l, ((plan, request), takes_part)) in plans.iter_mut().zip(requests).zip(takes_part).enumerate() {
+            let sensing = self.sensing(first + l);
+            let decision = &decisions[l];
+            let may_move = self.behaviour.decided(&sensing, decision, &mut scratch[l]);
+            *takes_part = self.behaviour.takes_part(decision.activity, &scratch[l]) as u8;
+            *plan = self.plan_of(&sensing, decision, overlaps[l], scratch[l]);
+            *request = MoveRequest { target: sensing.position, priority: 0, wants_move: false };
+            if decision.motion && may_move {
+                let m = motion_of_goal(decision.goal, velocity.lane(l));
+                plan.side = m.side;
+                self.behaviour.steered(decision, &m, &mut plan.scratch);
+                self.request(&sensing, &mut rngs[l], decision, displacement.lane(l), plan, request);
+            }
         }
     }
 
@@ -444,17 +491,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         let may_move = self.behaviour.decided(sensing, decision, &mut scratch);
         let takes_part = self.behaviour.takes_part(decision.activity, &scratch);
 
-        let mut plan = Plan {
-            origin: p,
-            goal: decision.goal,
-            activity: decision.activity,
-            followed: decision.followed,
-            rising_call: decision.call.filter(|c| c.signal.is_attractive()).map(|c| c.signal.intensity),
-            side: s.side,
-            wall_cut: false,
-            overlaps,
-            scratch,
-        };
+        let mut plan = self.plan_of(sensing, decision, overlaps, scratch);
         let mut request = MoveRequest { target: p, priority: 0, wants_move: false };
         // Lines 7–9, then the physics' target.
         if decision.motion && may_move {
@@ -468,23 +505,61 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             let m = motion(model, features, decision.goal, summary.repulsion, to_obstacle, s.side);
             plan.side = m.side;
             self.behaviour.steered(decision, &m, &mut plan.scratch);
-            let mut displacement = m.velocity.clamp_length_max(1.0) * r.speed;
-            if displacement.length_squared() > 0.0 {
-                displacement = self.behaviour.avoid(&self.env, sensing, decision, displacement, &mut plan.scratch);
-            }
-            if displacement.length_squared() > 0.0 {
-                let aim = self.physics.aim(self.env.world, r, p, displacement, rng);
-                plan.wall_cut = aim.wall_cut;
-                request.target = aim.target;
-                request.wants_move = aim.target != p;
-                if request.wants_move {
-                    request.priority = self.priorities.of(sensing.robot_id.0);
-                }
-            }
+            let displacement = m.velocity.clamp_length_max(1.0) * r.speed;
+            self.request(sensing, rng, decision, displacement, &mut plan, &mut request);
         }
         *out_plan = plan;
         *out_request = request;
         takes_part
+    }
+
+    /// The plan of a robot that decided `decision`, before lines 7–9.
+    #[inline(always)]
+    fn plan_of(
+        &self,
+        sensing: &Sensing<'_, B::State>,
+        decision: &Decision,
+        overlaps: u32,
+        scratch: B::Scratch,
+    ) -> Plan<B::Scratch> {
+        Plan {
+            origin: sensing.position,
+            goal: decision.goal,
+            activity: decision.activity,
+            followed: decision.followed,
+            rising_call: decision.call.filter(|c| c.signal.is_attractive()).map(|c| c.signal.intensity),
+            side: sensing.state.side,
+            wall_cut: false,
+            overlaps,
+            scratch,
+        }
+    }
+
+    /// After lines 7–9, from the architecture's `displacement` (at most the speed long): the
+    /// behaviour's avoidance, then the physics' target, into the plan and the move request.
+    #[inline(always)]
+    fn request(
+        &self,
+        sensing: &Sensing<'_, B::State>,
+        rng: &mut StepRng,
+        decision: &Decision,
+        mut displacement: Vec2,
+        plan: &mut Plan<B::Scratch>,
+        request: &mut MoveRequest,
+    ) {
+        let p = sensing.position;
+        if displacement.length_squared() > 0.0 {
+            displacement = self.behaviour.avoid(&self.env, sensing, decision, displacement, &mut plan.scratch);
+        }
+        if displacement.length_squared() > 0.0 {
+            let aim = self.physics.aim(self.env.world, &self.env.scenario.robots, p, displacement, rng);
+            plan.wall_cut = aim.wall_cut;
+            request.target = aim.target;
+            request.wants_move = aim.target != p;
+            if request.wants_move && self.physics.reads_priorities() {
+                request.priority = self.priorities.of(sensing.robot_id.0);
+            }
+        }
     }
 }
 
