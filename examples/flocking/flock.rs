@@ -18,10 +18,9 @@
 use altruist_sim::StepRng;
 use altruist_sim::fast::{Batches, InBatchesAndLanes, Lanes};
 use altruist_sim::model::fast::lanes::{Lane, Vec2Lanes};
+use altruist_sim::model::fast::motion::combine_lanes;
 use altruist_sim::model::fast::selection::TaskLanes;
-use altruist_sim::model::{
-    Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet, combine_lanes,
-};
+use altruist_sim::model::{Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet};
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
     Behaviour, Effects, Env, Isa, LANES, LaneRobots, MapSpec, Moved, NeighbourGrid, Neighbours, RobotId, RobotParams,

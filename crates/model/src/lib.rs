@@ -66,9 +66,7 @@ pub use altruism::{PerceivedSignal, SignalSummary, altruism_sum, altruism_vector
 pub use extractor::{
     ExtractorEvents, ExtractorParams, ExtractorPerception, ExtractorTask, ExtractorTasks, MineSighting, SlideHeading,
 };
-pub use motion::{
-    Motion, cap_altruism, combine, combine_lanes, lines_7_and_8_off, motion, motion_of_goal, velocity_of_goal_lanes,
-};
+pub use motion::{Motion, cap_altruism, combine, lines_7_and_8_off, motion, motion_of_goal};
 pub use params::{Eq1, Features, Line4, ModelParams, ParamError, Push, Ties};
 pub use presets::{ROBOT_TYPES, RobotType};
 pub use satisfaction::{Interaction, empathy, interactive_update, satisfaction};

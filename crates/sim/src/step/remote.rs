@@ -358,7 +358,7 @@ impl<B: Behaviour> RemoteRobot<B> {
             slot_of_robot: &[],
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
-            priorities: StepPriorities::new(self.scenario.seed, me.step),
+            priorities: self.physics.reads_priorities().then(|| StepPriorities::new(self.scenario.seed, me.step)),
             network: None,
         };
         let mut plan = Plan::default();

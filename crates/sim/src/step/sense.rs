@@ -7,11 +7,12 @@ use crate::seeding::StepRng;
 use altruist_model::fast::lanes::LANE_INDEX;
 use altruist_model::fast::lanes::Vec2Lanes;
 use altruist_model::fast::lanes::{LANES, f32x8};
+use altruist_model::fast::motion::velocity_of_goal_lanes;
 use altruist_model::fast::selection::{current_task, lines_1_to_3_lanes, scan_lanes};
-use altruist_model::selection::lines_4_to_6;
+use altruist_model::selection::{TaskChoice, lines_4_to_6};
 use altruist_model::{
     Decision, PerceivedSignal, SelectionState, SignalSummary, TaskSet, Ties, lines_7_and_8_off, motion, motion_of_goal,
-    select, velocity_of_goal_lanes,
+    select,
 };
 use glam::Vec2;
 use rand::Rng;
@@ -46,8 +47,8 @@ pub(crate) struct SenseContext<'a, B: Behaviour, P: Physics> {
     pub contacts: &'a NeighbourGrid,
     /// The world wraps around: queries see across the edges.
     pub periodic: bool,
-    /// The step's move priorities.
-    pub priorities: StepPriorities,
+    /// The step's move priorities, when the physics reads them ([`Physics::reads_priorities`]).
+    pub priorities: Option<StepPriorities>,
     /// The lossy or late network the signals travel over (`None`: the paper's ideal one).
     pub network: Option<&'a SignalNetwork>,
 }
@@ -128,7 +129,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             let robot_id = robots.ids[(first + l).min(range.end - 1)];
             robot_rng(sc.seed, self.env.step, robot_id.0)
         });
-        let mut summaries = [SignalSummary::EMPTY; LANES];
+        let mut summaries = [SignalSummary::default(); LANES];
         let mut overlaps = [0u32; LANES];
         // Sensing nothing: what `sense_signals` gives then, the empty summary and no overlaps.
         if !self.senses_nothing() && !self.sense_signals_lanes(first, n, &mut rngs, &mut summaries, &mut overlaps) {
@@ -141,7 +142,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             positions: &robots.positions[range.clone()],
             states: &robots.states[range.clone()],
             own: &robots.own[range.clone()],
-            around: self.sensing(first).neighbours,
+            around: self.neighbours(first, Vec2::ZERO),
         };
         // What each robot sensed in its batch, as `perceive` receives it.
         let mut scratch: [B::Scratch; LANES] = std::array::from_fn(|l| {
@@ -169,31 +170,37 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             }
             return;
         };
-        // Lines 4–6, robot by robot (they read each robot's own signals); lanes past the robots
-        // repeat the last one's decision.
-        let decision = |l: usize| {
-            let (l, state) = (l.min(n - 1), &robots.states[(first + l).min(range.end - 1)]);
-            lines_4_to_6(&self.selection_state(state), &choices[l], &summaries[l], &sc.model, self.altruism_enabled())
-        };
-        let decisions: [Decision; LANES] = std::array::from_fn(decision);
+        // Lines 4–6, robot by robot (they read each robot's own signals).
         if lines_7_and_8_off(&sc.features) {
+            // Lanes past the robots repeat the last one's decision.
+            let decisions: [Decision; LANES] = std::array::from_fn(|l| {
+                let l = l.min(n - 1);
+                self.lines_4_to_6_of(first + l, &choices[l], &summaries[l])
+            });
             self.finish_lanes(first, &mut rngs, &overlaps, &decisions, scratch, plans, requests, takes_part);
             return;
         }
         for l in 0..n {
             let sensing = self.sensing(first + l);
-            let (plan, request) = (&mut plans[l], &mut requests[l]);
-            takes_part[l] = self.finish(
-                &sensing,
-                &mut rngs[l],
+            let decision = lines_4_to_6(
+                &self.selection_state(sensing.state),
+                &choices[l],
                 &summaries[l],
-                overlaps[l],
-                &decisions[l],
-                scratch[l],
-                plan,
-                request,
-            ) as u8;
+                &sc.model,
+                self.altruism_enabled(),
+            );
+            let (plan, request) = (&mut plans[l], &mut requests[l]);
+            takes_part[l] =
+                self.finish(&sensing, &mut rngs[l], &summaries[l], overlaps[l], &decision, scratch[l], plan, request)
+                    as u8;
         }
+    }
+
+    /// Lines 4–6 for the robot in slot `i`, from its lines 1–3 and its signals.
+    #[inline(always)]
+    fn lines_4_to_6_of(&self, i: usize, choice: &TaskChoice, summary: &SignalSummary) -> Decision {
+        let sc = self.env.scenario;
+        lines_4_to_6(&self.selection_state(&self.robots.states[i]), choice, summary, &sc.model, self.altruism_enabled())
     }
 
     /// [`SenseContext::finish`] for the robots of [`SenseContext::plan_lanes`] when lines 7 and 8
@@ -344,16 +351,22 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
     fn sensing(&self, i: usize) -> Sensing<'_, B::State> {
         let robots = self.robots;
         let p = robots.positions[i];
-        let neighbours = Neighbours {
+        let neighbours = self.neighbours(i, p);
+        Sensing { robot_id: robots.ids[i], position: p, state: &robots.states[i], own: &robots.own[i], neighbours }
+    }
+
+    /// The other robots around the robot in slot `i`, at `origin`.
+    #[inline(always)]
+    fn neighbours(&self, i: usize, origin: Vec2) -> Neighbours<'_, B::State> {
+        Neighbours {
             grid: self.grid,
-            robots,
+            robots: self.robots,
             by_slot: self.by_slot,
             me: i as u32,
-            origin: p,
+            origin,
             periodic: self.periodic,
             declared: B::SENSES_NEIGHBOURS,
-        };
-        Sensing { robot_id: robots.ids[i], position: p, state: &robots.states[i], own: &robots.own[i], neighbours }
+        }
     }
 
     /// The signals the robot in slot `i` senses, and its overlaps (the invariant: no robot closer
@@ -556,8 +569,10 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
             plan.wall_cut = aim.wall_cut;
             request.target = aim.target;
             request.wants_move = aim.target != p;
-            if request.wants_move && self.physics.reads_priorities() {
-                request.priority = self.priorities.of(sensing.robot_id.0);
+            if request.wants_move
+                && let Some(priorities) = &self.priorities
+            {
+                request.priority = priorities.of(sensing.robot_id.0);
             }
         }
     }

@@ -453,7 +453,7 @@ impl<B: Behaviour> Simulation<B> {
             slot_of_robot: &self.slot_of_robot,
             contacts: self.physics.contacts().unwrap_or(&self.grid),
             periodic: self.physics.periodic(),
-            priorities: StepPriorities::new(self.scenario.seed, self.step),
+            priorities: self.physics.reads_priorities().then(|| StepPriorities::new(self.scenario.seed, self.step)),
             network: self.network.as_ref(),
         };
         let (plans, requests, takes_part) = (&mut self.plans, &mut self.requests, &mut self.takes_part);
