@@ -9,7 +9,7 @@ mod flock;
 #[allow(dead_code)]
 mod sequential;
 
-use altruist_sim::{Observer, RobotState, SimdPath, Simulation};
+use altruist_sim::{Observer, RobotState, SimdPath, Simulation, SwarmMetrics};
 use flock::{Config, FlockMetrics, FlockRules, FlockSums, FlockTasks, Flocking, Scan, Shape};
 use glam::Vec2;
 use sequential::{Rules, SequentialFlock, SequentialScan};
@@ -122,11 +122,13 @@ fn krabmaga_results_do_not_depend_on_threads_or_memory_order() {
 struct Totals {
     wants: bool,
     seen: Vec<FlockMetrics>,
+    swarm: Vec<SwarmMetrics>,
 }
 
 impl Observer<Flocking> for Totals {
     fn on_step(&mut self, sim: &Simulation<Flocking>) {
         self.seen.push(*sim.metrics());
+        self.swarm.push(*sim.swarm_metrics());
     }
 
     fn wants_metrics(&self) -> bool {
@@ -140,24 +142,39 @@ fn a_run_computes_the_flocks_totals_on_the_steps_read_and_on_its_last() {
     let start = flock::simulation(&config, FlockRules::default(), 5).expect("valid");
     // Step by step: the totals of every step.
     let mut stepped = start.clone();
-    let mut each = Vec::new();
+    let (mut each, mut swarm) = (Vec::new(), Vec::new());
     for _ in 0..20 {
         stepped.step(&mut ());
         each.push(*stepped.metrics());
+        swarm.push(*stepped.swarm_metrics());
     }
+    assert!(swarm.iter().any(|m| m.mean_personal != swarm[0].mean_personal), "P changes: {swarm:?}");
+    assert_ne!(start.swarm_metrics().mean_personal, swarm[0].mean_personal, "P moved from its start");
     assert!(each.windows(2).all(|w| w[0].polarisation != w[1].polarisation), "the flock changes: {each:?}");
     // A run whose observer reads them sees the same, step by step.
-    let (mut read, mut reads) = (start.clone(), Totals { wants: true, seen: Vec::new() });
+    let (mut read, mut reads) = (start.clone(), Totals { wants: true, seen: Vec::new(), swarm: Vec::new() });
     read.run(20, &mut reads);
     assert_eq!(reads.seen, each);
+    assert_eq!(reads.swarm, swarm);
     // A run with no observer, or one that reads none, leaves them to its last step: the same
     // flock, the same totals at the end.
-    let (mut blind, mut unread) = (start.clone(), Totals { wants: false, seen: Vec::new() });
+    let (mut blind, mut unread) = (start.clone(), Totals { wants: false, seen: Vec::new(), swarm: Vec::new() });
     blind.run(20, &mut ((), &mut unread));
     assert_eq!(flock_bits(&blind), flock_bits(&stepped));
     assert_eq!(blind.metrics(), stepped.metrics());
     assert_eq!(unread.seen[..19], [*start.metrics(); 19], "computed on steps nobody read");
     assert_eq!(unread.seen[19], each[19]);
+    // The architecture's means too; its step count and overlaps every step.
+    assert_eq!(blind.swarm_metrics(), stepped.swarm_metrics());
+    assert_eq!(unread.swarm[19], swarm[19]);
+    let start_swarm = *start.swarm_metrics();
+    for (k, seen) in unread.swarm[..19].iter().enumerate() {
+        assert_eq!((seen.step, seen.overlaps), (k as u64 + 1, swarm[k].overlaps));
+        assert_eq!(
+            (seen.mean_personal, seen.mean_interactive),
+            (start_swarm.mean_personal, start_swarm.mean_interactive)
+        );
+    }
     let mut alone = start.clone();
     alone.run(20, &mut ());
     assert_eq!(alone.metrics(), stepped.metrics());

@@ -109,7 +109,7 @@ impl<B: Batches + Lanes> FastPaths<B> for InBatchesAndLanes {
 
     #[inline(always)]
     fn shown(behaviour: &B, state: &RobotState, own: &B::State) -> Vec2 {
-        behaviour.shown(state, own)
+        <InBatches as FastPaths<B>>::shown(behaviour, state, own)
     }
 
     fn sense_batches(behaviour: &B, pass: &BatchPass<'_, B::State>, out: &mut [B::Scratch]) {
@@ -125,7 +125,7 @@ impl<B: Batches + Lanes> FastPaths<B> for InBatchesAndLanes {
         scratch: &mut [B::Scratch; LANES],
         then: impl FnOnce(&[TaskLanes<f32x8>]) -> R,
     ) -> Option<R> {
-        Some(behaviour.evaluate_lanes(env, robots, rngs, scratch, then))
+        <InLanes as FastPaths<B>>::evaluate_lanes(behaviour, env, robots, rngs, scratch, then)
     }
 }
 

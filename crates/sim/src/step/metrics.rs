@@ -75,6 +75,12 @@ impl SwarmTally {
         self.overlaps += overlaps as u64;
     }
 
+    /// Adds only the overlaps a robot's sensing counted (a step whose totals nobody reads).
+    #[inline]
+    pub fn add_overlaps(&mut self, overlaps: u32) {
+        self.overlaps += overlaps as u64;
+    }
+
     /// Adds another tally.
     #[inline]
     pub fn merge(mut self, other: SwarmTally) -> SwarmTally {

@@ -249,7 +249,9 @@ impl<B: Behaviour> Simulation<B> {
         &self.metrics
     }
 
-    /// The architecture's totals at the end of the last step.
+    /// The architecture's totals at the end of the last step (in a [`Simulation::run`] of a
+    /// behaviour with [`Behaviour::METRICS_OF_STATE`] whose observer reads no totals, the means
+    /// and counts are those of its last step; `step` and `overlaps` are every step's).
     pub fn swarm_metrics(&self) -> &SwarmMetrics {
         &self.swarm
     }
@@ -364,7 +366,7 @@ impl<B: Behaviour> Simulation<B> {
         self.step_with(observer, true);
     }
 
-    /// [`Simulation::step`], with the behaviour's totals only if `totals`.
+    /// [`Simulation::step`], with the totals (but the overlaps) only if `totals`.
     fn step_with(&mut self, observer: &mut impl Observer<B>, totals: bool) {
         self.begin_step();
         self.sense_all();
@@ -402,7 +404,7 @@ impl<B: Behaviour> Simulation<B> {
     }
 
     /// The step after sensing, from the plans and move requests: move, exchange, update, totals
-    /// (the behaviour's only if `totals`), then `observer` is told.
+    /// (only the overlaps unless `totals`), then `observer` is told.
     pub(super) fn end_step(&mut self, observer: &mut impl Observer<B>, totals: bool) {
         let ctx = MoveContext {
             robots: &self.scenario.robots,
@@ -413,7 +415,7 @@ impl<B: Behaviour> Simulation<B> {
         };
         self.physics.execute(&ctx, &self.requests, &mut self.robots.positions);
         self.exchange();
-        let tally = self.update_all();
+        let tally = self.update_all(totals);
         self.step += 1;
         self.finish_metrics(tally, totals);
         observer.on_step(self);
@@ -510,7 +512,7 @@ impl<B: Behaviour> Simulation<B> {
 
     /// The update of every robot, with the architecture's and the behaviour's totals tallied as
     /// each robot is updated (one pass over the robots, on the threads of the update).
-    fn update_all(&mut self) -> (SwarmTally, B::Tally) {
+    fn update_all(&mut self, totals: bool) -> (SwarmTally, B::Tally) {
         let ctx = UpdateContext {
             env: Env { scenario: &self.scenario, world: &self.world, step: self.step },
             physics: &self.physics,
@@ -519,6 +521,7 @@ impl<B: Behaviour> Simulation<B> {
             plans: &self.plans,
             requests: &self.requests,
             outcomes: self.physics.outcomes(),
+            totals,
         };
         let (states, own, broadcast) = (&mut self.robots.states, &mut self.robots.own, &mut self.robots.broadcast);
         if self.parallel {
@@ -544,11 +547,14 @@ impl<B: Behaviour> Simulation<B> {
 
     /// The totals at the end of the step: the architecture's from the update's tally, then the
     /// behaviour's (if `behaviour_totals`).
-    fn finish_metrics(&mut self, (tally, behaviour_tally): (SwarmTally, B::Tally), behaviour_totals: bool) {
-        self.swarm = tally.finish(self.step, self.swarm.overlaps + tally.overlaps());
-        if !behaviour_totals {
+    fn finish_metrics(&mut self, (tally, behaviour_tally): (SwarmTally, B::Tally), totals: bool) {
+        let overlaps = self.swarm.overlaps + tally.overlaps();
+        if !totals {
+            // The means and counts of the last step that computed them, with this step's count.
+            (self.swarm.step, self.swarm.overlaps) = (self.step, overlaps);
             return;
         }
+        self.swarm = tally.finish(self.step, overlaps);
         let Simulation { behaviour, world, swarm, robots, metrics, parallel, .. } = self;
         behaviour.metrics(world, swarm, &behaviour_tally, robots.view_on(*parallel), metrics);
     }
@@ -560,9 +566,9 @@ pub trait Observer<B: Behaviour> {
     /// Called after every step, with the state at the end of it.
     fn on_step(&mut self, _sim: &Simulation<B>) {}
 
-    /// Whether [`Observer::on_step`] reads the behaviour's totals ([`Simulation::metrics`]), which
-    /// [`Simulation::run`] may otherwise leave uncomputed until its last step
-    /// ([`Behaviour::METRICS_OF_STATE`]). (default: true)
+    /// Whether [`Observer::on_step`] reads the totals ([`Simulation::metrics`], and the means
+    /// and counts of [`Simulation::swarm_metrics`]), which [`Simulation::run`] may otherwise leave
+    /// uncomputed until its last step ([`Behaviour::METRICS_OF_STATE`]). (default: true)
     fn wants_metrics(&self) -> bool {
         true
     }

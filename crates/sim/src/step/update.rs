@@ -19,12 +19,14 @@ pub(crate) struct UpdateContext<'a, B: Behaviour, P: Physics> {
     pub plans: &'a [Plan<B::Scratch>],
     pub requests: &'a [MoveRequest],
     pub outcomes: &'a [MoveOutcome],
+    /// Whether the step's totals are computed: without, only the overlaps are tallied.
+    pub totals: bool,
 }
 
 impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
     /// `P`, `I` and the behaviour's state of the robot in slot `i` after the move (§4.1).
     /// The robot is added to `tally` (its new state, and the overlaps its sensing counted) and
-    /// to the behaviour's `behaviour_tally`.
+    /// to the behaviour's `behaviour_tally` (only the overlaps unless [`UpdateContext::totals`]).
     #[inline(always)]
     pub fn update(
         &self,
@@ -75,7 +77,11 @@ impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
         s.altruism_blocked = plan.activity == Activity::Altruism && !moved;
         // Publish: the back buffer becomes what neighbours sense next step.
         *published = Broadcast { signal: s.signal, emitting: s.emitting };
-        tally.add(s, plan.overlaps);
-        self.behaviour.tally(behaviour_tally, s, own);
+        if self.totals {
+            tally.add(s, plan.overlaps);
+            self.behaviour.tally(behaviour_tally, s, own);
+        } else {
+            tally.add_overlaps(plan.overlaps);
+        }
     }
 }
