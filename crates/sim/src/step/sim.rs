@@ -188,7 +188,7 @@ impl<B: Behaviour> Simulation<B> {
         self.parallel = parallel;
     }
 
-    /// Senses eight robots at a time in SIMD lanes, where the behaviour can
+    /// Senses and plans eight robots at a time in SIMD lanes, where the behaviour can
     /// ([`crate::fast::Lanes`]), or every robot alone: the scalar reference. Results do
     /// not depend on it. (default: true)
     pub fn set_sensing_in_lanes(&mut self, lanes: bool) {
