@@ -48,7 +48,8 @@ mod tests {
             assert_eq!(got.lane(l).y.to_bits(), want.y.to_bits(), "lane {l}");
         }
         // By hand, lane 0: 0.8·0.3 + (−1)·0 + 0.7·(−0.7) = 0.24 − 0.49.
-        assert_eq!(got.lane(0).x, 0.8f32 * 0.3 + -1.0f32 * 0.0 + 0.7f32 * -0.7);
+        let (g1, g2, g3) = (p.gamma_goal, p.gamma_obstacle, p.gamma_altruism);
+        assert_eq!(got.lane(0).x, g1 * 0.3 + g2 * 0.0 + g3 * -0.7);
         // A goal of −0 with the other vectors +0: −0·0.8 + (−0) + 0 = +0.
         assert_eq!(got.lane(1).x.to_bits(), 0.0f32.to_bits());
     }
@@ -64,7 +65,7 @@ mod tests {
             (0..16).map(|b| (b & 1 != 0, b & 2 != 0, b & 4 != 0, b & 8 != 0))
         {
             let f = Features { sliding, signals, altruism_goal, repulsion };
-            assert_eq!(lines_7_and_8_off(&f), !sliding && !(signals && repulsion), "{f:?}");
+            assert_eq!(lines_7_and_8_off(&f), !(sliding || (signals && repulsion)), "{f:?}");
             if !lines_7_and_8_off(&f) {
                 continue;
             }

@@ -38,6 +38,14 @@ pub struct Neighbours<'a, S> {
     pub(crate) declared: bool,
 }
 
+impl<S> Clone for Neighbours<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S> Copy for Neighbours<'_, S> {}
+
 impl<S> Neighbours<'_, S> {
     /// Calls `f` for every other robot within `radius`, in an order fixed by positions and ids.
     /// Only for behaviours with [`Behaviour::SENSES_NEIGHBOURS`](crate::Behaviour::SENSES_NEIGHBOURS) (otherwise the grid may be stale).
@@ -616,11 +624,3 @@ pub(crate) mod lane_tests {
         assert_eq!(lane_sum([0.0; LANES]).to_bits(), 0);
     }
 }
-
-impl<S> Clone for Neighbours<'_, S> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-
-impl<S> Copy for Neighbours<'_, S> {}
