@@ -17,7 +17,7 @@ pub fn combine_lanes<L: Lane>(
     Vec2Lanes::new(g1 * v_goal.x + g2 * v_obs.x + g3 * v_alt.x, g1 * v_goal.y + g2 * v_obs.y + g3 * v_alt.y)
 }
 
-/// [`crate::motion`]'s `V` for eight robots at once when lines 7 and 8 are off
+/// [`crate::motion()`]'s `V` for eight robots at once when lines 7 and 8 are off
 /// ([`crate::lines_7_and_8_off`]): line 9 with `V_obs = V_alt = 0`.
 #[inline(always)]
 pub fn velocity_of_goal_lanes<L: Lane>(params: &ModelParams, goal: Vec2Lanes<L>) -> Vec2Lanes<L> {
