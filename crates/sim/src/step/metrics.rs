@@ -72,7 +72,7 @@ impl SwarmTally {
         self.emitting += s.emitting as u32;
         self.altruists += (s.activity == altruist_model::Activity::Altruism) as u32;
         self.robots += 1;
-        self.overlaps += overlaps as u64;
+        self.add_overlaps(overlaps);
     }
 
     /// Adds only the overlaps a robot's sensing counted (a step whose totals nobody reads).
