@@ -91,6 +91,28 @@ fn krabmaga_birds_move_the_jump_and_stay_in_the_square() {
 }
 
 #[test]
+fn the_flock_keeps_its_satisfactions_as_they_start_and_is_refused_signals() {
+    let config = Config::krabmaga(200);
+    let sim = krabmaga_run(&config, FlockRules::default(), 3, 20);
+    let start = RobotState::at_rest(sim.robots().by_id().next().expect("birds").1.activity);
+    for (_, s, _) in sim.robots().by_id() {
+        assert_eq!((s.personal.to_bits(), s.signal, s.emitting), (start.personal.to_bits(), start.signal, false));
+    }
+    // Nothing reads them: the birds whose `P` and `I` the step updates fly the same flock.
+    let scenario = flock::scenario(&config, &FlockRules::default(), 3);
+    let birds = Flocking::new(FlockRules::default(), config.vision).with_satisfaction();
+    let mut satisfied = Simulation::with_behaviour(&scenario, birds).expect("valid");
+    satisfied.run(20, &mut ());
+    assert_eq!(flock_bits(&satisfied), flock_bits(&sim));
+    assert!(satisfied.robots().by_id().any(|(_, s, _)| s.personal != start.personal), "P is updated");
+    // Signals would have the birds read `I`, which the flock does not update.
+    let mut scenario = scenario;
+    scenario.features.signals = true;
+    let refused = Simulation::with_behaviour(&scenario, Flocking::new(FlockRules::default(), config.vision));
+    assert_eq!(refused.err(), Some(altruist_sim::SimError::SatisfactionRead { tasks: 1, signals: true }));
+}
+
+#[test]
 fn krabmaga_same_seed_same_flock() {
     let config = Config::krabmaga(1000);
     let (a, b) =
@@ -125,8 +147,8 @@ struct Totals {
     swarm: Vec<SwarmMetrics>,
 }
 
-impl Observer<Flocking> for Totals {
-    fn on_step(&mut self, sim: &Simulation<Flocking>) {
+impl<const S: bool> Observer<Flocking<S>> for Totals {
+    fn on_step(&mut self, sim: &Simulation<Flocking<S>>) {
         self.seen.push(*sim.metrics());
         self.swarm.push(*sim.swarm_metrics());
     }
@@ -139,7 +161,10 @@ impl Observer<Flocking> for Totals {
 #[test]
 fn a_run_computes_the_flocks_totals_on_the_steps_read_and_on_its_last() {
     let config = Config::krabmaga(1000);
-    let start = flock::simulation(&config, FlockRules::default(), 5).expect("valid");
+    // Birds whose `P` the step updates, so that the architecture's means change.
+    let scenario = flock::scenario(&config, &FlockRules::default(), 5);
+    let birds = Flocking::new(FlockRules::default(), config.vision).with_satisfaction();
+    let start = Simulation::with_behaviour(&scenario, birds).expect("valid");
     // Step by step: the totals of every step.
     let mut stepped = start.clone();
     let (mut each, mut swarm) = (Vec::new(), Vec::new());
@@ -181,7 +206,7 @@ fn a_run_computes_the_flocks_totals_on_the_steps_read_and_on_its_last() {
 }
 
 /// Positions and moves as bits, in id order.
-fn flock_bits(sim: &Simulation<Flocking>) -> Vec<[u32; 4]> {
+fn flock_bits<const S: bool>(sim: &Simulation<Flocking<S>>) -> Vec<[u32; 4]> {
     let (p, v) = flock::birds(sim);
     p.iter().zip(&v).map(|(p, v)| [p.x, p.y, v.x, v.y].map(f32::to_bits)).collect()
 }

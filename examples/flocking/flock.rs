@@ -23,9 +23,9 @@ use altruist_sim::model::fast::selection::TaskLanes;
 use altruist_sim::model::{Activity, Candidate, Features, Interaction, ModelParams, PersonalRule, TaskInfo, TaskSet};
 use altruist_sim::scenario::PhysicsKind;
 use altruist_sim::{
-    Behaviour, Effects, Env, Isa, LANES, LaneRobots, MapSpec, Moved, NeighbourGrid, Neighbours, RobotId, RobotParams,
-    RobotState, RobotsView, Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics, World, f32x8,
-    lane_sum,
+    Behaviour, Counts, Effects, Env, Isa, LANES, LaneRobots, MapSpec, Moved, NeighbourGrid, Neighbours, RobotId,
+    RobotParams, RobotState, RobotsView, Scenario, SenseBatch, Sensing, SimError, Simulation, StartSpec, SwarmMetrics,
+    World, f32x8, lane_sum,
 };
 use glam::Vec2;
 use rand::RngExt;
@@ -221,8 +221,11 @@ pub enum Scan {
 }
 
 /// krABMaga's birds as a behaviour.
+///
+/// `S`: whether the step updates the birds' `P` and `I` ([`Behaviour::SATISFACTION`]), which
+/// krABMaga's rules never read. (default: false)
 #[derive(Clone, Debug)]
-pub struct Flocking {
+pub struct Flocking<const S: bool = false> {
     /// The task set (and the weights).
     pub tasks: FlockTasks,
     /// Vision radius.
@@ -237,6 +240,14 @@ impl Flocking {
         Flocking { tasks: FlockTasks { rules }, vision, scan: Scan::Batch }
     }
 
+    /// The same birds, with `P` and `I` updated by the step as for the paper's robots (read by
+    /// nothing: for the step's tests).
+    pub fn with_satisfaction(self) -> Flocking<true> {
+        Flocking { tasks: self.tasks, vision: self.vision, scan: self.scan }
+    }
+}
+
+impl<const S: bool> Flocking<S> {
     /// The neighbours' sums as the scan reads them: the batch's (`sensed`), or a query of
     /// `neighbours`' (asked for only then).
     #[inline(always)]
@@ -320,7 +331,7 @@ impl Flocking {
     }
 }
 
-impl Batches for Flocking {
+impl<const S: bool> Batches for Flocking<S> {
     /// Its last move, for the neighbours' consistency.
     fn shown(&self, _state: &RobotState, last: &Vec2) -> Vec2 {
         *last
@@ -337,28 +348,32 @@ impl Batches for Flocking {
             return;
         }
         let (z, one) = (batch.splat(0.0), batch.splat(1.0));
-        let (mut count, mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z, z);
+        let mut count = Counts::zero(batch.isa());
+        let (mut cx, mut cy, mut ax, mut ay, mut vx, mut vy) = (z, z, z, z, z, z);
         // Every term masked: the block's candidates without a branch on the mask.
         batch.for_each_candidate_in_block(
             self.vision,
             #[inline(always)]
             |c| {
-                let (ox, oy) = (c.offset_x, c.offset_y);
                 let inv = one / (c.distance_squared * c.distance_squared + one);
+                // The offset masked once: `+0 · inv` is `+0` (`inv` is in `[0, 1]`), so the
+                // avoidance's terms are `(o · inv)` masked, to the bit.
+                let (ox, oy) = (c.keep(c.offset_x), c.keep(c.offset_y));
                 let last = c.shown();
-                count += c.keep(one);
-                cx += c.keep(ox);
-                cy += c.keep(oy);
-                ax += c.keep(ox * inv);
-                ay += c.keep(oy * inv);
+                c.count(&mut count);
+                cx += ox;
+                cy += oy;
+                ax += ox * inv;
+                ay += oy * inv;
                 vx += c.keep_splat(last.x);
                 vy += c.keep_splat(last.y);
             },
         );
-        let [count, cx, cy, ax, ay, vx, vy] = [count, cx, cy, ax, ay, vx, vy].map(|v| v.to_array());
+        let count = count.to_array();
+        let [cx, cy, ax, ay, vx, vy] = [cx, cy, ax, ay, vx, vy].map(|v| v.to_array());
         for (l, n) in out.iter_mut().enumerate() {
             *n = FlockNeighbourhood {
-                count: count[l] as u32,
+                count: count[l],
                 cohere: Vec2::new(cx[l], cy[l]),
                 avoid: Vec2::new(ax[l], ay[l]),
                 consistency: Vec2::new(vx[l], vy[l]),
@@ -367,7 +382,7 @@ impl Batches for Flocking {
     }
 }
 
-impl Lanes for Flocking {
+impl<const S: bool> Lanes for Flocking<S> {
     /// The neighbours' sums and the generator's draws bird by bird, then the random unit vector
     /// and the goal in lanes.
     #[inline(always)]
@@ -401,7 +416,7 @@ impl Lanes for Flocking {
     }
 }
 
-impl Behaviour for Flocking {
+impl<const S: bool> Behaviour for Flocking<S> {
     type Tasks = FlockTasks;
     type Candidates = [Candidate; 1];
     /// The bird's last move (a copy of the step's `velocity`, kept by the behaviour so that the lane
@@ -416,6 +431,8 @@ impl Behaviour for Flocking {
     const SENSES_NEIGHBOURS: bool = true;
     /// Polarisation is a function of the birds' last moves.
     const METRICS_OF_STATE: bool = true;
+    /// krABMaga's birds have no satisfaction: one task, no signals, so nothing reads `P` or `I`.
+    const SATISFACTION: bool = S;
 
     fn tasks(&self) -> &FlockTasks {
         &self.tasks
@@ -518,7 +535,7 @@ pub fn simulation(config: &Config, rules: FlockRules, seed: u64) -> Result<Simul
 }
 
 /// The birds' positions and last moves (across the wrap), in id order.
-pub fn birds(sim: &Simulation<Flocking>) -> (Vec<Vec2>, Vec<Vec2>) {
+pub fn birds<const S: bool>(sim: &Simulation<Flocking<S>>) -> (Vec<Vec2>, Vec<Vec2>) {
     let period = sim.world().raster.world_size();
     sim.robots().by_id().map(|(p, s, _)| (p, last_move(s.velocity, period))).unzip()
 }

@@ -49,7 +49,7 @@ pub use space::ids::{RobotId, Slot};
 pub use space::neighbours::{LANES, Neighbour, NeighbourLanes, Neighbours, f32x8, lane_sum};
 pub use space::raster::{Raster, RasterError};
 pub use space::robots::{RobotState, RobotsView};
-pub use space::simd::{F32x8, Isa, OnIsa, SimdError, SimdPath};
+pub use space::simd::{Counts, F32x8, Isa, OnIsa, SimdError, SimdPath};
 pub use step::avoidance::{Avoidance, WithAvoidance};
 pub use step::behaviour::{Behaviour, Effects, Env, ExchangeRobots, LaneRobots, Moved, Sensing};
 pub use step::metrics::{Merge, SwarmMetrics};
@@ -92,5 +92,17 @@ pub enum SimError {
         tasks: usize,
         /// Entries of the candidate buffer.
         capacity: usize,
+    },
+    /// The behaviour does not update its robots' satisfactions ([`Behaviour::SATISFACTION`]),
+    /// but they would read them.
+    #[error(
+        "the behaviour does not update P and I, which its robots would read: it lists {tasks} primitive \
+         behaviours (one at most), signals {signals} (off)"
+    )]
+    SatisfactionRead {
+        /// Tasks listed by the task set.
+        tasks: usize,
+        /// Whether the scenario's robots signal.
+        signals: bool,
     },
 }

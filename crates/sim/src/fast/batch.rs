@@ -18,7 +18,7 @@ use crate::space::grid::NeighbourGrid;
 use crate::space::ids::RobotId;
 use crate::space::neighbours::{BySlot, LANES};
 use crate::space::robots::{Columns, RobotState};
-use crate::space::simd::{F32x8, Isa};
+use crate::space::simd::{Counts, F32x8, Isa};
 
 /// Up to [`LANES`] robots of one row of grid cells sensing together, in lanes of the instruction
 /// set `K`: lane `l` is the robot in grid slot `first + l`.
@@ -31,11 +31,10 @@ pub struct SenseBatch<'a, S, K: Isa> {
     first: usize,
     len: usize,
     isa: K,
-    /// The sensing robots' positions (lanes past `len` repeat the last robot's).
+    /// The sensing robots' positions (NaN in the lanes past `len`, so that no candidate is
+    /// their neighbour without a mask of the lanes in use).
     x: F32x8<K>,
     y: F32x8<K>,
-    /// All bits set in the lanes of sensing robots.
-    valid: F32x8<K>,
 }
 
 /// One candidate neighbour as the batch's robots see it: lane `l` holds the vector from robot `l`
@@ -82,6 +81,12 @@ impl<'a, S, K: Isa> CandidateLanes<'a, S, K> {
         self.mask.splat_like(v)
     }
 
+    /// One more in `counts` in the lanes of the robots the candidate is a neighbour of.
+    #[inline(always)]
+    pub fn count(&self, counts: &mut Counts<K>) {
+        counts.add_mask(self.mask);
+    }
+
     /// The candidate's id.
     pub fn robot_id(&self) -> RobotId {
         self.ids[self.entries[self.slot] as usize]
@@ -125,12 +130,17 @@ struct Visit<'a, 'f, S, K: Isa, F, const DENSE: bool> {
 }
 
 impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visit<'a, '_, S, K, F, DENSE> {
-    /// Candidate slot `k`, showing `shown`, against the lanes in `lanes` (the candidate's own lane
-    /// already cleared), measured as `(offset_x, offset_y)`.
+    /// Candidate slot `k`, showing `shown`, against the lanes in `lanes` (every lane when `None`;
+    /// the candidate's own lane already cleared), measured as `(offset_x, offset_y)`.
     #[inline(always)]
-    fn visit(&mut self, k: usize, shown: Vec2, (offset_x, offset_y): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+    fn visit(&mut self, k: usize, shown: Vec2, (offset_x, offset_y): (F32x8<K>, F32x8<K>), lanes: Option<F32x8<K>>) {
         let distance_squared = offset_x * offset_x + offset_y * offset_y;
-        let mask = distance_squared.cmp_le(self.r2) & lanes;
+        // The lanes past the batch's robots are NaN: never within the radius.
+        let within = distance_squared.cmp_le(self.r2);
+        let mask = match lanes {
+            Some(lanes) => within & lanes,
+            None => within,
+        };
         let bits = mask.move_mask();
         // Dense: no branch on the mask, which a scan of a crowd mispredicts one time in three.
         if DENSE || bits != 0 {
@@ -150,11 +160,11 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visi
         }
     }
 
-    /// `lanes` without lane `k − first` when slot `k` is one of the batch's robots.
+    /// Every lane but lane `k − first` when slot `k` is one of the batch's robots.
     #[inline(always)]
-    fn without_own(&self, k: usize, lanes: F32x8<K>) -> F32x8<K> {
+    fn without_own(&self, k: usize) -> Option<F32x8<K>> {
         let own = k.wrapping_sub(self.first);
-        if own < self.len { lanes & self.not_lane(own) } else { lanes }
+        (own < self.len).then(|| self.not_lane(own))
     }
 
     /// Every bit set but in lane `l` (`l < LANES`).
@@ -163,11 +173,11 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visi
         F32x8::from_array(self.isa, NOT_LANE[l % LANES].0.map(f32::from_bits))
     }
 
-    /// The slots of `range`, measured from the lanes' origins `(ox, oy)` as `q − o`: the
-    /// batch's own slots (a run of at most [`LANES`]) apart, so that the loop over the others
-    /// has no test of its own.
+    /// The slots of `range`, measured from the lanes' origins `(ox, oy)` as `q − o`, against
+    /// the lanes in `lanes` (every lane when `None`): the batch's own slots (a run of at most
+    /// [`LANES`]) apart, so that the loop over the others has no test of its own.
     #[inline(always)]
-    fn span(&mut self, range: std::ops::Range<usize>, origin: (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+    fn span(&mut self, range: std::ops::Range<usize>, origin: (F32x8<K>, F32x8<K>), lanes: Option<F32x8<K>>) {
         let own_start = self.first.clamp(range.start, range.end);
         let own_end = (self.first + self.len).clamp(range.start, range.end);
         if own_start == own_end {
@@ -180,14 +190,15 @@ impl<'a, S, K: Isa, F: FnMut(&CandidateLanes<'a, S, K>), const DENSE: bool> Visi
             let (x, y, shown) = (self.xs[k], self.ys[k], Vec2::new(self.shown_x[k], self.shown_y[k]));
             let offsets = (F32x8::splat(self.isa, x) - origin.0, F32x8::splat(self.isa, y) - origin.1);
             // A slot of the batch's own: no test of `without_own` needed.
-            self.visit(k, shown, offsets, lanes & self.not_lane(k - self.first));
+            let not_own = self.not_lane(k - self.first);
+            self.visit(k, shown, offsets, Some(lanes.map_or(not_own, |lanes| lanes & not_own)));
         }
         self.run(own_end..range.end, origin, lanes);
     }
 
     /// The slots of `range`, none of them the batch's robots.
     #[inline(always)]
-    fn run(&mut self, range: std::ops::Range<usize>, (ox, oy): (F32x8<K>, F32x8<K>), lanes: F32x8<K>) {
+    fn run(&mut self, range: std::ops::Range<usize>, (ox, oy): (F32x8<K>, F32x8<K>), lanes: Option<F32x8<K>>) {
         let start = range.start;
         let (xs, ys) = (&self.xs[range.clone()], &self.ys[range.clone()]);
         let (sx, sy) = (&self.shown_x[range.clone()], &self.shown_y[range]);
@@ -215,11 +226,10 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
             by_slot.shown_x.len() == by_slot.x.len() && by_slot.shown_y.len() == by_slot.x.len(),
             "a batch needs the vectors its candidates show"
         );
-        // Lanes past `len` repeat the last robot's position.
+        // Lanes past `len` are NaN, so that no candidate is their neighbour.
         let (bx, by) = (&by_slot.x[first..first + len], &by_slot.y[first..first + len]);
-        let xs = std::array::from_fn(|l| bx[l.min(len - 1)]);
-        let ys = std::array::from_fn(|l| by[l.min(len - 1)]);
-        let valid = F32x8::from_array(isa, LANE_INDEX.map(|l| if l < len as f32 { ALL_BITS } else { 0.0 }));
+        let xs = std::array::from_fn(|l| if l < len { bx[l] } else { f32::NAN });
+        let ys = std::array::from_fn(|l| if l < len { by[l] } else { f32::NAN });
         SenseBatch {
             grid,
             robots,
@@ -230,7 +240,6 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
             isa,
             x: F32x8::from_array(isa, xs),
             y: F32x8::from_array(isa, ys),
-            valid,
         }
     }
 
@@ -314,7 +323,7 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
                 let (x, y) = (F32x8::splat(isa, by_slot.x[k]), F32x8::splat(isa, by_slot.y[k]));
                 let shown = Vec2::new(by_slot.shown_x[k], by_slot.shown_y[k]);
                 let offsets = (near(x - self.x, extent.x), near(y - self.y, extent.y));
-                visit.visit(k, shown, offsets, visit.without_own(k, self.valid));
+                visit.visit(k, shown, offsets, visit.without_own(k));
             }
             return;
         }
@@ -322,7 +331,7 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
         let whole = self.grid.for_each_block_range((lo, hi), radius, self.periodic, |range, shift| {
             // `q − (p − shift)`, as the per-robot query measures a shifted range.
             let origin = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
-            visit.span(range, origin, self.valid);
+            visit.span(range, origin, None);
         });
         if whole {
             return;
@@ -333,7 +342,7 @@ impl<'a, S, K: Isa> SenseBatch<'a, S, K> {
             let lane = F32x8::from_array(isa, LANE_INDEX.map(|k| if k == l as f32 { ALL_BITS } else { 0.0 }));
             self.grid.for_each_slot_range_periodic(p, radius, |range, shift| {
                 let origin = (self.x - F32x8::splat(isa, shift.x), self.y - F32x8::splat(isa, shift.y));
-                visit.span(range, origin, lane);
+                visit.span(range, origin, Some(lane));
             });
         }
     }
@@ -413,12 +422,12 @@ mod tests {
                 let batch = SenseBatch::new(isa, grid, columns, by_slot, periodic, first, len);
                 let z = batch.splat(0.0);
                 let one = batch.splat(1.0);
-                let (mut count, mut acc) = (z, [z; 6]);
+                let (mut count, mut acc) = (Counts::zero(isa), [z; 6]);
                 let mut add = |c: &CandidateLanes<'_, ExtractorState, K>| {
                     let inv = one / (c.distance_squared * c.distance_squared + one);
                     let (ox, oy, h) = (c.offset_x, c.offset_y, c.shown());
                     assert_eq!(c.own().heading, h, "shown and own disagree");
-                    count += c.keep_splat(1.0);
+                    c.count(&mut count);
                     let terms = [
                         c.keep(ox),
                         c.keep(oy),
@@ -442,7 +451,7 @@ mod tests {
                 for l in 0..len {
                     let i = grid.cell_order()[first + l] as usize;
                     assert_eq!(batch.robot_id(l), columns.ids[i]);
-                    out[i] = (count.to_array()[l] as u32, acc.map(|a| a.to_array()[l].to_bits()));
+                    out[i] = (count.to_array()[l], acc.map(|a| a.to_array()[l].to_bits()));
                 }
                 first += len;
             }

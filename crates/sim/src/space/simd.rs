@@ -164,6 +164,35 @@ pub trait Isa: Copy + Send + Sync + fmt::Debug {
     fn le(self, a: Self::F32, b: Self::F32) -> Self::F32;
     /// Bit `l` set where lane `l`'s sign bit is.
     fn move_mask(self, a: Self::F32) -> u32;
+    /// The bits of `a` minus those of `b`, as 32-bit integers by lanes (wrapping): a mask `b`
+    /// adds one to the counts that `a`'s lanes hold ([`Counts`]).
+    fn sub_bits(self, a: Self::F32, b: Self::F32) -> Self::F32;
+}
+
+/// Eight `u32` counters, held in the bits of eight lanes: one more where a mask is set is one
+/// integer subtraction, where a float count takes a mask and an addition.
+#[derive(Clone, Copy, Debug)]
+pub struct Counts<K: Isa>(F32x8<K>);
+
+impl<K: Isa> Counts<K> {
+    /// Every counter zero.
+    #[inline(always)]
+    pub fn zero(isa: K) -> Self {
+        Counts(F32x8::splat(isa, f32::from_bits(0)))
+    }
+
+    /// One more in the lanes where `mask` has every bit set (a mask has all bits or none).
+    #[inline(always)]
+    pub fn add_mask(&mut self, mask: F32x8<K>) {
+        let isa = self.0.isa;
+        self.0 = F32x8 { v: isa.sub_bits(self.0.v, mask.v), isa };
+    }
+
+    /// The counters.
+    #[inline(always)]
+    pub fn to_array(self) -> [u32; 8] {
+        self.0.to_array().map(f32::to_bits)
+    }
 }
 
 /// Eight `f32` lanes computed on the instruction set `K`, with the arithmetic operators.
@@ -283,6 +312,10 @@ impl Isa for Portable {
     fn move_mask(self, a: [f32; 8]) -> u32 {
         (0..8).fold(0, |m, l| m | ((a[l].to_bits() >> 31) << l))
     }
+    #[inline(always)]
+    fn sub_bits(self, a: [f32; 8], b: [f32; 8]) -> [f32; 8] {
+        std::array::from_fn(|l| f32::from_bits(a[l].to_bits().wrapping_sub(b[l].to_bits())))
+    }
 }
 
 /// `wide::f32x8`, the build's baseline vectors: the `sse2` path.
@@ -331,6 +364,10 @@ impl Isa for Sse2 {
     #[inline(always)]
     fn move_mask(self, a: f32x8) -> u32 {
         a.move_mask() as u32
+    }
+    #[inline(always)]
+    fn sub_bits(self, a: f32x8, b: f32x8) -> f32x8 {
+        f32x8::from(Portable.sub_bits(a.to_array(), b.to_array()))
     }
 }
 
@@ -385,6 +422,11 @@ impl Isa for Avx2 {
     fn move_mask(self, a: Self::F32) -> u32 {
         self.0.avx._mm256_movemask_ps(a) as u32
     }
+    #[inline(always)]
+    fn sub_bits(self, a: Self::F32, b: Self::F32) -> Self::F32 {
+        let (avx, avx2) = (self.0.avx, self.0.avx2);
+        avx._mm256_castsi256_ps(avx2._mm256_sub_epi32(avx._mm256_castps_si256(a), avx._mm256_castps_si256(b)))
+    }
 }
 
 #[cfg(test)]
@@ -399,8 +441,14 @@ mod tests {
         for v in [x + y, x - y, x * y, x / y, x & y, x.cmp_le(y), F32x8::splat(isa, a[3])] {
             bits.extend(v.to_array().map(f32::to_bits));
         }
+        bits.extend(isa.store(isa.sub_bits(x.v, y.v)).map(f32::to_bits));
         bits.push(x.move_mask());
         bits.push(x.cmp_le(y).move_mask());
+        let mut counts = Counts::zero(isa);
+        for _ in 0..3 {
+            counts.add_mask(x.cmp_le(y));
+        }
+        bits.extend(counts.to_array());
         bits
     }
 
@@ -441,6 +489,21 @@ mod tests {
             for (path, bits) in &paths[1..] {
                 prop_assert_eq!(bits, &paths[0].1, "{} against off", path);
             }
+        }
+    }
+
+    #[test]
+    fn counts_add_one_where_a_mask_is_set_on_every_path() {
+        // Lanes 0, 2, 5 and 7 are ≤ 1 (lane 6 is NaN: never).
+        let a = [0.5, 2.0, 1.0, 3.0, f32::INFINITY, -4.0, f32::NAN, 0.0];
+        let b = [1.0; 8];
+        for (path, bits) in each_path(a, b) {
+            let counts = &bits[bits.len() - 8..];
+            assert_eq!(counts, [3, 0, 3, 0, 0, 3, 0, 3], "path {path}");
+            // `a − b` as integers: 0.5 − 1.0 in bits is 0x3F00_0000 − 0x3F80_0000, wrapping.
+            let sub = &bits[bits.len() - 8 - 2 - 8..bits.len() - 8 - 2];
+            assert_eq!(sub[0], 0x3F00_0000u32.wrapping_sub(0x3F80_0000), "path {path}");
+            assert_eq!(sub[1], 0x4000_0000 - 0x3F80_0000, "path {path}");
         }
     }
 

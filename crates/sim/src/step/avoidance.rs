@@ -60,6 +60,7 @@ impl<B: Behaviour, A: Avoidance<B>> Behaviour for WithAvoidance<B, A> {
     type Tally = B::Tally;
     type Fast = Avoiding<B::Fast>;
     const SENSES_NEIGHBOURS: bool = true;
+    const SATISFACTION: bool = B::SATISFACTION;
 
     #[inline]
     fn tasks(&self) -> &B::Tasks {

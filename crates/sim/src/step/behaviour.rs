@@ -180,6 +180,13 @@ pub trait Behaviour: Clone + Debug + Send + Sync {
     /// its last. (default: false)
     const METRICS_OF_STATE: bool = false;
 
+    /// Whether the step updates each robot's satisfactions `P` and `I` (§4.1) after its move.
+    /// Only a behaviour whose robots never read them may say false: one primitive behaviour, so
+    /// that lines 1–3 have nothing to weigh, and no signals (checked when a simulation is built,
+    /// [`crate::SimError::SatisfactionRead`]). Its robots keep the `P` and `I` they start with.
+    /// (default: true)
+    const SATISFACTION: bool = true;
+
     /// The primitive behaviours.
     fn tasks(&self) -> &Self::Tasks;
 

@@ -177,7 +177,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
                 let l = l.min(n - 1);
                 self.lines_4_to_6_of(first + l, &choices[l], &summaries[l])
             });
-            self.finish_lanes(first, &mut rngs, &overlaps, &decisions, scratch, plans, requests, takes_part);
+            self.finish_lanes(first, &mut rngs, &overlaps, &decisions, &mut scratch, plans, requests, takes_part);
             return;
         }
         for l in 0..n {
@@ -214,7 +214,7 @@ impl<B: Behaviour, P: Physics> SenseContext<'_, B, P> {
         rngs: &mut [StepRng; LANES],
         overlaps: &[u32; LANES],
         decisions: &[Decision; LANES],
-        mut scratch: [B::Scratch; LANES],
+        scratch: &mut [B::Scratch; LANES],
         plans: &mut [Plan<B::Scratch>],
         requests: &mut [MoveRequest],
         takes_part: &mut [u8],

@@ -126,6 +126,10 @@ impl<B: Behaviour> Simulation<B> {
         if tasks > capacity {
             return Err(SimError::TooManyTasks { tasks, capacity });
         }
+        let signals = scenario.features.signals;
+        if !B::SATISFACTION && (tasks > 1 || signals) {
+            return Err(SimError::SatisfactionRead { tasks, signals });
+        }
         // Fail fast, before O(robots) work, when the start area cannot hold the robots.
         crate::scenario::capacity::check_start_capacity(scenario, &raster)?;
         let world = World::new(scenario, raster)?;

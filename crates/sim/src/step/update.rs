@@ -52,22 +52,31 @@ impl<B: Behaviour, P: Physics> UpdateContext<'_, B, P> {
         };
         let effects = self.behaviour.update(&self.env, &after, own, &plan.scratch);
 
-        // Personal satisfaction.
-        let outcome =
-            Outcome { moved, motion: displacement, goal: plan.goal, extracted: effects.extracted, rate: effects.rate };
-        let rule = personal_rule_of(self.behaviour.tasks().tasks(), plan.activity);
-        s.personal = personal_update(rule, s.personal, &outcome, model.k_personal);
+        // A behaviour whose robots never read `P` and `I` keeps them as they start, and emits
+        // nothing (it has no signals: checked when the simulation is built).
+        if B::SATISFACTION {
+            // Personal satisfaction.
+            let outcome = Outcome {
+                moved,
+                motion: displacement,
+                goal: plan.goal,
+                extracted: effects.extracted,
+                rate: effects.rate,
+            };
+            let rule = personal_rule_of(self.behaviour.tasks().tasks(), plan.activity);
+            s.personal = personal_update(rule, s.personal, &outcome, model.k_personal);
 
-        // Interactive satisfaction.
-        let (intensity, emitting) = interactive_update(
-            s.signal.intensity,
-            effects.interaction,
-            model.k_interactive,
-            model.k_interactive_relax,
-            model.emit_relaxing,
-        );
-        s.signal = s.signal.advance(intensity);
-        s.emitting = emitting && sc.features.signals;
+            // Interactive satisfaction.
+            let (intensity, emitting) = interactive_update(
+                s.signal.intensity,
+                effects.interaction,
+                model.k_interactive,
+                model.k_interactive_relax,
+                model.emit_relaxing,
+            );
+            s.signal = s.signal.advance(intensity);
+            s.emitting = emitting && sc.features.signals;
+        }
 
         s.velocity = displacement;
         s.activity = plan.activity;
