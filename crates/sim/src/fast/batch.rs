@@ -39,7 +39,8 @@ pub struct SenseBatch<'a, S, K: Isa> {
 
 /// One candidate neighbour as the batch's robots see it: lane `l` holds the vector from robot `l`
 /// to the candidate (its nearest image in a periodic world) and whether it is a neighbour of
-/// robot `l` (within the radius, not robot `l` itself).
+/// robot `l` (within the radius, not robot `l` itself). The lanes past the batch's robots hold
+/// NaN offsets and a zero mask.
 #[derive(Clone, Copy, Debug)]
 pub struct CandidateLanes<'a, S, K: Isa> {
     /// `x` of the vector from each sensing robot to the candidate.
